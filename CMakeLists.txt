@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(mao VERSION 0.1.0 LANGUAGES CXX)
+
+# mao: control system for millimetre-wave adaptive optics (MAO).
+# Layout: one library target per folder under common/, the command-line
+# tools under tools/, tests and benchmarks under tests/.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(MAO_WERROR "Treat compiler warnings as errors" OFF)
+set(MAO_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+option(MAO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MAO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(MAO_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(MAO_SANITIZE)
+  add_compile_options(-fsanitize=${MAO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${MAO_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(common/control)
+add_subdirectory(common/scenario)
+add_subdirectory(common/sim)
+add_subdirectory(common/analysis)
+add_subdirectory(common/config)
+add_subdirectory(common/report)
+add_subdirectory(tools/mao_sim)
+add_subdirectory(tools/mao_analyze)
+
+if(MAO_BUILD_TESTS OR MAO_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

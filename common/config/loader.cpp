@@ -1,0 +1,494 @@
+#include "config/loader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "config/embedded.hpp"
+#include "config/toml_reader.hpp"
+#include "control/first_order_plant.hpp"
+#include "control/homology.hpp"
+#include "control/pseudo_inverse.hpp"
+#include "scenario/von_karman.hpp"
+
+namespace mao::config {
+
+using detail::TableReader;
+using Eigen::Index;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const std::vector<std::string> kLengthUnits{"m", "mm", "um", "arbitrary"};
+
+double unit_in_metres(const std::string& unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "mm") return 1e-3;
+  if (unit == "um") return 1e-6;
+  return 0.0;  // arbitrary
+}
+
+bool is_name(const std::string& name_or_path) {
+  return name_or_path.find('/') == std::string::npos &&
+         (name_or_path.size() < 5 || name_or_path.substr(name_or_path.size() - 5) != ".toml");
+}
+
+struct Text {
+  std::string text;
+  std::string source;
+};
+
+Text read_named(const std::string& name_or_path, const std::vector<detail::EmbeddedFile>& embedded,
+                const char* kind) {
+  if (is_name(name_or_path)) {
+    for (const auto& f : embedded) {
+      if (f.name == name_or_path) return {std::string(f.text), "embedded:" + name_or_path};
+    }
+    std::string known;
+    for (const auto& f : embedded) known += (known.empty() ? "" : ", ") + std::string(f.name);
+    throw ConfigError(name_or_path, "", "",
+                      std::string("no ") + kind + " of that name (known: " + known +
+                          "); give a path to a .toml file for others");
+  }
+  std::ifstream in(name_or_path, std::ios::binary);
+  if (!in) throw ConfigError(name_or_path, "", "", std::string("cannot open ") + kind + " file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return {buffer.str(), name_or_path};
+}
+
+toml::table parse_toml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(source, "", "", std::string("TOML syntax error: ") + std::string(e.description()),
+                      static_cast<int>(e.source().begin.line),
+                      static_cast<int>(e.source().begin.column));
+  }
+}
+
+void require_unique(TableReader& reader, const std::vector<std::string>& names,
+                    const std::string& what) {
+  std::set<std::string> seen;
+  for (const auto& n : names) {
+    if (!seen.insert(n).second) reader.fail_table(what + " name \"" + n + "\" is used twice");
+  }
+}
+
+// ---------------------------------------------------------------- profiles
+
+struct AxisRead {
+  std::string name;
+  double time_constant_s, ki, kp, ka, saturation, travel, step_min, step_max;
+};
+
+AxisRead read_axis(TableReader& a) {
+  AxisRead out{};
+  out.name = a.string("name");
+  a.optional_string("description");
+  out.time_constant_s = a.number("time_constant_s");
+  detail::require_finite(a, "time_constant_s", out.time_constant_s);
+  detail::require_positive(a, "time_constant_s", out.time_constant_s);
+  out.ki = a.number("integral_gain_per_s");
+  detail::require_finite(a, "integral_gain_per_s", out.ki);
+  detail::require_positive(a, "integral_gain_per_s", out.ki);
+  out.kp = a.number("proportional_gain");
+  detail::require_finite(a, "proportional_gain", out.kp);
+  detail::require_non_negative(a, "proportional_gain", out.kp);
+  if (auto ka = a.optional_number("anti_windup_gain")) {
+    detail::require_finite(a, "anti_windup_gain", *ka);
+    detail::require_non_negative(a, "anti_windup_gain", *ka);
+    out.ka = *ka;
+  } else {
+    if (!(out.kp > 0.0)) {
+      a.fail("proportional_gain", a.raw().get("proportional_gain"),
+             "anti_windup_gain defaults to 1/proportional_gain, which needs it > 0; "
+             "give anti_windup_gain explicitly");
+    }
+    out.ka = 1.0 / out.kp;
+  }
+  out.saturation = a.number("saturation_limit");
+  detail::require_positive(a, "saturation_limit", out.saturation);
+  out.travel = a.optional_number("travel_limit").value_or(kInf);
+  detail::require_positive(a, "travel_limit", out.travel);
+  if (out.saturation > out.travel) {
+    a.fail("saturation_limit", a.raw().get("saturation_limit"),
+           "must not exceed travel_limit (" + detail::value_text(*a.raw().get("travel_limit")) + ")");
+  }
+  out.step_min = a.optional_number("step_min").value_or(0.0);
+  detail::require_finite(a, "step_min", out.step_min);
+  detail::require_non_negative(a, "step_min", out.step_min);
+  out.step_max = a.optional_number("step_max").value_or(kInf);
+  if (!(out.step_max > out.step_min)) {
+    a.fail("step_max", a.raw().get("step_max"), "must exceed step_min");
+  }
+  a.finish();
+  return out;
+}
+
+}  // namespace
+
+control::TelescopeProfile parse_profile(const std::string& text, const std::string& source) {
+  const toml::table root = parse_toml(text, source);
+  TableReader top(root, source, "");
+  control::TelescopeProfile p;
+  p.source = source;
+  p.name = top.string("name");
+  p.description = top.optional_string("description").value_or("");
+  p.length_unit = top.choice("length_unit", kLengthUnits);
+
+  TableReader controller = top.table("controller");
+  p.sample_interval_s = controller.number("sample_interval_s");
+  detail::require_finite(controller, "sample_interval_s", p.sample_interval_s);
+  detail::require_positive(controller, "sample_interval_s", p.sample_interval_s);
+  if (controller.has("discretisation")) {
+    p.discretisation = controller.choice("discretisation", {"exact-zoh", "forward-euler"}) == "exact-zoh"
+                           ? control::Discretisation::kExactZoh
+                           : control::Discretisation::kForwardEuler;
+  }
+  controller.finish();
+
+  auto axes = top.array_of_tables("axis", true);
+  const auto n = static_cast<Index>(axes.size());
+  p.time_constant_s.resize(n);
+  p.gains.integral.resize(n);
+  p.gains.proportional.resize(n);
+  p.gains.anti_windup.resize(n);
+  p.saturation_limit.resize(n);
+  p.travel_limit.resize(n);
+  p.step_min.resize(n);
+  p.step_max.resize(n);
+  for (Index i = 0; i < n; ++i) {
+    const AxisRead a = read_axis(axes[static_cast<std::size_t>(i)]);
+    p.axis_names.push_back(a.name);
+    p.time_constant_s(i) = a.time_constant_s;
+    p.gains.integral(i) = a.ki;
+    p.gains.proportional(i) = a.kp;
+    p.gains.anti_windup(i) = a.ka;
+    p.saturation_limit(i) = a.saturation;
+    p.travel_limit(i) = a.travel;
+    p.step_min(i) = a.step_min;
+    p.step_max(i) = a.step_max;
+  }
+  require_unique(top, p.axis_names, "axis");
+
+  TableReader homology = top.table("homology");
+  const std::string model = homology.choice("model", {"zero", "sine", "table"});
+  p.homology_id = homology.string("id");
+  Eigen::VectorXd table_elevation_rad;
+  std::optional<double> calibration_rad;
+  if (model == "table") {
+    const Eigen::VectorXd deg = homology.vector("elevation_deg");
+    table_elevation_rad = deg.unaryExpr([](double d) { return control::deg_to_rad(d); });
+  }
+  if (model == "sine") {
+    if (auto cal = homology.optional_number("calibration_elevation_deg")) {
+      detail::require_finite(homology, "calibration_elevation_deg", *cal);
+      calibration_rad = control::deg_to_rad(*cal);
+    }
+  }
+  homology.finish();
+
+  auto radiators = top.array_of_tables("radiator", true);
+  const auto m = static_cast<Index>(radiators.size());
+  if (m < n) {
+    top.fail("radiator", top.raw().get("radiator"),
+             "there are " + std::to_string(m) + " radiators for " + std::to_string(n) +
+                 " axes: M needs at least as many radiators as axes");
+  }
+  p.measurement_matrix.resize(m, n);
+  Eigen::VectorXd amplitude(m), phase_rad(m), offset(m);
+  Eigen::MatrixXd table_values(m, std::max<Index>(table_elevation_rad.size(), 1));
+  for (Index r = 0; r < m; ++r) {
+    TableReader& rad = radiators[static_cast<std::size_t>(r)];
+    p.radiator_names.push_back(rad.string("name"));
+    rad.optional_string("description");
+    p.measurement_matrix.row(r) = rad.vector("measurement_row", n).transpose();
+    if (model == "sine") {
+      amplitude(r) = rad.number("homology_amplitude");
+      detail::require_finite(rad, "homology_amplitude", amplitude(r));
+      phase_rad(r) = rad.number("homology_phase_deg");
+      detail::require_finite(rad, "homology_phase_deg", phase_rad(r));
+      phase_rad(r) = control::deg_to_rad(phase_rad(r));
+      offset(r) = rad.number("homology_offset");
+      detail::require_finite(rad, "homology_offset", offset(r));
+    } else if (model == "table") {
+      table_values.row(r) = rad.vector("homology_values", table_elevation_rad.size()).transpose();
+    }
+    rad.finish();
+  }
+  require_unique(top, p.radiator_names, "radiator");
+  top.finish();
+
+  try {
+    control::require_full_column_rank(p.measurement_matrix,
+                                      "measurement matrix M (rows radiator[*].measurement_row)");
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "radiator[*].measurement_row", "", e.what());
+  }
+  try {
+    if (model == "zero") {
+      p.homology = std::make_shared<control::ZeroHomology>(m);
+    } else if (model == "sine") {
+      p.homology = std::make_shared<control::SineHomology>(amplitude, phase_rad, offset, calibration_rad);
+    } else {
+      p.homology = std::make_shared<control::TabulatedHomology>(table_elevation_rad, table_values);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "homology", "", e.what());
+  }
+  // The controller's own validation, so that a profile that loads also runs.
+  try {
+    control::AwpiController check(p.awpi_config());
+    control::FirstOrderPlant plant(p.time_constant_s);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "", "", e.what());
+  }
+  return p;
+}
+
+control::TelescopeProfile load_profile(const std::string& name_or_path) {
+  const Text t = read_named(name_or_path, detail::embedded_profiles(), "profile");
+  return parse_profile(t.text, t.source);
+}
+
+// ---------------------------------------------------------------- scenarios
+
+namespace {
+
+struct ScenarioContext {
+  Index m;
+  double length_scale;  // scenario length unit -> profile length unit
+  double duration_s;
+  std::map<std::string, Eigen::VectorXd> directions;
+};
+
+Eigen::VectorXd read_direction(TableReader& d, const ScenarioContext& ctx, bool required) {
+  const toml::node* n = d.node("direction");
+  if (n == nullptr) {
+    if (required) d.fail("direction", nullptr, "missing required key");
+    return {};
+  }
+  if (const auto* s = n->as_string()) {
+    const auto it = ctx.directions.find(s->get());
+    if (it == ctx.directions.end()) {
+      std::string known;
+      for (const auto& [name, v] : ctx.directions) known += (known.empty() ? "" : ", ") + name;
+      d.fail("direction", n, "no such entry in [directions]" +
+                                 (known.empty() ? std::string() : " (known: " + known + ")"));
+    }
+    return it->second;
+  }
+  return d.vector_from(*n, "direction", ctx.m);
+}
+
+std::string default_label(const scenario::DisturbanceComponent& c, const TableReader& d) {
+  std::ostringstream s;
+  const toml::node* dir = d.raw().get("direction");
+  const std::string dir_text =
+      dir != nullptr ? (dir->is_string() ? dir->as_string()->get() : std::string("direction")) : "";
+  switch (c.kind) {
+    case scenario::ComponentKind::kConstant: s << c.amplitude << ' ' << dir_text; break;
+    case scenario::ComponentKind::kRamp: s << "ramp " << c.rate_per_s << "/s " << dir_text; break;
+    case scenario::ComponentKind::kSine:
+      s << "sine " << c.amplitude << " @ " << c.frequency_hz << " Hz " << dir_text;
+      break;
+    case scenario::ComponentKind::kVonKarman: s << "von Karman"; break;
+  }
+  return s.str();
+}
+
+scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioContext& ctx) {
+  scenario::DisturbanceComponent c;
+  const std::string kind = d.choice("kind", {"constant", "step", "ramp", "sine", "von-karman"});
+  auto read_time = [&d](std::string_view key, double fallback) {
+    const double t = d.optional_number(key).value_or(fallback);
+    if (std::isnan(t) || (key == "start_s" && !std::isfinite(t))) {
+      d.fail(key, d.raw().get(key), "must be finite");
+    }
+    return t;
+  };
+  if (kind == "constant") {
+    c.kind = scenario::ComponentKind::kConstant;
+    c.start_s = read_time("start_s", 0.0);
+    c.end_s = d.number("end_s");
+    c.amplitude = d.number("amplitude") * ctx.length_scale;
+    c.direction = read_direction(d, ctx, true);
+  } else if (kind == "step") {
+    c.kind = scenario::ComponentKind::kConstant;
+    c.start_s = d.number("start_s");
+    c.end_s = read_time("end_s", kInf);
+    c.amplitude = d.number("amplitude") * ctx.length_scale;
+    c.direction = read_direction(d, ctx, true);
+  } else if (kind == "ramp") {
+    c.kind = scenario::ComponentKind::kRamp;
+    c.start_s = d.number("start_s");
+    c.end_s = d.number("end_s");
+    c.rate_per_s = d.number("rate_per_s") * ctx.length_scale;
+    c.hold_after_end = d.boolean("hold_after_end", true);
+    c.direction = read_direction(d, ctx, true);
+  } else if (kind == "sine") {
+    c.kind = scenario::ComponentKind::kSine;
+    c.start_s = read_time("start_s", 0.0);
+    c.end_s = read_time("end_s", kInf);
+    c.amplitude = d.number("amplitude") * ctx.length_scale;
+    c.frequency_hz = d.number("frequency_hz");
+    detail::require_finite(d, "frequency_hz", c.frequency_hz);
+    detail::require_positive(d, "frequency_hz", c.frequency_hz);
+    c.phase_rad = control::deg_to_rad(d.optional_number("phase_deg").value_or(0.0));
+    c.direction = read_direction(d, ctx, true);
+  } else {
+    c.kind = scenario::ComponentKind::kVonKarman;
+    c.start_s = read_time("start_s", 0.0);
+    c.end_s = read_time("end_s", kInf);
+    scenario::VonKarmanParameters vk;
+    vk.rms = 1.0;  // unit series, scaled by `rms` through the direction below
+    const double rms = d.number("rms") * ctx.length_scale;
+    detail::require_finite(d, "rms", rms);
+    detail::require_non_negative(d, "rms", rms);
+    vk.corner_frequency_hz = d.number("corner_frequency_hz");
+    detail::require_positive(d, "corner_frequency_hz", vk.corner_frequency_hz);
+    vk.sample_interval_s = d.optional_number("sample_interval_s").value_or(0.01);
+    detail::require_positive(d, "sample_interval_s", vk.sample_interval_s);
+    vk.components = static_cast<int>(d.unsigned_integer("components", 256));
+    const std::uint64_t seed = d.unsigned_integer("seed", 1);
+    vk.duration_s = std::min(c.end_s, ctx.duration_s) - c.start_s;
+    if (!(vk.duration_s > 0.0)) d.fail("start_s", d.raw().get("start_s"), "must be before the scenario ends");
+    Eigen::VectorXd direction = read_direction(d, ctx, false);
+    try {
+      if (direction.size() == 0) {
+        // Independent series per radiator, each with standard deviation rms.
+        c.direction = Eigen::VectorXd::Constant(ctx.m, rms);
+        for (Index i = 0; i < ctx.m; ++i) {
+          vk.seed = seed + static_cast<std::uint64_t>(i);
+          c.series.push_back(scenario::synthesize_von_karman(vk));
+        }
+      } else {
+        c.direction = rms * direction;
+        vk.seed = seed;
+        c.series.push_back(scenario::synthesize_von_karman(vk));
+      }
+    } catch (const std::invalid_argument& e) {
+      d.fail_table(e.what());
+    }
+  }
+  if (!(c.end_s > c.start_s)) d.fail("end_s", d.raw().get("end_s"), "must be after start_s");
+  if (!c.direction.allFinite()) d.fail("direction", d.raw().get("direction"), "must be finite");
+  c.label = d.optional_string("label").value_or(default_label(c, d));
+  d.finish();
+  return c;
+}
+
+}  // namespace
+
+scenario::Scenario parse_scenario(const std::string& text, const std::string& source,
+                                  const control::TelescopeProfile& profile) {
+  const toml::table root = parse_toml(text, source);
+  TableReader top(root, source, "");
+  const std::string name = top.string("name");
+  const std::string description = top.optional_string("description").value_or("");
+  const std::string unit = top.choice("length_unit", kLengthUnits);
+  ScenarioContext ctx{};
+  ctx.m = profile.radiator_count();
+  const double scenario_unit = unit_in_metres(unit);
+  const double profile_unit = unit_in_metres(profile.length_unit);
+  if ((scenario_unit == 0.0) != (profile_unit == 0.0)) {
+    top.fail("length_unit", root.get("length_unit"),
+             "cannot be converted to the profile's length unit \"" + profile.length_unit +
+                 "\" (profile '" + profile.name + "'); 'arbitrary' only pairs with 'arbitrary'");
+  }
+  ctx.length_scale = scenario_unit == 0.0 ? 1.0 : scenario_unit / profile_unit;
+
+  ctx.duration_s = top.number("duration_s");
+  detail::require_finite(top, "duration_s", ctx.duration_s);
+  detail::require_positive(top, "duration_s", ctx.duration_s);
+  const auto radiators = static_cast<double>(top.number("radiator_count"));
+  if (radiators != static_cast<double>(ctx.m)) {
+    top.fail("radiator_count", root.get("radiator_count"),
+             "profile '" + profile.name + "' has " + std::to_string(ctx.m) + " radiators");
+  }
+
+  if (auto directions = top.optional_table("directions")) {
+    for (auto&& [key, value] : directions->raw()) {
+      const std::string k(key.str());
+      directions->node(k);
+      ctx.directions[k] = directions->vector_from(value, k, ctx.m);
+    }
+    directions->finish();
+  }
+
+  std::vector<scenario::DisturbanceComponent> components;
+  for (auto& d : top.array_of_tables("disturbance", false)) components.push_back(read_component(d, ctx));
+
+  std::vector<scenario::ElevationPoint> elevation;
+  {
+    TableReader e = top.table("elevation");
+    if (e.has("constant_deg") == e.has("track")) {
+      e.fail_table("give exactly one of constant_deg = <deg> or track = [[t_s, deg], ...]");
+    }
+    if (e.has("constant_deg")) {
+      const double deg = e.number("constant_deg");
+      detail::require_finite(e, "constant_deg", deg);
+      elevation.push_back({0.0, control::deg_to_rad(deg)});
+    } else {
+      const toml::node& track = e.required_node("track");
+      const auto* a = track.as_array();
+      if (a == nullptr || a->empty()) e.fail("track", &track, "must be an array of [t_s, deg] pairs");
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const Eigen::VectorXd point = e.vector_from(*a->get(k), "track[" + std::to_string(k) + "]", 2);
+        if (k > 0 && !(point(0) > elevation.back().t_s)) {
+          e.fail("track", &track, "times must increase strictly (entry " + std::to_string(k) + ")");
+        }
+        elevation.push_back({point(0), control::deg_to_rad(point(1))});
+      }
+    }
+    e.finish();
+  }
+
+  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(ctx.m);
+  std::uint64_t noise_seed = 1;
+  if (auto noise = top.optional_table("noise")) {
+    const toml::node& s = noise->required_node("sigma");
+    if (s.is_number()) {
+      sigma.setConstant(noise->number("sigma"));
+    } else {
+      sigma = noise->vector_from(s, "sigma", ctx.m);
+    }
+    for (Index i = 0; i < ctx.m; ++i) {
+      if (!std::isfinite(sigma(i)) || sigma(i) < 0.0) noise->fail("sigma", &s, "must be finite and >= 0");
+    }
+    sigma *= ctx.length_scale;
+    noise_seed = noise->unsigned_integer("seed", 1);
+    noise->finish();
+  }
+  top.finish();
+  try {
+    return scenario::Scenario(name, description, ctx.duration_s, ctx.m, std::move(components),
+                              std::move(elevation), sigma, noise_seed);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, "", "", e.what());
+  }
+}
+
+scenario::Scenario load_scenario(const std::string& name_or_path,
+                                 const control::TelescopeProfile& profile) {
+  const Text t = read_named(name_or_path, detail::embedded_scenarios(), "scenario");
+  return parse_scenario(t.text, t.source, profile);
+}
+
+std::vector<std::string> embedded_profile_names() {
+  std::vector<std::string> out;
+  for (const auto& f : detail::embedded_profiles()) out.emplace_back(f.name);
+  return out;
+}
+
+std::vector<std::string> embedded_scenario_names() {
+  std::vector<std::string> out;
+  for (const auto& f : detail::embedded_scenarios()) out.emplace_back(f.name);
+  return out;
+}
+
+}  // namespace mao::config

@@ -1,0 +1,32 @@
+#pragma once
+// Reading telescope profiles and scenarios from TOML files (toml++).
+//
+// A name without a '/' or ".toml" is looked up among the files embedded in
+// the binary at build time (deploy/profiles/*.toml, deploy/scenarios/*.toml);
+// anything else is a path. Every error is a ConfigError naming the file, key
+// and value; unknown keys are errors too.
+
+#include <string>
+#include <vector>
+
+#include "config/config_error.hpp"
+#include "control/telescope_profile.hpp"
+#include "scenario/scenario.hpp"
+
+namespace mao::config {
+
+control::TelescopeProfile load_profile(const std::string& name_or_path);
+// Parses profile text; `source` names it in errors.
+control::TelescopeProfile parse_profile(const std::string& text, const std::string& source);
+
+// The scenario is checked against the profile it will drive (radiator count,
+// length unit) and its lengths converted to the profile's unit.
+scenario::Scenario load_scenario(const std::string& name_or_path,
+                                 const control::TelescopeProfile& profile);
+scenario::Scenario parse_scenario(const std::string& text, const std::string& source,
+                                  const control::TelescopeProfile& profile);
+
+std::vector<std::string> embedded_profile_names();
+std::vector<std::string> embedded_scenario_names();
+
+}  // namespace mao::config

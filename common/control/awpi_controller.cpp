@@ -1,0 +1,275 @@
+#include "control/awpi_controller.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace mao::control {
+
+const char* to_string(Discretisation d) noexcept {
+  switch (d) {
+    case Discretisation::kExactZoh: return "exact-zoh";
+    case Discretisation::kForwardEuler: return "forward-euler";
+  }
+  return "unknown";
+}
+
+const char* to_string(StepStatus s) noexcept {
+  switch (s) {
+    case StepStatus::kOk: return "ok";
+    case StepStatus::kHeld: return "held";
+    case StepStatus::kRejectedInput: return "rejected-input";
+    case StepStatus::kRejectedInterval: return "rejected-interval";
+  }
+  return "unknown";
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+
+std::string axis_value(const char* name, Eigen::Index axis, double value) {
+  std::ostringstream s;
+  s << name << "[" << axis << "] = " << value;
+  return s.str();
+}
+
+// Time for d(t) = d0 (1 - c phi(t)) + xi phi(t), phi(t) = (1 - e^{-ct})/c, to
+// reach zero from d0 != 0 when it moves towards zero (sign(xi) = -sign(d0)).
+double time_to_boundary(double d0, double xi, double c) noexcept {
+  if (c > 0.0) return std::log1p(-d0 * c / xi) / c;
+  return -d0 / xi;
+}
+
+// d after time t in a saturated region (see time_to_boundary).
+double saturated_offset(double d0, double xi, double c, double t) noexcept {
+  const double phi = c > 0.0 ? -std::expm1(-c * t) / c : t;
+  return d0 * (1.0 - c * phi) + xi * phi;
+}
+
+}  // namespace
+
+double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
+                                double u_bar) noexcept {
+  // u_tilde = -ki v - kp xi leaves [-u_bar, u_bar] when v crosses
+  //   v_hi = -(u_bar + kp xi)/ki  (below it u = +u_bar) or
+  //   v_lo =  (u_bar - kp xi)/ki  (above it u = -u_bar).
+  // In a saturated region, with d = v - v_boundary, dd/dt = xi - c d, c = ki ka.
+  const double v_hi = -(u_bar + kp * xi) / ki;
+  const double v_lo = (u_bar - kp * xi) / ki;
+  const double c = ki * ka;
+  double remaining = h;
+  // At most three regions in one interval (high -> linear -> low or reverse).
+  for (int region_change = 0; region_change < 4 && remaining > 0.0; ++region_change) {
+    const bool in_high = v < v_hi || (v == v_hi && xi < 0.0);
+    const bool in_low = v > v_lo || (v == v_lo && xi > 0.0);
+    if (in_high || in_low) {
+      const double boundary = in_high ? v_hi : v_lo;
+      const double d0 = v - boundary;
+      const bool moves_out = in_high ? xi > 0.0 : xi < 0.0;
+      if (moves_out) {
+        const double t_exit = time_to_boundary(d0, xi, c);
+        if (t_exit < remaining) {
+          v = boundary;
+          remaining -= t_exit;
+          continue;
+        }
+      }
+      return boundary + saturated_offset(d0, xi, c, remaining);
+    }
+    // Linear region: dv/dt = xi.
+    if (xi == 0.0) return v;
+    const double target = xi > 0.0 ? v_lo : v_hi;
+    const double t_hit = (target - v) / xi;
+    if (t_hit >= remaining) return v + xi * remaining;
+    v = target;
+    remaining -= t_hit;
+  }
+  return v;
+}
+
+AwpiGains AwpiController::validated_gains(const AwpiGains& gains, Eigen::Index n) {
+  auto check_size = [n](const Eigen::VectorXd& g, const char* name) {
+    if (g.size() != n) {
+      std::ostringstream s;
+      s << name << " has " << g.size() << " entries, expected one per axis (" << n << ")";
+      fail(s.str());
+    }
+  };
+  check_size(gains.integral, "integral gain k_i");
+  check_size(gains.proportional, "proportional gain k_p");
+  AwpiGains out = gains;
+  if (out.anti_windup.size() == 0) {
+    out.anti_windup.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!(gains.proportional(i) > 0.0)) {
+        fail(axis_value("anti-windup gain k_a defaults to 1/k_p, but k_p", i,
+                        gains.proportional(i)) +
+             ": give k_a explicitly or a positive k_p");
+      }
+      out.anti_windup(i) = 1.0 / gains.proportional(i);
+    }
+  }
+  check_size(out.anti_windup, "anti-windup gain k_a");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!std::isfinite(out.integral(i)) || !(out.integral(i) > 0.0)) {
+      fail(axis_value("integral gain k_i", i, out.integral(i)) + ": must be finite and > 0");
+    }
+    if (!std::isfinite(out.proportional(i)) || out.proportional(i) < 0.0) {
+      fail(axis_value("proportional gain k_p", i, out.proportional(i)) +
+           ": must be finite and >= 0");
+    }
+    if (!std::isfinite(out.anti_windup(i)) || out.anti_windup(i) < 0.0) {
+      fail(axis_value("anti-windup gain k_a", i, out.anti_windup(i)) +
+           ": must be finite and >= 0");
+    }
+  }
+  return out;
+}
+
+AwpiController::AwpiController(const AwpiConfig& config)
+    : m_(config.measurement_matrix.rows()),
+      n_(config.measurement_matrix.cols()),
+      measurement_matrix_(config.measurement_matrix),
+      pinv_(require_full_column_rank(config.measurement_matrix)),
+      gains_(validated_gains(config.gains, n_)),
+      saturation_limit_(config.saturation_limit),
+      discretisation_(config.discretisation) {
+  if (saturation_limit_.size() != n_) {
+    std::ostringstream s;
+    s << "saturation limit u_bar has " << saturation_limit_.size()
+      << " entries, expected one per axis (" << n_ << ")";
+    fail(s.str());
+  }
+  for (Eigen::Index i = 0; i < n_; ++i) {
+    if (std::isnan(saturation_limit_(i)) || !(saturation_limit_(i) > 0.0)) {
+      fail(axis_value("saturation limit u_bar", i, saturation_limit_(i)) + ": must be > 0");
+    }
+  }
+  result_.q_hat = Eigen::VectorXd::Zero(m_);
+  result_.xi_hat = Eigen::VectorXd::Zero(n_);
+  result_.v = Eigen::VectorXd::Zero(n_);
+  result_.u_tilde = Eigen::VectorXd::Zero(n_);
+  result_.u = Eigen::VectorXd::Zero(n_);
+  result_.saturation = Eigen::VectorXi::Zero(n_);
+  v_ = Eigen::VectorXd::Zero(n_);
+  xi_prev_ = Eigen::VectorXd::Zero(n_);
+  u_tilde_prev_ = Eigen::VectorXd::Zero(n_);
+  u_prev_ = Eigen::VectorXd::Zero(n_);
+}
+
+void AwpiController::advance_integrator(double h) noexcept {
+  if (discretisation_ == Discretisation::kForwardEuler) {
+    v_.array() += h * (xi_prev_.array() +
+                       gains_.anti_windup.array() * (u_tilde_prev_ - u_prev_).array());
+    return;
+  }
+  for (Eigen::Index i = 0; i < n_; ++i) {
+    v_(i) = advance_integrator_exact(v_(i), xi_prev_(i), h, gains_.integral(i),
+                                     gains_.proportional(i), gains_.anti_windup(i),
+                                     saturation_limit_(i));
+  }
+}
+
+void AwpiController::compute_output() noexcept {
+  result_.u_tilde = -gains_.integral.cwiseProduct(v_) - gains_.proportional.cwiseProduct(result_.xi_hat);
+  for (Eigen::Index i = 0; i < n_; ++i) {
+    const double limit = saturation_limit_(i);
+    const double ut = result_.u_tilde(i);
+    if (ut > limit) {
+      result_.u(i) = limit;
+      result_.saturation(i) = 1;
+    } else if (ut < -limit) {
+      result_.u(i) = -limit;
+      result_.saturation(i) = -1;
+    } else {
+      result_.u(i) = ut;
+      result_.saturation(i) = 0;
+    }
+  }
+}
+
+const AwpiStepResult& AwpiController::step(const Eigen::Ref<const Eigen::VectorXd>& y,
+                                           const Eigen::Ref<const Eigen::VectorXd>& g,
+                                           double interval_s) noexcept {
+  if (y.size() != m_ || g.size() != m_ || !y.allFinite() || !g.allFinite()) {
+    result_.status = StepStatus::kRejectedInput;
+    return result_;
+  }
+  if (!std::isfinite(interval_s) || interval_s < 0.0) {
+    result_.status = StepStatus::kRejectedInterval;
+    return result_;
+  }
+  result_.q_hat.noalias() = y - g;
+  result_.xi_hat.noalias() = pinv_.pinv * result_.q_hat;
+
+  if (holding_) {
+    // Integrator frozen, output kept: u, saturation flags stay as they were.
+    result_.v = v_;
+    result_.u_tilde = -gains_.integral.cwiseProduct(v_) - gains_.proportional.cwiseProduct(result_.xi_hat);
+    result_.status = StepStatus::kHeld;
+    result_.interval_s = interval_s;
+    return result_;
+  }
+
+  result_.interval_s = have_previous_ ? interval_s : 0.0;
+  if (have_previous_ && interval_s > 0.0) advance_integrator(interval_s);
+  compute_output();
+  result_.v = v_;
+  result_.status = StepStatus::kOk;
+  xi_prev_ = result_.xi_hat;
+  u_tilde_prev_ = result_.u_tilde;
+  u_prev_ = result_.u;
+  have_previous_ = true;
+  return result_;
+}
+
+void AwpiController::reset() noexcept {
+  v_.setZero();
+  xi_prev_.setZero();
+  u_tilde_prev_.setZero();
+  u_prev_.setZero();
+  result_.q_hat.setZero();
+  result_.xi_hat.setZero();
+  result_.v.setZero();
+  result_.u_tilde.setZero();
+  result_.u.setZero();
+  result_.saturation.setZero();
+  result_.status = StepStatus::kOk;
+  result_.interval_s = 0.0;
+  have_previous_ = false;
+  holding_ = false;
+}
+
+void AwpiController::hold() noexcept {
+  holding_ = true;
+  have_previous_ = false;
+}
+
+void AwpiController::release() noexcept { holding_ = false; }
+
+void AwpiController::set_gains(const AwpiGains& gains) {
+  AwpiGains next = validated_gains(gains, n_);
+  // Keep u_tilde = -K_i v - K_p xi continuous for the last xi_hat.
+  const Eigen::VectorXd& xi = result_.xi_hat;
+  v_ = (gains_.integral.cwiseProduct(v_) +
+        (gains_.proportional - next.proportional).cwiseProduct(xi))
+           .cwiseQuotient(next.integral);
+  gains_ = std::move(next);
+  result_.v = v_;
+  // The forward-Euler term uses the previous u_tilde, unchanged by design.
+}
+
+void AwpiController::set_integrator(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (v.size() != n_ || !v.allFinite()) {
+    std::ostringstream s;
+    s << "integrator state has " << v.size() << " entries (expected " << n_
+      << ") or a non-finite value";
+    fail(s.str());
+  }
+  v_ = v;
+  result_.v = v_;
+}
+
+}  // namespace mao::control

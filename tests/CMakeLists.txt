@@ -1,0 +1,47 @@
+# Tests (GoogleTest, labels unit / integration) and benchmarks (Google Benchmark).
+if(MAO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  # mao_add_test(<name> LABEL <label> SOURCES <files...> LIBS <libs...>)
+  function(mao_add_test name)
+    cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE
+      MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      MAO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300
+                         DISCOVERY_TIMEOUT 60)
+  endfunction()
+
+  mao_add_test(control_test LABEL unit
+    SOURCES unit/awpi_controller_test.cpp unit/plant_homology_measurement_test.cpp
+    LIBS mao_control)
+  # The controller and plant compiled again with Eigen's allocation check armed:
+  # proves step() does not allocate.
+  mao_add_test(control_no_malloc_test LABEL unit
+    SOURCES unit/no_malloc_test.cpp
+            ${PROJECT_SOURCE_DIR}/common/control/awpi_controller.cpp
+            ${PROJECT_SOURCE_DIR}/common/control/first_order_plant.cpp
+            ${PROJECT_SOURCE_DIR}/common/control/pseudo_inverse.cpp
+    LIBS Eigen3::Eigen)
+  target_include_directories(control_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR}/common)
+  target_compile_definitions(control_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(control_no_malloc_test PRIVATE -UNDEBUG)
+
+  mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
+  mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
+  mao_add_test(simulation_test LABEL unit
+    SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
+    LIBS mao_sim mao_config)
+  mao_add_test(loop_analysis_test LABEL unit SOURCES unit/loop_analysis_test.cpp LIBS mao_analysis mao_control)
+  mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
+  add_dependencies(tools_test mao_sim_cli mao_analyze)
+endif()
+
+if(MAO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(mao_bench bench/control_bench.cpp)
+  target_link_libraries(mao_bench PRIVATE mao_sim mao_config mao_report benchmark::benchmark)
+endif()
