@@ -203,7 +203,7 @@ struct AxisAnalysis {
 
 struct LoopAnalysis {
   double sample_interval_s = 0.0;          // h analysed
-  control::Discretisation discretisation;  // the profile's anti-windup integrator
+  control::Discretisation discretisation = control::Discretisation::kExactZoh;  // the profile's
   control::PseudoInverse pseudo_inverse;   // M^+, Pi, singular values, condition number
   std::vector<AxisAnalysis> axes;          // n
   std::vector<LoopWarning> warnings;       // as loop_warnings()

@@ -1,5 +1,6 @@
 #include "control/pseudo_inverse.hpp"
 
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 

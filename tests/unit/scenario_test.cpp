@@ -164,7 +164,8 @@ TEST(VonKarman, SpectrumFallsWithTheMinusFiveThirdsLawAboveTheCorner) {
   p.sample_interval_s = 0.05;
   p.duration_s = 400.0;
   p.seed = 9;
-  const auto& x = synthesize_von_karman(p).values();
+  const SampledSeries series = synthesize_von_karman(p);
+  const auto& x = series.values();
   const double dt = p.sample_interval_s;
   const double duration = dt * static_cast<double>(x.size());
   auto band_power = [&](double f_lo, double f_hi) {
