@@ -42,16 +42,18 @@ double time_to_boundary(double d0, double xi, double c) noexcept {
   return -d0 / xi;
 }
 
-// d after time t in a saturated region (see time_to_boundary).
-double saturated_offset(double d0, double xi, double c, double t) noexcept {
-  const double phi = c > 0.0 ? -std::expm1(-c * t) / c : t;
-  return d0 * (1.0 - c * phi) + xi * phi;
-}
+// phi(t) = (1 - e^{-ct}) / c, the saturated region's integral of e^{-cs}.
+double saturated_phi(double c, double t) noexcept { return c > 0.0 ? -std::expm1(-c * t) / c : t; }
 
 }  // namespace
 
 double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
                                 double u_bar) noexcept {
+  return advance_integrator_exact(v, xi, h, ki, kp, ka, u_bar, saturated_phi(ki * ka, h));
+}
+
+double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
+                                double u_bar, double phi_h) noexcept {
   // u_tilde = -ki v - kp xi leaves [-u_bar, u_bar] when v crosses
   //   v_hi = -(u_bar + kp xi)/ki  (below it u = +u_bar) or
   //   v_lo =  (u_bar - kp xi)/ki  (above it u = -u_bar).
@@ -76,7 +78,9 @@ double advance_integrator_exact(double v, double xi, double h, double ki, double
           continue;
         }
       }
-      return boundary + saturated_offset(d0, xi, c, remaining);
+      // phi for the whole interval is precomputed: the common case costs no exp.
+      const double phi = remaining == h ? phi_h : saturated_phi(c, remaining);
+      return boundary + d0 * (1.0 - c * phi) + xi * phi;
     }
     // Linear region: dv/dt = xi.
     if (xi == 0.0) return v;
@@ -133,6 +137,7 @@ AwpiController::AwpiController(const AwpiConfig& config)
       n_(config.measurement_matrix.cols()),
       measurement_matrix_(config.measurement_matrix),
       pinv_(require_full_column_rank(config.measurement_matrix)),
+      pinv_row_major_(pinv_.pinv),
       gains_(validated_gains(config.gains, n_)),
       saturation_limit_(config.saturation_limit),
       discretisation_(config.discretisation) {
@@ -154,46 +159,28 @@ AwpiController::AwpiController(const AwpiConfig& config)
   result_.u = Eigen::VectorXd::Zero(n_);
   result_.saturation = Eigen::VectorXi::Zero(n_);
   v_ = Eigen::VectorXd::Zero(n_);
+  phi_ = Eigen::VectorXd::Zero(n_);
   xi_prev_ = Eigen::VectorXd::Zero(n_);
   u_tilde_prev_ = Eigen::VectorXd::Zero(n_);
   u_prev_ = Eigen::VectorXd::Zero(n_);
 }
 
-void AwpiController::advance_integrator(double h) noexcept {
-  if (discretisation_ == Discretisation::kForwardEuler) {
-    v_.array() += h * (xi_prev_.array() +
-                       gains_.anti_windup.array() * (u_tilde_prev_ - u_prev_).array());
-    return;
-  }
-  for (Eigen::Index i = 0; i < n_; ++i) {
-    v_(i) = advance_integrator_exact(v_(i), xi_prev_(i), h, gains_.integral(i),
-                                     gains_.proportional(i), gains_.anti_windup(i),
-                                     saturation_limit_(i));
-  }
-}
-
-void AwpiController::compute_output() noexcept {
-  result_.u_tilde = -gains_.integral.cwiseProduct(v_) - gains_.proportional.cwiseProduct(result_.xi_hat);
-  for (Eigen::Index i = 0; i < n_; ++i) {
-    const double limit = saturation_limit_(i);
-    const double ut = result_.u_tilde(i);
-    if (ut > limit) {
-      result_.u(i) = limit;
-      result_.saturation(i) = 1;
-    } else if (ut < -limit) {
-      result_.u(i) = -limit;
-      result_.saturation(i) = -1;
-    } else {
-      result_.u(i) = ut;
-      result_.saturation(i) = 0;
-    }
-  }
-}
-
+// The hot path works on raw arrays in plain loops: for m, n of a few, Eigen's
+// dynamic-size product dispatch costs more than the arithmetic.
 const AwpiStepResult& AwpiController::step(const Eigen::Ref<const Eigen::VectorXd>& y,
                                            const Eigen::Ref<const Eigen::VectorXd>& g,
                                            double interval_s) noexcept {
-  if (y.size() != m_ || g.size() != m_ || !y.allFinite() || !g.allFinite()) {
+  if (y.size() != m_ || g.size() != m_) {
+    result_.status = StepStatus::kRejectedInput;
+    return result_;
+  }
+  const double* y_data = y.data();
+  const double* g_data = g.data();
+  bool finite = true;
+  for (Eigen::Index j = 0; j < m_; ++j) {
+    finite &= std::isfinite(y_data[j]) & std::isfinite(g_data[j]);
+  }
+  if (!finite) {
     result_.status = StepStatus::kRejectedInput;
     return result_;
   }
@@ -201,27 +188,63 @@ const AwpiStepResult& AwpiController::step(const Eigen::Ref<const Eigen::VectorX
     result_.status = StepStatus::kRejectedInterval;
     return result_;
   }
-  result_.q_hat.noalias() = y - g;
-  result_.xi_hat.noalias() = pinv_.pinv * result_.q_hat;
 
-  if (holding_) {
-    // Integrator frozen, output kept: u, saturation flags stay as they were.
-    result_.v = v_;
-    result_.u_tilde = -gains_.integral.cwiseProduct(v_) - gains_.proportional.cwiseProduct(result_.xi_hat);
-    result_.status = StepStatus::kHeld;
-    result_.interval_s = interval_s;
-    return result_;
+  double* q = result_.q_hat.data();
+  for (Eigen::Index j = 0; j < m_; ++j) q[j] = y_data[j] - g_data[j];
+
+  const double* ki = gains_.integral.data();
+  const double* kp = gains_.proportional.data();
+  const double* ka = gains_.anti_windup.data();
+  const double* limit = saturation_limit_.data();
+  const double* pinv = pinv_row_major_.data();
+  double* xi = result_.xi_hat.data();
+  double* v = v_.data();
+  double* ut = result_.u_tilde.data();
+  double* u = result_.u.data();
+  int* sat = result_.saturation.data();
+  double* xi_prev = xi_prev_.data();
+  double* ut_prev = u_tilde_prev_.data();
+  double* u_prev = u_prev_.data();
+
+  const bool integrate = !holding_ && have_previous_ && interval_s > 0.0;
+  const bool euler = discretisation_ == Discretisation::kForwardEuler;
+  for (Eigen::Index i = 0; i < n_; ++i) {
+    const double* row = pinv + i * m_;
+    double xi_i = 0.0;
+    for (Eigen::Index j = 0; j < m_; ++j) xi_i += row[j] * q[j];
+    xi[i] = xi_i;
+    if (integrate) {
+      if (euler) {
+        v[i] += interval_s * (xi_prev[i] + ka[i] * (ut_prev[i] - u_prev[i]));
+      } else {
+        if (interval_s != phi_interval_s_) {
+          for (Eigen::Index k = 0; k < n_; ++k) phi_(k) = saturated_phi(ki[k] * ka[k], interval_s);
+          phi_interval_s_ = interval_s;
+        }
+        v[i] = advance_integrator_exact(v[i], xi_prev[i], interval_s, ki[i], kp[i], ka[i], limit[i],
+                                        phi_(i));
+      }
+    }
+    ut[i] = -ki[i] * v[i] - kp[i] * xi_i;
+    if (holding_) continue;  // the held command and its flags stay as they were
+    if (ut[i] > limit[i]) {
+      u[i] = limit[i];
+      sat[i] = 1;
+    } else if (ut[i] < -limit[i]) {
+      u[i] = -limit[i];
+      sat[i] = -1;
+    } else {
+      u[i] = ut[i];
+      sat[i] = 0;
+    }
+    xi_prev[i] = xi_i;
+    ut_prev[i] = ut[i];
+    u_prev[i] = u[i];
   }
-
-  result_.interval_s = have_previous_ ? interval_s : 0.0;
-  if (have_previous_ && interval_s > 0.0) advance_integrator(interval_s);
-  compute_output();
   result_.v = v_;
-  result_.status = StepStatus::kOk;
-  xi_prev_ = result_.xi_hat;
-  u_tilde_prev_ = result_.u_tilde;
-  u_prev_ = result_.u;
-  have_previous_ = true;
+  result_.interval_s = holding_ ? interval_s : (have_previous_ ? interval_s : 0.0);
+  result_.status = holding_ ? StepStatus::kHeld : StepStatus::kOk;
+  if (!holding_) have_previous_ = true;
   return result_;
 }
 
@@ -257,6 +280,7 @@ void AwpiController::set_gains(const AwpiGains& gains) {
         (gains_.proportional - next.proportional).cwiseProduct(xi))
            .cwiseQuotient(next.integral);
   gains_ = std::move(next);
+  phi_interval_s_ = -1.0;  // phi depends on k_i k_a
   result_.v = v_;
   // The forward-Euler term uses the previous u_tilde, unchanged by design.
 }

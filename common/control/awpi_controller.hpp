@@ -127,19 +127,19 @@ class AwpiController {
   static AwpiGains validated_gains(const AwpiGains& gains, Eigen::Index n);
 
  private:
-  void advance_integrator(double h) noexcept;
-  void compute_output() noexcept;
-
   Eigen::Index m_;
   Eigen::Index n_;
   Eigen::MatrixXd measurement_matrix_;
   PseudoInverse pinv_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> pinv_row_major_;
   AwpiGains gains_;
   Eigen::VectorXd saturation_limit_;
   Discretisation discretisation_;
 
   AwpiStepResult result_;
   Eigen::VectorXd v_;        // integrator state
+  Eigen::VectorXd phi_;      // phi(h) per axis for phi_interval_s_
+  double phi_interval_s_ = -1.0;
   Eigen::VectorXd xi_prev_;  // xi_hat held over the interval being integrated
   Eigen::VectorXd u_tilde_prev_;
   Eigen::VectorXd u_prev_;
@@ -151,5 +151,9 @@ class AwpiController {
 // Exposed for tests. ki > 0, kp >= 0, ka >= 0, u_bar > 0 (may be infinite).
 double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
                                 double u_bar) noexcept;
+// The same with phi(h) = (1 - exp(-k_i k_a h)) / (k_i k_a) given (h when
+// k_i k_a = 0), so that a step that stays in one region needs no exp.
+double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
+                                double u_bar, double phi_h) noexcept;
 
 }  // namespace mao::control

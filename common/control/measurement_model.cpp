@@ -38,8 +38,15 @@ void MeasurementModel::measure(const Eigen::Ref<const Eigen::VectorXd>& p, doubl
                                Eigen::Ref<Eigen::VectorXd> y,
                                Eigen::Ref<Eigen::VectorXd> g) noexcept {
   homology_->evaluate(elevation_rad, g);
-  y.noalias() = measurement_matrix_ * p;
-  y += g + w;
+  // Plain loops: cheaper than Eigen's dynamic-size product for a 5 x 2 M.
+  const Eigen::Index m = measurement_matrix_.rows();
+  const Eigen::Index n = measurement_matrix_.cols();
+  for (Eigen::Index j = 0; j < m; ++j) y(j) = g(j) + w(j);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double* column = measurement_matrix_.data() + i * m;
+    const double p_i = p(i);
+    for (Eigen::Index j = 0; j < m; ++j) y(j) += column[j] * p_i;
+  }
   if (noisy_) {
     for (Eigen::Index i = 0; i < y.size(); ++i) y(i) += noise_sigma_(i) * normal_(rng_);
   }

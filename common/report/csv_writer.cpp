@@ -13,7 +13,7 @@ constexpr std::size_t kMaxNumberChars = 32;
 std::string run_csv_header(Eigen::Index radiators, Eigen::Index axes) {
   std::string h = "t";
   auto group = [&h](const char* name, Eigen::Index count) {
-    for (Eigen::Index i = 1; i <= count; ++i) h += "," + std::string(name) + std::to_string(i);
+    for (Eigen::Index i = 1; i <= count; ++i) h.append(",").append(name).append(std::to_string(i));
   };
   group("w", radiators);
   group("y", radiators);

@@ -171,7 +171,10 @@ Eigen::VectorXd parse_disturbance(const std::string& text, std::size_t index,
   const auto m = profile.radiator_count();
   if (static_cast<Eigen::Index>(values.size()) != m) {
     std::string names;
-    for (Eigen::Index i = 0; i < m; ++i) names += (i ? "," : "") + radiator_name(profile, i);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (i > 0) names += ',';
+      names += radiator_name(profile, i);
+    }
     throw ArgumentError(argument + ": " + std::to_string(values.size()) +
                         " entries, but profile " + profile.name + " has " + std::to_string(m) +
                         " radiators (" + names + "): give one value per radiator");
