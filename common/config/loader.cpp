@@ -224,8 +224,7 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
   top.finish();
 
   try {
-    control::require_full_column_rank(p.measurement_matrix,
-                                      "measurement matrix M (rows radiator[*].measurement_row)");
+    control::require_full_column_rank(p.measurement_matrix, "measurement matrix M");
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source, "radiator[*].measurement_row", "", e.what());
   }

@@ -77,7 +77,7 @@ std::string TableReader::key_path(std::string_view key) const {
 void TableReader::fail(std::string_view key, const toml::node* at, const std::string& reason) const {
   int line = 0;
   int column = 0;
-  position_of(at, line, column);
+  position_of(at != nullptr ? at : &table_, line, column);  // a missing key: its table
   throw ConfigError(file_, key_path(key), at != nullptr ? value_text(*at) : std::string(), reason,
                     line, column);
 }

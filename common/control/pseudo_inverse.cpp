@@ -46,8 +46,11 @@ PseudoInverse require_full_column_rank(const Eigen::MatrixXd& measurement_matrix
   if (out.rank < n) {
     std::ostringstream msg;
     msg << what << " (" << m << "x" << n << ") does not have full column rank: numerical rank "
-        << out.rank << " < " << n << " axes, singular values [" << out.singular_values.transpose()
-        << "]; the axes' columns are linearly dependent, so M^+ does not exist";
+        << out.rank << " < " << n << " axes, singular values [";
+    for (Eigen::Index i = 0; i < out.singular_values.size(); ++i) {
+      msg << (i ? ", " : "") << out.singular_values(i);
+    }
+    msg << "]; the axes' columns are linearly dependent, so M^+ does not exist";
     throw std::invalid_argument(msg.str());
   }
   return out;
