@@ -3,15 +3,20 @@ if(MAO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 
-  # mao_add_test(<name> LABEL <label> SOURCES <files...> LIBS <libs...>)
+  # mao_add_test(<name> LABEL <label> [SERIAL] SOURCES <files...> LIBS <libs...>)
+  # SERIAL: timing-sensitive, never run beside other tests.
   function(mao_add_test name)
-    cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(T "SERIAL" "LABEL" "SOURCES;LIBS" ${ARGN})
+    set(serial FALSE)
+    if(T_SERIAL)
+      set(serial TRUE)
+    endif()
     add_executable(${name} ${T_SOURCES})
     target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
       MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       MAO_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300
+    gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300 RUN_SERIAL ${serial}
                          DISCOVERY_TIMEOUT 60)
   endfunction()
 
@@ -38,6 +43,13 @@ if(MAO_BUILD_TESTS)
   mao_add_test(loop_analysis_test LABEL unit SOURCES unit/loop_analysis_test.cpp LIBS mao_analysis mao_control)
   mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
   add_dependencies(tools_test mao_sim_cli mao_analyze)
+
+  # The distributed system: services as processes on the loopback DDS configuration.
+  mao_add_test(services_test LABEL integration SERIAL
+    SOURCES integration/services_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

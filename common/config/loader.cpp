@@ -478,6 +478,13 @@ scenario::Scenario load_scenario(const std::string& name_or_path,
   return parse_scenario(t.text, t.source, profile);
 }
 
+double metres_per_unit(const std::string& length_unit) {
+  if (length_unit == "arbitrary") return 1.0;
+  const double m = unit_in_metres(length_unit);
+  if (m == 0.0) throw ConfigError("", "length_unit", "\"" + length_unit + "\"", "unknown length unit");
+  return m;
+}
+
 std::vector<std::string> embedded_profile_names() {
   std::vector<std::string> out;
   for (const auto& f : detail::embedded_profiles()) out.emplace_back(f.name);

@@ -26,6 +26,10 @@ scenario::Scenario load_scenario(const std::string& name_or_path,
 scenario::Scenario parse_scenario(const std::string& text, const std::string& source,
                                   const control::TelescopeProfile& profile);
 
+// Metres per unit of a profile's length unit; "arbitrary" travels on DDS as
+// metres (factor 1). Throws ConfigError for an unknown unit.
+double metres_per_unit(const std::string& length_unit);
+
 std::vector<std::string> embedded_profile_names();
 std::vector<std::string> embedded_scenario_names();
 

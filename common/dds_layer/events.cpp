@@ -1,0 +1,73 @@
+#include "dds_layer/events.hpp"
+
+namespace mao::dds_layer {
+
+namespace {
+// Posts a call of `handler` (a member of an Events object that outlives the
+// io_context's run loop) with the status value copied; no std::function copy.
+template <class Handler, class... Args>
+void post_if(boost::asio::io_context& io, const Handler& handler, Args... args) {
+  if (handler) boost::asio::post(io, [&handler, args...] { handler(args...); });
+}
+}  // namespace
+
+ReaderEvents::ReaderEvents(boost::asio::io_context& io, ReaderHandlers handlers)
+    : io_(io), handlers_(std::move(handlers)), listener_(dds_create_listener(this)) {
+  if (handlers_.on_data) dds_lset_data_available(listener_, &ReaderEvents::data_available);
+  if (handlers_.on_deadline_missed) {
+    dds_lset_requested_deadline_missed(listener_, &ReaderEvents::deadline_missed);
+  }
+  // Incompatible QoS is always reported: a silent mismatch is a defect.
+  dds_lset_requested_incompatible_qos(listener_, &ReaderEvents::incompatible);
+  if (handlers_.on_matched) dds_lset_subscription_matched(listener_, &ReaderEvents::matched);
+  if (handlers_.on_liveliness) dds_lset_liveliness_changed(listener_, &ReaderEvents::liveliness);
+}
+
+ReaderEvents::~ReaderEvents() { dds_delete_listener(listener_); }
+
+void ReaderEvents::data_available(dds_entity_t, void* self) {
+  auto* e = static_cast<ReaderEvents*>(self);
+  post_if(e->io_, e->handlers_.on_data);
+}
+void ReaderEvents::deadline_missed(dds_entity_t, dds_requested_deadline_missed_status_t s, void* self) {
+  auto* e = static_cast<ReaderEvents*>(self);
+  post_if(e->io_, e->handlers_.on_deadline_missed, s.total_count);
+}
+void ReaderEvents::incompatible(dds_entity_t, dds_requested_incompatible_qos_status_t s, void* self) {
+  auto* e = static_cast<ReaderEvents*>(self);
+  post_if(e->io_, e->handlers_.on_incompatible_qos, s.last_policy_id);
+}
+void ReaderEvents::matched(dds_entity_t, dds_subscription_matched_status_t s, void* self) {
+  auto* e = static_cast<ReaderEvents*>(self);
+  post_if(e->io_, e->handlers_.on_matched, s.current_count);
+}
+void ReaderEvents::liveliness(dds_entity_t, dds_liveliness_changed_status_t s, void* self) {
+  auto* e = static_cast<ReaderEvents*>(self);
+  post_if(e->io_, e->handlers_.on_liveliness, static_cast<std::uint32_t>(s.alive_count));
+}
+
+WriterEvents::WriterEvents(boost::asio::io_context& io, WriterHandlers handlers)
+    : io_(io), handlers_(std::move(handlers)), listener_(dds_create_listener(this)) {
+  if (handlers_.on_deadline_missed) {
+    dds_lset_offered_deadline_missed(listener_, &WriterEvents::deadline_missed);
+  }
+  dds_lset_offered_incompatible_qos(listener_, &WriterEvents::incompatible);
+  if (handlers_.on_matched) dds_lset_publication_matched(listener_, &WriterEvents::matched);
+}
+
+WriterEvents::~WriterEvents() { dds_delete_listener(listener_); }
+
+void WriterEvents::deadline_missed(dds_entity_t, dds_offered_deadline_missed_status_t s, void* self) {
+  auto* e = static_cast<WriterEvents*>(self);
+  post_if(e->io_, e->handlers_.on_deadline_missed, s.total_count);
+}
+void WriterEvents::incompatible(dds_entity_t, dds_offered_incompatible_qos_status_t s, void* self) {
+  auto* e = static_cast<WriterEvents*>(self);
+  post_if(e->io_, e->handlers_.on_incompatible_qos, s.last_policy_id);
+}
+void WriterEvents::matched(dds_entity_t, dds_publication_matched_status_t s, void* self) {
+  auto* e = static_cast<WriterEvents*>(self);
+  post_if(e->io_, e->handlers_.on_matched, s.current_count);
+}
+
+}  // namespace mao::dds_layer

@@ -1,0 +1,235 @@
+#include "service/service_shell.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include <boost/asio/post.hpp>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+
+#include "config/loader.hpp"
+#include "dds_layer/domain.hpp"
+#include "dds_layer/topics.hpp"
+
+namespace mao::service {
+
+namespace {
+
+mao_msg_LifecycleState to_wire(State s) {
+  switch (s) {
+    case State::kStandby: return mao_msg_STATE_STANDBY;
+    case State::kEnabled: return mao_msg_STATE_ENABLED;
+    case State::kFault: return mao_msg_STATE_FAULT;
+    case State::kShutdown: return mao_msg_STATE_SHUTDOWN;
+  }
+  return mao_msg_STATE_FAULT;
+}
+
+dds_layer::Participant make_participant(const ShellOptions& o, spdlog::logger& log) {
+  if (o.domain_id < 0 || o.domain_id > 230) {
+    throw std::invalid_argument("--domain " + std::to_string(o.domain_id) + ": must be 0..230");
+  }
+  const auto domain = static_cast<dds_domainid_t>(o.domain_id);
+  log.info("{}", dds_layer::configure_domain(domain, o.dds_config));
+  return dds_layer::Participant(domain);
+}
+
+std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
+  auto logger = spdlog::stderr_color_mt("mao-" + o.component);
+  const auto level = spdlog::level::from_str(o.log_level);
+  if (level == spdlog::level::off && o.log_level != "off") {
+    throw std::invalid_argument("--log-level " + o.log_level +
+                                ": must be trace, debug, info, warn, error, critical or off");
+  }
+  logger->set_level(level);
+  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ [%n] %v");
+  return logger;
+}
+
+}  // namespace
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void add_shell_options(CLI::App& app, ShellOptions& o) {
+  app.add_option("--telescope", o.telescope_id, "telescope id (DDS key)")->capture_default_str();
+  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
+  app.add_option("--dds-config", o.dds_config,
+                 "Cyclone DDS XML configuration file (default: CYCLONEDDS_URI, else the built-in "
+                 "loopback-only configuration)");
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
+  app.add_option("--heartbeat", o.heartbeat_s, "status heartbeat period, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 60.0));
+  app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
+}
+
+void add_profile_options(CLI::App& app, ProfileOptions& o) {
+  app.add_option("--profile", o.profile, "telescope profile: embedded name or .toml path")->capture_default_str();
+  app.add_option("--sample-interval", o.sample_interval_s,
+                 "loop period T, s: the EPL interval all deadlines follow (default: the profile's)");
+}
+
+control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
+  auto profile = config::load_profile(o.profile);
+  if (o.sample_interval_s != 0.0) {
+    if (!std::isfinite(o.sample_interval_s) || o.sample_interval_s <= 0.0) {
+      throw std::invalid_argument("--sample-interval " + std::to_string(o.sample_interval_s) + ": must be > 0");
+    }
+    profile.sample_interval_s = o.sample_interval_s;
+  }
+  return profile;
+}
+
+ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
+    : io_(io),
+      options_(std::move(options)),
+      log_(make_logger(options_)),
+      participant_(make_participant(options_, *log_)),
+      status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
+      command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
+      ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
+      status_writer_(participant_, status_topic_,
+                     dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get()),
+      ack_writer_(participant_, ack_topic_,
+                  dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()),
+      command_events_(io_, {.on_data = [this] { on_operator_commands(); },
+                            .on_deadline_missed = {},
+                            .on_incompatible_qos =
+                                [this](std::uint32_t policy) {
+                                  log_->error("operator command reader: incompatible QoS (policy {})", policy);
+                                },
+                            .on_matched = {},
+                            .on_liveliness = {}}),
+      command_reader_(participant_, command_topic_,
+                      dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get(),
+                      command_events_.listener()),
+      heartbeat_timer_(io_),
+      signals_(io_, SIGINT, SIGTERM) {
+  signals_.async_wait([this](const boost::system::error_code& ec, int signal) {
+    if (ec) return;
+    log_->info("signal {}: stopping", signal);
+    stop();
+  });
+  if (options_.start_enabled) lifecycle_.enable();
+  log_->info("{} for telescope {} in {}", options_.component, options_.telescope_id,
+             to_string(lifecycle_.state()));
+  boost::asio::post(io_, [this] { heartbeat(); });
+}
+
+ServiceShell::~ServiceShell() = default;
+
+void ServiceShell::stop() {
+  if (lifecycle_.state() != State::kShutdown) {
+    const State from = lifecycle_.state();
+    lifecycle_.shutdown();
+    transition(from);
+  }
+  heartbeat_timer_.cancel();
+  signals_.cancel();
+  io_.stop();
+}
+
+int ServiceShell::run() {
+  io_.run();
+  return exit_code_;
+}
+
+void ServiceShell::heartbeat() {
+  publish_status();
+  heartbeat_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.heartbeat_s)));
+  heartbeat_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) heartbeat();
+  });
+}
+
+void ServiceShell::publish_status() {
+  mao_msg_ComponentStatus s{};
+  copy_name(s.telescope_id, options_.telescope_id);
+  copy_name(s.component, options_.component);
+  s.sequence_number = ++status_sequence_;
+  s.source_time_ns = now_ns();
+  s.state = to_wire(lifecycle_.state());
+  copy_name(s.reason, counters_.input_late ? late_reason_ : lifecycle_.reason());
+  s.input_late = counters_.input_late;
+  s.deadline_misses = counters_.deadline_misses;
+  s.samples_in = counters_.samples_in;
+  s.samples_out = counters_.samples_out;
+  s.rejected = counters_.rejected;
+  if (detail_) copy_name(s.detail, detail_());
+  if (status_writer_.write(s) < 0) log_->warn("status write failed");
+}
+
+void ServiceShell::transition(State from) {
+  const State to = lifecycle_.state();
+  log_->info("{} -> {}: {}", to_string(from), to_string(to), lifecycle_.reason());
+  if (state_hook_ && from != to) state_hook_(from, to);
+  publish_status();
+}
+
+void ServiceShell::fault(const std::string& reason) {
+  const State from = lifecycle_.state();
+  lifecycle_.fault(reason);
+  log_->error("FAULT: {}", reason);
+  transition(from);
+}
+
+void ServiceShell::set_input_late(bool late, const std::string& why) {
+  if (late == counters_.input_late) return;
+  counters_.input_late = late;
+  late_reason_ = why;
+  if (late) {
+    log_->warn("input late: {}", why);
+  } else {
+    log_->info("input resumed");
+  }
+  publish_status();
+}
+
+void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckResult result,
+                               const std::string& reason) {
+  mao_msg_OperatorAck ack{};
+  copy_name(ack.telescope_id, options_.telescope_id);
+  copy_name(ack.component, options_.component);
+  ack.command_id = cmd.command_id;
+  std::memcpy(ack.issuer, cmd.issuer, sizeof ack.issuer);
+  ack.result = result;
+  copy_name(ack.reason, reason);
+  if (ack_writer_.write(ack) < 0) log_->warn("ack write failed for command {}", cmd.command_id);
+}
+
+void ServiceShell::on_operator_commands() {
+  command_reader_.take_each([this](const mao_msg_OperatorCommand& cmd) {
+    const std::string target(cmd.component, strnlen(cmd.component, sizeof cmd.component));
+    const std::string telescope(cmd.telescope_id, strnlen(cmd.telescope_id, sizeof cmd.telescope_id));
+    if (telescope != options_.telescope_id || (target != options_.component && target != "*")) return;
+    log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind),
+               std::string(cmd.issuer, strnlen(cmd.issuer, sizeof cmd.issuer)));
+    acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
+    std::optional<CommandOutcome> outcome;
+    if (handler_) outcome = handler_(cmd);
+    if (!outcome) {
+      const State from = lifecycle_.state();
+      std::string refused;
+      switch (cmd.kind) {
+        case mao_msg_CMD_ENABLE: refused = lifecycle_.enable(); break;
+        case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
+        case mao_msg_CMD_RECOVER: refused = lifecycle_.recover(); break;
+        case mao_msg_CMD_STATUS: break;
+        default: refused = "not a command for the " + options_.component; break;
+      }
+      outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
+      if (refused.empty() && cmd.kind != mao_msg_CMD_STATUS) transition(from);
+      if (cmd.kind == mao_msg_CMD_STATUS) publish_status();
+    }
+    if (!outcome->ok) ++counters_.rejected;
+    acknowledge(cmd, outcome->ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED, outcome->reason);
+    log_->info("command {}: {} ({})", cmd.command_id, outcome->ok ? "completed" : "rejected", outcome->reason);
+  });
+}
+
+}  // namespace mao::service

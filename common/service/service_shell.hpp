@@ -1,0 +1,143 @@
+#pragma once
+// What every mao service shares: command-line options for DDS and logging,
+// the participant, the lifecycle with its status / heartbeat on "mao_status",
+// operator commands on "mao_operator_command" answered with acknowledgements
+// (ACCEPTED, then COMPLETED or REJECTED with the reason), and a clean stop on
+// SIGINT / SIGTERM. All of it runs on the one io_context thread.
+//
+// A service's main reads: parse options -> load and validate configuration
+// -> ServiceShell -> create its own readers / writers -> shell.run().
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
+#include "mao.h"
+#include "service/lifecycle.hpp"
+
+namespace mao::service {
+
+struct ShellOptions {
+  std::string component;             // "controller", "actuator", ...
+  std::string telescope_id = "nobeyama45m";
+  int domain_id = 0;
+  std::string dds_config;            // empty: CYCLONEDDS_URI, else the embedded loopback config
+  std::string log_level = "info";
+  double heartbeat_s = 0.5;
+  bool start_enabled = false;        // enable at start-up (simulations, tests)
+};
+
+// Adds --telescope, --domain, --dds-config, --log-level, --heartbeat, --enable.
+void add_shell_options(CLI::App& app, ShellOptions& options);
+
+// The telescope profile every service loads: --profile, and --sample-interval
+// to override the profile's loop period (from which every deadline follows:
+// EPL offered 1.25 T, requested 1.5 T; commands offered 1.5 T, requested 2 T).
+struct ProfileOptions {
+  std::string profile = "nobeyama45m-paper";
+  double sample_interval_s = 0.0;  // 0: the profile's
+};
+void add_profile_options(CLI::App& app, ProfileOptions& options);
+// Throws config::ConfigError / std::invalid_argument naming the bad value.
+control::TelescopeProfile load_service_profile(const ProfileOptions& options);
+
+struct Counters {
+  std::uint64_t samples_in = 0;
+  std::uint64_t samples_out = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t deadline_misses = 0;
+  bool input_late = false;
+};
+
+struct CommandOutcome {
+  bool ok = true;
+  std::string reason;  // what was done, or why refused
+};
+
+// Nanoseconds since the Unix epoch, now.
+std::int64_t now_ns();
+
+// Copies text into a fixed-size IDL string, truncating.
+template <std::size_t N>
+void copy_name(char (&dst)[N], const std::string& src) {
+  const std::size_t n = std::min(src.size(), N - 1);
+  src.copy(dst, n);
+  dst[n] = '\0';
+}
+
+class ServiceShell {
+ public:
+  using CommandHandler = std::function<std::optional<CommandOutcome>(const mao_msg_OperatorCommand&)>;
+  using StateHook = std::function<void(State from, State to)>;
+
+  ServiceShell(boost::asio::io_context& io, ShellOptions options);
+  ~ServiceShell();
+
+  boost::asio::io_context& io() noexcept { return io_; }
+  dds_layer::Participant& participant() noexcept { return participant_; }
+  spdlog::logger& log() noexcept { return *log_; }
+  const ShellOptions& options() const noexcept { return options_; }
+  Lifecycle& lifecycle() noexcept { return lifecycle_; }
+  Counters& counters() noexcept { return counters_; }
+
+  // Service-specific commands: return nullopt for kinds the service does not
+  // handle (the shell then handles lifecycle kinds or rejects).
+  void set_command_handler(CommandHandler handler) { handler_ = std::move(handler); }
+  // Called after every lifecycle transition.
+  void set_state_hook(StateHook hook) { state_hook_ = std::move(hook); }
+  // key=value text for ComponentStatus.detail.
+  void set_detail(std::function<std::string()> detail) { detail_ = std::move(detail); }
+
+  // Enters FAULT with a reason (logged, status published).
+  void fault(const std::string& reason);
+  // Sets input_late and publishes the change.
+  void set_input_late(bool late, const std::string& why);
+
+  void publish_status();
+  // Runs until SIGINT / SIGTERM or stop(); returns the process exit code.
+  int run();
+  void stop();
+
+ private:
+  void on_operator_commands();
+  void acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckResult result, const std::string& reason);
+  void heartbeat();
+  void transition(State from);
+
+  boost::asio::io_context& io_;
+  ShellOptions options_;
+  std::shared_ptr<spdlog::logger> log_;
+  Lifecycle lifecycle_;
+  Counters counters_;
+  CommandHandler handler_;
+  StateHook state_hook_;
+  std::function<std::string()> detail_;
+  std::uint64_t status_sequence_ = 0;
+  std::string late_reason_;
+
+  dds_layer::Participant participant_;
+  dds_layer::Topic status_topic_;
+  dds_layer::Topic command_topic_;
+  dds_layer::Topic ack_topic_;
+  dds_layer::Writer<mao_msg_ComponentStatus> status_writer_;
+  dds_layer::Writer<mao_msg_OperatorAck> ack_writer_;
+  dds_layer::ReaderEvents command_events_;
+  dds_layer::Reader<mao_msg_OperatorCommand> command_reader_;
+  boost::asio::steady_timer heartbeat_timer_;
+  boost::asio::signal_set signals_;
+  int exit_code_ = 0;
+};
+
+}  // namespace mao::service

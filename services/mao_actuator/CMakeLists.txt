@@ -1,0 +1,6 @@
+add_library(mao_actuator_service actuator_service.cpp)
+target_include_directories(mao_actuator_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mao_actuator_service PUBLIC mao_service mao_control mao_config)
+add_executable(mao_actuator main.cpp)
+set_target_properties(mao_actuator PROPERTIES OUTPUT_NAME mao-actuator)
+target_link_libraries(mao_actuator PRIVATE mao_actuator_service)

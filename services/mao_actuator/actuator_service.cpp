@@ -1,0 +1,173 @@
+#include "services/mao_actuator/actuator_service.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "config/loader.hpp"
+#include "dds_layer/topics.hpp"
+
+namespace mao::services {
+
+namespace {
+using dds_layer::QosProfile;
+using std::chrono::duration_cast;
+using std::chrono::nanoseconds;
+nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+
+ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
+  if (s.command_deadline_s == 0.0) s.command_deadline_s = 2.0 * p.sample_interval_s;
+  auto positive = [](double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0.0) {
+      throw std::invalid_argument(std::string(name) + " " + std::to_string(v) + ": must be > 0");
+    }
+  };
+  positive(s.drive_rate_hz, "--drive-rate");
+  positive(s.state_rate_hz, "--state-rate");
+  positive(s.command_deadline_s, "--command-deadline");
+  if (s.state_rate_hz > s.drive_rate_hz) {
+    throw std::invalid_argument("--state-rate " + std::to_string(s.state_rate_hz) +
+                                ": must not exceed --drive-rate " + std::to_string(s.drive_rate_hz));
+  }
+  return s;
+}
+}  // namespace
+
+ActuatorService::ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                                 ActuatorSettings settings, std::unique_ptr<DriveBackend> drive)
+    : shell_(shell),
+      profile_(profile),
+      settings_(validated(settings, profile)),
+      metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+      drive_(std::move(drive)),
+      limiter_(profile.travel_limit, profile.step_min, profile.step_max),
+      requested_(Eigen::VectorXd::Zero(profile.axis_count())),
+      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
+      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
+      command_events_(shell.io(),
+                      {.on_data = [this] { on_commands(); },
+                       .on_deadline_missed =
+                           [this](std::uint32_t total) {
+                             shell_.counters().deadline_misses = total;
+                             hold("commands late: DDS deadline missed, holding position");
+                           },
+                       .on_incompatible_qos =
+                           [this](std::uint32_t policy) {
+                             shell_.log().error("command reader: incompatible QoS with a writer (policy id {})", policy);
+                           },
+                       .on_matched = {},
+                       .on_liveliness = {}}),
+      command_reader_(shell.participant(), command_topic_,
+                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.command_deadline_s)).get(),
+                      command_events_.listener()),
+      state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
+      timer_(shell.io()) {
+  ticks_per_state_ = std::max(1, static_cast<int>(std::lround(settings_.drive_rate_hz / settings_.state_rate_hz)));
+  last_command_arrival_ = std::chrono::steady_clock::now();
+  shell_.set_state_hook([this](service::State, service::State to) {
+    if (to != service::State::kEnabled) hold(std::string("not ENABLED: holding position"));
+    last_command_arrival_ = std::chrono::steady_clock::now();
+  });
+  shell_.set_detail([this] { return detail(); });
+  shell_.log().info("actuator: {} axes, {}, drive {} Hz, state {} Hz, command deadline {} s",
+                    profile_.axis_count(), drive_->kind(), settings_.drive_rate_hz, settings_.state_rate_hz,
+                    settings_.command_deadline_s);
+  last_tick_ = next_tick_ = std::chrono::steady_clock::now();
+  tick();
+}
+
+std::string ActuatorService::detail() const {
+  std::ostringstream s;
+  const auto& c = limiter_.counts();
+  s << "holding=" << holding_ << " travel_clamped=" << c.travel_clamped << " step_clamped=" << c.step_clamped
+    << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
+  return s.str();
+}
+
+void ActuatorService::hold(const std::string& why) {
+  if (!holding_) shell_.log().warn("hold: {}", why);
+  holding_ = true;
+  limiter_.rebase(drive_->position());
+  drive_->set_target(limiter_.previous());
+  if (shell_.lifecycle().state() == service::State::kEnabled) shell_.set_input_late(true, why);
+}
+
+void ActuatorService::on_commands() {
+  command_reader_.take_each([this](const mao_msg_SubreflectorCommand& c) {
+    if (std::string(c.telescope_id, strnlen(c.telescope_id, sizeof c.telescope_id)) !=
+        shell_.options().telescope_id) {
+      return;
+    }
+    auto& counters = shell_.counters();
+    ++counters.samples_in;
+    const Eigen::Index n = profile_.axis_count();
+    bool ok = c.axis_count == n && c.sequence_number > last_command_sequence_;
+    for (Eigen::Index i = 0; ok && i < n; ++i) ok = std::isfinite(c.u_m[i]);
+    if (!ok) {
+      ++counters.rejected;
+      shell_.log().warn("command {} refused: {} axes (expected {}), not newer than {}, or not finite",
+                        c.sequence_number, c.axis_count, n, last_command_sequence_);
+      return;
+    }
+    if (shell_.lifecycle().state() != service::State::kEnabled) return;  // STANDBY / FAULT: ignored
+    for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
+    if (holding_) {
+      holding_ = false;
+      limiter_.rebase(drive_->position());
+      shell_.set_input_late(false, "");
+    }
+    drive_->set_target(limiter_.apply(requested_));
+    last_command_sequence_ = c.sequence_number;
+    last_epl_sequence_ = c.epl_sequence;
+    last_applied_ns_ = service::now_ns();
+    last_command_arrival_ = std::chrono::steady_clock::now();
+    publish_state(last_applied_ns_);
+  });
+}
+
+void ActuatorService::tick() {
+  const auto now = std::chrono::steady_clock::now();
+  drive_->advance(std::chrono::duration<double>(now - last_tick_).count());
+  last_tick_ = now;
+  if (!holding_ && std::chrono::duration<double>(now - last_command_arrival_).count() > settings_.command_deadline_s) {
+    std::ostringstream why;
+    why << "commands late: none for "
+        << std::lround(std::chrono::duration<double>(now - last_command_arrival_).count() * 1e3) << " ms (deadline "
+        << std::lround(settings_.command_deadline_s * 1e3) << " ms), holding position";
+    hold(why.str());
+  }
+  if (++tick_count_ >= ticks_per_state_) {
+    tick_count_ = 0;
+    publish_state(service::now_ns());
+  }
+  next_tick_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.drive_rate_hz));
+  if (next_tick_ < now) next_tick_ = now;  // fell behind: do not try to catch up in a burst
+  timer_.expires_at(next_tick_);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) tick();
+  });
+}
+
+void ActuatorService::publish_state(std::int64_t now) {
+  mao_msg_SubreflectorState s{};
+  service::copy_name(s.telescope_id, shell_.options().telescope_id);
+  s.sequence_number = ++state_sequence_;
+  s.source_time_ns = now;
+  s.command_sequence = last_command_sequence_;
+  s.epl_sequence = last_epl_sequence_;
+  s.command_applied_time_ns = last_applied_ns_;
+  s.axis_count = static_cast<std::uint16_t>(profile_.axis_count());
+  const auto& p = drive_->position();
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    s.p_m[i] = p(i) * metres_per_unit_;
+    s.target_m[i] = limiter_.previous()(i) * metres_per_unit_;
+  }
+  s.holding = holding_;
+  if (state_writer_.write(s) < 0) {
+    shell_.log().warn("state write failed");
+  } else {
+    ++shell_.counters().samples_out;
+  }
+}
+
+}  // namespace mao::services

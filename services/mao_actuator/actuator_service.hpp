@@ -1,0 +1,66 @@
+#pragma once
+// The subreflector actuator service: applies the controller's commands to a
+// drive backend (here the simulated first-order drive, integrated in real
+// time at its own rate), enforcing the travel and step limits itself, and
+// publishes the drive state. When commands stop (application watchdog, and
+// Cyclone's requested-deadline-missed) or the service is not ENABLED, it
+// holds the current position and says so in its state and status.
+
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <memory>
+
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
+#include "mao.h"
+#include "service/service_shell.hpp"
+#include "services/mao_actuator/command_limiter.hpp"
+#include "services/mao_actuator/drive_backend.hpp"
+
+namespace mao::services {
+
+struct ActuatorSettings {
+  double drive_rate_hz = 1000.0;     // integration rate of the simulated drive
+  double state_rate_hz = 200.0;      // state publication rate (and on every command)
+  double command_deadline_s = 0.0;   // 0: 2 x the profile's sample interval
+};
+
+class ActuatorService {
+ public:
+  ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                  ActuatorSettings settings, std::unique_ptr<DriveBackend> drive);
+
+ private:
+  void on_commands();
+  void tick();
+  void hold(const std::string& why);
+  void publish_state(std::int64_t now);
+  std::string detail() const;
+
+  service::ServiceShell& shell_;
+  control::TelescopeProfile profile_;
+  ActuatorSettings settings_;
+  double metres_per_unit_;
+  std::unique_ptr<DriveBackend> drive_;
+  CommandLimiter limiter_;
+  Eigen::VectorXd requested_;
+  bool holding_ = true;
+  std::uint64_t last_command_sequence_ = 0;
+  std::uint64_t last_epl_sequence_ = 0;
+  std::int64_t last_applied_ns_ = 0;
+  std::chrono::steady_clock::time_point last_command_arrival_;
+  std::chrono::steady_clock::time_point next_tick_;
+  std::chrono::steady_clock::time_point last_tick_;
+  int ticks_per_state_ = 1;
+  int tick_count_ = 0;
+  std::uint64_t state_sequence_ = 0;
+
+  dds_layer::Topic command_topic_, state_topic_;
+  dds_layer::ReaderEvents command_events_;
+  dds_layer::Reader<mao_msg_SubreflectorCommand> command_reader_;
+  dds_layer::Writer<mao_msg_SubreflectorState> state_writer_;
+  boost::asio::steady_timer timer_;
+};
+
+}  // namespace mao::services

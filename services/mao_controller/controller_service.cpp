@@ -1,0 +1,327 @@
+#include "services/mao_controller/controller_service.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "config/loader.hpp"
+#include "dds_layer/topics.hpp"
+
+namespace mao::services {
+
+namespace {
+using dds_layer::QosProfile;
+using std::chrono::duration_cast;
+using std::chrono::nanoseconds;
+
+nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+
+std::string name_of(const char* fixed, std::size_t size) { return {fixed, strnlen(fixed, size)}; }
+
+ControllerSettings validated(ControllerSettings s, const control::TelescopeProfile& p) {
+  if (s.epl_deadline_s == 0.0) s.epl_deadline_s = 1.5 * p.sample_interval_s;
+  if (!std::isfinite(s.epl_deadline_s) || s.epl_deadline_s <= 0.0) {
+    throw std::invalid_argument("--epl-deadline " + std::to_string(s.epl_deadline_s) + ": must be > 0");
+  }
+  if (!std::isfinite(s.homology_max_age_s) || s.homology_max_age_s <= 0.0) {
+    throw std::invalid_argument("--homology-max-age " + std::to_string(s.homology_max_age_s) +
+                                ": must be > 0");
+  }
+  return s;
+}
+}  // namespace
+
+ControllerService::ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,
+                                     ControllerSettings settings)
+    : shell_(shell),
+      profile_(std::move(profile)),
+      settings_(validated(settings, profile_)),
+      metres_per_unit_(config::metres_per_unit(profile_.length_unit)),
+      core_(profile_.awpi_config()),
+      y_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      g_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      g_plus_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      epl_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
+      homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
+      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
+      telemetry_topic_(shell.participant(), mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
+      epl_events_(shell.io(),
+                  {.on_data = [this] { on_epl(); },
+                   .on_deadline_missed =
+                       [this](std::uint32_t total) {
+                         shell_.counters().deadline_misses = total;
+                         hold_for("EPL deadline missed (DDS)");
+                         shell_.set_input_late(true, "EPL samples late: DDS deadline missed, integrator frozen, command held");
+                       },
+                   .on_incompatible_qos =
+                       [this](std::uint32_t policy) {
+                         shell_.log().error("EPL reader: incompatible QoS with a writer (policy id {})", policy);
+                       },
+                   .on_matched = {},
+                   .on_liveliness = {}}),
+      homology_events_(shell.io(),
+                       {.on_data = [this] { on_homology(); },
+                        .on_deadline_missed = {},
+                        .on_incompatible_qos =
+                            [this](std::uint32_t policy) {
+                              shell_.log().error("homology reader: incompatible QoS (policy id {})", policy);
+                            },
+                        .on_matched = {},
+                        .on_liveliness = {}}),
+      command_events_(shell.io(),
+                      {.on_deadline_missed = {},
+                       .on_incompatible_qos =
+                           [this](std::uint32_t policy) {
+                             shell_.log().error("command writer: incompatible QoS with a reader (policy id {})", policy);
+                           },
+                       .on_matched = {}}),
+      epl_reader_(shell.participant(), epl_topic_,
+                  dds_layer::make_qos(QosProfile::kSensorStream, seconds_ns(settings_.epl_deadline_s)).get(),
+                  epl_events_.listener()),
+      homology_reader_(shell.participant(), homology_topic_,
+                       dds_layer::make_qos(QosProfile::kSensorStream).get(), homology_events_.listener()),
+      command_writer_(shell.participant(), command_topic_,
+                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.epl_deadline_s)).get(),
+                      command_events_.listener()),
+      telemetry_writer_(shell.participant(), telemetry_topic_,
+                        dds_layer::make_qos(QosProfile::kSensorStream).get()),
+      watchdog_timer_(shell.io()) {
+  if (shell_.lifecycle().state() != service::State::kEnabled) core_.hold();
+  last_epl_arrival_ = std::chrono::steady_clock::now();
+  shell_.set_state_hook([this](service::State, service::State to) {
+    if (to == service::State::kEnabled) {
+      last_epl_arrival_ = std::chrono::steady_clock::now();
+      core_.release();
+    } else {
+      core_.hold();
+    }
+  });
+  shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
+  shell_.set_detail([this] { return detail(); });
+  shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s{}",
+                    profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),
+                    settings_.epl_deadline_s, settings_.homology_max_age_s,
+                    settings_.dry_run ? ", DRY RUN" : "");
+  watchdog();
+}
+
+std::string ControllerService::detail() const {
+  std::ostringstream s;
+  s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop") << " holding=" << core_.holding()
+    << " k_i=" << core_.gains().integral.transpose() << " k_p=" << core_.gains().proportional.transpose();
+  if (!hold_reason_.empty()) s << " hold=\"" << hold_reason_ << "\"";
+  return s.str();
+}
+
+void ControllerService::hold_for(const std::string& why) {
+  if (hold_reason_.empty()) hold_reason_ = why;
+  core_.hold();
+}
+
+void ControllerService::watchdog() {
+  if (shell_.lifecycle().state() == service::State::kEnabled) {
+    const auto silent = std::chrono::steady_clock::now() - last_epl_arrival_;
+    const double silent_s = std::chrono::duration<double>(silent).count();
+    if (silent_s > settings_.epl_deadline_s && !shell_.counters().input_late) {
+      core_.hold();
+      std::ostringstream why;
+      why << "EPL samples late: none for " << std::lround(silent_s * 1e3) << " ms (deadline "
+          << std::lround(settings_.epl_deadline_s * 1e3) << " ms), integrator frozen, command held";
+      shell_.set_input_late(true, why.str());
+    }
+  }
+  watchdog_timer_.expires_after(seconds_ns(std::min(settings_.epl_deadline_s / 12.0, 0.05)));
+  watchdog_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) watchdog();
+  });
+}
+
+void ControllerService::on_homology() {
+  homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
+    if (name_of(h.telescope_id, sizeof h.telescope_id) != shell_.options().telescope_id) return;
+    if (h.radiator_count != profile_.radiator_count()) {
+      ++shell_.counters().rejected;
+      shell_.log().warn("homology correction with {} radiators refused (profile has {})", h.radiator_count,
+                        profile_.radiator_count());
+      return;
+    }
+    for (Eigen::Index i = 0; i < g_.size(); ++i) {
+      if (!std::isfinite(h.g_m[i])) {
+        ++shell_.counters().rejected;
+        shell_.log().warn("homology correction with a non-finite value refused");
+        return;
+      }
+    }
+    for (Eigen::Index i = 0; i < g_.size(); ++i) g_(i) = h.g_m[i] / metres_per_unit_;
+    homology_time_ns_ = h.source_time_ns;
+    have_homology_ = true;
+  });
+}
+
+void ControllerService::on_epl() {
+  epl_reader_.take_each([this](const mao_msg_EplMeasurement& epl) { handle(epl); });
+}
+
+void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
+  if (name_of(epl.telescope_id, sizeof epl.telescope_id) != shell_.options().telescope_id) return;
+  auto& counters = shell_.counters();
+  ++counters.samples_in;
+  const Eigen::Index m = profile_.radiator_count();
+  if (epl.radiator_count != m) {
+    ++counters.rejected;
+    shell_.log().warn("EPL sample {} with {} radiators refused (profile has {})", epl.sequence_number,
+                      epl.radiator_count, m);
+    return;
+  }
+  if (previous_epl_time_ns_ != 0 && epl.source_time_ns <= previous_epl_time_ns_) {
+    ++counters.rejected;
+    shell_.log().warn("EPL sample {} is not newer than the previous one: refused", epl.sequence_number);
+    return;
+  }
+  last_epl_arrival_ = std::chrono::steady_clock::now();
+  if (counters.input_late) shell_.set_input_late(false, "");
+
+  hold_reason_.clear();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    y_(i) = epl.epl_m[i] / metres_per_unit_;
+    if (!epl.valid[i]) hold_for("radiator " + profile_.radiator_names[static_cast<std::size_t>(i)] + " invalid");
+  }
+  if (!have_homology_) {
+    hold_for("no homology correction yet");
+  } else if (std::abs(static_cast<double>(epl.source_time_ns - homology_time_ns_)) * 1e-9 >
+             settings_.homology_max_age_s) {
+    hold_for("homology correction stale");
+  }
+  const bool enabled = shell_.lifecycle().state() == service::State::kEnabled;
+  if (enabled && hold_reason_.empty()) {
+    core_.release();
+  } else {
+    core_.hold();
+  }
+  const double h =
+      previous_epl_time_ns_ == 0 ? 0.0 : static_cast<double>(epl.source_time_ns - previous_epl_time_ns_) * 1e-9;
+  previous_epl_time_ns_ = epl.source_time_ns;
+  g_plus_offset_ = g_ + epl_offset_;
+  const auto& r = core_.step(y_, g_plus_offset_, h);
+  if (r.status == control::StepStatus::kRejectedInput || r.status == control::StepStatus::kRejectedInterval) {
+    ++counters.rejected;
+    shell_.log().warn("EPL sample {} refused by the controller core: {}", epl.sequence_number,
+                      control::to_string(r.status));
+    return;
+  }
+  mao_msg_ControllerMode mode = mao_msg_MODE_STANDBY;
+  const auto state = shell_.lifecycle().state();
+  if (state == service::State::kFault) {
+    mode = mao_msg_MODE_FAULT;
+  } else if (enabled) {
+    mode = r.status == control::StepStatus::kHeld ? mao_msg_MODE_HOLD
+                                                   : (settings_.dry_run ? mao_msg_MODE_DRY_RUN : mao_msg_MODE_CLOSED_LOOP);
+  }
+  publish(epl, r, mode);
+}
+
+void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control::AwpiStepResult& r,
+                                mao_msg_ControllerMode mode) {
+  const Eigen::Index m = profile_.radiator_count();
+  const Eigen::Index n = profile_.axis_count();
+  const double k = metres_per_unit_;
+  if (mode == mao_msg_MODE_CLOSED_LOOP) {
+    mao_msg_SubreflectorCommand c{};
+    std::memcpy(c.telescope_id, epl.telescope_id, sizeof c.telescope_id);
+    c.sequence_number = ++command_sequence_;
+    c.source_time_ns = epl.source_time_ns;
+    c.epl_sequence = epl.sequence_number;
+    c.axis_count = static_cast<std::uint16_t>(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      c.u_m[i] = r.u(i) * k;
+      c.u_tilde_m[i] = r.u_tilde(i) * k;
+      c.saturated[i] = r.saturation(i) > 0 ? 1 : (r.saturation(i) < 0 ? 2 : 0);
+    }
+    if (command_writer_.write(c) < 0) {
+      shell_.log().warn("command write failed");
+    } else {
+      ++shell_.counters().samples_out;
+    }
+  }
+  mao_msg_ControllerTelemetry t{};
+  std::memcpy(t.telescope_id, epl.telescope_id, sizeof t.telescope_id);
+  t.sequence_number = ++telemetry_sequence_;
+  t.source_time_ns = epl.source_time_ns;
+  t.epl_sequence = epl.sequence_number;
+  t.mode = mode;
+  t.interval_s = r.interval_s;
+  t.radiator_count = static_cast<std::uint16_t>(m);
+  t.axis_count = static_cast<std::uint16_t>(n);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    t.q_hat_m[i] = r.q_hat(i) * k;
+    t.g_m[i] = g_(i) * k;
+    t.epl_offset_m[i] = epl_offset_(i) * k;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    t.xi_hat_m[i] = r.xi_hat(i) * k;
+    t.v_m_s[i] = r.v(i) * k;
+    t.u_tilde_m[i] = r.u_tilde(i) * k;
+    t.u_m[i] = r.u(i) * k;
+  }
+  if (telemetry_writer_.write(t) < 0) shell_.log().warn("telemetry write failed");
+}
+
+std::optional<service::CommandOutcome> ControllerService::on_command(const mao_msg_OperatorCommand& cmd) {
+  const Eigen::Index m = profile_.radiator_count();
+  const Eigen::Index n = profile_.axis_count();
+  switch (cmd.kind) {
+    case mao_msg_CMD_SET_GAINS: {
+      if (cmd.value_count != 2 * n) {
+        return service::CommandOutcome{false, "set gains needs " + std::to_string(2 * n) +
+                                                  " values (k_i per axis, then k_p per axis), got " +
+                                                  std::to_string(cmd.value_count)};
+      }
+      control::AwpiGains gains;
+      gains.integral = Eigen::Map<const Eigen::VectorXd>(cmd.values, n);
+      gains.proportional = Eigen::Map<const Eigen::VectorXd>(cmd.values + n, n);
+      try {
+        core_.set_gains(gains);
+      } catch (const std::invalid_argument& e) {
+        return service::CommandOutcome{false, e.what()};
+      }
+      std::ostringstream s;
+      s << "gains set (bumpless): k_i = [" << gains.integral.transpose() << "], k_p = ["
+        << gains.proportional.transpose() << "], k_a = 1/k_p";
+      return service::CommandOutcome{true, s.str()};
+    }
+    case mao_msg_CMD_SET_EPL_OFFSET: {
+      if (cmd.value_count != m) {
+        return service::CommandOutcome{false, "EPL offset needs " + std::to_string(m) +
+                                                  " values (one per radiator, m), got " +
+                                                  std::to_string(cmd.value_count)};
+      }
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (!std::isfinite(cmd.values[i])) {
+          return service::CommandOutcome{false, "EPL offset entry " + std::to_string(i) + " is not finite"};
+        }
+      }
+      for (Eigen::Index i = 0; i < m; ++i) epl_offset_(i) = cmd.values[i] / metres_per_unit_;
+      return service::CommandOutcome{true, "EPL offset set"};
+    }
+    case mao_msg_CMD_SET_DRY_RUN: {
+      if (cmd.value_count != 1 || (cmd.values[0] != 0.0 && cmd.values[0] != 1.0)) {
+        return service::CommandOutcome{false, "dry run needs one value, 1 (on) or 0 (off)"};
+      }
+      settings_.dry_run = cmd.values[0] == 1.0;
+      shell_.publish_status();
+      return service::CommandOutcome{true, settings_.dry_run ? "dry run on: no commands sent" : "dry run off: closed loop"};
+    }
+    case mao_msg_CMD_RESET:
+      if (shell_.lifecycle().state() == service::State::kEnabled && !settings_.dry_run) {
+        return service::CommandOutcome{false, "reset refused while ENABLED in closed loop: disable first"};
+      }
+      core_.reset();
+      core_.hold();
+      return service::CommandOutcome{true, "integrator reset to zero"};
+    default:
+      return std::nullopt;
+  }
+}
+
+}  // namespace mao::services

@@ -1,0 +1,75 @@
+#pragma once
+// The AWPI controller service: on each EPL sample it runs the core
+// AwpiController::step with the sample's own interval, using the homology
+// correction for that elevation (never one older than a bound) and the
+// operator's EPL offset, and publishes the subreflector command and the
+// telemetry.
+//
+// Late data is handled, not only logged: when EPL samples stop (application
+// watchdog, and Cyclone's requested-deadline-missed) or the homology
+// correction is stale, the integrator freezes and the last command is held;
+// the loop resumes on the next good sample without integrating the gap.
+// Modes: STANDBY (telemetry only), ENABLED closed loop, ENABLED dry run
+// (telemetry only, no command), FAULT.
+
+#include <Eigen/Dense>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <string>
+
+#include "control/awpi_controller.hpp"
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
+#include "mao.h"
+#include "service/service_shell.hpp"
+
+namespace mao::services {
+
+struct ControllerSettings {
+  double epl_deadline_s = 0.0;       // EPL must arrive within this; 0: 1.5 x the profile's interval
+  double homology_max_age_s = 5.0;   // |t_EPL - t_homology| bound
+  bool dry_run = false;
+};
+
+class ControllerService {
+ public:
+  ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,
+                    ControllerSettings settings);
+
+ private:
+  void on_epl();
+  void on_homology();
+  void handle(const mao_msg_EplMeasurement& epl);
+  void watchdog();
+  void hold_for(const std::string& why);
+  std::optional<service::CommandOutcome> on_command(const mao_msg_OperatorCommand& cmd);
+  void publish(const mao_msg_EplMeasurement& epl, const control::AwpiStepResult& r, mao_msg_ControllerMode mode);
+  std::string detail() const;
+
+  service::ServiceShell& shell_;
+  control::TelescopeProfile profile_;
+  ControllerSettings settings_;
+  double metres_per_unit_;
+  control::AwpiController core_;
+  Eigen::VectorXd y_, g_, g_plus_offset_, epl_offset_;  // profile units
+  std::int64_t homology_time_ns_ = 0;
+  bool have_homology_ = false;
+  std::int64_t previous_epl_time_ns_ = 0;
+  std::chrono::steady_clock::time_point last_epl_arrival_;
+  bool seen_epl_ = false;
+  std::string hold_reason_;
+  std::uint64_t command_sequence_ = 0;
+  std::uint64_t telemetry_sequence_ = 0;
+
+  dds_layer::Topic epl_topic_, homology_topic_, command_topic_, telemetry_topic_;
+  dds_layer::ReaderEvents epl_events_, homology_events_;
+  dds_layer::WriterEvents command_events_;
+  dds_layer::Reader<mao_msg_EplMeasurement> epl_reader_;
+  dds_layer::Reader<mao_msg_HomologyCorrection> homology_reader_;
+  dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer_;
+  dds_layer::Writer<mao_msg_ControllerTelemetry> telemetry_writer_;
+  boost::asio::steady_timer watchdog_timer_;
+};
+
+}  // namespace mao::services

@@ -1,0 +1,37 @@
+// mao-controller: the AWPI controller as a DDS service.
+#include <CLI/CLI.hpp>
+
+#include <boost/asio/io_context.hpp>
+#include <iostream>
+
+#include "config/loader.hpp"
+#include "services/mao_controller/controller_service.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mao-controller: AWPI controller service (EPL + homology in, subreflector command out)"};
+  mao::service::ShellOptions shell_options;
+  shell_options.component = "controller";
+  mao::services::ControllerSettings settings;
+  mao::service::ProfileOptions profile_options;
+  mao::service::add_profile_options(app, profile_options);
+  app.add_option("--epl-deadline", settings.epl_deadline_s,
+                 "EPL samples must arrive within this, s (default 1.5 x the profile's interval)");
+  app.add_option("--homology-max-age", settings.homology_max_age_s,
+                 "largest |t_EPL - t_homology| accepted, s")->capture_default_str();
+  app.add_flag("--dry-run", settings.dry_run, "compute and publish telemetry, send no command");
+  mao::service::add_shell_options(app, shell_options);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto profile = mao::service::load_service_profile(profile_options);
+    boost::asio::io_context io;
+    mao::service::ServiceShell shell(io, shell_options);
+    mao::services::ControllerService service(shell, profile, settings);
+    return shell.run();
+  } catch (const mao::config::ConfigError& e) {
+    std::cerr << "mao-controller: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mao-controller: " << e.what() << "\n";
+    return 2;
+  }
+}

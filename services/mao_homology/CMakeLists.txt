@@ -1,0 +1,6 @@
+add_library(mao_homology_service homology_service.cpp)
+target_include_directories(mao_homology_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mao_homology_service PUBLIC mao_service mao_control mao_config)
+add_executable(mao_homology main.cpp)
+set_target_properties(mao_homology PROPERTIES OUTPUT_NAME mao-homology)
+target_link_libraries(mao_homology PRIVATE mao_homology_service)

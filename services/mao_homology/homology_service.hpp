@@ -1,0 +1,32 @@
+#pragma once
+// The homology model service: follows the elevation and publishes g(gamma)
+// for each elevation sample, with the model's id and whether the elevation is
+// within the model's range.
+
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
+#include "mao.h"
+#include "service/service_shell.hpp"
+
+namespace mao::services {
+
+class HomologyService {
+ public:
+  HomologyService(service::ServiceShell& shell, const control::TelescopeProfile& profile);
+
+ private:
+  void on_elevation();
+
+  service::ServiceShell& shell_;
+  control::TelescopeProfile profile_;
+  double metres_per_unit_;
+  Eigen::VectorXd g_;
+  std::uint64_t sequence_ = 0;
+  dds_layer::Topic elevation_topic_, homology_topic_;
+  dds_layer::ReaderEvents elevation_events_;
+  dds_layer::Reader<mao_msg_Elevation> elevation_reader_;
+  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
+};
+
+}  // namespace mao::services

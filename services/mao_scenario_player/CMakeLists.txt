@@ -1,0 +1,6 @@
+add_library(mao_scenario_player_service scenario_player_service.cpp)
+target_include_directories(mao_scenario_player_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mao_scenario_player_service PUBLIC mao_service mao_scenario mao_config)
+add_executable(mao_scenario_player main.cpp)
+set_target_properties(mao_scenario_player PROPERTIES OUTPUT_NAME mao-scenario-player)
+target_link_libraries(mao_scenario_player PRIVATE mao_scenario_player_service)

@@ -1,0 +1,39 @@
+// mao-scenario-player: publishes a scenario's disturbance and elevation on DDS.
+#include <CLI/CLI.hpp>
+
+#include <boost/asio/io_context.hpp>
+#include <iostream>
+
+#include "config/loader.hpp"
+#include "services/mao_scenario_player/scenario_player_service.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mao-scenario-player: publishes a scenario file's disturbance and elevation"};
+  mao::service::ShellOptions shell_options;
+  shell_options.component = "scenario-player";
+  mao::services::ScenarioPlayerSettings settings;
+  mao::service::ProfileOptions profile_options;
+  std::string scenario_name = "paper";
+  mao::service::add_profile_options(app, profile_options);
+  app.add_option("--scenario", scenario_name, "scenario: embedded name or .toml path")->capture_default_str();
+  app.add_option("--rate", settings.rate_hz, "publication rate, Hz")->capture_default_str();
+  app.add_option("--speed", settings.speed, "scenario seconds per wall-clock second")->capture_default_str();
+  app.add_option("--start-delay", settings.start_delay_s, "wait before the scenario's t = 0, s")->capture_default_str();
+  app.add_flag("--loop", settings.loop, "start again at the end instead of exiting");
+  mao::service::add_shell_options(app, shell_options);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto profile = mao::service::load_service_profile(profile_options);
+    auto scenario = mao::config::load_scenario(scenario_name, profile);
+    boost::asio::io_context io;
+    mao::service::ServiceShell shell(io, shell_options);
+    mao::services::ScenarioPlayerService service(shell, profile, std::move(scenario), settings);
+    return shell.run();
+  } catch (const mao::config::ConfigError& e) {
+    std::cerr << "mao-scenario-player: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mao-scenario-player: " << e.what() << "\n";
+    return 2;
+  }
+}

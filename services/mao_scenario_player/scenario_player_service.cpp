@@ -1,0 +1,104 @@
+#include "services/mao_scenario_player/scenario_player_service.hpp"
+
+#include <cmath>
+
+#include "config/loader.hpp"
+#include "control/homology.hpp"
+#include "dds_layer/topics.hpp"
+
+namespace mao::services {
+
+namespace {
+using std::chrono::duration_cast;
+using std::chrono::nanoseconds;
+nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+
+ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
+  auto positive = [](double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0.0) throw std::invalid_argument(std::string(name) + " " + std::to_string(v) + ": must be > 0");
+  };
+  positive(s.rate_hz, "--rate");
+  positive(s.speed, "--speed");
+  if (!std::isfinite(s.start_delay_s) || s.start_delay_s < 0.0) {
+    throw std::invalid_argument("--start-delay " + std::to_string(s.start_delay_s) + ": must be >= 0");
+  }
+  return s;
+}
+}  // namespace
+
+ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                                             scenario::Scenario scenario, ScenarioPlayerSettings settings)
+    : shell_(shell),
+      metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+      scenario_(std::move(scenario)),
+      settings_(validated(settings)),
+      w_(Eigen::VectorXd::Zero(scenario_.radiator_count())),
+      disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
+      elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
+      disturbance_writer_(shell.participant(), disturbance_topic_,
+                          dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
+      elevation_writer_(shell.participant(), elevation_topic_,
+                        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
+      timer_(shell.io()) {
+  shell_.log().info("scenario {} ({} s), {} Hz, speed x{}, start in {} s{}", scenario_.name(), scenario_.duration_s(),
+                    settings_.rate_hz, settings_.speed, settings_.start_delay_s, settings_.loop ? ", looping" : "");
+  start_ = std::chrono::steady_clock::now() + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.start_delay_s));
+  next_ = start_;
+  shell_.set_detail([this] {
+    const double t = settings_.speed * std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return "scenario=" + scenario_.name() + " t=" + std::to_string(std::max(0.0, t));
+  });
+  timer_.expires_at(next_);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) tick();
+  });
+}
+
+void ScenarioPlayerService::tick() {
+  const auto now = std::chrono::steady_clock::now();
+  double t = settings_.speed * std::chrono::duration<double>(now - start_).count();
+  if (t > scenario_.duration_s()) {
+    if (settings_.loop) {
+      start_ = now;
+      t = 0.0;
+    } else {
+      t = scenario_.duration_s();
+    }
+  }
+  if (shell_.lifecycle().state() == service::State::kEnabled) {
+    const std::int64_t stamp = service::now_ns();
+    ++sequence_;
+    scenario_.disturbance(t, w_);
+    mao_msg_Disturbance d{};
+    service::copy_name(d.telescope_id, shell_.options().telescope_id);
+    d.sequence_number = sequence_;
+    d.source_time_ns = stamp;
+    d.scenario_time_s = t;
+    d.radiator_count = static_cast<std::uint16_t>(w_.size());
+    for (Eigen::Index i = 0; i < w_.size(); ++i) d.w_m[i] = w_(i) * metres_per_unit_;
+    mao_msg_Elevation e{};
+    service::copy_name(e.telescope_id, shell_.options().telescope_id);
+    e.sequence_number = sequence_;
+    e.source_time_ns = stamp;
+    e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t));
+    const bool ok = disturbance_writer_.write(d) >= 0 && elevation_writer_.write(e) >= 0;
+    if (ok) {
+      shell_.counters().samples_out += 2;
+    } else {
+      shell_.log().warn("scenario write failed");
+    }
+  }
+  if (!settings_.loop && t >= scenario_.duration_s()) {
+    shell_.log().info("scenario {} finished at t = {} s", scenario_.name(), t);
+    shell_.stop();
+    return;
+  }
+  next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));
+  if (next_ < now) next_ = now;
+  timer_.expires_at(next_);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) tick();
+  });
+}
+
+}  // namespace mao::services

@@ -1,0 +1,47 @@
+#pragma once
+// The scenario player: reads the batch simulator's scenario files and
+// publishes the disturbance w(t) and the elevation gamma(t) on the
+// scenario's clock (t = speed x wall time since the start), at its rate.
+// Fault injection for tests: a scenario that misbehaves is a file.
+
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "mao.h"
+#include "scenario/scenario.hpp"
+#include "service/service_shell.hpp"
+
+namespace mao::services {
+
+struct ScenarioPlayerSettings {
+  double rate_hz = 100.0;
+  double speed = 1.0;          // scenario seconds per wall-clock second
+  double start_delay_s = 0.0;  // wait before t = 0 (discovery)
+  bool loop = false;           // start again at the end, else stop the process
+};
+
+class ScenarioPlayerService {
+ public:
+  ScenarioPlayerService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                        scenario::Scenario scenario, ScenarioPlayerSettings settings);
+
+ private:
+  void tick();
+
+  service::ServiceShell& shell_;
+  double metres_per_unit_;
+  scenario::Scenario scenario_;
+  ScenarioPlayerSettings settings_;
+  Eigen::VectorXd w_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point next_;
+  std::uint64_t sequence_ = 0;
+  dds_layer::Topic disturbance_topic_, elevation_topic_;
+  dds_layer::Writer<mao_msg_Disturbance> disturbance_writer_;
+  dds_layer::Writer<mao_msg_Elevation> elevation_writer_;
+  boost::asio::steady_timer timer_;
+};
+
+}  // namespace mao::services

@@ -1,0 +1,6 @@
+add_library(mao_sensor_bridge_service sensor_bridge_service.cpp)
+target_include_directories(mao_sensor_bridge_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mao_sensor_bridge_service PUBLIC mao_service mao_control mao_config)
+add_executable(mao_sensor_bridge main.cpp)
+set_target_properties(mao_sensor_bridge PROPERTIES OUTPUT_NAME mao-sensor-bridge)
+target_link_libraries(mao_sensor_bridge PRIVATE mao_sensor_bridge_service)

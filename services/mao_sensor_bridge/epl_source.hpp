@@ -1,0 +1,63 @@
+#pragma once
+// The seam between the EPL sensor bridge and where EPL comes from. The
+// simulated source computes y = M p + g_true(gamma) + w + noise from the
+// actuator's published state, the elevation and the scenario's disturbance;
+// the correlator source (issue 4) will estimate EPL from VDIF spectra. Both
+// fill the same EplMeasurement, so the controller cannot tell them apart.
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
+
+#include "control/measurement_model.hpp"
+#include "control/telescope_profile.hpp"
+
+namespace mao::services {
+
+struct EplReading {
+  Eigen::VectorXd epl;     // m radiators, profile length unit
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> valid;
+  Eigen::VectorXd quality; // fit residual, profile unit (0 when simulated)
+};
+
+class EplSource {
+ public:
+  virtual ~EplSource() = default;
+  // Produces the EPL for the integration ending now. False: nothing this time.
+  virtual bool read(EplReading& out) = 0;
+  virtual const char* kind() const noexcept = 0;
+};
+
+// Inputs the simulated source follows (profile length unit, radians).
+struct WorldState {
+  Eigen::VectorXd p;  // drive position, n
+  Eigen::VectorXd w;  // disturbance, m
+  double elevation_rad = 0.0;
+};
+
+class SimulatedEplSource final : public EplSource {
+ public:
+  // `truth` supplies M and the true homology model; it may differ from the
+  // controller's profile (model error).
+  SimulatedEplSource(const control::TelescopeProfile& truth, Eigen::VectorXd noise_sigma, std::uint64_t seed,
+                     const WorldState& world)
+      : model_(truth.measurement_matrix, truth.homology, std::move(noise_sigma), seed),
+        world_(world),
+        g_(Eigen::VectorXd::Zero(truth.radiator_count())) {}
+
+  bool read(EplReading& out) override {
+    out.epl.resize(model_.radiator_count());
+    model_.measure(world_.p, world_.elevation_rad, world_.w, out.epl, g_);
+    out.valid.setConstant(model_.radiator_count(), true);
+    out.quality.setZero(model_.radiator_count());
+    return true;
+  }
+  const char* kind() const noexcept override { return "simulated"; }
+
+ private:
+  control::MeasurementModel model_;
+  const WorldState& world_;
+  Eigen::VectorXd g_;
+};
+
+}  // namespace mao::services

@@ -1,0 +1,134 @@
+#include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "config/loader.hpp"
+#include "control/homology.hpp"
+#include "dds_layer/topics.hpp"
+
+namespace mao::services {
+
+namespace {
+using dds_layer::QosProfile;
+using std::chrono::duration_cast;
+using std::chrono::nanoseconds;
+nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+
+SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeProfile& p) {
+  if (s.rate_hz == 0.0) s.rate_hz = 1.0 / p.sample_interval_s;
+  if (!std::isfinite(s.rate_hz) || s.rate_hz <= 0.0 || s.rate_hz > 10000.0) {
+    throw std::invalid_argument("--rate " + std::to_string(s.rate_hz) + ": must be in (0, 10000] Hz");
+  }
+  if (!std::isfinite(s.noise_sigma_m) || s.noise_sigma_m < 0.0) {
+    throw std::invalid_argument("--noise-sigma " + std::to_string(s.noise_sigma_m) + ": must be >= 0");
+  }
+  return s;
+}
+
+template <class T>
+bool ours(const T& sample, const std::string& telescope) {
+  return std::string(sample.telescope_id, strnlen(sample.telescope_id, sizeof sample.telescope_id)) == telescope;
+}
+}  // namespace
+
+SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                                         SensorBridgeSettings settings)
+    : shell_(shell),
+      profile_(profile),
+      settings_(validated(settings, profile)),
+      metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+      epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
+      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
+      elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
+      disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
+      epl_events_(shell.io(),
+                  {.on_deadline_missed = {},
+                   .on_incompatible_qos =
+                       [this](std::uint32_t policy) {
+                         shell_.log().error("EPL writer: incompatible QoS with a reader (policy id {})", policy);
+                       },
+                   .on_matched = {}}),
+      input_events_(shell.io(), {.on_data = [this] { on_inputs(); },
+                                 .on_deadline_missed = {},
+                                 .on_incompatible_qos = {},
+                                 .on_matched = {},
+                                 .on_liveliness = {}}),
+      epl_writer_(shell.participant(), epl_topic_,
+                  dds_layer::make_qos(QosProfile::kSensorStream, seconds_ns(1.25 * profile.sample_interval_s)).get(),
+                  epl_events_.listener()),
+      state_reader_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
+                    input_events_.listener()),
+      elevation_reader_(shell.participant(), elevation_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
+                        input_events_.listener()),
+      disturbance_reader_(shell.participant(), disturbance_topic_,
+                          dds_layer::make_qos(QosProfile::kSensorStream).get(), input_events_.listener()),
+      timer_(shell.io()) {
+  world_.p = Eigen::VectorXd::Zero(profile_.axis_count());
+  world_.w = Eigen::VectorXd::Zero(profile_.radiator_count());
+  world_.elevation_rad = control::deg_to_rad(45.0);
+  source_ = std::make_unique<SimulatedEplSource>(
+      profile_, Eigen::VectorXd::Constant(profile_.radiator_count(), settings_.noise_sigma_m / metres_per_unit_),
+      settings_.seed, world_);
+  reading_.epl = Eigen::VectorXd::Zero(profile_.radiator_count());
+  shell_.log().info("sensor bridge: {} source, {} Hz, noise {} m", source_->kind(), settings_.rate_hz,
+                    settings_.noise_sigma_m);
+  next_ = std::chrono::steady_clock::now();
+  publish();
+}
+
+void SensorBridgeService::on_inputs() {
+  const auto& telescope = shell_.options().telescope_id;
+  state_reader_.take_each([&](const mao_msg_SubreflectorState& s) {
+    if (!ours(s, telescope) || s.axis_count != profile_.axis_count()) return;
+    for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
+      if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
+    }
+  });
+  elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
+    if (ours(e, telescope) && std::isfinite(e.elevation_deg)) world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
+  });
+  disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
+    if (!ours(d, telescope) || d.radiator_count != profile_.radiator_count()) {
+      ++shell_.counters().rejected;
+      return;
+    }
+    for (Eigen::Index i = 0; i < world_.w.size(); ++i) {
+      if (std::isfinite(d.w_m[i])) world_.w(i) = d.w_m[i] / metres_per_unit_;
+    }
+  });
+}
+
+void SensorBridgeService::publish() {
+  // Inputs first, so the sample uses the newest state.
+  on_inputs();
+  if (shell_.lifecycle().state() == service::State::kEnabled && source_->read(reading_)) {
+    mao_msg_EplMeasurement e{};
+    service::copy_name(e.telescope_id, shell_.options().telescope_id);
+    e.sequence_number = ++sequence_;
+    e.source_time_ns = service::now_ns();
+    e.integration_s = previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(e.source_time_ns - previous_ns_) * 1e-9;
+    previous_ns_ = e.source_time_ns;
+    e.radiator_count = static_cast<std::uint16_t>(profile_.radiator_count());
+    for (Eigen::Index i = 0; i < reading_.epl.size(); ++i) {
+      e.epl_m[i] = reading_.epl(i) * metres_per_unit_;
+      e.valid[i] = reading_.valid(i);
+      e.quality[i] = reading_.quality(i) * metres_per_unit_;
+    }
+    service::copy_name(e.source, source_->kind());
+    if (epl_writer_.write(e) < 0) {
+      shell_.log().warn("EPL write failed");
+    } else {
+      ++shell_.counters().samples_out;
+    }
+  }
+  next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));
+  const auto now = std::chrono::steady_clock::now();
+  if (next_ < now) next_ = now;
+  timer_.expires_at(next_);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) publish();
+  });
+}
+
+}  // namespace mao::services

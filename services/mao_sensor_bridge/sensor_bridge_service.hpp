@@ -1,0 +1,55 @@
+#pragma once
+// The EPL sensor bridge: publishes the EPL measurement at its rate from a
+// pluggable EplSource. For the simulated source it follows the actuator's
+// state, the elevation and the scenario player's disturbance.
+
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <memory>
+
+#include "control/telescope_profile.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
+#include "mao.h"
+#include "service/service_shell.hpp"
+#include "services/mao_sensor_bridge/epl_source.hpp"
+
+namespace mao::services {
+
+struct SensorBridgeSettings {
+  double rate_hz = 0.0;  // 0: 1 / the profile's sample interval
+  double noise_sigma_m = 0.0;
+  std::uint64_t seed = 1;
+};
+
+class SensorBridgeService {
+ public:
+  SensorBridgeService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
+                      SensorBridgeSettings settings);
+
+ private:
+  void publish();
+  void on_inputs();
+
+  service::ServiceShell& shell_;
+  control::TelescopeProfile profile_;
+  SensorBridgeSettings settings_;
+  double metres_per_unit_;
+  WorldState world_;
+  std::unique_ptr<EplSource> source_;
+  EplReading reading_;
+  std::uint64_t sequence_ = 0;
+  std::int64_t previous_ns_ = 0;
+  std::chrono::steady_clock::time_point next_;
+
+  dds_layer::Topic epl_topic_, state_topic_, elevation_topic_, disturbance_topic_;
+  dds_layer::WriterEvents epl_events_;
+  dds_layer::ReaderEvents input_events_;
+  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
+  dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;
+  dds_layer::Reader<mao_msg_Elevation> elevation_reader_;
+  dds_layer::Reader<mao_msg_Disturbance> disturbance_reader_;
+  boost::asio::steady_timer timer_;
+};
+
+}  // namespace mao::services

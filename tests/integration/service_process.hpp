@@ -1,0 +1,89 @@
+#pragma once
+// Starts a built mao service as a child process for integration tests, with
+// its output in a log file, and stops it (SIGTERM, then SIGKILL after a
+// grace period) when the object goes away: no test leaves a process behind.
+// Every child also runs under timeout(1) as a last bound if the test dies.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace mao::testing {
+
+inline std::string loopback_config_uri() {
+  return "file://" + std::string(MAO_SOURCE_DIR) + "/deploy/cyclonedds-loopback.xml";
+}
+
+// Points this process and its children at the loopback-only configuration.
+inline void use_loopback_dds() { ::setenv("CYCLONEDDS_URI", loopback_config_uri().c_str(), 1); }
+
+class ServiceProcess {
+ public:
+  ServiceProcess(const std::string& binary, std::vector<std::string> args, const std::filesystem::path& log,
+                 int bound_s = 120)
+      : name_(binary), log_(log) {
+    std::vector<std::string> argv{"timeout", "-s", "KILL", std::to_string(bound_s),
+                                  std::string(MAO_BINARY_DIR) + "/bin/" + binary};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> c_argv;
+    for (auto& a : argv) c_argv.push_back(a.data());
+    c_argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    const int rc = posix_spawnp(&pid_, "timeout", &actions, nullptr, c_argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error("cannot start " + binary);
+  }
+  ~ServiceProcess() { stop(); }
+  ServiceProcess(const ServiceProcess&) = delete;
+  ServiceProcess& operator=(const ServiceProcess&) = delete;
+
+  // SIGTERM (timeout(1) forwards it), wait up to 5 s, then SIGKILL. Returns
+  // the exit status (-1 if killed or already stopped).
+  int stop() {
+    if (pid_ <= 0) return -1;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 100; ++i) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = 0;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status, 0);
+    pid_ = 0;
+    return -1;
+  }
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = 0;
+      return false;
+    }
+    return true;
+  }
+  const std::filesystem::path& log() const noexcept { return log_; }
+
+ private:
+  std::string name_;
+  std::filesystem::path log_;
+  pid_t pid_ = 0;
+};
+
+}  // namespace mao::testing

@@ -1,0 +1,325 @@
+// Integration tests of the distributed system: the five services as separate
+// processes on Cyclone DDS (loopback-only configuration, a domain id per
+// test), observed and commanded from the test's own participant.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "config/loader.hpp"
+#include "service_process.hpp"
+#include "sim/batch_simulator.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path log_dir(const std::string& test) {
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / test;
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> common_args(int domain, const std::string& profile, double interval) {
+  return {"--domain", std::to_string(domain), "--profile", profile, "--sample-interval", std::to_string(interval),
+          "--enable", "--heartbeat", "0.2"};
+}
+
+std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+struct Loop {
+  std::unique_ptr<ServiceProcess> homology, actuator, controller, bridge, player;
+};
+
+// Starts homology, actuator, controller and bridge, and waits until all four
+// report (transient-local status) on the bus.
+Loop start_loop(TestBus& bus, int domain, const std::string& profile, double interval, const fs::path& logs) {
+  Loop l;
+  const auto args = common_args(domain, profile, interval);
+  l.homology = std::make_unique<ServiceProcess>("mao-homology", args, logs / "homology.log");
+  l.actuator = std::make_unique<ServiceProcess>("mao-actuator", plus(args, {"--state-rate", "1000"}),
+                                                logs / "actuator.log");
+  l.controller = std::make_unique<ServiceProcess>("mao-controller", args, logs / "controller.log");
+  l.bridge = std::make_unique<ServiceProcess>("mao-sensor-bridge", args, logs / "sensor-bridge.log");
+  const bool up = bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      20.0);
+  EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
+  return l;
+}
+
+// Scenario time of a source timestamp, from the player's own samples
+// (scenario_time_s against source_time_ns; speed 1).
+double scenario_offset_ns(const std::vector<mao_msg_Disturbance>& d) {
+  std::vector<double> offsets;
+  for (const auto& s : d) {
+    if (s.scenario_time_s > 0.0) offsets.push_back(static_cast<double>(s.source_time_ns) - s.scenario_time_s * 1e9);
+  }
+  if (offsets.empty()) return 0.0;
+  std::nth_element(offsets.begin(), offsets.begin() + static_cast<long>(offsets.size() / 2), offsets.end());
+  return offsets[offsets.size() / 2];
+}
+
+struct Point {
+  double t;
+  Eigen::VectorXd q, xi, v, u;
+};
+
+std::vector<Point> trajectory(const std::vector<mao_msg_ControllerTelemetry>& telemetry, double offset_ns) {
+  std::vector<Point> out;
+  for (const auto& s : telemetry) {
+    if (s.mode != mao_msg_MODE_CLOSED_LOOP) continue;
+    Point p;
+    p.t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
+    p.q = Eigen::Map<const Eigen::VectorXd>(s.q_hat_m, s.radiator_count);
+    p.xi = Eigen::Map<const Eigen::VectorXd>(s.xi_hat_m, s.axis_count);
+    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_s, s.axis_count);
+    p.u = Eigen::Map<const Eigen::VectorXd>(s.u_m, s.axis_count);
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Mean of a quantity over the samples with t in [a, b].
+Eigen::VectorXd mean_over(const std::vector<Point>& run, double a, double b, Eigen::VectorXd Point::*field) {
+  Eigen::VectorXd sum;
+  int n = 0;
+  for (const auto& p : run) {
+    if (p.t < a || p.t > b) continue;
+    sum = n == 0 ? Eigen::VectorXd(p.*field) : Eigen::VectorXd(sum + p.*field);
+    ++n;
+  }
+  EXPECT_GT(n, 5) << "too few samples in [" << a << ", " << b << "]";
+  return n > 0 ? Eigen::VectorXd(sum / n) : Eigen::VectorXd();
+}
+
+Eigen::VectorXd v2(double a, double b) {
+  Eigen::VectorXd v(2);
+  v << a, b;
+  return v;
+}
+
+TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) {
+  use_loopback_dds();
+  const int domain = 11;
+  const auto logs = log_dir("paper-fast");
+  TestBus bus(domain);
+  auto loop = start_loop(bus, domain, "nobeyama45m-paper-fast", 0.01, logs);
+  loop.player = std::make_unique<ServiceProcess>(
+      "mao-scenario-player",
+      plus(common_args(domain, "nobeyama45m-paper-fast", 0.01), {"--scenario", "paper-fast", "--start-delay", "0.5"}),
+      logs / "scenario-player.log");
+  // The scenario lasts 18 s; the player exits at its end.
+  bus.poll_until([&] { return !loop.player->running(); }, 40.0);
+  bus.poll_for(0.3);
+  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  ASSERT_GT(run.size(), 1500U) << "closed-loop telemetry samples (100 Hz for 18 s); logs in " << logs;
+
+  // The paper's claims at the time scale 1/5 (profile nobeyama45m-paper-fast),
+  // averaged over the last 0.3 s of each segment. The expected values are
+  // the batch simulator's test values (numpy, tests/unit/paper_scenario_test.cpp);
+  // v scales by 1/5. Tolerance 2e-3: the loop is settled there (e^-14), the
+  // rest is the distributed loop's timing (state up to 1 ms old).
+  const double tol = 2e-3;
+  EXPECT_LT(mean_over(run, 3.65, 3.95, &Point::xi).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((mean_over(run, 3.65, 3.95, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT(mean_over(run, 7.65, 7.95, &Point::xi).cwiseAbs().maxCoeff(), tol);
+  Eigen::VectorXd q_w2(5);
+  q_w2 << -4.136166871179e-03, 1.993924343110e-03, -1.863738816573, 5.284425105050e-04, 1.866261183427;
+  EXPECT_LT((mean_over(run, 7.65, 7.95, &Point::q) - q_w2).cwiseAbs().maxCoeff(), tol);  // w2 not in Image M
+  // 20 w1: u_1 at -u_bar = -4, v_1 = u_bar / k_i = 4 / 7.85, xi_1 = 1.0528.
+  for (const auto& p : run) {
+    if (p.t > 10.5 && p.t < 11.95) {
+      EXPECT_EQ(p.u(0), -4.0) << "t = " << p.t;
+    }
+  }
+  EXPECT_NEAR(mean_over(run, 11.65, 11.95, &Point::v)(0), 4.0 / 7.85, tol);
+  EXPECT_NEAR(mean_over(run, 11.65, 11.95, &Point::xi)(0), 1.052838984122, tol);
+  // 20 w2: both axes saturated.
+  EXPECT_LT((mean_over(run, 15.65, 15.95, &Point::u) - v2(-4.0, -4.0)).cwiseAbs().maxCoeff(), 1e-12);
+  // Back to zero at the end.
+  EXPECT_LT(mean_over(run, 17.6, 17.95, &Point::u).cwiseAbs().maxCoeff(), tol);
+
+  // The recorded trajectory against the batch simulator at the same step.
+  auto profile = config::load_profile("nobeyama45m-paper-fast");
+  profile.sample_interval_s = 0.01;
+  const auto scenario = config::load_scenario("paper-fast", profile);
+  sim::BatchSimulator batch(profile, scenario, 0.01);
+  std::vector<Eigen::VectorXd> batch_u;
+  while (!batch.done()) batch_u.push_back(batch.advance().control->u);
+  double worst = 0.0, worst_settled = 0.0;
+  for (const auto& p : run) {
+    if (p.t < 0.1 || p.t > 17.9) continue;
+    const double k = p.t / 0.01;
+    const auto i = static_cast<std::size_t>(k);
+    const double s = k - static_cast<double>(i);
+    const Eigen::VectorXd u_batch = (1.0 - s) * batch_u[i] + s * batch_u[i + 1];
+    const double into_segment = std::fmod(p.t, 2.0);
+    // Within 30 ms of a step of w the two loops see the step at different
+    // instants (the player's 10 ms period, DDS delivery): not compared.
+    if (into_segment < 0.03 || into_segment > 1.97) continue;
+    const double d = (p.u - u_batch).cwiseAbs().maxCoeff();
+    worst = std::max(worst, d);
+    if (into_segment > 1.5) worst_settled = std::max(worst_settled, d);
+  }
+  // Stated tolerances: in the last quarter of every 2 s segment within 5e-3;
+  // anywhere else (transients, where the distributed loop's timing shows:
+  // samples are not on the batch grid, the state is up to 1 ms old) within
+  // 0.5, an eighth of u_bar.
+  EXPECT_LT(worst_settled, 5e-3);
+  EXPECT_LT(worst, 0.5);
+  std::cout << "distributed vs batch: max |du| " << worst << " overall, " << worst_settled << " settled\n";
+}
+
+TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator) {
+  use_loopback_dds();
+  const int domain = 12;
+  const double period = 0.01;
+  const auto logs = log_dir("deadlines");
+  TestBus bus(domain);
+  auto loop = start_loop(bus, domain, "nobeyama45m-paper", period, logs);
+  loop.player = std::make_unique<ServiceProcess>(
+      "mao-scenario-player", plus(common_args(domain, "nobeyama45m-paper", period), {"--scenario", "paper"}),
+      logs / "scenario-player.log");
+  // Wait until 10 w1 has settled (scenario time 16 s: 6 s into the segment).
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 16.0; }, 40.0));
+  ASSERT_FALSE(bus.telemetry.empty());
+  const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2);
+
+  // Stop the sensor bridge: the controller must report late EPL within two periods.
+  loop.bridge->stop();
+  bus.drain();
+  const std::int64_t last_epl_ns = bus.epls.back().source_time_ns;
+  const mao_msg_ComponentStatus* late = nullptr;
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const auto& s : bus.statuses) {
+          if (text(s.component, sizeof s.component) == "controller" && s.input_late && s.source_time_ns > last_epl_ns) {
+            late = &s;
+            return true;
+          }
+        }
+        return false;
+      },
+      2.0));
+  const double detected_after = static_cast<double>(late->source_time_ns - last_epl_ns) * 1e-9;
+  EXPECT_LT(detected_after, 2.0 * period) << "controller reported late EPL " << detected_after << " s after the last";
+  EXPECT_NE(std::string(late->reason).find("EPL samples late"), std::string::npos) << late->reason;
+  // ... and no command goes out, so the actuator holds position.
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && bus.states.back().holding; }, 2.0));
+  ASSERT_TRUE(bus.poll_until([&] { auto* s = bus.latest_status("actuator"); return s && s->input_late; }, 2.0));
+  const double p_hold = bus.states.back().p_m[0];
+  bus.poll_for(0.3);
+  EXPECT_NEAR(bus.states.back().p_m[0], p_hold, 1e-6) << "the actuator moved while holding";
+
+  // Restart the bridge: the loop resumes without a jump.
+  const std::size_t telemetry_before = bus.telemetry.size();
+  loop.bridge = std::make_unique<ServiceProcess>("mao-sensor-bridge", common_args(domain, "nobeyama45m-paper", period),
+                                                 logs / "sensor-bridge-2.log");
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (std::size_t i = telemetry_before; i < bus.telemetry.size(); ++i) {
+          if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) return true;
+        }
+        return false;
+      },
+      20.0));
+  ASSERT_TRUE(bus.poll_until([&] { auto* s = bus.latest_status("controller"); return s && !s->input_late; }, 2.0));
+  const mao_msg_ControllerTelemetry* resumed = nullptr;
+  for (std::size_t i = telemetry_before; i < bus.telemetry.size() && !resumed; ++i) {
+    if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) resumed = &bus.telemetry[i];
+  }
+  ASSERT_NE(resumed, nullptr);
+  const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2);
+  // w and p were constant during the gap, so xi is unchanged and u resumes
+  // where it was held: within 1e-3 (u ~ 2.5).
+  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 1e-3)
+      << "u before [" << u_before.transpose() << "], after [" << u_after.transpose() << "]";
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && !bus.states.back().holding; }, 2.0));
+
+  // Stop the controller: the actuator holds.
+  loop.controller->stop();
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && bus.states.back().holding; }, 2.0));
+  const auto* act = bus.latest_status("actuator");
+  ASSERT_NE(act, nullptr);
+  bus.poll_until([&] { auto* s = bus.latest_status("actuator"); return s && s->input_late; }, 2.0);
+  EXPECT_TRUE(bus.latest_status("actuator")->input_late);
+  EXPECT_NE(std::string(bus.latest_status("actuator")->reason).find("commands late"), std::string::npos)
+      << bus.latest_status("actuator")->reason;
+}
+
+TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
+  use_loopback_dds();
+  const int domain = 13;
+  const auto logs = log_dir("operator");
+  TestBus bus(domain);
+  ServiceProcess controller("mao-controller",
+                            {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper", "--sample-interval",
+                             "0.01", "--heartbeat", "0.2"},
+                            logs / "controller.log");
+  ServiceProcess actuator("mao-actuator",
+                          {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper", "--sample-interval",
+                           "0.01", "--heartbeat", "0.2"},
+                          logs / "actuator.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") && bus.latest_status("actuator"); }, 20.0));
+  bus.poll_for(0.5);  // let the command writer match both services' readers
+
+  struct Case {
+    std::string component;
+    mao_msg_OperatorCommandKind kind;
+    std::vector<double> values;
+    bool ok;
+    std::string reason;
+  };
+  const std::vector<Case> cases{
+      {"controller", mao_msg_CMD_ENABLE, {}, true, "done"},
+      {"controller", mao_msg_CMD_ENABLE, {}, false, "already ENABLED"},
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "gains set (bumpless)"},
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, -1.0, 0.5, 0.5}, false, "integral gain k_i[1] = -1"},
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0}, false, "needs 4 values"},
+      {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3, 0.0, 0.0, 0.0, -1e-3}, true, "EPL offset set"},
+      {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3}, false, "needs 5 values"},
+      {"controller", mao_msg_CMD_SET_DRY_RUN, {2.0}, false, "1 (on) or 0 (off)"},
+      {"controller", mao_msg_CMD_RESET, {}, false, "disable first"},
+      {"controller", mao_msg_CMD_SET_DRY_RUN, {1.0}, true, "dry run on"},
+      {"controller", mao_msg_CMD_DISABLE, {}, true, "done"},
+      {"controller", mao_msg_CMD_RESET, {}, true, "integrator reset"},
+      {"controller", mao_msg_CMD_RECOVER, {}, false, "not in FAULT"},
+      {"actuator", mao_msg_CMD_SET_GAINS, {1.0, 1.0, 1.0, 1.0}, false, "not a command for the actuator"},
+      {"actuator", mao_msg_CMD_DISABLE, {}, false, "not ENABLED"},
+      {"actuator", mao_msg_CMD_ENABLE, {}, true, "done"},
+  };
+  for (const auto& c : cases) {
+    const auto id = bus.send(c.component, c.kind, c.values);
+    const auto* ack = bus.final_ack(id);
+    ASSERT_NE(ack, nullptr) << "no final ack for command kind " << c.kind << " to " << c.component;
+    EXPECT_TRUE(bus.accepted(id)) << "no ACCEPTED for kind " << c.kind;
+    EXPECT_EQ(ack->result, c.ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED)
+        << "kind " << c.kind << ": " << ack->reason;
+    EXPECT_NE(std::string(ack->reason).find(c.reason), std::string::npos)
+        << "kind " << c.kind << ": reason '" << ack->reason << "', wanted '" << c.reason << "'";
+  }
+  // The state the commands left is in the status.
+  bus.poll_for(0.5);
+  EXPECT_EQ(bus.latest_status("controller")->state, mao_msg_STATE_STANDBY);
+  EXPECT_EQ(bus.latest_status("actuator")->state, mao_msg_STATE_ENABLED);
+  EXPECT_NE(std::string(bus.latest_status("controller")->detail).find("k_i=2 2"), std::string::npos)
+      << bus.latest_status("controller")->detail;
+}
+
+}  // namespace
+}  // namespace mao::testing

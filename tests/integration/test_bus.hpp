@@ -1,0 +1,136 @@
+#pragma once
+// The test's own DDS participant: readers for what the services publish,
+// writers for operator commands; polled from the test thread.
+
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds_layer/domain.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/topics.hpp"
+#include "mao.h"
+
+namespace mao::testing {
+
+inline std::string text(const char* fixed, std::size_t size) { return {fixed, strnlen(fixed, size)}; }
+
+class TestBus {
+ public:
+  explicit TestBus(int domain)
+      : participant_(static_cast<dds_domainid_t>(domain)),
+        telemetry_topic_(participant_, mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
+        state_topic_(participant_, mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
+        disturbance_topic_(participant_, mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
+        epl_topic_(participant_, mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
+        status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
+        command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
+        ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
+        telemetry_(participant_, telemetry_topic_, stream().get()),
+        state_(participant_, state_topic_, stream().get()),
+        disturbance_(participant_, disturbance_topic_, stream().get()),
+        epl_(participant_, epl_topic_, stream().get()),
+        status_(participant_, status_topic_, deep(dds_layer::QosProfile::kLatchedState).get()),
+        ack_(participant_, ack_topic_, deep(dds_layer::QosProfile::kOperatorCommand).get()),
+        command_writer_(participant_, command_topic_, dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()) {}
+
+  std::vector<mao_msg_ControllerTelemetry> telemetry;
+  std::vector<mao_msg_SubreflectorState> states;
+  std::vector<mao_msg_Disturbance> disturbances;
+  std::vector<mao_msg_EplMeasurement> epls;
+  std::vector<mao_msg_ComponentStatus> statuses;
+  std::vector<mao_msg_OperatorAck> acks;
+
+  void drain() {
+    telemetry_.take_each([this](const auto& s) { telemetry.push_back(s); });
+    state_.take_each([this](const auto& s) { states.push_back(s); });
+    disturbance_.take_each([this](const auto& s) { disturbances.push_back(s); });
+    epl_.take_each([this](const auto& s) { epls.push_back(s); });
+    status_.take_each([this](const auto& s) { statuses.push_back(s); });
+    ack_.take_each([this](const auto& s) { acks.push_back(s); });
+  }
+
+  // Drains every 2 ms until `done()` or the timeout; returns done().
+  bool poll_until(const std::function<bool()>& done, double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      drain();
+      if (done()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    drain();
+    return done();
+  }
+  void poll_for(double seconds) {
+    poll_until([] { return false; }, seconds);
+  }
+
+  // The newest status of a component, or nullptr.
+  const mao_msg_ComponentStatus* latest_status(const std::string& component) const {
+    for (auto it = statuses.rbegin(); it != statuses.rend(); ++it) {
+      if (text(it->component, sizeof it->component) == component) return &*it;
+    }
+    return nullptr;
+  }
+
+  std::uint64_t send(const std::string& component, mao_msg_OperatorCommandKind kind,
+                     const std::vector<double>& values = {}) {
+    mao_msg_OperatorCommand c{};
+    std::strncpy(c.telescope_id, "nobeyama45m", sizeof c.telescope_id - 1);
+    std::strncpy(c.component, component.c_str(), sizeof c.component - 1);
+    c.command_id = ++command_id_;
+    std::strncpy(c.issuer, "test", sizeof c.issuer - 1);
+    c.kind = kind;
+    c.value_count = static_cast<std::uint16_t>(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) c.values[i] = values[i];
+    command_writer_.write(c);
+    return c.command_id;
+  }
+
+  // The final ack (COMPLETED / REJECTED) for a command, waiting up to 5 s.
+  const mao_msg_OperatorAck* final_ack(std::uint64_t id) {
+    const mao_msg_OperatorAck* found = nullptr;
+    poll_until(
+        [&] {
+          for (const auto& a : acks) {
+            if (a.command_id == id && a.result != mao_msg_ACK_ACCEPTED) found = &a;
+          }
+          return found != nullptr;
+        },
+        5.0);
+    return found;
+  }
+  bool accepted(std::uint64_t id) const {
+    for (const auto& a : acks) {
+      if (a.command_id == id && a.result == mao_msg_ACK_ACCEPTED) return true;
+    }
+    return false;
+  }
+
+ private:
+  // The services' QoS with a deep history, so polling loses nothing
+  // (history depth does not affect writer / reader compatibility).
+  static dds_layer::QosPtr deep(dds_layer::QosProfile profile) {
+    auto q = dds_layer::make_qos(profile);
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1000);
+    return q;
+  }
+  static dds_layer::QosPtr stream() { return deep(dds_layer::QosProfile::kSensorStream); }
+
+  dds_layer::Participant participant_;
+  dds_layer::Topic telemetry_topic_, state_topic_, disturbance_topic_, epl_topic_, status_topic_, command_topic_,
+      ack_topic_;
+  dds_layer::Reader<mao_msg_ControllerTelemetry, 64> telemetry_;
+  dds_layer::Reader<mao_msg_SubreflectorState, 64> state_;
+  dds_layer::Reader<mao_msg_Disturbance, 64> disturbance_;
+  dds_layer::Reader<mao_msg_EplMeasurement, 64> epl_;
+  dds_layer::Reader<mao_msg_ComponentStatus> status_;
+  dds_layer::Reader<mao_msg_OperatorAck> ack_;
+  dds_layer::Writer<mao_msg_OperatorCommand> command_writer_;
+  std::uint64_t command_id_ = 1000;
+};
+
+}  // namespace mao::testing

@@ -1,0 +1,753 @@
+// The operator and monitoring tools: maoctl against a fake component
+// (COMPLETED, REJECTED, no answer, no service, an answer from another
+// component, the latched status table, argument errors), the recorder's
+// run.csv join (pure, and end to end over DDS, through the library and the
+// command line with --plot), and the monitor's latency / rate bookkeeping
+// (pure, with numbers worked by hand).
+//
+// Every DDS entity here uses the loopback-only configuration
+// (deploy/cyclonedds-loopback.xml through CYCLONEDDS_URI, set before any DDS
+// call) and its own domain id (40 + test number), so tests running in
+// parallel do not see each other. Fake components run on their own thread
+// for a bounded time and are always joined.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds_layer/entity.hpp"
+#include "dds_layer/qos.hpp"
+#include "dds_layer/topics.hpp"
+#include "maoctl.hpp"
+#include "monitor.hpp"
+#include "monitor_core.hpp"
+#include "record_core.hpp"
+#include "recorder.hpp"
+#include "report/csv_writer.hpp"
+#include "report/gnuplot.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace dl = mao::dds_layer;
+using namespace std::chrono_literals;
+
+// Loopback only, before any DDS call of any test.
+class LoopbackEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    ::setenv("CYCLONEDDS_URI", "file://" MAO_SOURCE_DIR "/deploy/cyclonedds-loopback.xml", 1);
+  }
+};
+[[maybe_unused]] const auto* const kLoopback =
+    ::testing::AddGlobalTestEnvironment(new LoopbackEnvironment);
+
+constexpr const char* kTelescope = "nobeyama45m";
+
+template <std::size_t N>
+void set_name(char (&field)[N], const std::string& value) {
+  std::memset(field, 0, N);
+  std::memcpy(field, value.data(), std::min(value.size(), N - 1));
+}
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("mao-tools-dds-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<double> numbers(const std::string& line) {
+  std::vector<double> out;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) out.push_back(std::stod(cell));
+  return out;
+}
+
+// Polls until `writer` matches a reader; false after `limit`.
+bool wait_matched(dds_entity_t writer, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    dds_publication_matched_status_t s{};
+    if (dds_get_publication_matched_status(writer, &s) == DDS_RETCODE_OK && s.current_count > 0) {
+      return true;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------
+// A fake service for maoctl: publishes its ComponentStatus (latched) at
+// construction and answers OperatorCommands addressed to it, on its own
+// thread for at most `max_run`.
+
+enum class FakeMode {
+  kComplete,        // ACCEPTED, then COMPLETED "done"
+  kReject,          // REJECTED "k_i must be > 0"
+  kSilent,          // reads commands, never answers
+  kOtherComponent,  // answers COMPLETED but names itself "actuator"
+};
+
+class FakeComponent {
+ public:
+  FakeComponent(dds_domainid_t domain, std::string component, FakeMode mode,
+                std::chrono::milliseconds max_run = 8000ms)
+      : component_(std::move(component)),
+        mode_(mode),
+        participant_(domain),
+        status_topic_(participant_, mao_msg_ComponentStatus_desc, dl::kTopicStatus),
+        command_topic_(participant_, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand),
+        ack_topic_(participant_, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck),
+        status_qos_(dl::make_qos(dl::QosProfile::kLatchedState)),
+        operator_qos_(dl::make_qos(dl::QosProfile::kOperatorCommand)),
+        status_writer_(participant_, status_topic_, status_qos_.get()),
+        ack_writer_(participant_, ack_topic_, operator_qos_.get()) {
+    command_reader_ = std::make_unique<dl::Reader<mao_msg_OperatorCommand>>(
+        participant_, command_topic_, operator_qos_.get());
+    mao_msg_ComponentStatus status{};
+    set_name(status.telescope_id, kTelescope);
+    set_name(status.component, component_);
+    status.sequence_number = 7;
+    status.source_time_ns = now_ns();
+    status.state = mao_msg_STATE_ENABLED;
+    set_name(status.reason, "enabled by operator");
+    status.input_late = true;
+    status.deadline_misses = 3;
+    status.samples_in = 1200;
+    status.samples_out = 1199;
+    status.rejected = 2;
+    set_name(status.detail, "mode=closed_loop");
+    EXPECT_EQ(status_writer_.write(status), DDS_RETCODE_OK);
+    thread_ = std::thread([this, max_run] { run(max_run); });
+  }
+  ~FakeComponent() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::vector<mao_msg_OperatorCommand> received() {
+    std::lock_guard lock(mutex_);
+    return received_;
+  }
+
+ private:
+  void run(std::chrono::milliseconds max_run) {
+    const auto end = std::chrono::steady_clock::now() + max_run;
+    while (!stop_ && std::chrono::steady_clock::now() < end) {
+      command_reader_->take_each([this](const mao_msg_OperatorCommand& c) { answer(c); });
+      std::this_thread::sleep_for(2ms);
+    }
+  }
+  void answer(const mao_msg_OperatorCommand& c) {
+    if (std::strcmp(c.component, component_.c_str()) != 0 && std::strcmp(c.component, "*") != 0) {
+      return;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      received_.push_back(c);
+    }
+    auto ack = [&](mao_msg_AckResult result, const char* reason, const std::string& who) {
+      mao_msg_OperatorAck a{};
+      set_name(a.telescope_id, kTelescope);
+      set_name(a.component, who);
+      a.command_id = c.command_id;
+      std::memcpy(a.issuer, c.issuer, sizeof a.issuer);
+      a.result = result;
+      set_name(a.reason, reason);
+      EXPECT_EQ(ack_writer_.write(a), DDS_RETCODE_OK);
+    };
+    switch (mode_) {
+      case FakeMode::kComplete:
+        ack(mao_msg_ACK_ACCEPTED, "", component_);
+        ack(mao_msg_ACK_COMPLETED, "done", component_);
+        break;
+      case FakeMode::kReject: ack(mao_msg_ACK_REJECTED, "k_i must be > 0", component_); break;
+      case FakeMode::kSilent: break;
+      case FakeMode::kOtherComponent: ack(mao_msg_ACK_COMPLETED, "done", "actuator"); break;
+    }
+  }
+
+  std::string component_;
+  FakeMode mode_;
+  dl::Participant participant_;
+  dl::Topic status_topic_;
+  dl::Topic command_topic_;
+  dl::Topic ack_topic_;
+  dl::QosPtr status_qos_;
+  dl::QosPtr operator_qos_;
+  dl::Writer<mao_msg_ComponentStatus> status_writer_;
+  dl::Writer<mao_msg_OperatorAck> ack_writer_;
+  std::unique_ptr<dl::Reader<mao_msg_OperatorCommand>> command_reader_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<mao_msg_OperatorCommand> received_;
+  std::thread thread_;
+};
+
+using mao::maoctl::CommandOutcome;
+using mao::maoctl::CommandRequest;
+using mao::maoctl::Connection;
+
+TEST(MaoctlDds, EnableIsAcceptedThenCompleted) {
+  FakeComponent fake(41, "controller", FakeMode::kComplete);
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_ENABLE;
+  request.timeout = 5000ms;
+  std::vector<std::string> printed;
+
+  const auto result = mao::maoctl::send_command(
+      Connection{41, kTelescope}, request,
+      [&](const mao_msg_OperatorAck& a) { printed.push_back(mao::maoctl::format_ack(a)); });
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kCompleted);
+  EXPECT_EQ(mao::maoctl::exit_code(result.outcome), 0);
+  EXPECT_TRUE(result.sent);
+  ASSERT_EQ(printed.size(), 2u);
+  EXPECT_EQ(printed[0], "controller: ACCEPTED");
+  EXPECT_EQ(printed[1], "controller: COMPLETED: done");
+  const auto received = fake.received();
+  ASSERT_EQ(received.size(), 1u);
+  EXPECT_EQ(received[0].kind, mao_msg_CMD_ENABLE);
+  EXPECT_EQ(received[0].command_id, result.command_id);
+  EXPECT_EQ(received[0].command_id >> 32, static_cast<std::uint64_t>(::getpid()));
+  EXPECT_EQ(std::string(received[0].issuer).rfind("maoctl@", 0), 0u) << received[0].issuer;
+  EXPECT_STREQ(received[0].telescope_id, kTelescope);
+}
+
+TEST(MaoctlDds, GainsRejectedWithTheServicesReason) {
+  FakeComponent fake(42, "controller", FakeMode::kReject);
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_SET_GAINS;
+  request.values = {0.5, 0.6, 1.5, 1.6};  // k_i (2 axes), then k_p
+  request.timeout = 5000ms;
+
+  const auto result = mao::maoctl::send_command(Connection{42, kTelescope}, request);
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kRejected);
+  EXPECT_EQ(mao::maoctl::exit_code(result.outcome), 3);
+  EXPECT_EQ(result.reason, "k_i must be > 0");
+  const auto received = fake.received();
+  ASSERT_EQ(received.size(), 1u);
+  ASSERT_EQ(received[0].value_count, 4);
+  EXPECT_EQ(received[0].values[0], 0.5);
+  EXPECT_EQ(received[0].values[3], 1.6);
+}
+
+TEST(MaoctlDds, SilentServiceTimesOut) {
+  FakeComponent fake(43, "controller", FakeMode::kSilent);
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_RESET;
+  request.timeout = 1500ms;
+  const auto start = std::chrono::steady_clock::now();
+
+  const auto result = mao::maoctl::send_command(Connection{43, kTelescope}, request);
+
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(result.outcome, CommandOutcome::kTimeout);
+  EXPECT_EQ(mao::maoctl::exit_code(result.outcome), 4);
+  EXPECT_TRUE(result.sent);  // it was delivered, just not answered
+  EXPECT_EQ(result.reason, "no acknowledgement from controller");
+  EXPECT_GE(elapsed, 1500ms);
+  EXPECT_LT(elapsed, 4000ms);
+  EXPECT_EQ(fake.received().size(), 1u);
+}
+
+TEST(MaoctlDds, NoServiceTimesOutUnsent) {
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_ENABLE;
+  request.timeout = 700ms;
+
+  const auto result = mao::maoctl::send_command(Connection{44, kTelescope}, request);
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kTimeout);
+  EXPECT_FALSE(result.sent);
+  EXPECT_EQ(result.reason, "no service is reading mao_operator_command");
+}
+
+TEST(MaoctlDds, AckFromAnotherComponentDoesNotCount) {
+  FakeComponent fake(45, "controller", FakeMode::kOtherComponent);
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_DISABLE;
+  request.timeout = 1500ms;
+
+  const auto result = mao::maoctl::send_command(Connection{45, kTelescope}, request);
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kTimeout);
+  EXPECT_TRUE(result.acks.empty());
+  EXPECT_EQ(fake.received().size(), 1u);
+}
+
+TEST(MaoctlDds, StatusTableFromTheLatchedStatus) {
+  // The status is written before maoctl's reader exists: transient-local
+  // delivers it on match.
+  FakeComponent fake(46, "controller", FakeMode::kComplete);
+
+  const auto statuses = mao::maoctl::read_status(Connection{46, kTelescope}, 1500ms);
+
+  ASSERT_EQ(statuses.size(), 1u);
+  const auto& s = statuses[0];
+  EXPECT_STREQ(s.component, "controller");
+  EXPECT_EQ(s.state, mao_msg_STATE_ENABLED);
+  EXPECT_EQ(s.deadline_misses, 3u);
+  std::ostringstream table;
+  mao::maoctl::print_status_table(table, statuses, s.source_time_ns + 2'500'000'000);
+  const std::string text = table.str();
+  EXPECT_NE(text.find("component"), std::string::npos) << text;
+  EXPECT_NE(text.find("deadline_misses"), std::string::npos) << text;
+  for (const char* cell : {"controller", "ENABLED", "enabled by operator", "yes", "1200", "1199",
+                           "mode=closed_loop", "2.5"}) {
+    EXPECT_NE(text.find(cell), std::string::npos) << cell << " missing in\n" << text;
+  }
+  // Another telescope's status is not shown.
+  EXPECT_TRUE(mao::maoctl::read_status(Connection{46, "other-telescope"}, 500ms).empty());
+}
+
+TEST(MaoctlDds, CommandLineResetCompletes) {
+  FakeComponent fake(47, "controller", FakeMode::kComplete);
+  const char* argv[] = {"maoctl", "--domain", "47", "reset", "controller", "--timeout", "5"};
+  std::ostringstream out, err;
+
+  const int code = mao::maoctl::run_maoctl(7, argv, out, err);
+
+  EXPECT_EQ(code, 0) << err.str();
+  EXPECT_NE(out.str().find("controller: COMPLETED: done"), std::string::npos) << out.str();
+  ASSERT_EQ(fake.received().size(), 1u);
+  EXPECT_EQ(fake.received()[0].kind, mao_msg_CMD_RESET);
+}
+
+TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
+  struct Case {
+    std::vector<const char*> args;
+    const char* expected;  // in the message
+  };
+  const Case cases[] = {
+      {{"maoctl"}, "subcommand"},
+      {{"maoctl", "enable"}, "component"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,x", "--kp", "1,1"}, "--ki"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1"}, "--kp"},
+      {{"maoctl", "gains", "controller", "--ki", "-0.5,0.5", "--kp", "1,1"}, "--ki"},
+      {{"maoctl", "dry-run", "controller", "maybe"}, "mode"},
+      {{"maoctl", "enable", "controller", "--timeout", "-1"}, "--timeout"},
+      {{"maoctl", "--domain", "x", "status"}, "--domain"},
+      {{"maoctl", "status", "--wait", "soon"}, "--wait"},
+      {{"maoctl", "epl-offset", "controller", "0.001,nan"}, "offsets"},
+  };
+  for (const auto& c : cases) {
+    std::ostringstream out, err;
+    const int code =
+        mao::maoctl::run_maoctl(static_cast<int>(c.args.size()), c.args.data(), out, err);
+    EXPECT_EQ(code, 2) << c.expected << ": " << err.str();
+    EXPECT_NE(err.str().find(c.expected), std::string::npos) << err.str();
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The recorder's join (no DDS).
+
+mao_msg_EplMeasurement epl_sample(std::uint64_t sequence, std::int64_t time_ns, double scale) {
+  mao_msg_EplMeasurement s{};
+  set_name(s.telescope_id, kTelescope);
+  s.sequence_number = sequence;
+  s.source_time_ns = time_ns;
+  s.integration_s = 0.5;
+  s.radiator_count = 3;
+  for (int i = 0; i < 3; ++i) {
+    s.epl_m[i] = scale * (i + 1);
+    s.valid[i] = true;
+  }
+  set_name(s.source, "simulated");
+  return s;
+}
+
+mao_msg_ControllerTelemetry telemetry_sample(std::uint64_t epl_sequence, double scale) {
+  mao_msg_ControllerTelemetry s{};
+  set_name(s.telescope_id, kTelescope);
+  s.sequence_number = epl_sequence + 1000;
+  s.epl_sequence = epl_sequence;
+  s.mode = mao_msg_MODE_CLOSED_LOOP;
+  s.interval_s = 0.5;
+  s.radiator_count = 3;
+  s.axis_count = 2;
+  for (int i = 0; i < 3; ++i) {
+    s.g_m[i] = scale * 0.1 * (i + 1);
+    s.q_hat_m[i] = scale * 0.9 * (i + 1);
+  }
+  for (int j = 0; j < 2; ++j) {
+    s.xi_hat_m[j] = scale * (10 + j);
+    s.v_m_s[j] = scale * (20 + j);
+    s.u_tilde_m[j] = scale * (30 + j);
+    s.u_m[j] = scale * (40 + j);
+  }
+  return s;
+}
+
+mao_msg_Disturbance disturbance_sample(std::uint64_t sequence, std::int64_t time_ns, double scale) {
+  mao_msg_Disturbance s{};
+  set_name(s.telescope_id, kTelescope);
+  s.sequence_number = sequence;
+  s.source_time_ns = time_ns;
+  s.radiator_count = 3;
+  for (int i = 0; i < 3; ++i) s.w_m[i] = scale * (i + 1);
+  return s;
+}
+
+mao_msg_SubreflectorState state_sample(std::uint64_t sequence, double p1, double p2) {
+  mao_msg_SubreflectorState s{};
+  set_name(s.telescope_id, kTelescope);
+  s.sequence_number = sequence;
+  s.axis_count = 2;
+  s.p_m[0] = p1;
+  s.p_m[1] = p2;
+  return s;
+}
+
+TEST(RunJoiner, JoinsEplTelemetryDisturbanceAndStateInEitherOrder) {
+  std::vector<mao::record::RunRow> rows;
+  mao::record::RunJoiner sut(kTelescope, [&](const auto& r) { rows.push_back(r); }, 4);
+  const std::int64_t t0 = 1'700'000'000'000'000'000;
+
+  sut.on_disturbance(disturbance_sample(1, t0 - 100, 0.1));
+  sut.on_disturbance(disturbance_sample(2, t0 + 250'000'000, 0.2));
+  sut.on_state(state_sample(1, 0.01, 0.02));
+  sut.on_epl(epl_sample(10, t0, 1e-3));
+  sut.on_telemetry(telemetry_sample(10, 1.0));             // EPL first
+  sut.on_telemetry(telemetry_sample(11, 2.0));             // telemetry first
+  sut.on_state(state_sample(2, 0.03, 0.04));
+  sut.on_epl(epl_sample(11, t0 + 500'000'000, 2e-3));
+
+  ASSERT_EQ(rows.size(), 2u);
+  const auto& a = rows[0];
+  EXPECT_DOUBLE_EQ(a.t_s, 0.0);
+  EXPECT_EQ(a.w, (std::vector<double>{0.1, 0.2, 0.30000000000000004}));  // disturbance 1 (0.1*3)
+  EXPECT_EQ(a.y, (std::vector<double>{1e-3 * 1, 1e-3 * 2, 1e-3 * 3}));  // as published
+  EXPECT_EQ(a.xi, (std::vector<double>{10, 11}));
+  EXPECT_EQ(a.u, (std::vector<double>{40, 41}));
+  EXPECT_EQ(a.p, (std::vector<double>{0.01, 0.02}));  // the state then
+  const auto& b = rows[1];
+  EXPECT_DOUBLE_EQ(b.t_s, 0.5);
+  EXPECT_EQ(b.w, (std::vector<double>{0.2, 0.4, 0.6000000000000001}));  // disturbance 2: at 0.25 s <= 0.5 s
+  EXPECT_EQ(b.v, (std::vector<double>{40, 42}));
+  EXPECT_EQ(b.ut, (std::vector<double>{60, 62}));
+  EXPECT_EQ(b.p, (std::vector<double>{0.03, 0.04}));
+  EXPECT_EQ(sut.radiators(), 3u);
+  EXPECT_EQ(sut.axes(), 2u);
+}
+
+TEST(RunJoiner, UnknownDisturbanceAndStateAreNaNAndUnmatchedAreDroppedAndCounted) {
+  std::vector<mao::record::RunRow> rows;
+  mao::record::RunJoiner sut(kTelescope, [&](const auto& r) { rows.push_back(r); }, 3);
+  const std::int64_t t0 = 1'000'000'000;
+  sut.on_disturbance(disturbance_sample(1, t0 + 10, 0.1));  // after every EPL time: not used
+
+  for (std::uint64_t k = 0; k < 5; ++k) sut.on_epl(epl_sample(k, t0 + static_cast<std::int64_t>(k), 1.0));
+  // 5 EPL pending, room for 3: 0 and 1 dropped.
+  EXPECT_EQ(sut.unmatched_epl(), 2u);
+  sut.on_telemetry(telemetry_sample(0, 1.0));  // its EPL was dropped: waits
+  sut.on_telemetry(telemetry_sample(2, 1.0));
+  mao_msg_ControllerTelemetry other = telemetry_sample(3, 1.0);
+  set_name(other.telescope_id, "another");
+  sut.on_telemetry(other);  // another telescope: ignored
+  auto wrong_shape = telemetry_sample(4, 1.0);
+  wrong_shape.axis_count = 3;
+  sut.on_telemetry(wrong_shape);
+  sut.finish();
+
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(rows[0].t_s, 2e-9);
+  for (double w : rows[0].w) EXPECT_TRUE(std::isnan(w));
+  for (double p : rows[0].p) EXPECT_TRUE(std::isnan(p));
+  EXPECT_EQ(sut.shape_mismatches(), 1u);
+  EXPECT_EQ(sut.unmatched_epl(), 3u);        // 0, 1, and 3 (its telemetry was another telescope's)
+  EXPECT_EQ(sut.unmatched_telemetry(), 1u);  // 0
+}
+
+TEST(RecordCsv, NumbersAndTextFields) {
+  std::string line;
+  mao::record::append_number(line, 0.1);
+  line += '|';
+  mao::record::append_number(line, -0.0);
+  line += '|';
+  mao::record::append_number(line, 1e-7);
+  line += '|';
+  mao::record::append_number(line, std::nan(""));
+  line += '|';
+  mao::record::append_text(line, "a=1, b=\"x\"");
+  EXPECT_EQ(line, "0.1|0|1e-07|nan|\"a=1, b=\"\"x\"\"\"");
+}
+
+// ---------------------------------------------------------------------------
+// The recorder over DDS.
+
+struct Publisher {
+  explicit Publisher(dds_domainid_t domain)
+      : participant(domain),
+        epl_topic(participant, mao_msg_EplMeasurement_desc, dl::kTopicEpl),
+        telemetry_topic(participant, mao_msg_ControllerTelemetry_desc, dl::kTopicTelemetry),
+        state_topic(participant, mao_msg_SubreflectorState_desc, dl::kTopicState),
+        disturbance_topic(participant, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
+        qos(dl::make_qos(dl::QosProfile::kSensorStream)),
+        epl(participant, epl_topic, qos.get()),
+        telemetry(participant, telemetry_topic, qos.get()),
+        state(participant, state_topic, qos.get()),
+        disturbance(participant, disturbance_topic, qos.get()) {}
+
+  bool matched() {
+    return wait_matched(epl.get(), 5000ms) && wait_matched(telemetry.get(), 5000ms) &&
+           wait_matched(state.get(), 5000ms) && wait_matched(disturbance.get(), 5000ms);
+  }
+
+  // Disturbances at t0, t0 + 0.5 s, t0 + 0.7 s; EPL 10, 11, 12 at t0, +0.5 s, +1 s;
+  // telemetry for 10 and 11 (and an orphan, 99); the state changes between them.
+  void publish_run(std::int64_t t0) {
+    ASSERT_EQ(disturbance.write(disturbance_sample(1, t0, 0.1)), DDS_RETCODE_OK);
+    ASSERT_EQ(disturbance.write(disturbance_sample(2, t0 + 500'000'000, 0.2)), DDS_RETCODE_OK);
+    ASSERT_EQ(disturbance.write(disturbance_sample(3, t0 + 700'000'000, 0.3)), DDS_RETCODE_OK);
+    ASSERT_EQ(state.write(state_sample(1, 0.01, 0.02)), DDS_RETCODE_OK);
+    ASSERT_EQ(epl.write(epl_sample(10, t0, 1e-3)), DDS_RETCODE_OK);
+    ASSERT_EQ(epl.write(epl_sample(11, t0 + 500'000'000, 2e-3)), DDS_RETCODE_OK);
+    ASSERT_EQ(epl.write(epl_sample(12, t0 + 1'000'000'000, 3e-3)), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(50ms);  // topics are independent: keep the order of arrival
+    ASSERT_EQ(telemetry.write(telemetry_sample(10, 1.0)), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(50ms);
+    ASSERT_EQ(state.write(state_sample(2, 0.03, 0.04)), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(50ms);
+    ASSERT_EQ(telemetry.write(telemetry_sample(11, 2.0)), DDS_RETCODE_OK);
+    ASSERT_EQ(telemetry.write(telemetry_sample(99, 1.0)), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(300ms);  // let the recorder's loop take them
+  }
+
+  dl::Participant participant;
+  dl::Topic epl_topic, telemetry_topic, state_topic, disturbance_topic;
+  dl::QosPtr qos;
+  dl::Writer<mao_msg_EplMeasurement> epl;
+  dl::Writer<mao_msg_ControllerTelemetry> telemetry;
+  dl::Writer<mao_msg_SubreflectorState> state;
+  dl::Writer<mao_msg_Disturbance> disturbance;
+};
+
+void expect_run_csv(const fs::path& dir) {
+  const auto lines = read_lines(dir / "run.csv");
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], mao::report::run_csv_header(3, 2));
+  // t, w1..3, y1..3, g1..3, q1..3, xi1..2, v1..2, ut1..2, u1..2, p1..2
+  const std::vector<double> row10 = {0.0,  0.1,  0.2,  0.30000000000000004, 0.001, 0.002, 0.003,
+                                     0.1,  0.2,  0.30000000000000004, 0.9, 1.8, 2.7,
+                                     10,   11,   20,   21, 30, 31, 40, 41, 0.01, 0.02};
+  const std::vector<double> row11 = {0.5,  0.2,  0.4,  0.6000000000000001, 0.002, 0.004, 0.006,
+                                     0.2,  0.4,  0.6000000000000001, 1.8, 3.6, 5.4,
+                                     20,   22,   40,   42, 60, 62, 80, 82, 0.03, 0.04};
+  const auto a = numbers(lines[1]);
+  const auto b = numbers(lines[2]);
+  ASSERT_EQ(a.size(), row10.size()) << lines[1];
+  ASSERT_EQ(b.size(), row11.size()) << lines[2];
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i], row10[i], 1e-15) << "row 1, column " << i + 1 << ": " << lines[1];
+    EXPECT_NEAR(b[i], row11[i], 1e-15) << "row 2, column " << i + 1 << ": " << lines[2];
+  }
+}
+
+TEST(RecorderDds, JoinsPublishedSamplesIntoRunCsvAndWritesEveryTopic) {
+  const fs::path dir = fresh_dir("recorder");
+  mao::record::RecordOptions options;
+  options.domain_id = 48;
+  options.telescope_id = kTelescope;
+  options.out_dir = dir;
+  options.duration_s = 8.0;  // watchdog
+  std::ostringstream log;
+  mao::record::Recorder sut(options, log);
+  std::thread runner([&] { sut.run(); });
+  Publisher publisher(48);
+
+  const bool matched = publisher.matched();
+  if (matched) publisher.publish_run(now_ns());
+  sut.stop();
+  runner.join();
+  const auto counts = sut.finish();
+
+  ASSERT_TRUE(matched) << "the recorder's readers did not match within 5 s";
+  EXPECT_EQ(counts.samples[0], 3u);  // mao_epl
+  EXPECT_EQ(counts.samples[3], 3u);  // mao_disturbance
+  EXPECT_EQ(counts.samples[5], 2u);  // mao_state
+  EXPECT_EQ(counts.samples[6], 3u);  // mao_telemetry
+  EXPECT_EQ(counts.rows, 2u);
+  EXPECT_EQ(counts.unmatched_epl, 1u);        // 12
+  EXPECT_EQ(counts.unmatched_telemetry, 1u);  // 99
+  expect_run_csv(dir);
+  const auto epl = read_lines(dir / "mao_epl.csv");
+  ASSERT_EQ(epl.size(), 4u);
+  EXPECT_EQ(epl[0],
+            "receive_time_ns,telescope_id,sequence_number,source_time_ns,integration_s,radiator_count,"
+            "epl_m1,epl_m2,epl_m3,valid1,valid2,valid3,quality1,quality2,quality3,source");
+  EXPECT_NE(epl[1].find(",nobeyama45m,10,"), std::string::npos) << epl[1];
+  EXPECT_NE(epl[1].find(",0.001,0.002,0.003,1,1,1,0,0,0,simulated"), std::string::npos) << epl[1];
+  const auto telemetry = read_lines(dir / "mao_telemetry.csv");
+  ASSERT_EQ(telemetry.size(), 4u);
+  EXPECT_NE(telemetry[0].find("mode,interval_s"), std::string::npos);
+  EXPECT_NE(telemetry[1].find(",CLOSED_LOOP,"), std::string::npos) << telemetry[1];
+  fs::remove_all(dir);
+}
+
+TEST(RecorderDds, CommandLineRecordsAndPlots) {
+  const fs::path dir = fresh_dir("record-cli");
+  const std::string out_arg = dir.string();
+  const char* argv[] = {"mao-record", "--domain", "49", "--out", out_arg.c_str(), "--duration", "3",
+                        "--plot"};
+  std::ostringstream out, err;
+  int code = -1;
+  std::thread runner([&] { code = mao::record::run_mao_record(8, argv, out, err); });
+  {
+    Publisher publisher(49);
+    if (publisher.matched()) publisher.publish_run(now_ns());
+  }
+  runner.join();
+
+  if (!mao::report::gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  EXPECT_EQ(code, 0) << err.str();
+  EXPECT_NE(out.str().find("units: SI metres"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("mao_epl: 3"), std::string::npos) << out.str();
+  expect_run_csv(dir);
+  EXPECT_TRUE(fs::exists(dir / "run.gp"));
+  ASSERT_TRUE(fs::exists(dir / "run.png"));
+  std::ifstream png(dir / "run.png", std::ios::binary);
+  char signature[8] = {};
+  png.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+  fs::remove_all(dir);
+}
+
+TEST(RecordCli, MissingOutIsAnArgumentError) {
+  const char* argv[] = {"mao-record", "--duration", "1"};
+  std::ostringstream out, err;
+  EXPECT_EQ(mao::record::run_mao_record(3, argv, out, err), 2);
+  EXPECT_NE(err.str().find("--out"), std::string::npos) << err.str();
+}
+
+// ---------------------------------------------------------------------------
+// The monitor's bookkeeping (no DDS).
+
+TEST(MonitorCore, PercentilesInterpolateLikeNumpy) {
+  std::vector<double> one_to_hundred;
+  for (int i = 100; i >= 1; --i) one_to_hundred.push_back(i);  // any order
+  // numpy.percentile(range(1, 101), [50, 99]) = [50.5, 99.01]
+  EXPECT_NEAR(mao::monitor::percentile(one_to_hundred, 50), 50.5, 1e-12);
+  EXPECT_NEAR(mao::monitor::percentile(one_to_hundred, 99), 99.01, 1e-12);
+  // rank 0.99 * 3 = 2.97 between 3 and 4: 3.97
+  EXPECT_NEAR(mao::monitor::percentile({4, 1, 3, 2}, 99), 3.97, 1e-12);
+  EXPECT_EQ(mao::monitor::percentile({7}, 50), 7);
+  EXPECT_TRUE(std::isnan(mao::monitor::percentile({}, 50)));
+  const auto s = mao::monitor::summarize_latencies({0.004, 0.001, 0.003, 0.002});
+  EXPECT_EQ(s.count, 4u);
+  EXPECT_NEAR(s.p50_s, 0.0025, 1e-15);
+  EXPECT_NEAR(s.max_s, 0.004, 1e-15);
+  EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(100, 2.0), 50.0);
+  EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(5, 0.0), 0.0);
+}
+
+TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
+  mao::monitor::MonitorState sut(kTelescope, true);
+  const std::int64_t t0 = 1'700'000'000'000'000'000;
+  // 100 EPL samples every 20 ms; command k applied k ms after its EPL sample;
+  // each state is seen twice (the drive repeats its last command).
+  for (std::uint64_t k = 1; k <= 100; ++k) {
+    const std::int64_t epl_time = t0 + static_cast<std::int64_t>(k) * 20'000'000;
+    sut.on_epl(epl_sample(k, epl_time, 1e-3), epl_time);
+    auto telemetry = telemetry_sample(k, 1.0);
+    telemetry.source_time_ns = epl_time;
+    sut.on_telemetry(telemetry, epl_time + 2'000'000);  // received 2 ms later
+    auto state = state_sample(k, 0.0, 0.0);
+    state.command_sequence = k;
+    state.epl_sequence = k;
+    state.command_applied_time_ns = epl_time + static_cast<std::int64_t>(k) * 1'000'000;
+    sut.on_state(state, epl_time);
+    sut.on_state(state, epl_time + 10'000'000);
+  }
+  auto orphan = state_sample(101, 0, 0);
+  orphan.command_sequence = 101;
+  orphan.epl_sequence = 5000;  // never seen
+  sut.on_state(orphan, t0);
+  sut.on_deadline_missed(mao::monitor::TopicId::kEpl, 5);
+
+  const auto r = sut.take_report(2.0, t0);
+
+  const auto& epl = r.topics[static_cast<std::size_t>(mao::monitor::TopicId::kEpl)];
+  EXPECT_EQ(epl.samples, 100u);
+  EXPECT_DOUBLE_EQ(epl.rate_hz, 50.0);
+  ASSERT_TRUE(epl.deadline_misses.has_value());
+  EXPECT_EQ(*epl.deadline_misses, 5u);
+  EXPECT_NE(epl.latest.find("seq 100"), std::string::npos) << epl.latest;
+  const auto& state = r.topics[static_cast<std::size_t>(mao::monitor::TopicId::kState)];
+  EXPECT_EQ(state.samples, 201u);
+  EXPECT_DOUBLE_EQ(state.rate_hz, 100.5);
+  // Latencies 1..100 ms, each once.
+  EXPECT_EQ(r.epl_to_drive.count, 100u);
+  EXPECT_NEAR(r.epl_to_drive.p50_s, 0.0505, 1e-12);
+  EXPECT_NEAR(r.epl_to_drive.p99_s, 0.09901, 1e-12);
+  EXPECT_NEAR(r.epl_to_drive.max_s, 0.100, 1e-12);
+  EXPECT_EQ(r.unmatched_states, 1u);
+  EXPECT_EQ(r.epl_to_telemetry.count, 100u);
+  EXPECT_NEAR(r.epl_to_telemetry.p50_s, 0.002, 1e-12);
+  EXPECT_NEAR(r.epl_to_telemetry.max_s, 0.002, 1e-12);
+
+  // The next interval starts from zero; deadline misses are the increase.
+  sut.on_deadline_missed(mao::monitor::TopicId::kEpl, 7);
+  const auto next = sut.take_report(1.0, t0);
+  EXPECT_EQ(next.topics[0].samples, 0u);
+  EXPECT_EQ(next.topics[0].total, 100u);
+  EXPECT_EQ(*next.topics[0].deadline_misses, 2u);
+  EXPECT_EQ(next.epl_to_drive.count, 0u);
+  EXPECT_TRUE(std::isnan(next.epl_to_drive.p50_s));
+  std::ostringstream printed;
+  mao::monitor::print_report(printed, next);
+  EXPECT_NE(printed.str().find("mao_epl"), std::string::npos) << printed.str();
+}
+
+TEST(MonitorDds, OneReportShowsTheComponentsStatus) {
+  FakeComponent fake(50, "actuator", FakeMode::kSilent);
+  mao::monitor::MonitorOptions options;
+  options.domain_id = 50;
+  options.interval_s = 1.0;
+  options.once = true;
+  options.duration_s = 5.0;  // watchdog
+  std::ostringstream out;
+  mao::monitor::Monitor sut(options, out);
+
+  sut.run();
+
+  EXPECT_NE(out.str().find("component actuator: ENABLED INPUT-LATE (enabled by operator)"),
+            std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("mao_status"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,243 @@
+#include "monitor.hpp"
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <cmath>
+#include <csignal>
+#include <ostream>
+#include <sstream>
+#include <vector>
+
+#include "dds_layer/domain.hpp"
+#include "dds_layer/qos.hpp"
+#include "dds_layer/topics.hpp"
+#include "monitor_core.hpp"
+#include "subscription.hpp"
+
+namespace mao::monitor {
+
+namespace {
+
+// A number check with a short message (CLI11's own prints DBL_MAX in full).
+CLI::Validator number_above(double lower, bool allow_equal) {
+  CLI::Validator check(
+      [lower, allow_equal](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = end != text.c_str() && *end == '\0' && std::isfinite(v) &&
+                        (allow_equal ? v >= lower : v > lower);
+        if (ok) return {};
+        std::ostringstream message;
+        message << "'" << text << "' must be a number " << (allow_equal ? ">= " : "> ") << lower;
+        return message.str();
+      },
+      "NUMBER");
+  std::ostringstream description;
+  description << "NUMBER" << (allow_equal ? ">=" : ">") << lower;
+  check.description(description.str());
+  return check;
+}
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// An observer's readers keep more than one sample per instance, so a burst
+// between two takes is counted, not overwritten (history is not a
+// request/offered policy: any depth matches any writer).
+constexpr int kReaderDepth = 64;
+
+}  // namespace
+
+struct Monitor::Impl {
+  Impl(const MonitorOptions& o, std::ostream& output)
+      : options(o),
+        out(output),
+        state(o.telescope_id, o.deadline_ms.has_value()),
+        participant(o.domain_id),
+        report_timer(io),
+        end_timer(io),
+        signals(io) {
+    namespace dl = dds_layer;
+    const auto deadline = o.deadline_ms ? std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                              std::llround(*o.deadline_ms * 1e6)))
+                                        : std::chrono::nanoseconds{0};
+    add<mao_msg_EplMeasurement>(TopicId::kEpl, mao_msg_EplMeasurement_desc, dl::kTopicEpl,
+                                dl::QosProfile::kSensorStream, deadline,
+                                [this](const auto& s) { state.on_epl(s, now_ns()); });
+    add<mao_msg_Elevation>(TopicId::kElevation, mao_msg_Elevation_desc, dl::kTopicElevation,
+                           dl::QosProfile::kSensorStream, deadline,
+                           [this](const auto& s) { state.on_elevation(s, now_ns()); });
+    add<mao_msg_HomologyCorrection>(TopicId::kHomology, mao_msg_HomologyCorrection_desc,
+                                    dl::kTopicHomology, dl::QosProfile::kSensorStream, deadline,
+                                    [this](const auto& s) { state.on_homology(s, now_ns()); });
+    add<mao_msg_Disturbance>(TopicId::kDisturbance, mao_msg_Disturbance_desc, dl::kTopicDisturbance,
+                             dl::QosProfile::kSensorStream, deadline,
+                             [this](const auto& s) { state.on_disturbance(s, now_ns()); });
+    add<mao_msg_SubreflectorCommand>(TopicId::kCommand, mao_msg_SubreflectorCommand_desc,
+                                     dl::kTopicCommand, dl::QosProfile::kCommand, deadline,
+                                     [this](const auto& s) { state.on_command(s, now_ns()); });
+    add<mao_msg_SubreflectorState>(TopicId::kState, mao_msg_SubreflectorState_desc, dl::kTopicState,
+                                   dl::QosProfile::kSensorStream, deadline,
+                                   [this](const auto& s) { state.on_state(s, now_ns()); });
+    add<mao_msg_ControllerTelemetry>(TopicId::kTelemetry, mao_msg_ControllerTelemetry_desc,
+                                     dl::kTopicTelemetry, dl::QosProfile::kSensorStream, deadline,
+                                     [this](const auto& s) { state.on_telemetry(s, now_ns()); });
+    // Status and operator traffic are not periodic: no deadline.
+    const std::chrono::nanoseconds none{0};
+    add<mao_msg_ComponentStatus>(TopicId::kStatus, mao_msg_ComponentStatus_desc, dl::kTopicStatus,
+                                 dl::QosProfile::kLatchedState, none,
+                                 [this](const auto& s) { state.on_status(s, now_ns()); });
+    add<mao_msg_OperatorCommand>(TopicId::kOperatorCommand, mao_msg_OperatorCommand_desc,
+                                 dl::kTopicOperatorCommand, dl::QosProfile::kOperatorCommand, none,
+                                 [this](const auto& s) { state.on_operator_command(s, now_ns()); });
+    add<mao_msg_OperatorAck>(TopicId::kOperatorAck, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck,
+                             dl::QosProfile::kOperatorCommand, none,
+                             [this](const auto& s) { state.on_operator_ack(s, now_ns()); });
+  }
+
+  ~Impl() {
+    // Readers (and their listeners) go before the io_context and the state.
+    subscriptions.clear();
+  }
+
+  template <class T, class F>
+  void add(TopicId topic, const dds_topic_descriptor_t& descriptor, const char* name,
+           dds_layer::QosProfile profile, std::chrono::nanoseconds deadline, F on_sample) {
+    auto qos = dds_layer::make_qos(profile, deadline);
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
+    dds_layer::ReaderHandlers handlers;
+    if (deadline.count() > 0) {
+      handlers.on_deadline_missed = [this, topic](std::uint32_t total) {
+        state.on_deadline_missed(topic, total);
+      };
+    }
+    handlers.on_incompatible_qos = [this, topic](std::uint32_t) { state.on_incompatible_qos(topic); };
+    subscriptions.push_back(std::make_shared<Subscription<T>>(io, participant, descriptor, name,
+                                                              qos.get(), std::move(on_sample),
+                                                              std::move(handlers)));
+  }
+
+  void schedule_report() {
+    report_timer.expires_at(report_timer.expiry() + interval());
+    report_timer.async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;
+      report();
+      if (options.once) {
+        io.stop();
+        return;
+      }
+      schedule_report();
+    });
+  }
+
+  void report() {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last_report).count();
+    last_report = now;
+    print_report(out, state.take_report(seconds, now_ns()));
+  }
+
+  std::chrono::steady_clock::duration interval() const {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(options.interval_s));
+  }
+
+  void run() {
+    last_report = std::chrono::steady_clock::now();
+    report_timer.expires_at(last_report);
+    schedule_report();
+    if (options.duration_s) {
+      end_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(*options.duration_s)));
+      end_timer.async_wait([this](const boost::system::error_code& ec) {
+        if (ec) return;
+        report();  // the partial last interval
+        io.stop();
+      });
+    }
+    if (options.handle_signals) {
+      signals.add(SIGINT);
+      signals.add(SIGTERM);
+      signals.async_wait([this](const boost::system::error_code& ec, int) {
+        if (!ec) io.stop();
+      });
+    }
+    io.run();
+  }
+
+  MonitorOptions options;
+  std::ostream& out;
+  boost::asio::io_context io;
+  MonitorState state;
+  dds_layer::Participant participant;
+  std::vector<std::shared_ptr<void>> subscriptions;  // Subscription<T>, type-erased
+  boost::asio::steady_timer report_timer;
+  boost::asio::steady_timer end_timer;
+  boost::asio::signal_set signals;
+  std::chrono::steady_clock::time_point last_report{};
+};
+
+Monitor::Monitor(const MonitorOptions& options, std::ostream& out)
+    : impl_(std::make_unique<Impl>(options, out)) {}
+Monitor::~Monitor() = default;
+void Monitor::run() { impl_->run(); }
+void Monitor::stop() { impl_->io.stop(); }
+
+int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"mao-monitor: rates, latest values, deadline misses and latencies of every mao topic"};
+  MonitorOptions options;
+  options.handle_signals = true;
+  int domain = 0;
+  std::string dds_config;
+  double deadline_ms = 0.0;
+  double duration_s = 0.0;
+  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
+  app.add_option("--telescope", options.telescope_id, "telescope id")->capture_default_str();
+  app.add_option("--interval", options.interval_s, "seconds between reports")
+      ->capture_default_str()
+      ->check(number_above(0.0, false));
+  auto* deadline = app.add_option("--deadline-ms", deadline_ms,
+                                  "request this deadline on the periodic topics and count misses "
+                                  "(not shorter than the writers' offered deadline)")
+                       ->check(number_above(0.0, false));
+  auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
+                       ->check(number_above(0.0, false));
+  app.add_flag("--once", options.once, "print one report, then exit");
+  try {
+    app.parse(argc, argv);
+    if (options.telescope_id.empty() || options.telescope_id.size() > 31) {
+      throw CLI::ValidationError("--telescope", "'" + options.telescope_id +
+                                                    "' must have 1 to 31 characters");
+    }
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      app.exit(e, out, err);
+      return 0;
+    }
+    err << "mao-monitor: " << e.what() << "\n";
+    return 2;
+  }
+  if (*deadline) options.deadline_ms = deadline_ms;
+  if (*duration) options.duration_s = duration_s;
+  options.domain_id = static_cast<dds_domainid_t>(domain);
+  try {
+    err << "mao-monitor: " << dds_layer::configure_domain(options.domain_id, dds_config) << "\n";
+    Monitor monitor(options, out);
+    monitor.run();
+    return 0;
+  } catch (const std::exception& e) {
+    err << "mao-monitor: " << e.what() << "\n";
+    return 5;
+  }
+}
+
+}  // namespace mao::monitor

@@ -1,0 +1,170 @@
+#pragma once
+// mao-monitor's bookkeeping, without DDS: per-topic rates and latest values,
+// and the end-to-end latencies, over one report interval.
+//
+// Latencies (seconds):
+//  - sensor -> drive: SubreflectorState.command_applied_time_ns minus the
+//    source_time_ns of the EplMeasurement whose sequence_number is the state's
+//    epl_sequence (a ring of recent EPL samples, sequence -> source time). A
+//    state repeats its command's epl_sequence until the next command; each
+//    epl_sequence is counted once.
+//  - sensor -> telemetry received: receive time minus
+//    ControllerTelemetry.source_time_ns (= the EPL sample time).
+// Percentiles interpolate linearly between order statistics (numpy's default):
+// p-th of sorted x[0..N-1] is x[i] + f (x[i+1] - x[i]) at rank p/100 (N-1) = i + f.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mao.h"
+
+namespace mao::monitor {
+
+enum class TopicId : std::size_t {
+  kEpl,
+  kElevation,
+  kHomology,
+  kDisturbance,
+  kCommand,
+  kState,
+  kTelemetry,
+  kStatus,
+  kOperatorCommand,
+  kOperatorAck,
+};
+inline constexpr std::size_t kTopicCount = 10;
+const char* topic_name(TopicId topic) noexcept;  // "mao_epl", ...
+
+// p in [0, 100] of `values` (any order), linear interpolation; NaN when empty.
+double percentile(std::vector<double> values, double p);
+
+struct LatencySummary {
+  std::size_t count = 0;
+  double p50_s;  // NaN when count == 0
+  double p99_s;
+  double max_s;
+};
+LatencySummary summarize_latencies(const std::vector<double>& latencies_s);
+
+// Samples per second over an interval; 0 for a non-positive interval.
+double rate_hz(std::uint64_t samples, double interval_s) noexcept;
+
+// Recent EPL samples: sequence_number -> source_time_ns, the last kSize.
+class EplTimeRing {
+ public:
+  static constexpr std::size_t kSize = 256;
+  void add(std::uint64_t sequence, std::int64_t source_time_ns) noexcept;
+  std::optional<std::int64_t> find(std::uint64_t sequence) const noexcept;
+
+ private:
+  struct Entry {
+    std::uint64_t sequence = 0;
+    std::int64_t time_ns = 0;
+    bool used = false;
+  };
+  std::array<Entry, kSize> entries_{};
+};
+
+struct TopicReport {
+  TopicId topic;
+  std::uint64_t samples = 0;        // in the interval
+  std::uint64_t total = 0;          // since the start
+  double rate_hz = 0.0;
+  std::optional<std::uint32_t> deadline_misses;  // in the interval; only with a deadline
+  std::string latest;               // compact latest values; empty if none yet
+};
+
+struct ComponentReport {
+  std::string component;
+  std::string state;
+  std::string reason;
+  bool input_late = false;
+  double age_s = 0.0;
+};
+
+struct Report {
+  double interval_s = 0.0;
+  std::array<TopicReport, kTopicCount> topics{};
+  LatencySummary epl_to_drive;      // sensor -> command applied
+  std::uint64_t unmatched_states = 0;  // state whose epl_sequence is not in the ring
+  LatencySummary epl_to_telemetry;  // sensor -> telemetry received here
+  std::vector<ComponentReport> components;
+  std::vector<std::string> incompatible_qos;  // topics whose writers did not match
+};
+
+class MonitorState {
+ public:
+  // Only samples of `telescope_id` count; `deadline_enabled`: readers request a deadline.
+  MonitorState(std::string telescope_id, bool deadline_enabled);
+
+  void on_epl(const mao_msg_EplMeasurement& s, std::int64_t receive_ns);
+  void on_elevation(const mao_msg_Elevation& s, std::int64_t receive_ns);
+  void on_homology(const mao_msg_HomologyCorrection& s, std::int64_t receive_ns);
+  void on_disturbance(const mao_msg_Disturbance& s, std::int64_t receive_ns);
+  void on_command(const mao_msg_SubreflectorCommand& s, std::int64_t receive_ns);
+  void on_state(const mao_msg_SubreflectorState& s, std::int64_t receive_ns);
+  void on_telemetry(const mao_msg_ControllerTelemetry& s, std::int64_t receive_ns);
+  void on_status(const mao_msg_ComponentStatus& s, std::int64_t receive_ns);
+  void on_operator_command(const mao_msg_OperatorCommand& s, std::int64_t receive_ns);
+  void on_operator_ack(const mao_msg_OperatorAck& s, std::int64_t receive_ns);
+  // The reader's requested-deadline-missed total_count (cumulative).
+  void on_deadline_missed(TopicId topic, std::uint32_t total_count);
+  void on_incompatible_qos(TopicId topic);
+
+  // The interval's report; starts the next interval.
+  Report take_report(double interval_s, std::int64_t now_ns);
+
+ private:
+  struct Counter {
+    std::uint64_t interval = 0;
+    std::uint64_t total = 0;
+    std::uint32_t deadline_total = 0;
+    std::uint32_t deadline_reported = 0;
+    bool incompatible = false;
+  };
+  bool mine(const char* telescope_id) const;
+  Counter& count(TopicId topic);
+
+  std::string telescope_id_;
+  bool deadline_enabled_;
+  std::array<Counter, kTopicCount> counters_{};
+  EplTimeRing epl_times_;
+  std::optional<std::uint64_t> last_state_epl_sequence_;
+  std::vector<double> drive_latency_s_;
+  std::vector<double> telemetry_latency_s_;
+  std::uint64_t unmatched_states_ = 0;
+  std::map<std::string, mao_msg_ComponentStatus> components_;
+  // The latest sample per topic, formatted only when a report is taken.
+  std::optional<mao_msg_EplMeasurement> epl_;
+  std::optional<mao_msg_Elevation> elevation_;
+  std::optional<mao_msg_HomologyCorrection> homology_;
+  std::optional<mao_msg_Disturbance> disturbance_;
+  std::optional<mao_msg_SubreflectorCommand> command_;
+  std::optional<mao_msg_SubreflectorState> state_;
+  std::optional<mao_msg_ControllerTelemetry> telemetry_;
+  std::optional<mao_msg_ComponentStatus> status_;
+  std::optional<mao_msg_OperatorCommand> operator_command_;
+  std::optional<mao_msg_OperatorAck> operator_ack_;
+};
+
+// Compact one-line renderings of a sample (lengths in metres, 4 significant digits).
+std::string compact(const mao_msg_EplMeasurement& s);
+std::string compact(const mao_msg_Elevation& s);
+std::string compact(const mao_msg_HomologyCorrection& s);
+std::string compact(const mao_msg_Disturbance& s);
+std::string compact(const mao_msg_SubreflectorCommand& s);
+std::string compact(const mao_msg_SubreflectorState& s);
+std::string compact(const mao_msg_ControllerTelemetry& s);
+std::string compact(const mao_msg_ComponentStatus& s);
+std::string compact(const mao_msg_OperatorCommand& s);
+std::string compact(const mao_msg_OperatorAck& s);
+
+void print_report(std::ostream& out, const Report& report);
+
+}  // namespace mao::monitor

@@ -1,0 +1,470 @@
+#include "record_core.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+#include "report/csv_writer.hpp"
+
+namespace mao::record {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::size_t kDisturbanceHistory = 1024;
+
+template <std::size_t N>
+std::string_view text(const char (&field)[N]) {
+  return std::string_view(field, strnlen(field, N));
+}
+
+template <class I>
+void append_integer(std::string& line, I value) {
+  char buffer[24];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
+  line.append(buffer, r.ptr);
+}
+
+const char* name(mao_msg_LifecycleState v) {
+  switch (v) {
+    case mao_msg_STATE_STANDBY: return "STANDBY";
+    case mao_msg_STATE_ENABLED: return "ENABLED";
+    case mao_msg_STATE_FAULT: return "FAULT";
+    case mao_msg_STATE_SHUTDOWN: return "SHUTDOWN";
+  }
+  return "?";
+}
+const char* name(mao_msg_ControllerMode v) {
+  switch (v) {
+    case mao_msg_MODE_STANDBY: return "STANDBY";
+    case mao_msg_MODE_CLOSED_LOOP: return "CLOSED_LOOP";
+    case mao_msg_MODE_DRY_RUN: return "DRY_RUN";
+    case mao_msg_MODE_HOLD: return "HOLD";
+    case mao_msg_MODE_FAULT: return "FAULT";
+  }
+  return "?";
+}
+const char* name(mao_msg_OperatorCommandKind v) {
+  switch (v) {
+    case mao_msg_CMD_ENABLE: return "ENABLE";
+    case mao_msg_CMD_DISABLE: return "DISABLE";
+    case mao_msg_CMD_RECOVER: return "RECOVER";
+    case mao_msg_CMD_RESET: return "RESET";
+    case mao_msg_CMD_SET_GAINS: return "SET_GAINS";
+    case mao_msg_CMD_SET_EPL_OFFSET: return "SET_EPL_OFFSET";
+    case mao_msg_CMD_SET_DRY_RUN: return "SET_DRY_RUN";
+    case mao_msg_CMD_STATUS: return "STATUS";
+  }
+  return "?";
+}
+const char* name(mao_msg_AckResult v) {
+  switch (v) {
+    case mao_msg_ACK_ACCEPTED: return "ACCEPTED";
+    case mao_msg_ACK_REJECTED: return "REJECTED";
+    case mao_msg_ACK_COMPLETED: return "COMPLETED";
+  }
+  return "?";
+}
+
+void append_value(std::string& line, double v) { append_number(line, v); }
+void append_value(std::string& line, bool v) { line.push_back(v ? '1' : '0'); }
+template <class I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
+void append_value(std::string& line, I v) {
+  append_integer(line, v);
+}
+
+// Visitors over a sample's fields, in IDL order (fields() below).
+class HeaderVisitor {
+ public:
+  explicit HeaderVisitor(std::vector<std::size_t>& counts) : counts_(counts) {}
+  template <class V>
+  void scalar(const char* field, const V&) {
+    add(field);
+  }
+  void label(const char* field, std::string_view) { add(field); }
+  template <class E, std::size_t N>
+  void array(const char* field, const E (&)[N], std::size_t count) {
+    count = std::min(count, N);
+    counts_.push_back(count);
+    for (std::size_t i = 1; i <= count; ++i) add(std::string(field) + std::to_string(i));
+  }
+  std::string line = "receive_time_ns";
+
+ private:
+  void add(const std::string& field) { line.append(",").append(field); }
+  std::vector<std::size_t>& counts_;
+};
+
+class RowVisitor {
+ public:
+  RowVisitor(std::string& line, const std::vector<std::size_t>& counts) : line_(line), counts_(counts) {}
+  template <class V>
+  void scalar(const char*, const V& v) {
+    line_.push_back(',');
+    append_value(line_, v);
+  }
+  void label(const char*, std::string_view t) {
+    line_.push_back(',');
+    append_text(line_, t);
+  }
+  template <class E, std::size_t N>
+  void array(const char*, const E (&a)[N], std::size_t) {
+    const std::size_t count = next_ < counts_.size() ? counts_[next_] : 0;
+    ++next_;
+    for (std::size_t i = 0; i < count; ++i) {
+      line_.push_back(',');
+      append_value(line_, a[i]);
+    }
+  }
+
+ private:
+  std::string& line_;
+  const std::vector<std::size_t>& counts_;
+  std::size_t next_ = 0;
+};
+
+template <class V>
+void fields(V& v, const mao_msg_EplMeasurement& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("integration_s", s.integration_s);
+  v.scalar("radiator_count", s.radiator_count);
+  v.array("epl_m", s.epl_m, s.radiator_count);
+  v.array("valid", s.valid, s.radiator_count);
+  v.array("quality", s.quality, s.radiator_count);
+  v.label("source", text(s.source));
+}
+template <class V>
+void fields(V& v, const mao_msg_Elevation& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("elevation_deg", s.elevation_deg);
+}
+template <class V>
+void fields(V& v, const mao_msg_HomologyCorrection& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("elevation_sequence", s.elevation_sequence);
+  v.scalar("elevation_deg", s.elevation_deg);
+  v.label("model_id", text(s.model_id));
+  v.scalar("radiator_count", s.radiator_count);
+  v.array("g_m", s.g_m, s.radiator_count);
+  v.scalar("in_range", s.in_range);
+}
+template <class V>
+void fields(V& v, const mao_msg_Disturbance& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("scenario_time_s", s.scenario_time_s);
+  v.scalar("radiator_count", s.radiator_count);
+  v.array("w_m", s.w_m, s.radiator_count);
+}
+template <class V>
+void fields(V& v, const mao_msg_SubreflectorCommand& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("epl_sequence", s.epl_sequence);
+  v.scalar("axis_count", s.axis_count);
+  v.array("u_m", s.u_m, s.axis_count);
+  v.array("u_tilde_m", s.u_tilde_m, s.axis_count);
+  v.array("saturated", s.saturated, s.axis_count);
+}
+template <class V>
+void fields(V& v, const mao_msg_SubreflectorState& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("command_sequence", s.command_sequence);
+  v.scalar("epl_sequence", s.epl_sequence);
+  v.scalar("command_applied_time_ns", s.command_applied_time_ns);
+  v.scalar("axis_count", s.axis_count);
+  v.array("p_m", s.p_m, s.axis_count);
+  v.array("target_m", s.target_m, s.axis_count);
+  v.scalar("holding", s.holding);
+}
+template <class V>
+void fields(V& v, const mao_msg_ControllerTelemetry& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("epl_sequence", s.epl_sequence);
+  v.label("mode", name(s.mode));
+  v.scalar("interval_s", s.interval_s);
+  v.scalar("radiator_count", s.radiator_count);
+  v.scalar("axis_count", s.axis_count);
+  v.array("q_hat_m", s.q_hat_m, s.radiator_count);
+  v.array("g_m", s.g_m, s.radiator_count);
+  v.array("epl_offset_m", s.epl_offset_m, s.radiator_count);
+  v.array("xi_hat_m", s.xi_hat_m, s.axis_count);
+  v.array("v_m_s", s.v_m_s, s.axis_count);
+  v.array("u_tilde_m", s.u_tilde_m, s.axis_count);
+  v.array("u_m", s.u_m, s.axis_count);
+}
+template <class V>
+void fields(V& v, const mao_msg_ComponentStatus& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.label("component", text(s.component));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.label("state", name(s.state));
+  v.label("reason", text(s.reason));
+  v.scalar("input_late", s.input_late);
+  v.scalar("deadline_misses", s.deadline_misses);
+  v.scalar("samples_in", s.samples_in);
+  v.scalar("samples_out", s.samples_out);
+  v.scalar("rejected", s.rejected);
+  v.label("detail", text(s.detail));
+}
+template <class V>
+void fields(V& v, const mao_msg_OperatorCommand& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.label("component", text(s.component));
+  v.scalar("command_id", s.command_id);
+  v.label("issuer", text(s.issuer));
+  v.label("kind", name(s.kind));
+  v.scalar("value_count", s.value_count);
+  // Commands carry 0..64 values: always all 64 columns, unused ones as sent.
+  v.array("value", s.values, sizeof(s.values) / sizeof(s.values[0]));
+}
+template <class V>
+void fields(V& v, const mao_msg_OperatorAck& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.label("component", text(s.component));
+  v.scalar("command_id", s.command_id);
+  v.label("issuer", text(s.issuer));
+  v.label("result", name(s.result));
+  v.label("reason", text(s.reason));
+}
+
+template <std::size_t N>
+void assign(std::vector<double>& out, const double (&values)[N], std::size_t count) {
+  out.assign(values, values + std::min(count, N));
+}
+
+void append_all(std::string& line, const std::vector<double>& values) {
+  for (double v : values) {
+    line.push_back(',');
+    append_number(line, v);
+  }
+}
+
+}  // namespace
+
+void append_number(std::string& line, double value) {
+  if (std::isnan(value)) {
+    line.append("nan");
+    return;
+  }
+  char buffer[32];
+  // + 0.0 writes -0 as 0.
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value + 0.0);
+  line.append(buffer, r.ptr);
+}
+
+void append_text(std::string& line, std::string_view t) {
+  if (t.find_first_of(",\"\n\r") == std::string_view::npos) {
+    line.append(t);
+    return;
+  }
+  line.push_back('"');
+  for (char c : t) {
+    if (c == '"') line.push_back('"');
+    line.push_back(c);
+  }
+  line.push_back('"');
+}
+
+CsvFile::CsvFile(const std::filesystem::path& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (file_ == nullptr) throw std::runtime_error("cannot create " + path.string());
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
+}
+
+CsvFile::~CsvFile() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void CsvFile::write_line(const std::string& line) {
+  if (file_ == nullptr) return;
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fputc('\n', file_) == EOF) {
+    failed_ = true;
+  }
+}
+
+void CsvFile::flush() {
+  if (file_ != nullptr && std::fflush(file_) != 0) failed_ = true;
+}
+
+void CsvFile::close() {
+  if (file_ == nullptr) return;
+  if (std::fflush(file_) != 0 || std::ferror(file_) != 0) failed_ = true;
+  if (std::fclose(file_) != 0) failed_ = true;
+  file_ = nullptr;
+  if (failed_) throw std::runtime_error("error writing " + path_.string());
+}
+
+template <class T>
+std::string CsvColumns<T>::header(const T& first) {
+  array_counts.clear();
+  HeaderVisitor v(array_counts);
+  fields(v, first);
+  return v.line;
+}
+
+template <class T>
+void CsvColumns<T>::row(std::string& line, const T& sample, std::int64_t receive_ns) const {
+  line.clear();
+  append_integer(line, receive_ns);
+  RowVisitor v(line, array_counts);
+  fields(v, sample);
+}
+
+template <class T>
+void TopicCsv<T>::write(const T& sample, std::int64_t receive_ns) {
+  if (!file_) {
+    file_.emplace(path_);
+    file_->write_line(columns_.header(sample));
+  }
+  columns_.row(line_, sample, receive_ns);
+  file_->write_line(line_);
+  ++samples_;
+}
+
+#define MAO_RECORD_INSTANTIATE(T) \
+  template struct CsvColumns<T>;  \
+  template class TopicCsv<T>;
+MAO_RECORD_INSTANTIATE(mao_msg_EplMeasurement)
+MAO_RECORD_INSTANTIATE(mao_msg_Elevation)
+MAO_RECORD_INSTANTIATE(mao_msg_HomologyCorrection)
+MAO_RECORD_INSTANTIATE(mao_msg_Disturbance)
+MAO_RECORD_INSTANTIATE(mao_msg_SubreflectorCommand)
+MAO_RECORD_INSTANTIATE(mao_msg_SubreflectorState)
+MAO_RECORD_INSTANTIATE(mao_msg_ControllerTelemetry)
+MAO_RECORD_INSTANTIATE(mao_msg_ComponentStatus)
+MAO_RECORD_INSTANTIATE(mao_msg_OperatorCommand)
+MAO_RECORD_INSTANTIATE(mao_msg_OperatorAck)
+#undef MAO_RECORD_INSTANTIATE
+
+RunJoiner::RunJoiner(std::string telescope_id, RowSink sink, std::size_t max_pending)
+    : telescope_id_(std::move(telescope_id)), sink_(std::move(sink)), max_pending_(std::max<std::size_t>(1, max_pending)) {}
+
+bool RunJoiner::mine(const char* telescope_id) const {
+  return std::strncmp(telescope_id, telescope_id_.c_str(), sizeof(mao_msg_Name)) == 0;
+}
+
+void RunJoiner::on_epl(const mao_msg_EplMeasurement& s) {
+  if (!mine(s.telescope_id)) return;
+  if (!first_epl_time_ns_) first_epl_time_ns_ = s.source_time_ns;
+  const auto t = std::find_if(pending_telemetry_.begin(), pending_telemetry_.end(),
+                              [&](const auto& x) { return x.epl_sequence == s.sequence_number; });
+  if (t != pending_telemetry_.end()) {
+    const mao_msg_ControllerTelemetry telemetry = *t;
+    pending_telemetry_.erase(t);
+    emit(s, telemetry);
+    return;
+  }
+  pending_epl_.push_back(s);
+  if (pending_epl_.size() > max_pending_) {
+    pending_epl_.pop_front();
+    ++unmatched_epl_;
+  }
+}
+
+void RunJoiner::on_telemetry(const mao_msg_ControllerTelemetry& s) {
+  if (!mine(s.telescope_id)) return;
+  const auto e = std::find_if(pending_epl_.begin(), pending_epl_.end(),
+                              [&](const auto& x) { return x.sequence_number == s.epl_sequence; });
+  if (e != pending_epl_.end()) {
+    const mao_msg_EplMeasurement epl = *e;
+    pending_epl_.erase(e);
+    emit(epl, s);
+    return;
+  }
+  pending_telemetry_.push_back(s);
+  if (pending_telemetry_.size() > max_pending_) {
+    pending_telemetry_.pop_front();
+    ++unmatched_telemetry_;
+  }
+}
+
+void RunJoiner::on_state(const mao_msg_SubreflectorState& s) {
+  if (mine(s.telescope_id)) state_ = s;
+}
+
+void RunJoiner::on_disturbance(const mao_msg_Disturbance& s) {
+  if (!mine(s.telescope_id)) return;
+  disturbances_.push_back(s);
+  if (disturbances_.size() > kDisturbanceHistory) disturbances_.pop_front();
+}
+
+void RunJoiner::finish() {
+  unmatched_epl_ += pending_epl_.size();
+  unmatched_telemetry_ += pending_telemetry_.size();
+  pending_epl_.clear();
+  pending_telemetry_.clear();
+}
+
+void RunJoiner::emit(const mao_msg_EplMeasurement& epl, const mao_msg_ControllerTelemetry& tm) {
+  const std::size_t m = std::min<std::size_t>(epl.radiator_count, mao_msg_kMaxRadiators);
+  const std::size_t n = std::min<std::size_t>(tm.axis_count, mao_msg_kMaxAxes);
+  if (m == 0 || n == 0 || tm.radiator_count != epl.radiator_count ||
+      (m_ != 0 && (m != m_ || n != n_))) {
+    ++shape_mismatches_;
+    return;
+  }
+  m_ = m;
+  n_ = n;
+  row_.t_s = static_cast<double>(epl.source_time_ns - *first_epl_time_ns_) * 1e-9;
+  // The latest disturbance at or before the EPL time (they arrive in time order).
+  const mao_msg_Disturbance* w = nullptr;
+  for (auto it = disturbances_.rbegin(); it != disturbances_.rend(); ++it) {
+    if (it->source_time_ns <= epl.source_time_ns) {
+      w = &*it;
+      break;
+    }
+  }
+  if (w != nullptr && w->radiator_count == epl.radiator_count) {
+    assign(row_.w, w->w_m, m);
+  } else {
+    row_.w.assign(m, kNaN);
+  }
+  assign(row_.y, epl.epl_m, m);
+  assign(row_.g, tm.g_m, m);
+  assign(row_.q, tm.q_hat_m, m);
+  assign(row_.xi, tm.xi_hat_m, n);
+  assign(row_.v, tm.v_m_s, n);
+  assign(row_.ut, tm.u_tilde_m, n);
+  assign(row_.u, tm.u_m, n);
+  if (state_ && state_->axis_count == tm.axis_count) {
+    assign(row_.p, state_->p_m, n);
+  } else {
+    row_.p.assign(n, kNaN);
+  }
+  ++rows_;
+  if (sink_) sink_(row_);
+}
+
+void RunCsv::write(const RunRow& row) {
+  if (!file_) {
+    file_.emplace(path_);
+    file_->write_line(report::run_csv_header(static_cast<Eigen::Index>(row.y.size()),
+                                             static_cast<Eigen::Index>(row.u.size())));
+  }
+  line_.clear();
+  append_number(line_, row.t_s);
+  for (const auto* group : {&row.w, &row.y, &row.g, &row.q, &row.xi, &row.v, &row.ut, &row.u, &row.p}) {
+    append_all(line_, *group);
+  }
+  file_->write_line(line_);
+}
+
+}  // namespace mao::record

@@ -1,0 +1,361 @@
+#include "recorder.hpp"
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <cmath>
+#include <csignal>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <vector>
+
+#include "dds_layer/domain.hpp"
+#include "dds_layer/qos.hpp"
+#include "dds_layer/topics.hpp"
+#include "record_core.hpp"
+#include "report/gnuplot.hpp"
+#include "report/run_figure.hpp"
+#include "subscription.hpp"
+
+namespace mao::record {
+
+namespace {
+
+// A number check with a short message (CLI11's own prints DBL_MAX in full).
+CLI::Validator number_above(double lower, bool allow_equal) {
+  CLI::Validator check(
+      [lower, allow_equal](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = end != text.c_str() && *end == '\0' && std::isfinite(v) &&
+                        (allow_equal ? v >= lower : v > lower);
+        if (ok) return {};
+        std::ostringstream message;
+        message << "'" << text << "' must be a number " << (allow_equal ? ">= " : "> ") << lower;
+        return message.str();
+      },
+      "NUMBER");
+  std::ostringstream description;
+  description << "NUMBER" << (allow_equal ? ">=" : ">") << lower;
+  check.description(description.str());
+  return check;
+}
+
+namespace fs = std::filesystem;
+namespace dl = dds_layer;
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// The recorder's readers keep a deep history so that a burst between two
+// takes is recorded, not overwritten (history depth matches any writer).
+constexpr int kReaderDepth = 256;
+
+}  // namespace
+
+struct Recorder::Impl {
+  Impl(const RecordOptions& o, std::ostream& l)
+      : options(o),
+        log(l),
+        epl(o.out_dir / (std::string(dl::kTopicEpl) + ".csv")),
+        elevation(o.out_dir / (std::string(dl::kTopicElevation) + ".csv")),
+        homology(o.out_dir / (std::string(dl::kTopicHomology) + ".csv")),
+        disturbance(o.out_dir / (std::string(dl::kTopicDisturbance) + ".csv")),
+        command(o.out_dir / (std::string(dl::kTopicCommand) + ".csv")),
+        state(o.out_dir / (std::string(dl::kTopicState) + ".csv")),
+        telemetry(o.out_dir / (std::string(dl::kTopicTelemetry) + ".csv")),
+        status(o.out_dir / (std::string(dl::kTopicStatus) + ".csv")),
+        operator_command(o.out_dir / (std::string(dl::kTopicOperatorCommand) + ".csv")),
+        operator_ack(o.out_dir / (std::string(dl::kTopicOperatorAck) + ".csv")),
+        run_csv(o.out_dir / "run.csv"),
+        joiner(o.telescope_id, [this](const RunRow& row) { run_csv.write(row); }),
+        participant(o.domain_id),
+        flush_timer(io),
+        end_timer(io),
+        signals(io) {
+    using P = dl::QosProfile;
+    add<mao_msg_EplMeasurement>(mao_msg_EplMeasurement_desc, dl::kTopicEpl, P::kSensorStream,
+                                [this](const auto& s) {
+                                  epl.write(s, now_ns());
+                                  joiner.on_epl(s);
+                                });
+    add<mao_msg_Elevation>(mao_msg_Elevation_desc, dl::kTopicElevation, P::kSensorStream,
+                           [this](const auto& s) { elevation.write(s, now_ns()); });
+    add<mao_msg_HomologyCorrection>(mao_msg_HomologyCorrection_desc, dl::kTopicHomology,
+                                    P::kSensorStream,
+                                    [this](const auto& s) { homology.write(s, now_ns()); });
+    add<mao_msg_Disturbance>(mao_msg_Disturbance_desc, dl::kTopicDisturbance, P::kSensorStream,
+                             [this](const auto& s) {
+                               disturbance.write(s, now_ns());
+                               joiner.on_disturbance(s);
+                             });
+    add<mao_msg_SubreflectorCommand>(mao_msg_SubreflectorCommand_desc, dl::kTopicCommand,
+                                     P::kCommand, [this](const auto& s) { command.write(s, now_ns()); });
+    add<mao_msg_SubreflectorState>(mao_msg_SubreflectorState_desc, dl::kTopicState, P::kSensorStream,
+                                   [this](const auto& s) {
+                                     state.write(s, now_ns());
+                                     joiner.on_state(s);
+                                   });
+    add<mao_msg_ControllerTelemetry>(mao_msg_ControllerTelemetry_desc, dl::kTopicTelemetry,
+                                     P::kSensorStream, [this](const auto& s) {
+                                       telemetry.write(s, now_ns());
+                                       joiner.on_telemetry(s);
+                                     });
+    add<mao_msg_ComponentStatus>(mao_msg_ComponentStatus_desc, dl::kTopicStatus, P::kLatchedState,
+                                 [this](const auto& s) { status.write(s, now_ns()); });
+    add<mao_msg_OperatorCommand>(mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand,
+                                 P::kOperatorCommand,
+                                 [this](const auto& s) { operator_command.write(s, now_ns()); });
+    add<mao_msg_OperatorAck>(mao_msg_OperatorAck_desc, dl::kTopicOperatorAck, P::kOperatorCommand,
+                             [this](const auto& s) { operator_ack.write(s, now_ns()); });
+  }
+
+  ~Impl() { close_readers(); }
+
+  template <class T, class F>
+  void add(const dds_topic_descriptor_t& descriptor, const char* name, dl::QosProfile profile,
+           F on_sample) {
+    auto qos = dl::make_qos(profile);  // an observer: no deadline
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
+    dl::ReaderHandlers handlers;
+    handlers.on_incompatible_qos = [this, name](std::uint32_t policy) {
+      log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
+    };
+    auto subscription = std::make_shared<Subscription<T>>(io, participant, descriptor, name, qos.get(),
+                                                          std::move(on_sample), std::move(handlers));
+    takers.push_back([s = subscription.get()] { s->take(); });
+    subscriptions.push_back(std::move(subscription));
+  }
+
+  void close_readers() {
+    takers.clear();
+    subscriptions.clear();
+  }
+
+  void schedule_flush() {
+    flush_timer.expires_after(std::chrono::seconds(1));
+    flush_timer.async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;
+      flush();
+      schedule_flush();
+    });
+  }
+
+  void flush() {
+    epl.flush();
+    elevation.flush();
+    homology.flush();
+    disturbance.flush();
+    command.flush();
+    state.flush();
+    telemetry.flush();
+    status.flush();
+    operator_command.flush();
+    operator_ack.flush();
+    run_csv.flush();
+  }
+
+  void run() {
+    schedule_flush();
+    if (options.duration_s) {
+      end_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(*options.duration_s)));
+      end_timer.async_wait([this](const boost::system::error_code& ec) {
+        if (!ec) io.stop();
+      });
+    }
+    if (options.handle_signals) {
+      signals.add(SIGINT);
+      signals.add(SIGTERM);
+      signals.async_wait([this](const boost::system::error_code& ec, int) {
+        if (!ec) io.stop();
+      });
+    }
+    io.run();
+  }
+
+  RecordCounts finish() {
+    for (auto& take : takers) take();  // what arrived after the loop stopped
+    close_readers();
+    joiner.finish();
+    RecordCounts c;
+    c.topics = {dl::kTopicEpl,      dl::kTopicElevation, dl::kTopicHomology,
+                dl::kTopicDisturbance, dl::kTopicCommand, dl::kTopicState,
+                dl::kTopicTelemetry, dl::kTopicStatus,    dl::kTopicOperatorCommand,
+                dl::kTopicOperatorAck};
+    c.samples = {epl.samples(),     elevation.samples(),        homology.samples(),
+                 disturbance.samples(), command.samples(),      state.samples(),
+                 telemetry.samples(), status.samples(),         operator_command.samples(),
+                 operator_ack.samples()};
+    c.rows = joiner.rows();
+    c.unmatched_epl = joiner.unmatched_epl();
+    c.unmatched_telemetry = joiner.unmatched_telemetry();
+    c.shape_mismatches = joiner.shape_mismatches();
+    c.radiators = joiner.radiators();
+    c.axes = joiner.axes();
+    // Close every file, then report the first error.
+    std::string error;
+    auto close = [&error](auto& file) {
+      try {
+        file.close();
+      } catch (const std::exception& e) {
+        if (error.empty()) error = e.what();
+      }
+    };
+    close(epl);
+    close(elevation);
+    close(homology);
+    close(disturbance);
+    close(command);
+    close(state);
+    close(telemetry);
+    close(status);
+    close(operator_command);
+    close(operator_ack);
+    close(run_csv);
+    if (!error.empty()) throw std::runtime_error(error);
+    return c;
+  }
+
+  RecordOptions options;
+  std::ostream& log;
+  // Files and the joiner before the readers: the readers' callbacks use them.
+  TopicCsv<mao_msg_EplMeasurement> epl;
+  TopicCsv<mao_msg_Elevation> elevation;
+  TopicCsv<mao_msg_HomologyCorrection> homology;
+  TopicCsv<mao_msg_Disturbance> disturbance;
+  TopicCsv<mao_msg_SubreflectorCommand> command;
+  TopicCsv<mao_msg_SubreflectorState> state;
+  TopicCsv<mao_msg_ControllerTelemetry> telemetry;
+  TopicCsv<mao_msg_ComponentStatus> status;
+  TopicCsv<mao_msg_OperatorCommand> operator_command;
+  TopicCsv<mao_msg_OperatorAck> operator_ack;
+  RunCsv run_csv;
+  RunJoiner joiner;
+  boost::asio::io_context io;
+  dl::Participant participant;
+  std::vector<std::shared_ptr<void>> subscriptions;  // Subscription<T>, type-erased
+  std::vector<std::function<void()>> takers;         // take() of each
+  boost::asio::steady_timer flush_timer;
+  boost::asio::steady_timer end_timer;
+  boost::asio::signal_set signals;
+};
+
+Recorder::Recorder(const RecordOptions& options, std::ostream& log) {
+  fs::create_directories(options.out_dir);
+  impl_ = std::make_unique<Impl>(options, log);
+}
+Recorder::~Recorder() = default;
+void Recorder::run() { impl_->run(); }
+void Recorder::stop() { impl_->io.stop(); }
+RecordCounts Recorder::finish() { return impl_->finish(); }
+
+void print_counts(std::ostream& out, const RecordCounts& c) {
+  out << "samples per topic:\n";
+  for (std::size_t i = 0; i < kTopicCount; ++i) {
+    out << "  " << c.topics[i] << ": " << c.samples[i] << "\n";
+  }
+  out << "run.csv rows: " << c.rows << " (m = " << c.radiators << ", n = " << c.axes
+      << "); unmatched EPL samples: " << c.unmatched_epl
+      << ", unmatched telemetry: " << c.unmatched_telemetry
+      << ", rows of another shape: " << c.shape_mismatches << "\n";
+}
+
+int run_mao_record(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"mao-record: every mao topic to CSV files, and run.csv in mao-sim's layout"};
+  RecordOptions options;
+  options.handle_signals = true;
+  int domain = 0;
+  std::string dds_config;
+  std::string out_dir;
+  double duration_s = 0.0;
+  bool plot = false;
+  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
+  app.add_option("--telescope", options.telescope_id, "telescope id (run.csv)")->capture_default_str();
+  app.add_option("--out", out_dir, "output folder")->required();
+  auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
+                       ->check(number_above(0.0, false));
+  app.add_flag("--plot", plot, "draw run.csv with mao-sim's figure script (run.gp -> run.png)");
+  try {
+    app.parse(argc, argv);
+    if (options.telescope_id.empty() || options.telescope_id.size() > 31) {
+      throw CLI::ValidationError("--telescope", "'" + options.telescope_id +
+                                                    "' must have 1 to 31 characters");
+    }
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      app.exit(e, out, err);
+      return 0;
+    }
+    err << "mao-record: " << e.what() << "\n";
+    return 2;
+  }
+  options.domain_id = static_cast<dds_domainid_t>(domain);
+  options.out_dir = out_dir;
+  if (*duration) options.duration_s = duration_s;
+
+  std::unique_ptr<Recorder> recorder;
+  try {
+    err << "mao-record: " << dds_layer::configure_domain(options.domain_id, dds_config) << "\n";
+    recorder = std::make_unique<Recorder>(options, err);
+  } catch (const dds_layer::DdsError& e) {
+    err << "mao-record: " << e.what() << "\n";
+    return 5;
+  } catch (const std::exception& e) {
+    err << "mao-record: " << e.what() << "\n";
+    return 3;
+  }
+  out << "mao-record: recording into " << out_dir << "; units: SI metres (as on the wire)"
+      << std::endl;
+  RecordCounts counts;
+  try {
+    recorder->run();
+    counts = recorder->finish();
+    recorder.reset();
+  } catch (const std::exception& e) {
+    err << "mao-record: " << e.what() << "\n";
+    return 3;
+  }
+  print_counts(out, counts);
+  out << "units: SI metres\n";
+  if (plot) {
+    if (counts.rows == 0) {
+      err << "mao-record: --plot: run.csv has no rows, nothing to draw\n";
+      return 3;
+    }
+    report::RunFigure figure;
+    figure.title = "mao-record " + options.telescope_id;
+    figure.length_unit = "m";
+    for (std::size_t i = 1; i <= counts.radiators; ++i) figure.radiator_names.push_back(std::to_string(i));
+    for (std::size_t i = 1; i <= counts.axes; ++i) figure.axis_names.push_back(std::to_string(i));
+    // u_bar is a profile's, not on the wire: no limit lines.
+    figure.saturation_limit = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(counts.axes),
+                                                        std::numeric_limits<double>::infinity());
+    try {
+      const fs::path script = options.out_dir / "run.gp";
+      report::write_run_figure_script(script, "run.csv", "run.png", figure);
+      report::run_gnuplot(script);
+      out << "wrote " << (options.out_dir / "run.png").string() << "\n";
+    } catch (const std::exception& e) {
+      err << "mao-record: --plot: " << e.what() << "\n";
+      return 3;
+    }
+  }
+  if (counts.rows > 0) {
+    out << "wrote " << (options.out_dir / "run.csv").string() << "\n";
+  } else {
+    out << "run.csv not written: no EPL sample was matched by its telemetry\n";
+  }
+  return 0;
+}
+
+}  // namespace mao::record
