@@ -1,9 +1,20 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build (Release, into build/), and run
-# the paper's simulation on the embedded default configuration
-# (profile nobeyama45m-paper, scenario paper). Extra arguments go to mao-sim.
+# The main job: install what is missing, build (Release, into build/), then
+#  1. the paper's simulation in-process (mao-sim, embedded default
+#     configuration: profile nobeyama45m-paper, scenario paper), and
+#  2. the same scenario through the distributed system: five services as
+#     separate processes on Cyclone DDS (embedded loopback-only configuration),
+#     with the live monitor and the recorder (deploy/run-loop.sh; time-scaled
+#     paper by default, MAO_PROFILE=nobeyama45m-paper MAO_SCENARIO=paper for
+#     the 90 s original).
+# Extra arguments go to mao-sim.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/deploy/setup.sh" build > "$root/build.log" 2>&1 || { tail -50 "$root/build.log"; exit 1; }
 cd "$root"
-exec build/bin/mao-sim --out out/paper "$@"
+echo "== 1. batch simulation (mao-sim)"
+build/bin/mao-sim --out out/paper "$@"
+echo
+echo "== 2. distributed loop (five DDS services, monitor, recorder)"
+MAO_PROFILE="${MAO_PROFILE:-nobeyama45m-paper-fast}" MAO_SCENARIO="${MAO_SCENARIO:-paper-fast}" \
+  exec deploy/run-loop.sh

@@ -65,6 +65,10 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 60.0));
   app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
+  // Every option can come from a TOML file too (key = option name without
+  // the dashes); unknown keys are errors. Command-line values win.
+  app.set_config("--config", "", "service configuration file (TOML, keys = option names)");
+  app.allow_config_extras(false);
 }
 
 void add_profile_options(CLI::App& app, ProfileOptions& o) {

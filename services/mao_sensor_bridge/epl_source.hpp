@@ -33,6 +33,12 @@ struct WorldState {
   Eigen::VectorXd p;  // drive position, n
   Eigen::VectorXd w;  // disturbance, m
   double elevation_rad = 0.0;
+  // Which inputs have been heard from; the simulated source measures nothing
+  // until it knows them all (a restarted bridge must not publish y for p = 0).
+  bool have_p = false;
+  bool have_w = false;
+  bool have_elevation = false;
+  bool complete() const noexcept { return have_p && have_w && have_elevation; }
 };
 
 class SimulatedEplSource final : public EplSource {
@@ -46,6 +52,7 @@ class SimulatedEplSource final : public EplSource {
         g_(Eigen::VectorXd::Zero(truth.radiator_count())) {}
 
   bool read(EplReading& out) override {
+    if (!world_.complete()) return false;
     out.epl.resize(model_.radiator_count());
     model_.measure(world_.p, world_.elevation_rad, world_.w, out.epl, g_);
     out.valid.setConstant(model_.radiator_count(), true);

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   app.add_option("--rate", settings.rate_hz, "EPL rate, Hz (default 1 / the profile's interval)");
   app.add_option("--noise-sigma", settings.noise_sigma_m, "white EPL noise per radiator, m (1 sigma)")->capture_default_str();
   app.add_option("--seed", settings.seed, "noise seed")->capture_default_str();
+  app.add_flag("--without-scenario", settings.without_scenario,
+               "no scenario player: take w = 0 and elevation 45 deg instead of waiting for them");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
   try {

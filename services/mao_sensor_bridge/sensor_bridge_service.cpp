@@ -67,12 +67,18 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
   world_.p = Eigen::VectorXd::Zero(profile_.axis_count());
   world_.w = Eigen::VectorXd::Zero(profile_.radiator_count());
   world_.elevation_rad = control::deg_to_rad(45.0);
+  world_.have_w = world_.have_elevation = settings_.without_scenario;
   source_ = std::make_unique<SimulatedEplSource>(
       profile_, Eigen::VectorXd::Constant(profile_.radiator_count(), settings_.noise_sigma_m / metres_per_unit_),
       settings_.seed, world_);
   reading_.epl = Eigen::VectorXd::Zero(profile_.radiator_count());
-  shell_.log().info("sensor bridge: {} source, {} Hz, noise {} m", source_->kind(), settings_.rate_hz,
-                    settings_.noise_sigma_m);
+  shell_.log().info("sensor bridge: {} source, {} Hz, noise {} m{}", source_->kind(), settings_.rate_hz,
+                    settings_.noise_sigma_m, settings_.without_scenario ? ", no scenario (w = 0)" : "");
+  shell_.set_detail([this] {
+    return std::string("source=") + source_->kind() + (world_.complete() ? "" : " waiting-for=") +
+           (world_.have_p ? "" : "mao_state,") + (world_.have_w ? "" : "mao_disturbance,") +
+           (world_.have_elevation ? "" : "mao_elevation");
+  });
   next_ = std::chrono::steady_clock::now();
   publish();
 }
@@ -84,9 +90,13 @@ void SensorBridgeService::on_inputs() {
     for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
       if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
     }
+    world_.have_p = true;
   });
   elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
-    if (ours(e, telescope) && std::isfinite(e.elevation_deg)) world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
+    if (ours(e, telescope) && std::isfinite(e.elevation_deg)) {
+      world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
+      world_.have_elevation = true;
+    }
   });
   disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
     if (!ours(d, telescope) || d.radiator_count != profile_.radiator_count()) {
@@ -96,6 +106,7 @@ void SensorBridgeService::on_inputs() {
     for (Eigen::Index i = 0; i < world_.w.size(); ++i) {
       if (std::isfinite(d.w_m[i])) world_.w(i) = d.w_m[i] / metres_per_unit_;
     }
+    world_.have_w = true;
   });
 }
 

@@ -20,6 +20,9 @@ struct SensorBridgeSettings {
   double rate_hz = 0.0;  // 0: 1 / the profile's sample interval
   double noise_sigma_m = 0.0;
   std::uint64_t seed = 1;
+  // Without a scenario player: w = 0 and elevation 45 deg instead of waiting
+  // for mao_disturbance and mao_elevation.
+  bool without_scenario = false;
 };
 
 class SensorBridgeService {

@@ -195,14 +195,17 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   loop.player = std::make_unique<ServiceProcess>(
       "mao-scenario-player", plus(common_args(domain, "nobeyama45m-paper", period), {"--scenario", "paper"}),
       logs / "scenario-player.log");
-  // Wait until 10 w1 has settled (scenario time 16 s: 6 s into the segment).
-  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 16.0; }, 40.0));
-  ASSERT_FALSE(bus.telemetry.empty());
-  const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2);
-
+  // Stop 1 s into the 10 w1 segment (10 .. 20 s): w stays constant until the
+  // bridge is back, so a bumpless resume means u continues exactly.
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 11.0; }, 40.0));
   // Stop the sensor bridge: the controller must report late EPL within two periods.
   loop.bridge->stop();
   bus.drain();
+  // The last command before the gap (telemetry comes only with EPL samples).
+  ASSERT_FALSE(bus.telemetry.empty());
+  const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2);
+  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_s, 2);
+  const Eigen::VectorXd xi_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().xi_hat_m, 2);
   const std::int64_t last_epl_ns = bus.epls.back().source_time_ns;
   const mao_msg_ComponentStatus* late = nullptr;
   ASSERT_TRUE(bus.poll_until(
@@ -244,10 +247,18 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
     if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) resumed = &bus.telemetry[i];
   }
   ASSERT_NE(resumed, nullptr);
+  ASSERT_LT(bus.disturbances.back().scenario_time_s, 19.9) << "the bridge came back after w changed: premise lost";
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2);
-  // w and p were constant during the gap, so xi is unchanged and u resumes
-  // where it was held: within 1e-3 (u ~ 2.5).
-  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 1e-3)
+  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2);
+  const Eigen::VectorXd xi_after = Eigen::Map<const Eigen::VectorXd>(resumed->xi_hat_m, 2);
+  // Bumpless: the integrator was frozen and the gap is not integrated, so v
+  // resumes exactly; u changes only by the proportional response to what
+  // the drive moved between the last EPL sample and the actuator's hold
+  // (w is constant): |du| <= k_p |d xi| (k_p = 0.316), and it stays small.
+  EXPECT_LT((v_after - v_before).cwiseAbs().maxCoeff(), 1e-9)
+      << "v before [" << v_before.transpose() << "], after [" << v_after.transpose() << "]";
+  EXPECT_LE((u_after - u_before).cwiseAbs().maxCoeff(), 0.316 * (xi_after - xi_before).cwiseAbs().maxCoeff() + 1e-9);
+  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 0.05)
       << "u before [" << u_before.transpose() << "], after [" << u_after.transpose() << "]";
   ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && !bus.states.back().holding; }, 2.0));
 

@@ -88,10 +88,11 @@ double percentile(std::vector<double> v, double p) {
 }
 
 LatencySummary summarize_latencies(const std::vector<double>& latencies_s) {
-  LatencySummary s{latencies_s.size(), kNaN, kNaN, kNaN};
+  LatencySummary s{latencies_s.size(), kNaN, kNaN, kNaN, kNaN};
   if (latencies_s.empty()) return s;
   s.p50_s = percentile(latencies_s, 50.0);
   s.p99_s = percentile(latencies_s, 99.0);
+  s.p999_s = percentile(latencies_s, 99.9);
   s.max_s = *std::max_element(latencies_s.begin(), latencies_s.end());
   return s;
 }
@@ -302,7 +303,7 @@ void print_report(std::ostream& out, const Report& r) {
     o << '\n';
   }
   auto latency = [&o](const char* what, const LatencySummary& s) {
-    o << what << ": n " << s.count << " p50 " << ms(s.p50_s) << " ms p99 " << ms(s.p99_s)
+    o << what << ": n " << s.count << " p50 " << ms(s.p50_s) << " ms p99 " << ms(s.p99_s) << " ms p99.9 " << ms(s.p999_s)
       << " ms max " << ms(s.max_s) << " ms";
   };
   latency("latency epl->drive (command applied)", r.epl_to_drive);

@@ -48,6 +48,7 @@ struct LatencySummary {
   std::size_t count = 0;
   double p50_s;  // NaN when count == 0
   double p99_s;
+  double p999_s;
   double max_s;
 };
 LatencySummary summarize_latencies(const std::vector<double>& latencies_s);

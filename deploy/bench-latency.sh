@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# End-to-end latency of the distributed loop, EPL sample publication to the
+# actuator applying the command (two DDS hops and the controller), at 100 Hz
+# and 1 kHz, with Cyclone's own round trip (ddsperf ping/pong, two hops) on
+# the same loopback configuration as the floor. Also deadline misses and the
+# CPU and memory of each service. Needs the Release build (deploy/setup.sh build).
+#   deploy/bench-latency.sh [SECONDS per rate, default 60]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="$root/build/bin"
+seconds="${1:-60}"
+out="$root/out/bench"
+mkdir -p "$out"
+export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-loopback.xml"
+
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  pids=()
+}
+trap cleanup EXIT
+
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem/{print $2}') GiB"
+for rate in 100 1000; do
+  interval=$(awk "BEGIN{print 1/$rate}")
+  domain=$((rate == 100 ? 31 : 32))
+  echo
+  echo "== ${rate} Hz, ${seconds} s"
+  # Floor: ddsperf ping at the loop's rate against a pong, same configuration.
+  timeout $((seconds / 4 + 10)) ddsperf -D $((seconds / 4 + 3)) -i "$domain" pong > "$out/pong-$rate.log" 2>&1 &
+  pids+=($!)
+  sleep 0.5
+  timeout $((seconds / 4 + 10)) ddsperf -D $((seconds / 4)) -i "$domain" ping "${rate}Hz" > "$out/ping-$rate.log" 2>&1 || true
+  cleanup
+  echo "ddsperf round trip (two hops), last full second:"
+  grep " mean " "$out/ping-$rate.log" | tail -n 1 | sed 's/^/  /'
+  common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1)
+  for service in homology actuator controller sensor-bridge; do
+    "$bin/mao-$service" "${common[@]}" > "$out/$service-$rate.log" 2>&1 &
+    pids+=($!)
+  done
+  "$bin/mao-scenario-player" "${common[@]}" --scenario paper --loop > "$out/scenario-player-$rate.log" 2>&1 &
+  pids+=($!)
+  sleep 3
+  start_ticks=$(awk '{print $14+$15}' /proc/"${pids[2]}"/stat)
+  "$bin/mao-monitor" --domain "$domain" --interval "$seconds" --duration "$((seconds + 1))" > "$out/monitor-$rate.log" 2>&1 || true
+  echo "loop latency and rates (mao-monitor, one report over the run):"
+  grep -iE "latency|mao_epl |mao_command |mao_state " "$out/monitor-$rate.log" | tail -n 6 | sed 's/^/  /'
+  echo "per service: CPU (average since start, % of one core), RSS:"
+  for pid in "${pids[@]}"; do
+    ps -o comm=,%cpu=,rss= -p "$pid" | awk '{printf "  %-22s %5s %%  %6.1f MiB\n", $1, $2, $3/1024}'
+  done
+  "$bin/maoctl" status --domain "$domain" --wait 1 | sed 's/^/  /' || true
+  cleanup
+done
