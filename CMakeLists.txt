@@ -30,6 +30,11 @@ endif()
 if(MAO_SANITIZE)
   add_compile_options(-fsanitize=${MAO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${MAO_SANITIZE})
+  if(MAO_SANITIZE MATCHES "thread")
+    # libstdc++'s atomic_thread_fence (used by Asio) is not modelled by TSan:
+    # GCC warns on every use; the warning says nothing about mao's code.
+    add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wno-tsan>")
+  endif()
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The test job: install what is missing, then build and run the whole suite
-# twice - under AddressSanitizer + UndefinedBehaviorSanitizer with -Werror
-# (build-asan/, Debug), and optimised (build/, Release, as shipped).
+# three times - under AddressSanitizer + UndefinedBehaviorSanitizer with
+# -Werror (build-asan/, Debug), optimised (build/, Release, as shipped; plus
+# valgrind on the DDS layer and the control core), and under ThreadSanitizer
+# (build-tsan/, Debug).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -16,3 +18,21 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== build: Release"
 deploy/setup.sh build > build.log 2>&1 || { tail -80 build.log; exit 1; }
 ctest --test-dir build -j "$jobs" --output-on-failure --timeout 600
+
+echo "== valgrind (Release): the DDS layer and the control core"
+# The deadline-missed test is left out here: valgrind serialises threads and
+# Cyclone's timed events then do not fire within the test's bound.
+export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-loopback.xml"
+for t in "dds_layer_test --gtest_filter=-*DeadlineMissed*" control_test; do
+  # shellcheck disable=SC2086
+  timeout 600 valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+    --show-leak-kinds=definite,indirect -q build/bin/$t > "build/valgrind-${t%% *}.log" 2>&1 ||
+    { tail -40 "build/valgrind-${t%% *}.log"; exit 1; }
+  tail -n 1 "build/valgrind-${t%% *}.log"
+done
+
+echo "== build-tsan: Debug, -fsanitize=thread (Cyclone's own races suppressed: deploy/tsan.supp)"
+deploy/setup.sh build-tsan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=thread -DMAO_BUILD_BENCHMARKS=OFF \
+  > build-tsan.log 2>&1 || { tail -80 build-tsan.log; exit 1; }
+TSAN_OPTIONS="suppressions=$root/deploy/tsan.supp halt_on_error=1" \
+  ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600

@@ -12,6 +12,7 @@ add_library(mao_dds
   dds_error.cpp
   domain.cpp
   events.cpp
+  names.cpp
   qos.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_dds_config.cpp
 )

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstring>
+#include <iostream>
 
 #include "config/loader.hpp"
 #include "dds_layer/domain.hpp"
@@ -69,6 +70,17 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   // the dashes); unknown keys are errors. Command-line values win.
   app.set_config("--config", "", "service configuration file (TOML, keys = option names)");
   app.allow_config_extras(false);
+}
+
+int run_service_main(const char* program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const config::ConfigError& e) {
+    std::cerr << program << ": configuration error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+  }
+  return 2;
 }
 
 void add_profile_options(CLI::App& app, ProfileOptions& o) {

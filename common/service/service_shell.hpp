@@ -69,6 +69,16 @@ struct CommandOutcome {
 // Nanoseconds since the Unix epoch, now.
 std::int64_t now_ns();
 
+// Seconds as a chrono duration (for deadlines and timers).
+inline std::chrono::nanoseconds seconds_ns(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+// A service's main after option parsing: runs `body` (load configuration,
+// build the shell and the service, run) and turns every error into a message
+// "<program>: ..." on stderr and exit code 2.
+int run_service_main(const char* program, const std::function<int()>& body);
+
 // Copies text into a fixed-size IDL string, truncating.
 template <std::size_t N>
 void copy_name(char (&dst)[N], const std::string& src) {

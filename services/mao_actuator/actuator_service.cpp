@@ -13,7 +13,7 @@ namespace {
 using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
-nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+using service::seconds_ns;
 
 ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
   if (s.command_deadline_s == 0.0) s.command_deadline_s = 2.0 * p.sample_interval_s;
@@ -111,6 +111,10 @@ void ActuatorService::on_commands() {
     }
     if (shell_.lifecycle().state() != service::State::kEnabled) return;  // STANDBY / FAULT: ignored
     for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
+    // The drive followed the old target until now; the new one starts here.
+    const auto now = std::chrono::steady_clock::now();
+    drive_->advance(std::chrono::duration<double>(now - last_tick_).count());
+    last_tick_ = now;
     if (holding_) {
       holding_ = false;
       limiter_.rebase(drive_->position());

@@ -1,8 +1,8 @@
 #pragma once
 // The subreflector actuator service: applies the controller's commands to a
 // drive backend (here the simulated first-order drive, integrated in real
-// time at its own rate), enforcing the travel and step limits itself, and
-// publishes the drive state. When commands stop (application watchdog, and
+// time: exactly, between every tick of its own rate and every command),
+// enforcing the travel and step limits itself, and publishes the drive state. When commands stop (application watchdog, and
 // Cyclone's requested-deadline-missed) or the service is not ENABLED, it
 // holds the current position and says so in its state and status.
 
@@ -21,8 +21,8 @@
 namespace mao::services {
 
 struct ActuatorSettings {
-  double drive_rate_hz = 1000.0;     // integration rate of the simulated drive
-  double state_rate_hz = 200.0;      // state publication rate (and on every command)
+  double drive_rate_hz = 250.0;      // tick rate: drive integration and the command watchdog
+  double state_rate_hz = 250.0;      // state publication rate (and on every command)
   double command_deadline_s = 0.0;   // 0: 2 x the profile's sample interval
 };
 

@@ -14,7 +14,7 @@ using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 
-nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+using service::seconds_ns;
 
 std::string name_of(const char* fixed, std::size_t size) { return {fixed, strnlen(fixed, size)}; }
 

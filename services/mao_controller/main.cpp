@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
-#include <iostream>
 
 #include "config/loader.hpp"
 #include "services/mao_controller/controller_service.hpp"
@@ -21,17 +20,11 @@ int main(int argc, char** argv) {
   app.add_flag("--dry-run", settings.dry_run, "compute and publish telemetry, send no command");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
-  try {
+  return mao::service::run_service_main("mao-controller", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::ControllerService service(shell, profile, settings);
     return shell.run();
-  } catch (const mao::config::ConfigError& e) {
-    std::cerr << "mao-controller: configuration error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mao-controller: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

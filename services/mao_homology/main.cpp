@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
-#include <iostream>
 
 #include "config/loader.hpp"
 #include "services/mao_homology/homology_service.hpp"
@@ -15,17 +14,11 @@ int main(int argc, char** argv) {
   mao::service::add_profile_options(app, profile_options);
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
-  try {
+  return mao::service::run_service_main("mao-homology", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::HomologyService service(shell, profile);
     return shell.run();
-  } catch (const mao::config::ConfigError& e) {
-    std::cerr << "mao-homology: configuration error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mao-homology: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
-#include <iostream>
 
 #include "config/loader.hpp"
 #include "services/mao_scenario_player/scenario_player_service.hpp"
@@ -22,18 +21,12 @@ int main(int argc, char** argv) {
   app.add_flag("--loop", settings.loop, "start again at the end instead of exiting");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
-  try {
+  return mao::service::run_service_main("mao-scenario-player", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     auto scenario = mao::config::load_scenario(scenario_name, profile);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::ScenarioPlayerService service(shell, profile, std::move(scenario), settings);
     return shell.run();
-  } catch (const mao::config::ConfigError& e) {
-    std::cerr << "mao-scenario-player: configuration error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mao-scenario-player: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

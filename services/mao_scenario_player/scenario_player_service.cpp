@@ -11,7 +11,7 @@ namespace mao::services {
 namespace {
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
-nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+using service::seconds_ns;
 
 ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
   auto positive = [](double v, const char* name) {

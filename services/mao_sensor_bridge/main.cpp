@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
-#include <iostream>
 
 #include "config/loader.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
@@ -21,17 +20,11 @@ int main(int argc, char** argv) {
                "no scenario player: take w = 0 and elevation 45 deg instead of waiting for them");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
-  try {
+  return mao::service::run_service_main("mao-sensor-bridge", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::SensorBridgeService service(shell, profile, settings);
     return shell.run();
-  } catch (const mao::config::ConfigError& e) {
-    std::cerr << "mao-sensor-bridge: configuration error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mao-sensor-bridge: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

@@ -13,7 +13,7 @@ namespace {
 using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
-nanoseconds seconds_ns(double s) { return duration_cast<nanoseconds>(std::chrono::duration<double>(s)); }
+using service::seconds_ns;
 
 SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeProfile& p) {
   if (s.rate_hz == 0.0) s.rate_hz = 1.0 / p.sample_interval_s;

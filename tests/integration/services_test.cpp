@@ -46,7 +46,7 @@ Loop start_loop(TestBus& bus, int domain, const std::string& profile, double int
   Loop l;
   const auto args = common_args(domain, profile, interval);
   l.homology = std::make_unique<ServiceProcess>("mao-homology", args, logs / "homology.log");
-  l.actuator = std::make_unique<ServiceProcess>("mao-actuator", plus(args, {"--state-rate", "1000"}),
+  l.actuator = std::make_unique<ServiceProcess>("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}),
                                                 logs / "actuator.log");
   l.controller = std::make_unique<ServiceProcess>("mao-controller", args, logs / "controller.log");
   l.bridge = std::make_unique<ServiceProcess>("mao-sensor-bridge", args, logs / "sensor-bridge.log");

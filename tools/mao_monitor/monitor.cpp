@@ -16,7 +16,7 @@
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
 #include "monitor_core.hpp"
-#include "subscription.hpp"
+#include "dds_layer/subscription.hpp"
 
 namespace mao::monitor {
 
@@ -119,7 +119,7 @@ struct Monitor::Impl {
       };
     }
     handlers.on_incompatible_qos = [this, topic](std::uint32_t) { state.on_incompatible_qos(topic); };
-    subscriptions.push_back(std::make_shared<Subscription<T>>(io, participant, descriptor, name,
+    subscriptions.push_back(std::make_shared<dds_layer::Subscription<T>>(io, participant, descriptor, name,
                                                               qos.get(), std::move(on_sample),
                                                               std::move(handlers)));
   }

@@ -1,5 +1,7 @@
 #include "monitor_core.hpp"
 
+#include "dds_layer/names.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -31,35 +33,9 @@ std::string values(const double (&v)[N], std::size_t count, std::size_t shown = 
   return s.str();
 }
 
-const char* state_name(mao_msg_LifecycleState state) {
-  switch (state) {
-    case mao_msg_STATE_STANDBY: return "STANDBY";
-    case mao_msg_STATE_ENABLED: return "ENABLED";
-    case mao_msg_STATE_FAULT: return "FAULT";
-    case mao_msg_STATE_SHUTDOWN: return "SHUTDOWN";
-  }
-  return "?";
-}
-
-const char* mode_name(mao_msg_ControllerMode mode) {
-  switch (mode) {
-    case mao_msg_MODE_STANDBY: return "STANDBY";
-    case mao_msg_MODE_CLOSED_LOOP: return "CLOSED_LOOP";
-    case mao_msg_MODE_DRY_RUN: return "DRY_RUN";
-    case mao_msg_MODE_HOLD: return "HOLD";
-    case mao_msg_MODE_FAULT: return "FAULT";
-  }
-  return "?";
-}
-
-const char* ack_name(mao_msg_AckResult result) {
-  switch (result) {
-    case mao_msg_ACK_ACCEPTED: return "ACCEPTED";
-    case mao_msg_ACK_REJECTED: return "REJECTED";
-    case mao_msg_ACK_COMPLETED: return "COMPLETED";
-  }
-  return "?";
-}
+const char* state_name(mao_msg_LifecycleState state) { return dds_layer::name(state); }
+const char* mode_name(mao_msg_ControllerMode mode) { return dds_layer::name(mode); }
+const char* ack_name(mao_msg_AckResult result) { return dds_layer::name(result); }
 
 std::string ms(double seconds) {
   if (std::isnan(seconds)) return "-";

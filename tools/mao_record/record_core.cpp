@@ -1,5 +1,7 @@
 #include "record_core.hpp"
 
+#include "dds_layer/names.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -13,6 +15,8 @@
 namespace mao::record {
 
 namespace {
+
+using dds_layer::name;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kDisturbanceHistory = 1024;
@@ -29,46 +33,6 @@ void append_integer(std::string& line, I value) {
   line.append(buffer, r.ptr);
 }
 
-const char* name(mao_msg_LifecycleState v) {
-  switch (v) {
-    case mao_msg_STATE_STANDBY: return "STANDBY";
-    case mao_msg_STATE_ENABLED: return "ENABLED";
-    case mao_msg_STATE_FAULT: return "FAULT";
-    case mao_msg_STATE_SHUTDOWN: return "SHUTDOWN";
-  }
-  return "?";
-}
-const char* name(mao_msg_ControllerMode v) {
-  switch (v) {
-    case mao_msg_MODE_STANDBY: return "STANDBY";
-    case mao_msg_MODE_CLOSED_LOOP: return "CLOSED_LOOP";
-    case mao_msg_MODE_DRY_RUN: return "DRY_RUN";
-    case mao_msg_MODE_HOLD: return "HOLD";
-    case mao_msg_MODE_FAULT: return "FAULT";
-  }
-  return "?";
-}
-const char* name(mao_msg_OperatorCommandKind v) {
-  switch (v) {
-    case mao_msg_CMD_ENABLE: return "ENABLE";
-    case mao_msg_CMD_DISABLE: return "DISABLE";
-    case mao_msg_CMD_RECOVER: return "RECOVER";
-    case mao_msg_CMD_RESET: return "RESET";
-    case mao_msg_CMD_SET_GAINS: return "SET_GAINS";
-    case mao_msg_CMD_SET_EPL_OFFSET: return "SET_EPL_OFFSET";
-    case mao_msg_CMD_SET_DRY_RUN: return "SET_DRY_RUN";
-    case mao_msg_CMD_STATUS: return "STATUS";
-  }
-  return "?";
-}
-const char* name(mao_msg_AckResult v) {
-  switch (v) {
-    case mao_msg_ACK_ACCEPTED: return "ACCEPTED";
-    case mao_msg_ACK_REJECTED: return "REJECTED";
-    case mao_msg_ACK_COMPLETED: return "COMPLETED";
-  }
-  return "?";
-}
 
 void append_value(std::string& line, double v) { append_number(line, v); }
 void append_value(std::string& line, bool v) { line.push_back(v ? '1' : '0'); }

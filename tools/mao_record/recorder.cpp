@@ -19,7 +19,7 @@
 #include "record_core.hpp"
 #include "report/gnuplot.hpp"
 #include "report/run_figure.hpp"
-#include "subscription.hpp"
+#include "dds_layer/subscription.hpp"
 
 namespace mao::record {
 
@@ -128,7 +128,7 @@ struct Recorder::Impl {
     handlers.on_incompatible_qos = [this, name](std::uint32_t policy) {
       log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
     };
-    auto subscription = std::make_shared<Subscription<T>>(io, participant, descriptor, name, qos.get(),
+    auto subscription = std::make_shared<dds_layer::Subscription<T>>(io, participant, descriptor, name, qos.get(),
                                                           std::move(on_sample), std::move(handlers));
     takers.push_back([s = subscription.get()] { s->take(); });
     subscriptions.push_back(std::move(subscription));

@@ -1,5 +1,7 @@
 #include "maoctl.hpp"
 
+#include "dds_layer/names.hpp"
+
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -88,15 +90,7 @@ std::string default_issuer() {
   return issuer;
 }
 
-const char* to_string(mao_msg_LifecycleState state) noexcept {
-  switch (state) {
-    case mao_msg_STATE_STANDBY: return "STANDBY";
-    case mao_msg_STATE_ENABLED: return "ENABLED";
-    case mao_msg_STATE_FAULT: return "FAULT";
-    case mao_msg_STATE_SHUTDOWN: return "SHUTDOWN";
-  }
-  return "?";
-}
+const char* to_string(mao_msg_LifecycleState state) noexcept { return dds_layer::name(state); }
 
 const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
   switch (kind) {
@@ -112,14 +106,7 @@ const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
   return "?";
 }
 
-const char* to_string(mao_msg_AckResult result) noexcept {
-  switch (result) {
-    case mao_msg_ACK_ACCEPTED: return "ACCEPTED";
-    case mao_msg_ACK_REJECTED: return "REJECTED";
-    case mao_msg_ACK_COMPLETED: return "COMPLETED";
-  }
-  return "?";
-}
+const char* to_string(mao_msg_AckResult result) noexcept { return dds_layer::name(result); }
 
 int exit_code(CommandOutcome outcome) noexcept {
   switch (outcome) {

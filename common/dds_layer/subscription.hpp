@@ -1,5 +1,5 @@
 #pragma once
-// One topic's reader with its listener (the same as mao-monitor's): the topic,
+// One topic's reader with its listener, for tools that observe topics: the topic,
 // the ReaderEvents (declared before the reader, so it outlives it) and a
 // Reader<T> whose data-available callback, run on the io_context's thread,
 // takes every sample into the reader's own buffers and hands each to
@@ -12,7 +12,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 
-namespace mao::record {
+namespace mao::dds_layer {
 
 template <class T>
 class Subscription {
@@ -21,9 +21,9 @@ class Subscription {
 
   // `extra`: other reader events (deadline missed, incompatible QoS, ...);
   // its on_data is replaced.
-  Subscription(boost::asio::io_context& io, const dds_layer::Participant& participant,
+  Subscription(boost::asio::io_context& io, const Participant& participant,
                const dds_topic_descriptor_t& descriptor, const char* topic_name,
-               const dds_qos_t* qos, OnSample on_sample, dds_layer::ReaderHandlers extra = {})
+               const dds_qos_t* qos, OnSample on_sample, ReaderHandlers extra = {})
       : on_sample_(std::move(on_sample)),
         events_(io, with_data(std::move(extra))),
         topic_(participant, descriptor, topic_name),
@@ -36,15 +36,15 @@ class Subscription {
   dds_entity_t reader() const noexcept { return reader_.get(); }
 
  private:
-  dds_layer::ReaderHandlers with_data(dds_layer::ReaderHandlers handlers) {
+  ReaderHandlers with_data(ReaderHandlers handlers) {
     handlers.on_data = [this] { take(); };
     return handlers;
   }
 
   OnSample on_sample_;
-  dds_layer::ReaderEvents events_;
-  dds_layer::Topic topic_;
-  dds_layer::Reader<T> reader_;
+  ReaderEvents events_;
+  Topic topic_;
+  Reader<T> reader_;
 };
 
-}  // namespace mao::record
+}  // namespace mao::dds_layer

@@ -1,0 +1,13 @@
+#pragma once
+// Names of the IDL enumerations, as the tools print and record them.
+
+#include "mao.h"
+
+namespace mao::dds_layer {
+
+const char* name(mao_msg_LifecycleState v) noexcept;       // "STANDBY", ...
+const char* name(mao_msg_ControllerMode v) noexcept;       // "CLOSED_LOOP", ...
+const char* name(mao_msg_OperatorCommandKind v) noexcept;  // "ENABLE", ...
+const char* name(mao_msg_AckResult v) noexcept;            // "ACCEPTED", ...
+
+}  // namespace mao::dds_layer
