@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "config/loader.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/topics.hpp"
 
@@ -49,11 +50,7 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
 
 }  // namespace
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+std::int64_t now_ns() { return dds_layer::now_ns(); }
 
 void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--telescope", o.telescope_id, "telescope id (DDS key)")->capture_default_str();

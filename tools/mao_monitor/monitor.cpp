@@ -12,6 +12,8 @@
 #include <sstream>
 #include <vector>
 
+#include "cli/number_check.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
@@ -22,31 +24,9 @@ namespace mao::monitor {
 
 namespace {
 
-// A number check with a short message (CLI11's own prints DBL_MAX in full).
-CLI::Validator number_above(double lower, bool allow_equal) {
-  CLI::Validator check(
-      [lower, allow_equal](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        const bool ok = end != text.c_str() && *end == '\0' && std::isfinite(v) &&
-                        (allow_equal ? v >= lower : v > lower);
-        if (ok) return {};
-        std::ostringstream message;
-        message << "'" << text << "' must be a number " << (allow_equal ? ">= " : "> ") << lower;
-        return message.str();
-      },
-      "NUMBER");
-  std::ostringstream description;
-  description << "NUMBER" << (allow_equal ? ">=" : ">") << lower;
-  check.description(description.str());
-  return check;
-}
+using cli::number_above;
+using dds_layer::now_ns;
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // An observer's readers keep more than one sample per instance, so a burst
 // between two takes is counted, not overwritten (history is not a

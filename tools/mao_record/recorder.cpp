@@ -13,6 +13,8 @@
 #include <sstream>
 #include <vector>
 
+#include "cli/number_check.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
@@ -25,34 +27,12 @@ namespace mao::record {
 
 namespace {
 
-// A number check with a short message (CLI11's own prints DBL_MAX in full).
-CLI::Validator number_above(double lower, bool allow_equal) {
-  CLI::Validator check(
-      [lower, allow_equal](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        const bool ok = end != text.c_str() && *end == '\0' && std::isfinite(v) &&
-                        (allow_equal ? v >= lower : v > lower);
-        if (ok) return {};
-        std::ostringstream message;
-        message << "'" << text << "' must be a number " << (allow_equal ? ">= " : "> ") << lower;
-        return message.str();
-      },
-      "NUMBER");
-  std::ostringstream description;
-  description << "NUMBER" << (allow_equal ? ">=" : ">") << lower;
-  check.description(description.str());
-  return check;
-}
+using cli::number_above;
+using dds_layer::now_ns;
 
 namespace fs = std::filesystem;
 namespace dl = dds_layer;
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // The recorder's readers keep a deep history so that a burst between two
 // takes is recorded, not overwritten (history depth matches any writer).

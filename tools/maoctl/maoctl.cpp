@@ -20,6 +20,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cli/number_check.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
@@ -30,25 +32,8 @@ namespace mao::maoctl {
 
 namespace {
 
-// A number check with a short message (CLI11's own prints DBL_MAX in full).
-CLI::Validator number_above(double lower, bool allow_equal) {
-  CLI::Validator check(
-      [lower, allow_equal](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        const bool ok = end != text.c_str() && *end == '\0' && std::isfinite(v) &&
-                        (allow_equal ? v >= lower : v > lower);
-        if (ok) return {};
-        std::ostringstream message;
-        message << "'" << text << "' must be a number " << (allow_equal ? ">= " : "> ") << lower;
-        return message.str();
-      },
-      "NUMBER");
-  std::ostringstream description;
-  description << "NUMBER" << (allow_equal ? ">=" : ">") << lower;
-  check.description(description.str());
-  return check;
-}
+using cli::number_above;
+using dds_layer::now_ns;
 
 using std::chrono::milliseconds;
 using std::chrono::steady_clock;
@@ -68,11 +53,6 @@ std::string field_string(const char (&field)[N]) {
   return std::string(field, strnlen(field, N));
 }
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 }  // namespace
 
