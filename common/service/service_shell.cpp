@@ -69,6 +69,12 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.allow_config_extras(false);
 }
 
+void require_positive(double value, const char* option) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string(option) + " " + std::to_string(value) + ": must be > 0");
+  }
+}
+
 int run_service_main(const char* program, const std::function<int()>& body) {
   try {
     return body();

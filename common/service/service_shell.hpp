@@ -19,7 +19,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <cstring>
 #include <string>
+#include <string_view>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
@@ -74,6 +76,10 @@ inline std::chrono::nanoseconds seconds_ns(double s) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
 }
 
+// Throws std::invalid_argument "<option> <value>: must be > 0" unless value
+// is finite and > 0.
+void require_positive(double value, const char* option);
+
 // A service's main after option parsing: runs `body` (load configuration,
 // build the shell and the service, run) and turns every error into a message
 // "<program>: ..." on stderr and exit code 2.
@@ -99,6 +105,11 @@ class ServiceShell {
   dds_layer::Participant& participant() noexcept { return participant_; }
   spdlog::logger& log() noexcept { return *log_; }
   const ShellOptions& options() const noexcept { return options_; }
+  // Whether a sample's telescope_id (a fixed-size IDL string) is this service's.
+  template <std::size_t N>
+  bool ours(const char (&telescope_id)[N]) const {
+    return std::string_view(telescope_id, strnlen(telescope_id, N)) == options_.telescope_id;
+  }
   Lifecycle& lifecycle() noexcept { return lifecycle_; }
   Counters& counters() noexcept { return counters_; }
 

@@ -17,14 +17,9 @@ using service::seconds_ns;
 
 ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
   if (s.command_deadline_s == 0.0) s.command_deadline_s = 2.0 * p.sample_interval_s;
-  auto positive = [](double v, const char* name) {
-    if (!std::isfinite(v) || v <= 0.0) {
-      throw std::invalid_argument(std::string(name) + " " + std::to_string(v) + ": must be > 0");
-    }
-  };
-  positive(s.drive_rate_hz, "--drive-rate");
-  positive(s.state_rate_hz, "--state-rate");
-  positive(s.command_deadline_s, "--command-deadline");
+  service::require_positive(s.drive_rate_hz, "--drive-rate");
+  service::require_positive(s.state_rate_hz, "--state-rate");
+  service::require_positive(s.command_deadline_s, "--command-deadline");
   if (s.state_rate_hz > s.drive_rate_hz) {
     throw std::invalid_argument("--state-rate " + std::to_string(s.state_rate_hz) +
                                 ": must not exceed --drive-rate " + std::to_string(s.drive_rate_hz));
@@ -94,10 +89,7 @@ void ActuatorService::hold(const std::string& why) {
 
 void ActuatorService::on_commands() {
   command_reader_.take_each([this](const mao_msg_SubreflectorCommand& c) {
-    if (std::string(c.telescope_id, strnlen(c.telescope_id, sizeof c.telescope_id)) !=
-        shell_.options().telescope_id) {
-      return;
-    }
+    if (!shell_.ours(c.telescope_id)) return;
     auto& counters = shell_.counters();
     ++counters.samples_in;
     const Eigen::Index n = profile_.axis_count();

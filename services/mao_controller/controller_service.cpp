@@ -16,8 +16,6 @@ using std::chrono::nanoseconds;
 
 using service::seconds_ns;
 
-std::string name_of(const char* fixed, std::size_t size) { return {fixed, strnlen(fixed, size)}; }
-
 ControllerSettings validated(ControllerSettings s, const control::TelescopeProfile& p) {
   if (s.epl_deadline_s == 0.0) s.epl_deadline_s = 1.5 * p.sample_interval_s;
   if (!std::isfinite(s.epl_deadline_s) || s.epl_deadline_s <= 0.0) {
@@ -139,7 +137,7 @@ void ControllerService::watchdog() {
 
 void ControllerService::on_homology() {
   homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
-    if (name_of(h.telescope_id, sizeof h.telescope_id) != shell_.options().telescope_id) return;
+    if (!shell_.ours(h.telescope_id)) return;
     if (h.radiator_count != profile_.radiator_count()) {
       ++shell_.counters().rejected;
       shell_.log().warn("homology correction with {} radiators refused (profile has {})", h.radiator_count,
@@ -164,7 +162,7 @@ void ControllerService::on_epl() {
 }
 
 void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
-  if (name_of(epl.telescope_id, sizeof epl.telescope_id) != shell_.options().telescope_id) return;
+  if (!shell_.ours(epl.telescope_id)) return;
   auto& counters = shell_.counters();
   ++counters.samples_in;
   const Eigen::Index m = profile_.radiator_count();

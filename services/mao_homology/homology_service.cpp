@@ -34,9 +34,7 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
 
 void HomologyService::on_elevation() {
   elevation_reader_.take_each([this](const mao_msg_Elevation& e) {
-    if (std::string(e.telescope_id, strnlen(e.telescope_id, sizeof e.telescope_id)) != shell_.options().telescope_id) {
-      return;
-    }
+    if (!shell_.ours(e.telescope_id)) return;
     ++shell_.counters().samples_in;
     if (!std::isfinite(e.elevation_deg) || e.elevation_deg < -5.0 || e.elevation_deg > 95.0) {
       ++shell_.counters().rejected;

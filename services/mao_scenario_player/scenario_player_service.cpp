@@ -14,11 +14,8 @@ using std::chrono::nanoseconds;
 using service::seconds_ns;
 
 ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
-  auto positive = [](double v, const char* name) {
-    if (!std::isfinite(v) || v <= 0.0) throw std::invalid_argument(std::string(name) + " " + std::to_string(v) + ": must be > 0");
-  };
-  positive(s.rate_hz, "--rate");
-  positive(s.speed, "--speed");
+  service::require_positive(s.rate_hz, "--rate");
+  service::require_positive(s.speed, "--speed");
   if (!std::isfinite(s.start_delay_s) || s.start_delay_s < 0.0) {
     throw std::invalid_argument("--start-delay " + std::to_string(s.start_delay_s) + ": must be >= 0");
   }

@@ -26,10 +26,6 @@ SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeP
   return s;
 }
 
-template <class T>
-bool ours(const T& sample, const std::string& telescope) {
-  return std::string(sample.telescope_id, strnlen(sample.telescope_id, sizeof sample.telescope_id)) == telescope;
-}
 }  // namespace
 
 SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
@@ -84,22 +80,21 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
 }
 
 void SensorBridgeService::on_inputs() {
-  const auto& telescope = shell_.options().telescope_id;
   state_reader_.take_each([&](const mao_msg_SubreflectorState& s) {
-    if (!ours(s, telescope) || s.axis_count != profile_.axis_count()) return;
+    if (!shell_.ours(s.telescope_id) || s.axis_count != profile_.axis_count()) return;
     for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
       if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
     }
     world_.have_p = true;
   });
   elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
-    if (ours(e, telescope) && std::isfinite(e.elevation_deg)) {
+    if (shell_.ours(e.telescope_id) && std::isfinite(e.elevation_deg)) {
       world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
       world_.have_elevation = true;
     }
   });
   disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
-    if (!ours(d, telescope) || d.radiator_count != profile_.radiator_count()) {
+    if (!shell_.ours(d.telescope_id) || d.radiator_count != profile_.radiator_count()) {
       ++shell_.counters().rejected;
       return;
     }
