@@ -4,11 +4,16 @@
 # and 1 kHz, with Cyclone's own round trip (ddsperf ping/pong, two hops) on
 # the same loopback configuration as the floor. Also deadline misses and the
 # CPU and memory of each service. Needs the Release build (deploy/setup.sh build).
-#   deploy/bench-latency.sh [SECONDS per rate, default 60]
+#   deploy/bench-latency.sh [SECONDS per rate, default 60] [RT PRIORITY, default 0]
+# RT PRIORITY > 0 runs the services (--realtime-priority) and ddsperf
+# (chrt -f) under SCHED_FIFO at that priority: needs root or CAP_SYS_NICE.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build/bin"
 seconds="${1:-60}"
+rt="${2:-0}"
+chrt=()
+if [ "$rt" -gt 0 ]; then chrt=(chrt -f "$rt"); fi
 out="$root/out/bench"
 mkdir -p "$out"
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-loopback.xml"
@@ -21,6 +26,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
+echo "scheduling: $([ "$rt" -gt 0 ] && echo "SCHED_FIFO priority $rt" || echo "normal (SCHED_OTHER)")"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem/{print $2}') GiB"
 for rate in 100 1000; do
   interval=$(awk "BEGIN{print 1/$rate}")
@@ -28,14 +34,17 @@ for rate in 100 1000; do
   echo
   echo "== ${rate} Hz, ${seconds} s"
   # Floor: ddsperf ping at the loop's rate against a pong, same configuration.
-  timeout $((seconds / 4 + 10)) ddsperf -D $((seconds / 4 + 3)) -i "$domain" pong > "$out/pong-$rate.log" 2>&1 &
+  timeout $((seconds / 4 + 10)) "${chrt[@]}" ddsperf -D $((seconds / 4 + 3)) -i "$domain" pong > "$out/pong-$rate.log" 2>&1 &
   pids+=($!)
   sleep 0.5
-  timeout $((seconds / 4 + 10)) ddsperf -D $((seconds / 4)) -i "$domain" ping "${rate}Hz" > "$out/ping-$rate.log" 2>&1 || true
+  timeout $((seconds / 4 + 10)) "${chrt[@]}" ddsperf -D $((seconds / 4)) -i "$domain" ping "${rate}Hz" > "$out/ping-$rate.log" 2>&1 || true
   cleanup
-  echo "ddsperf round trip (two hops), last full second:"
-  grep " mean " "$out/ping-$rate.log" | tail -n 1 | sed 's/^/  /'
-  common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1)
+  echo "ddsperf round trip (two hops), each second (the floor is their median p50):"
+  grep " mean " "$out/ping-$rate.log" | sed 's/^/  /'
+  grep " mean " "$out/ping-$rate.log" | sed -E 's/.* 50% ([0-9.]+)us.*/\1/' | sort -g |
+    awk '{v[NR]=$1} END {if (NR) printf "  ddsperf two-hop p50 (median over %d s): %.1f us\n", NR, v[int((NR+1)/2)]}'
+  common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1
+          --realtime-priority "$rt")
   for service in homology actuator controller sensor-bridge; do
     "$bin/mao-$service" "${common[@]}" > "$out/$service-$rate.log" 2>&1 &
     pids+=($!)
@@ -45,8 +54,9 @@ for rate in 100 1000; do
   sleep 3
   start_ticks=$(awk '{print $14+$15}' /proc/"${pids[2]}"/stat)
   "$bin/mao-monitor" --domain "$domain" --interval "$seconds" --duration "$((seconds + 1))" > "$out/monitor-$rate.log" 2>&1 || true
-  echo "loop latency and rates (mao-monitor, one report over the run):"
-  grep -iE "latency|mao_epl |mao_command |mao_state " "$out/monitor-$rate.log" | tail -n 6 | sed 's/^/  /'
+  echo "loop latency and rates (mao-monitor, the report over the whole run):"
+  awk '/^--- interval/ {n++} n == 1' "$out/monitor-$rate.log" |
+    grep -iE "latency|mao_epl |mao_command |mao_state " | sed 's/^/  /'
   echo "per service: CPU (average since start, % of one core), RSS:"
   for pid in "${pids[@]}"; do
     ps -o comm=,%cpu=,rss= -p "$pid" | awk '{printf "  %-22s %5s %%  %6.1f MiB\n", $1, $2, $3/1024}'

@@ -138,6 +138,7 @@ AwpiController::AwpiController(const AwpiConfig& config)
       measurement_matrix_(config.measurement_matrix),
       pinv_(require_full_column_rank(config.measurement_matrix)),
       pinv_row_major_(pinv_.pinv),
+      used_(Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(m_, true)),
       gains_(validated_gains(config.gains, n_)),
       saturation_limit_(config.saturation_limit),
       discretisation_(config.discretisation) {
@@ -163,6 +164,32 @@ AwpiController::AwpiController(const AwpiConfig& config)
   xi_prev_ = Eigen::VectorXd::Zero(n_);
   u_tilde_prev_ = Eigen::VectorXd::Zero(n_);
   u_prev_ = Eigen::VectorXd::Zero(n_);
+}
+
+bool AwpiController::use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>& used) {
+  if (used.size() != m_) {
+    std::ostringstream s;
+    s << "radiator set has " << used.size() << " entries, expected one per radiator (" << m_ << ")";
+    fail(s.str());
+  }
+  if (used == used_) return true;
+  if (used.all()) {
+    pinv_row_major_ = pinv_.pinv;
+    used_ = used;
+    return true;
+  }
+  Eigen::MatrixXd restricted = measurement_matrix_;
+  for (Eigen::Index j = 0; j < m_; ++j) {
+    if (!used(j)) restricted.row(j).setZero();
+  }
+  const PseudoInverse p = compute_pseudo_inverse(restricted);
+  if (p.rank < n_) return false;
+  pinv_row_major_ = p.pinv;
+  for (Eigen::Index j = 0; j < m_; ++j) {
+    if (!used(j)) pinv_row_major_.col(j).setZero();  // exactly: no trace of an unused radiator
+  }
+  used_ = used;
+  return true;
 }
 
 // The hot path works on raw arrays in plain loops: for m, n of a few, Eigen's

@@ -110,13 +110,22 @@ class AwpiController {
   // the last xi_hat is unchanged, v' = K_i'^-1 (K_i v + (K_p - K_p') xi_hat).
   void set_gains(const AwpiGains& gains);
 
+  // Estimates xi_hat from the radiators marked true only: xi_hat = M_S^+ q_hat
+  // with M_S = M with the other rows zeroed (their y and g are ignored; pass
+  // finite values). Returns false and keeps the current set when M_S is not of
+  // full column rank n (too few radiators, or the wrong ones). Computes the
+  // pseudo-inverse (allocating) only when the set changes; all true restores
+  // the full M^+. Throws std::invalid_argument if used.size() != m.
+  bool use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>& used);
+  const Eigen::Matrix<bool, Eigen::Dynamic, 1>& radiators_used() const noexcept { return used_; }
+
   // Sets the integrator state directly (e.g. to restore a saved state).
   void set_integrator(const Eigen::Ref<const Eigen::VectorXd>& v);
 
   Eigen::Index radiator_count() const noexcept { return m_; }
   Eigen::Index axis_count() const noexcept { return n_; }
   const Eigen::MatrixXd& measurement_matrix() const noexcept { return measurement_matrix_; }
-  const PseudoInverse& pseudo_inverse() const noexcept { return pinv_; }
+  const PseudoInverse& pseudo_inverse() const noexcept { return pinv_; }  // of the full M
   const AwpiGains& gains() const noexcept { return gains_; }
   const Eigen::VectorXd& saturation_limit() const noexcept { return saturation_limit_; }
   Discretisation discretisation() const noexcept { return discretisation_; }
@@ -131,7 +140,8 @@ class AwpiController {
   Eigen::Index n_;
   Eigen::MatrixXd measurement_matrix_;
   PseudoInverse pinv_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> pinv_row_major_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> pinv_row_major_;  // M_S^+
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> used_;
   AwpiGains gains_;
   Eigen::VectorXd saturation_limit_;
   Discretisation discretisation_;

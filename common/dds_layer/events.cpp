@@ -5,11 +5,26 @@ namespace mao::dds_layer {
 namespace {
 // Posts a call of `handler` (a member of an Events object that outlives the
 // io_context's run loop) with the status value copied; no std::function copy.
+// With a dispatcher the call runs under its lock.
 template <class Handler, class... Args>
-void post_if(boost::asio::io_context& io, const Handler& handler, Args... args) {
-  if (handler) boost::asio::post(io, [&handler, args...] { handler(args...); });
+void post_call(boost::asio::io_context& io, Dispatcher* dispatcher, const Handler& handler, Args... args) {
+  if (!handler) return;
+  if (dispatcher) {
+    boost::asio::post(io, [dispatcher, &handler, args...] { dispatcher->run_locked([&] { handler(args...); }); });
+  } else {
+    boost::asio::post(io, [&handler, args...] { handler(args...); });
+  }
 }
 }  // namespace
+
+template <class Handler, class... Args>
+void ReaderEvents::post(const Handler& handler, Args... args) {
+  post_call(io_, dispatcher_, handler, args...);
+}
+template <class Handler, class... Args>
+void WriterEvents::post(const Handler& handler, Args... args) {
+  post_call(io_, dispatcher_, handler, args...);
+}
 
 ReaderEvents::ReaderEvents(boost::asio::io_context& io, ReaderHandlers handlers)
     : io_(io), handlers_(std::move(handlers)), listener_(dds_create_listener(this)) {
@@ -23,27 +38,36 @@ ReaderEvents::ReaderEvents(boost::asio::io_context& io, ReaderHandlers handlers)
   if (handlers_.on_liveliness) dds_lset_liveliness_changed(listener_, &ReaderEvents::liveliness);
 }
 
+ReaderEvents::ReaderEvents(Dispatcher& dispatcher, ReaderHandlers handlers)
+    : ReaderEvents(dispatcher.io(), std::move(handlers)) {
+  dispatcher_ = &dispatcher;
+}
+
 ReaderEvents::~ReaderEvents() { dds_delete_listener(listener_); }
 
 void ReaderEvents::data_available(dds_entity_t, void* self) {
   auto* e = static_cast<ReaderEvents*>(self);
-  post_if(e->io_, e->handlers_.on_data);
+  if (e->dispatcher_) {
+    e->dispatcher_->run_data(e->handlers_.on_data);  // on this (Cyclone's) thread: no hand-off
+  } else {
+    e->post(e->handlers_.on_data);
+  }
 }
 void ReaderEvents::deadline_missed(dds_entity_t, dds_requested_deadline_missed_status_t s, void* self) {
   auto* e = static_cast<ReaderEvents*>(self);
-  post_if(e->io_, e->handlers_.on_deadline_missed, s.total_count);
+  e->post(e->handlers_.on_deadline_missed, s.total_count);
 }
 void ReaderEvents::incompatible(dds_entity_t, dds_requested_incompatible_qos_status_t s, void* self) {
   auto* e = static_cast<ReaderEvents*>(self);
-  post_if(e->io_, e->handlers_.on_incompatible_qos, s.last_policy_id);
+  e->post(e->handlers_.on_incompatible_qos, s.last_policy_id);
 }
 void ReaderEvents::matched(dds_entity_t, dds_subscription_matched_status_t s, void* self) {
   auto* e = static_cast<ReaderEvents*>(self);
-  post_if(e->io_, e->handlers_.on_matched, s.current_count);
+  e->post(e->handlers_.on_matched, s.current_count);
 }
 void ReaderEvents::liveliness(dds_entity_t, dds_liveliness_changed_status_t s, void* self) {
   auto* e = static_cast<ReaderEvents*>(self);
-  post_if(e->io_, e->handlers_.on_liveliness, static_cast<std::uint32_t>(s.alive_count));
+  e->post(e->handlers_.on_liveliness, static_cast<std::uint32_t>(s.alive_count));
 }
 
 WriterEvents::WriterEvents(boost::asio::io_context& io, WriterHandlers handlers)
@@ -55,19 +79,24 @@ WriterEvents::WriterEvents(boost::asio::io_context& io, WriterHandlers handlers)
   if (handlers_.on_matched) dds_lset_publication_matched(listener_, &WriterEvents::matched);
 }
 
+WriterEvents::WriterEvents(Dispatcher& dispatcher, WriterHandlers handlers)
+    : WriterEvents(dispatcher.io(), std::move(handlers)) {
+  dispatcher_ = &dispatcher;
+}
+
 WriterEvents::~WriterEvents() { dds_delete_listener(listener_); }
 
 void WriterEvents::deadline_missed(dds_entity_t, dds_offered_deadline_missed_status_t s, void* self) {
   auto* e = static_cast<WriterEvents*>(self);
-  post_if(e->io_, e->handlers_.on_deadline_missed, s.total_count);
+  e->post(e->handlers_.on_deadline_missed, s.total_count);
 }
 void WriterEvents::incompatible(dds_entity_t, dds_offered_incompatible_qos_status_t s, void* self) {
   auto* e = static_cast<WriterEvents*>(self);
-  post_if(e->io_, e->handlers_.on_incompatible_qos, s.last_policy_id);
+  e->post(e->handlers_.on_incompatible_qos, s.last_policy_id);
 }
 void WriterEvents::matched(dds_entity_t, dds_publication_matched_status_t s, void* self) {
   auto* e = static_cast<WriterEvents*>(self);
-  post_if(e->io_, e->handlers_.on_matched, s.current_count);
+  e->post(e->handlers_.on_matched, s.current_count);
 }
 
 }  // namespace mao::dds_layer

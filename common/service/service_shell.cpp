@@ -7,6 +7,8 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
@@ -32,6 +34,10 @@ dds_layer::Participant make_participant(const ShellOptions& o, spdlog::logger& l
     throw std::invalid_argument("--domain " + std::to_string(o.domain_id) + ": must be 0..230");
   }
   const auto domain = static_cast<dds_domainid_t>(o.domain_id);
+  if (o.realtime_priority > 0) {
+    enter_realtime(o.realtime_priority);
+    log.info("SCHED_FIFO priority {}, memory locked", o.realtime_priority);
+  }
   log.info("{}", dds_layer::configure_domain(domain, o.dds_config));
   return dds_layer::Participant(domain);
 }
@@ -52,6 +58,24 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
 
 std::int64_t now_ns() { return dds_layer::now_ns(); }
 
+void enter_realtime(int priority) {
+  const std::string option = "--realtime-priority " + std::to_string(priority);
+  const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
+  if (priority < lo || priority > hi) {
+    throw std::invalid_argument(option + ": must be " + std::to_string(lo) + ".." + std::to_string(hi));
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+    throw std::runtime_error(option + ": SCHED_FIFO refused: " + std::strerror(errno) +
+                             " (needs CAP_SYS_NICE or an rtprio limit, see limits.conf)");
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    throw std::runtime_error(option + ": locking memory refused: " + std::strerror(errno) +
+                             " (needs CAP_IPC_LOCK or a memlock limit)");
+  }
+}
+
 void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--telescope", o.telescope_id, "telescope id (DDS key)")->capture_default_str();
   app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
@@ -63,6 +87,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 60.0));
   app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
+  app.add_option("--realtime-priority", o.realtime_priority,
+                 "run under SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling")
+      ->capture_default_str();
   // Every option can come from a TOML file too (key = option name without
   // the dashes); unknown keys are errors. Command-line values win.
   app.set_config("--config", "", "service configuration file (TOML, keys = option names)");
@@ -105,6 +132,7 @@ control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
 
 ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
     : io_(io),
+      dispatcher_(io),
       options_(std::move(options)),
       log_(make_logger(options_)),
       participant_(make_participant(options_, *log_)),
@@ -115,7 +143,7 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
                      dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get()),
       ack_writer_(participant_, ack_topic_,
                   dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()),
-      command_events_(io_, {.on_data = [this] { on_operator_commands(); },
+      command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
                             .on_deadline_missed = {},
                             .on_incompatible_qos =
                                 [this](std::uint32_t policy) {
@@ -128,15 +156,15 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
                       command_events_.listener()),
       heartbeat_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
-  signals_.async_wait([this](const boost::system::error_code& ec, int signal) {
+  signals_.async_wait(guarded([this](const boost::system::error_code& ec, int signal) {
     if (ec) return;
     log_->info("signal {}: stopping", signal);
     stop();
-  });
+  }));
   if (options_.start_enabled) lifecycle_.enable();
   log_->info("{} for telescope {} in {}", options_.component, options_.telescope_id,
              to_string(lifecycle_.state()));
-  boost::asio::post(io_, [this] { heartbeat(); });
+  boost::asio::post(io_, guarded([this] { heartbeat(); }));
 }
 
 ServiceShell::~ServiceShell() = default;
@@ -153,7 +181,9 @@ void ServiceShell::stop() {
 }
 
 int ServiceShell::run() {
+  dispatcher_.open();
   io_.run();
+  dispatcher_.close();  // Cyclone may still deliver until the readers go
   return exit_code_;
 }
 
@@ -161,9 +191,9 @@ void ServiceShell::heartbeat() {
   publish_status();
   heartbeat_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.heartbeat_s)));
-  heartbeat_timer_.async_wait([this](const boost::system::error_code& ec) {
+  heartbeat_timer_.async_wait(guarded([this](const boost::system::error_code& ec) {
     if (!ec) heartbeat();
-  });
+  }));
 }
 
 void ServiceShell::publish_status() {

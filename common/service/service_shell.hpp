@@ -3,7 +3,10 @@
 // the participant, the lifecycle with its status / heartbeat on "mao_status",
 // operator commands on "mao_operator_command" answered with acknowledgements
 // (ACCEPTED, then COMPLETED or REJECTED with the reason), and a clean stop on
-// SIGINT / SIGTERM. All of it runs on the one io_context thread.
+// SIGINT / SIGTERM. Service state is touched under the shell's Dispatcher
+// lock: samples are handled on Cyclone's receive thread as they arrive (no
+// thread hand-off on the loop's path), timers and status events on the
+// io_context thread; wrap every timer handler in guarded().
 //
 // A service's main reads: parse options -> load and validate configuration
 // -> ServiceShell -> create its own readers / writers -> shell.run().
@@ -39,9 +42,16 @@ struct ShellOptions {
   std::string log_level = "info";
   double heartbeat_s = 0.5;
   bool start_enabled = false;        // enable at start-up (simulations, tests)
+  int realtime_priority = 0;         // > 0: SCHED_FIFO at this priority, memory locked
 };
 
-// Adds --telescope, --domain, --dds-config, --log-level, --heartbeat, --enable.
+// Puts the calling process under SCHED_FIFO at `priority` (1..99) and locks
+// its memory, before any thread is started so that Cyclone's threads inherit
+// it. Throws std::runtime_error naming the option and the system's reason.
+void enter_realtime(int priority);
+
+// Adds --telescope, --domain, --dds-config, --log-level, --heartbeat, --enable,
+// --realtime-priority.
 void add_shell_options(CLI::App& app, ShellOptions& options);
 
 // The telescope profile every service loads: --profile, and --sample-interval
@@ -102,6 +112,13 @@ class ServiceShell {
   ~ServiceShell();
 
   boost::asio::io_context& io() noexcept { return io_; }
+  // Build the service's ReaderEvents / WriterEvents on this.
+  dds_layer::Dispatcher& dispatcher() noexcept { return dispatcher_; }
+  // A timer / posted handler that runs under the service lock.
+  template <class F>
+  auto guarded(F f) {
+    return dispatcher_.guarded(std::move(f));
+  }
   dds_layer::Participant& participant() noexcept { return participant_; }
   spdlog::logger& log() noexcept { return *log_; }
   const ShellOptions& options() const noexcept { return options_; }
@@ -138,6 +155,7 @@ class ServiceShell {
   void transition(State from);
 
   boost::asio::io_context& io_;
+  dds_layer::Dispatcher dispatcher_;
   ShellOptions options_;
   std::shared_ptr<spdlog::logger> log_;
   Lifecycle lifecycle_;

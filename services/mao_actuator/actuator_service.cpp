@@ -39,7 +39,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       requested_(Eigen::VectorXd::Zero(profile.axis_count())),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      command_events_(shell.io(),
+      command_events_(shell.dispatcher(),
                       {.on_data = [this] { on_commands(); },
                        .on_deadline_missed =
                            [this](std::uint32_t total) {
@@ -139,9 +139,9 @@ void ActuatorService::tick() {
   next_tick_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.drive_rate_hz));
   if (next_tick_ < now) next_tick_ = now;  // fell behind: do not try to catch up in a burst
   timer_.expires_at(next_tick_);
-  timer_.async_wait([this](const boost::system::error_code& ec) {
+  timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) tick();
-  });
+  }));
 }
 
 void ActuatorService::publish_state(std::int64_t now) {

@@ -37,6 +37,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       metres_per_unit_(config::metres_per_unit(profile_.length_unit)),
       core_(profile_.awpi_config()),
       y_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      used_(Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(profile_.radiator_count(), true)),
       g_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       g_plus_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       epl_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
@@ -44,7 +45,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       telemetry_topic_(shell.participant(), mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
-      epl_events_(shell.io(),
+      epl_events_(shell.dispatcher(),
                   {.on_data = [this] { on_epl(); },
                    .on_deadline_missed =
                        [this](std::uint32_t total) {
@@ -58,7 +59,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                        },
                    .on_matched = {},
                    .on_liveliness = {}}),
-      homology_events_(shell.io(),
+      homology_events_(shell.dispatcher(),
                        {.on_data = [this] { on_homology(); },
                         .on_deadline_missed = {},
                         .on_incompatible_qos =
@@ -67,7 +68,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                             },
                         .on_matched = {},
                         .on_liveliness = {}}),
-      command_events_(shell.io(),
+      command_events_(shell.dispatcher(),
                       {.on_deadline_missed = {},
                        .on_incompatible_qos =
                            [this](std::uint32_t policy) {
@@ -106,9 +107,13 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
 
 std::string ControllerService::detail() const {
   std::ostringstream s;
-  s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop") << " holding=" << core_.holding()
-    << " k_i=" << core_.gains().integral.transpose() << " k_p=" << core_.gains().proportional.transpose();
+  s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop") << " holding=" << core_.holding();
   if (!hold_reason_.empty()) s << " hold=\"" << hold_reason_ << "\"";
+  if (!core_.radiators_used().all()) {
+    s << " radiators_used=";
+    for (Eigen::Index i = 0; i < core_.radiators_used().size(); ++i) s << (core_.radiators_used()(i) ? '1' : '0');
+  }
+  s << " k_i=" << core_.gains().integral.transpose() << " k_p=" << core_.gains().proportional.transpose();
   return s.str();
 }
 
@@ -129,10 +134,12 @@ void ControllerService::watchdog() {
       shell_.set_input_late(true, why.str());
     }
   }
-  watchdog_timer_.expires_after(seconds_ns(std::min(settings_.epl_deadline_s / 12.0, 0.05)));
-  watchdog_timer_.async_wait([this](const boost::system::error_code& ec) {
+  // Every deadline / 3: a silence is seen within 4/3 of the deadline (2 T at
+  // the default 1.5 T) without waking the service thousands of times a second.
+  watchdog_timer_.expires_after(seconds_ns(std::min(settings_.epl_deadline_s / 3.0, 0.05)));
+  watchdog_timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) watchdog();
-  });
+  }));
 }
 
 void ControllerService::on_homology() {
@@ -181,9 +188,18 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
   if (counters.input_late) shell_.set_input_late(false, "");
 
   hold_reason_.clear();
+  // An invalid radiator is left out of the estimate (M^+ of the valid rows)
+  // as long as the valid ones still determine every axis; else hold.
   for (Eigen::Index i = 0; i < m; ++i) {
-    y_(i) = epl.epl_m[i] / metres_per_unit_;
-    if (!epl.valid[i]) hold_for("radiator " + profile_.radiator_names[static_cast<std::size_t>(i)] + " invalid");
+    used_(i) = epl.valid[i] != 0 && std::isfinite(epl.epl_m[i]);
+    y_(i) = used_(i) ? epl.epl_m[i] / metres_per_unit_ : 0.0;
+  }
+  if (!core_.use_radiators(used_)) {
+    std::string invalid;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!used_(i)) invalid += (invalid.empty() ? "" : ",") + profile_.radiator_names[static_cast<std::size_t>(i)];
+    }
+    hold_for("invalid radiators " + invalid + " leave an axis undetermined");
   }
   if (!have_homology_) {
     hold_for("no homology correction yet");

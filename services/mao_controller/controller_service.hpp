@@ -52,7 +52,9 @@ class ControllerService {
   ControllerSettings settings_;
   double metres_per_unit_;
   control::AwpiController core_;
-  Eigen::VectorXd y_, g_, g_plus_offset_, epl_offset_;  // profile units
+  Eigen::VectorXd y_;                              // profile units
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> used_;    // radiators valid in this sample
+  Eigen::VectorXd g_, g_plus_offset_, epl_offset_;  // profile units
   std::int64_t homology_time_ns_ = 0;
   bool have_homology_ = false;
   std::int64_t previous_epl_time_ns_ = 0;

@@ -15,7 +15,7 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
       g_(Eigen::VectorXd::Zero(profile.radiator_count())),
       elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
       homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-      elevation_events_(shell.io(), {.on_data = [this] { on_elevation(); },
+      elevation_events_(shell.dispatcher(), {.on_data = [this] { on_elevation(); },
                                      .on_deadline_missed = {},
                                      .on_incompatible_qos =
                                          [this](std::uint32_t policy) {

@@ -46,9 +46,9 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
     return "scenario=" + scenario_.name() + " t=" + std::to_string(std::max(0.0, t));
   });
   timer_.expires_at(next_);
-  timer_.async_wait([this](const boost::system::error_code& ec) {
+  timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) tick();
-  });
+  }));
 }
 
 void ScenarioPlayerService::tick() {
@@ -93,9 +93,9 @@ void ScenarioPlayerService::tick() {
   next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));
   if (next_ < now) next_ = now;
   timer_.expires_at(next_);
-  timer_.async_wait([this](const boost::system::error_code& ec) {
+  timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) tick();
-  });
+  }));
 }
 
 }  // namespace mao::services

@@ -38,14 +38,14 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
       elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
       disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
-      epl_events_(shell.io(),
+      epl_events_(shell.dispatcher(),
                   {.on_deadline_missed = {},
                    .on_incompatible_qos =
                        [this](std::uint32_t policy) {
                          shell_.log().error("EPL writer: incompatible QoS with a reader (policy id {})", policy);
                        },
                    .on_matched = {}}),
-      input_events_(shell.io(), {.on_data = [this] { on_inputs(); },
+      input_events_(shell.dispatcher(), {.on_data = [this] { on_inputs(); },
                                  .on_deadline_missed = {},
                                  .on_incompatible_qos = {},
                                  .on_matched = {},
@@ -132,9 +132,9 @@ void SensorBridgeService::publish() {
   const auto now = std::chrono::steady_clock::now();
   if (next_ < now) next_ = now;
   timer_.expires_at(next_);
-  timer_.async_wait([this](const boost::system::error_code& ec) {
+  timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) publish();
-  });
+  }));
 }
 
 }  // namespace mao::services

@@ -7,10 +7,15 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 
 #include "config/loader.hpp"
+#include "dds_layer/clock.hpp"
+#include "dds_layer/topics.hpp"
+#include "../unit/test_profiles.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
@@ -271,6 +276,85 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   EXPECT_TRUE(bus.latest_status("actuator")->input_late);
   EXPECT_NE(std::string(bus.latest_status("actuator")->reason).find("commands late"), std::string::npos)
       << bus.latest_status("actuator")->reason;
+}
+
+TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) {
+  // The test is the sensor bridge and the homology model: it publishes
+  // g = 0 and y = M xi (metres) for xi = [1, 2] mm, then the same with
+  // radiator 1 invalid (and its value NaN), then with only radiators 2 and 4
+  // valid (both [1.607, 0]: rank 1). Expected: xi_hat = [1, 2] mm from the
+  // other four rows (exact, so 1e-12 m), then a hold naming the radiators.
+  use_loopback_dds();
+  const int domain = 14;
+  const auto logs = log_dir("invalid-radiator");
+  TestBus bus(domain);
+  ServiceProcess controller("mao-controller", common_args(domain, "nobeyama45m-paper", 0.01), logs / "controller.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
+  const auto& participant = bus.participant();
+  dds_layer::Topic epl_topic(participant, mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl);
+  dds_layer::Topic homology_topic(participant, mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology);
+  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer(
+      participant, epl_topic, dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get());
+  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer(
+      participant, homology_topic, dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get());
+  bus.poll_for(0.5);  // discovery
+
+  const Eigen::MatrixXd m = paper_measurement_matrix();
+  const Eigen::VectorXd y = m * v2(1e-3, 2e-3);
+  std::uint64_t sequence = 0;
+  auto publish = [&](const std::vector<bool>& valid, int samples) {
+    for (int k = 0; k < samples; ++k) {
+      const auto now = dds_layer::now_ns();
+      mao_msg_HomologyCorrection h{};
+      std::strncpy(h.telescope_id, "nobeyama45m", sizeof h.telescope_id - 1);
+      h.sequence_number = ++sequence;
+      h.source_time_ns = now;
+      h.elevation_deg = 45.0;
+      h.radiator_count = 5;
+      h.in_range = true;
+      homology_writer.write(h);
+      mao_msg_EplMeasurement e{};
+      std::strncpy(e.telescope_id, "nobeyama45m", sizeof e.telescope_id - 1);
+      e.sequence_number = sequence;
+      e.source_time_ns = now;
+      e.integration_s = 0.01;
+      e.radiator_count = 5;
+      for (int i = 0; i < 5; ++i) {
+        e.valid[i] = valid[static_cast<std::size_t>(i)];
+        e.epl_m[i] = e.valid[i] ? y(i) : std::numeric_limits<double>::quiet_NaN();
+      }
+      epl_writer.write(e);
+      bus.poll_for(0.01);
+    }
+  };
+  auto last_telemetry = [&] { return bus.telemetry.back(); };
+
+  publish({true, true, true, true, true}, 30);
+  ASSERT_FALSE(bus.telemetry.empty()) << "no telemetry; log in " << logs;
+  EXPECT_EQ(last_telemetry().mode, mao_msg_MODE_CLOSED_LOOP);
+
+  publish({true, false, true, true, true}, 30);
+  bus.poll_for(0.1);
+  auto t = last_telemetry();
+  EXPECT_EQ(t.mode, mao_msg_MODE_CLOSED_LOOP) << "a single invalid radiator must not stop the loop";
+  EXPECT_NEAR(t.xi_hat_m[0], 1e-3, 1e-12);
+  EXPECT_NEAR(t.xi_hat_m[1], 2e-3, 1e-12);
+  EXPECT_TRUE(bus.poll_until(
+      [&] { return std::string(bus.latest_status("controller")->detail).find("radiators_used=10111") != std::string::npos; },
+      2.0))
+      << bus.latest_status("controller")->detail;
+
+  publish({false, false, true, false, true}, 30);
+  bus.poll_for(0.1);
+  t = last_telemetry();
+  EXPECT_EQ(t.mode, mao_msg_MODE_HOLD);
+  EXPECT_TRUE(bus.poll_until(
+      [&] {
+        return std::string(bus.latest_status("controller")->detail)
+                   .find("invalid radiators r1,r2,r4 leave an axis undetermined") != std::string::npos;
+      },
+      2.0))
+      << bus.latest_status("controller")->detail;
 }
 
 TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {

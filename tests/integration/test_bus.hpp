@@ -90,6 +90,8 @@ class TestBus {
     return c.command_id;
   }
 
+  const dds_layer::Participant& participant() const noexcept { return participant_; }
+
   // The final ack (COMPLETED / REJECTED) for a command, waiting up to 5 s.
   const mao_msg_OperatorAck* final_ack(std::uint64_t id) {
     const mao_msg_OperatorAck* found = nullptr;

@@ -63,6 +63,66 @@ TEST(AwpiController, FirstTwoStepsMatchHandComputation) {
   EXPECT_NEAR((r2.q_hat - y).norm(), 0.0, kTight);
 }
 
+TEST(AwpiController, InvalidRadiatorIsLeftOutOfTheEstimate) {
+  // Arrange: y = M [1, 2] except radiator 1, corrupted by +100. Without it the
+  // other four rows are consistent with xi = [1, 2] exactly, so the
+  // restricted estimate must be [1, 2]; the full M^+ is pulled far off.
+  AwpiController sut(paper_awpi_config());
+  Eigen::VectorXd y = paper_measurement_matrix() * vec2(1.0, 2.0);
+  y(1) += 100.0;
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(5);
+  const auto full = sut.step(y, g, 0.1).xi_hat;
+  EXPECT_GT((full - vec2(1.0, 2.0)).norm(), 10.0);
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> used = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(5, true);
+  used(1) = false;
+  // Act
+  ASSERT_TRUE(sut.use_radiators(used));
+  sut.reset();
+  const auto& r = sut.step(y, g, 0.1);
+  // Assert
+  EXPECT_NEAR(r.xi_hat(0), 1.0, 1e-12);
+  EXPECT_NEAR(r.xi_hat(1), 2.0, 1e-12);
+  EXPECT_EQ(sut.radiators_used(), used);
+}
+
+TEST(AwpiController, RestrictedEstimateIsTheLeastSquaresFitOfTheUsedRows) {
+  // Reference computed another way: Householder QR least squares on the
+  // sub-matrix of the used rows (radiators 0, 2, 3).
+  AwpiController sut(paper_awpi_config());
+  Eigen::VectorXd y(5);
+  y << 0.3, -0.7, 0.45, 1.2, -0.2;
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(5);
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> used(5);
+  used << true, false, true, true, false;
+  ASSERT_TRUE(sut.use_radiators(used));
+  const auto& r = sut.step(y, g, 0.1);
+  Eigen::MatrixXd sub(3, 2);
+  Eigen::VectorXd q(3);
+  const int rows[] = {0, 2, 3};
+  for (int k = 0; k < 3; ++k) {
+    sub.row(k) = paper_measurement_matrix().row(rows[k]);
+    q(k) = y(rows[k]);
+  }
+  const Eigen::VectorXd expected = sub.householderQr().solve(q);
+  EXPECT_NEAR((r.xi_hat - expected).norm(), 0.0, 1e-12);
+  // All radiators again: the full M^+.
+  ASSERT_TRUE(sut.use_radiators(Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(5, true)));
+  const Eigen::VectorXd full = paper_measurement_matrix().householderQr().solve(y);
+  EXPECT_NEAR((sut.step(y, g, 0.1).xi_hat - full).norm(), 0.0, 1e-12);
+}
+
+TEST(AwpiController, RadiatorSetWithoutFullRankIsRefusedAndTheOldSetKept) {
+  // Radiators 2 and 4 both see [1.607, 0]: rank 1 < n = 2.
+  AwpiController sut(paper_awpi_config());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> used(5);
+  used << false, false, true, false, true;
+  EXPECT_FALSE(sut.use_radiators(used));
+  EXPECT_TRUE(sut.radiators_used().all());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> wrong_size(4);
+  wrong_size.setConstant(true);
+  EXPECT_THROW(sut.use_radiators(wrong_size), std::invalid_argument);
+}
+
 TEST(AwpiController, HomologyCorrectionIsSubtracted) {
   AwpiController sut(paper_awpi_config());
   const Eigen::VectorXd g = paper_measurement_matrix() * vec2(0.5, -0.25);
