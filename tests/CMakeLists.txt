@@ -44,6 +44,8 @@ if(MAO_BUILD_TESTS)
   mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
   add_dependencies(tools_test mao_sim_cli mao_analyze)
 
+  mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
+
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
 
   # The distributed system: services as processes on the loopback DDS configuration.
