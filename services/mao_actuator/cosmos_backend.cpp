@@ -1,0 +1,201 @@
+#include "services/mao_actuator/cosmos_backend.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <spdlog/spdlog.h>
+#include <stdexcept>
+
+namespace mao::services {
+
+namespace {
+
+Eigen::Index axis_index(const control::TelescopeProfile& p, char name) {
+  Eigen::Index found = -1;
+  for (std::size_t i = 0; i < p.axis_names.size(); ++i) {
+    const std::string& n = p.axis_names[i];
+    if (n.size() == 1 && (n[0] == name || n[0] == name - 'A' + 'a')) found = static_cast<Eigen::Index>(i);
+  }
+  if (found < 0 || p.axis_count() != 2 || p.axis_names.size() != 2) {
+    std::string names;
+    for (const auto& n : p.axis_names) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("COSMOS drive: profile " + p.name + " has axes [" + names +
+                                "]; COSMOS moves exactly the axes X and Z");
+  }
+  return found;
+}
+
+// The tighter of the profile's limits (converted to mm) and COSMOS's.
+cosmos::AxisLimits effective(const control::TelescopeProfile& p, Eigen::Index i, double mm_per_unit,
+                             const cosmos::AxisLimits& c, const char* name) {
+  const double travel = p.travel_limit(i) * mm_per_unit;
+  const double step_min = p.step_min(i) * mm_per_unit;
+  const double step_max = p.step_max(i) * mm_per_unit;
+  cosmos::AxisLimits l{std::min(travel, c.travel_mm), std::max(step_min, c.step_min_mm), std::min(step_max, c.step_max_mm)};
+  if (!(travel <= c.travel_mm && step_min >= c.step_min_mm && step_max <= c.step_max_mm)) {
+    spdlog::warn("COSMOS drive: axis {}: profile limits (travel {} mm, step {} .. {} mm) are looser than COSMOS's; "
+                 "using travel {} mm, step {} .. {} mm",
+                 name, travel, step_min, step_max, l.travel_mm, l.step_min_mm, l.step_max_mm);
+  }
+  return l;
+}
+
+double checked_mm_per_unit(double metres_per_unit) {
+  if (!std::isfinite(metres_per_unit) || metres_per_unit <= 0.0) {
+    throw std::invalid_argument("COSMOS drive: metres per unit " + std::to_string(metres_per_unit) + " must be > 0");
+  }
+  return metres_per_unit * 1000.0;
+}
+
+}  // namespace
+
+CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopeProfile& profile,
+                         double metres_per_unit, CosmosDriveOptions options)
+    : mm_per_unit_(checked_mm_per_unit(metres_per_unit)),
+      x_index_(axis_index(profile, 'X')),
+      z_index_(axis_index(profile, 'Z')),
+      options_(std::move(options)),
+      limiter_(effective(profile, x_index_, mm_per_unit_, cosmos::kCosmosLimitsX, "X"),
+               effective(profile, z_index_, mm_per_unit_, cosmos::kCosmosLimitsZ, "Z")),
+      client_(io, options_.client),
+      position_(Eigen::VectorXd::Zero(2)),
+      dry_run_(options_.dry_run) {
+  if (!std::isfinite(options_.weather_interval_s) || options_.weather_interval_s < 0.0) {
+    throw std::invalid_argument("COSMOS drive: weather interval " + std::to_string(options_.weather_interval_s) +
+                                " s must be >= 0");
+  }
+  next_weather_ = std::chrono::steady_clock::now();
+  spdlog::info("COSMOS drive: {}:{}, X = axis {}, Z = axis {}, {} mm per unit{}", options_.client.host,
+               options_.client.port, x_index_, z_index_, mm_per_unit_, dry_run_ ? ", DRY RUN" : "");
+  client_.start();
+}
+
+CosmosDrive::~CosmosDrive() { client_.stop(); }
+
+void CosmosDrive::stop() { client_.stop(); }
+
+const char* CosmosDrive::kind() const noexcept {
+  return dry_run_ ? "COSMOS pushsub (dry run: nothing sent)" : "COSMOS pushsub";
+}
+
+void CosmosDrive::set_dry_run(bool on) {
+  if (on == dry_run_) return;
+  dry_run_ = on;
+  // Leaving dry run: steps count again from what COSMOS holds.
+  if (!on) limiter_.rebase(confirmed_x_mm_, confirmed_z_mm_);
+  spdlog::info("COSMOS drive: dry run {}", on ? "on" : "off");
+}
+
+void CosmosDrive::set_target(const Eigen::VectorXd& target) {
+  ++counts_.targets;
+  if (target.size() != 2 || !target.allFinite()) {
+    ++counts_.targets_refused;
+    std::ostringstream why;
+    why << "target refused: " << target.size() << " values (expected 2) or not finite: [" << target.transpose() << "]";
+    counts_.last_error = why.str();
+    spdlog::warn("COSMOS drive: {}", counts_.last_error);
+    return;
+  }
+  if (pending_) ++counts_.superseded;
+  desired_x_mm_ = target(x_index_) * mm_per_unit_;
+  desired_z_mm_ = target(z_index_) * mm_per_unit_;
+  pending_ = true;
+  pump();
+}
+
+void CosmosDrive::pump() {
+  if (!pending_) return;
+  if (!dry_run_ && (in_flight_ || !client_.idle())) return;  // waits for the link
+  const cosmos::LimitedOffsets r = limiter_.apply(desired_x_mm_, desired_z_mm_);  // finite: checked
+  pending_ = false;
+  if (!r.any_send()) return;
+  const std::optional<double> x = r.x.send ? std::optional<double>(r.x.offset_mm) : std::nullopt;
+  const std::optional<double> z = r.z.send ? std::optional<double>(r.z.offset_mm) : std::nullopt;
+  if (dry_run_) {
+    ++counts_.dry_run_commands;
+    spdlog::info("COSMOS drive (dry run, not sent): pushsub{}{}", x ? " x " + cosmos::format_mm(*x) : "",
+                 z ? " z " + cosmos::format_mm(*z) : "");
+    return;
+  }
+  ++counts_.commands_sent;
+  in_flight_ = true;
+  std::weak_ptr<int> alive = alive_;
+  client_.send_offsets(x, z, [this, alive](const cosmos_net::OffsetsResult& result) {
+    if (alive.expired()) return;
+    on_sent(result);
+  });
+}
+
+void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
+  in_flight_ = false;
+  if (result.x_mm) confirmed_x_mm_ = *result.x_mm;
+  if (result.z_mm) confirmed_z_mm_ = *result.z_mm;
+  update_position();
+  if (result.ok) {
+    ++counts_.commands_confirmed;
+  } else {
+    ++counts_.commands_failed;
+    counts_.last_error = "command failed: " + result.error;
+    limiter_.rebase(confirmed_x_mm_, confirmed_z_mm_);
+  }
+  pump();
+}
+
+void CosmosDrive::update_position() {
+  position_(x_index_) = confirmed_x_mm_ / mm_per_unit_;
+  position_(z_index_) = confirmed_z_mm_ / mm_per_unit_;
+}
+
+void CosmosDrive::advance(double) {
+  pump();
+  if (options_.weather_interval_s <= 0.0 || pending_ || in_flight_ || !client_.idle()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < next_weather_) return;
+  next_weather_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(options_.weather_interval_s));
+  ++counts_.weather_polls;
+  in_flight_ = true;
+  std::weak_ptr<int> alive = alive_;
+  client_.poll_weather([this, alive](const cosmos_net::WeatherResult& result) {
+    if (alive.expired()) return;
+    in_flight_ = false;
+    if (result.weather) {
+      weather_ = TimedWeather{*result.weather, std::chrono::steady_clock::now()};
+    } else {
+      ++counts_.weather_errors;
+      counts_.last_error = "pullwte failed: " + result.error;
+    }
+    pump();
+  });
+}
+
+CosmosDriveStatus CosmosDrive::status() const {
+  CosmosDriveStatus s = counts_;
+  s.link = client_.status();
+  s.dry_run = dry_run_;
+  s.x_limits = limiter_.counts(cosmos::Axis::kX);
+  s.z_limits = limiter_.counts(cosmos::Axis::kZ);
+  s.confirmed_x_mm = confirmed_x_mm_;
+  s.confirmed_z_mm = confirmed_z_mm_;
+  s.weather = weather_;
+  return s;
+}
+
+std::string CosmosDrive::detail() const {
+  const CosmosDriveStatus s = status();
+  const auto& c = s.link.counters;
+  std::ostringstream d;
+  d << "cosmos=" << cosmos_net::to_string(s.link.state) << " dry_run=" << s.dry_run << " x_mm=" << s.confirmed_x_mm
+    << " z_mm=" << s.confirmed_z_mm << " sent=" << s.commands_sent << " confirmed=" << s.commands_confirmed
+    << " failed=" << s.commands_failed << " dry_run_commands=" << s.dry_run_commands
+    << " exchanges=" << c.exchanges << " timeouts=" << c.timeouts << " parse_errors=" << c.parse_errors
+    << " reconnects=" << c.reconnects << " step_clamped=" << s.x_limits.step_clamped + s.z_limits.step_clamped
+    << " below_step_min=" << s.x_limits.below_step_min + s.z_limits.below_step_min
+    << " travel_clamped=" << s.x_limits.travel_clamped + s.z_limits.travel_clamped;
+  if (s.weather) d << " el_deg=" << s.weather->weather.elevation_deg;
+  const std::string& err = !s.last_error.empty() ? s.last_error : s.link.last_error;
+  if (!err.empty()) d << " last_error=\"" << cosmos::quote_reply(err, 200) << "\"";
+  return d.str();
+}
+
+}  // namespace mao::services

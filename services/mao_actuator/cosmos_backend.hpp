@@ -1,0 +1,118 @@
+#pragma once
+// CosmosDrive: the DriveBackend that moves the Nobeyama 45 m subreflector
+// through COSMOS (pushsub x / pushsub z), and reads the weather and elevation
+// (pullwte) for the service to publish.
+//
+// Contract, per DriveBackend call:
+// - set_target(target): target in the profile's length unit and axis order;
+//   axes are mapped by name ("X", "Z", any case), never by index. The target
+//   is converted to mm (mm_per_unit = 1000 x metres_per_unit), limited by a
+//   cosmos::OffsetLimiter (travel clamp, step_max clamp, below-step_min skip;
+//   the tighter of the profile's and COSMOS's limits), and only the axes that
+//   change are sent, X before Z. One command is in flight at a time; a target
+//   that arrives meanwhile waits, and a newer one replaces it (counted as
+//   superseded): the latest target wins. Non-finite or wrongly sized targets
+//   are refused (counted, logged). Dry run: the same limiting, logged and
+//   counted, and nothing is sent.
+// - position(): the last offsets COSMOS confirmed with "set x"/"set z"
+//   (0, 0 until the first confirmation), in the profile's unit and order. It
+//   is NOT a measured position: COSMOS gives no readback of the cylinders, and
+//   the drive's own motion after the confirmation is not modelled here. In dry
+//   run it stays at the last confirmed offsets.
+// - advance(dt): drives nothing; sends a waiting target when the link is free
+//   and polls pullwte every weather_interval_s (also in dry run: it is
+//   read-only). Call it regularly (the actuator's tick does).
+// After a failed exchange the limiter is re-based on the confirmed offsets
+// (the unconfirmed command may or may not have been applied; the next step is
+// then at most 2 x step_max from what COSMOS holds).
+// Single-threaded: every call on the io_context's thread.
+
+#include <Eigen/Dense>
+#include <boost/asio/io_context.hpp>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "control/telescope_profile.hpp"
+#include "cosmos/limits.hpp"
+#include "cosmos_net/cosmos_client.hpp"
+#include "services/mao_actuator/drive_backend.hpp"
+
+namespace mao::services {
+
+struct CosmosDriveOptions {
+  cosmos_net::ClientOptions client;  // host, port, timeouts, backoff, set tolerance
+  bool dry_run = false;
+  double weather_interval_s = 1.0;   // pullwte period, s; 0: never poll
+};
+
+struct TimedWeather {
+  cosmos::Weather weather;  // wind m/s, temperature deg C, elevation deg, COSMOS time (UTC ns)
+  std::chrono::steady_clock::time_point received;
+};
+
+struct CosmosDriveStatus {
+  cosmos_net::LinkStatus link;  // state, last link/parse error, client counters
+  bool dry_run = false;
+  std::uint64_t targets = 0;          // set_target calls
+  std::uint64_t targets_refused = 0;  // non-finite or wrong size
+  std::uint64_t superseded = 0;       // waiting targets replaced by a newer one
+  std::uint64_t commands_sent = 0;    // pushsub requests (one or both axes)
+  std::uint64_t commands_confirmed = 0;
+  std::uint64_t commands_failed = 0;
+  std::uint64_t dry_run_commands = 0;  // commands computed but not sent
+  std::uint64_t weather_polls = 0, weather_errors = 0;
+  cosmos::AxisLimitCounts x_limits, z_limits;
+  double confirmed_x_mm = 0.0, confirmed_z_mm = 0.0;
+  std::string last_error;  // of this drive (refused target, failed command or poll)
+  std::optional<TimedWeather> weather;
+};
+
+class CosmosDrive final : public DriveBackend {
+ public:
+  // metres_per_unit: of profile.length_unit (config::metres_per_unit). Throws
+  // std::invalid_argument unless the profile has exactly the axes X and Z, or
+  // for bad client options / limits. Starts connecting (on io's thread).
+  CosmosDrive(boost::asio::io_context& io, const control::TelescopeProfile& profile, double metres_per_unit,
+              CosmosDriveOptions options);
+  ~CosmosDrive() override;
+  CosmosDrive(const CosmosDrive&) = delete;
+  CosmosDrive& operator=(const CosmosDrive&) = delete;
+
+  void set_target(const Eigen::VectorXd& target) override;
+  void advance(double dt_s) override;
+  const Eigen::VectorXd& position() const override { return position_; }
+  const char* kind() const noexcept override;
+
+  void set_dry_run(bool on);
+  bool dry_run() const noexcept { return dry_run_; }
+  // The latest pullwte reply that parsed, and when it arrived.
+  const std::optional<TimedWeather>& weather() const noexcept { return weather_; }
+  CosmosDriveStatus status() const;
+  // One line for the service's status detail.
+  std::string detail() const;
+  void stop();  // closes the link; nothing more is sent
+
+ private:
+  void pump();
+  void on_sent(const cosmos_net::OffsetsResult& result);
+  void update_position();
+
+  double mm_per_unit_;
+  Eigen::Index x_index_ = 0, z_index_ = 1;
+  CosmosDriveOptions options_;
+  cosmos::OffsetLimiter limiter_;
+  cosmos_net::CosmosClient client_;
+  Eigen::VectorXd position_;
+  bool dry_run_;
+  bool pending_ = false, in_flight_ = false;
+  double desired_x_mm_ = 0.0, desired_z_mm_ = 0.0;
+  double confirmed_x_mm_ = 0.0, confirmed_z_mm_ = 0.0;
+  std::chrono::steady_clock::time_point next_weather_;
+  std::optional<TimedWeather> weather_;
+  CosmosDriveStatus counts_;  // the counters part
+  std::shared_ptr<int> alive_ = std::make_shared<int>(0);  // callbacks check it after destruction
+};
+
+}  // namespace mao::services
