@@ -1,0 +1,57 @@
+// mao-cosmos-emulator: a COSMOS look-alike TCP server for tests and bench runs
+// (see emulator.hpp for the protocol and the fault modes). Prints
+// "listening <address>:<port>" as its first line, then logs every line it receives.
+#include <CLI/CLI.hpp>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <iostream>
+
+#include "cli/number_check.hpp"
+#include "emulator.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mao-cosmos-emulator: emulates COSMOS (pushsub x/z, pullwte) on TCP, with fault modes"};
+  mao::cosmos_emulator::EmulatorOptions o;
+  double lifetime_s = 0.0;
+  app.add_option("--bind", o.bind, "address to listen on")->capture_default_str();
+  app.add_option("--port", o.port, "TCP port; 0 picks a free one (printed on stdout)")->capture_default_str();
+  app.add_option("--tau-x", o.tau_x_s, "first-order time constant of X, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
+  app.add_option("--tau-z", o.tau_z_s, "first-order time constant of Z, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
+  app.add_option("--el-start", o.el_start_deg, "elevation at start, deg")->capture_default_str();
+  app.add_option("--el-rate", o.el_rate_deg_s, "elevation rate, deg/s")->capture_default_str();
+  app.add_option("--el-min", o.el_min_deg, "lowest elevation, deg")->capture_default_str();
+  app.add_option("--el-max", o.el_max_deg, "highest elevation, deg")->capture_default_str();
+  app.add_option("--wind", o.wind_m_s, "wind speed in pullwte, m/s")->capture_default_str();
+  app.add_option("--temperature", o.temperature_c, "temperature in pullwte, deg C")->capture_default_str();
+  app.add_option("--drop-after", o.drop_after, "close the connection instead of answering request N+1 (once); 0: off")->capture_default_str();
+  app.add_option("--drop-every", o.drop_every, "close the connection instead of answering every N-th request; 0: off")->capture_default_str();
+  app.add_option("--delay-ms", o.delay_ms, "answer every request this late, ms")->capture_default_str()->check(mao::cli::number_above(0.0, true));
+  app.add_option("--garbage-every", o.garbage_every, "answer every N-th request with garbage; 0: off")->capture_default_str();
+  app.add_option("--lifetime", lifetime_s, "exit after this many seconds; 0: run until SIGINT/SIGTERM")->capture_default_str()->check(mao::cli::number_above(0.0, true));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    boost::asio::io_context io;
+    mao::cosmos_emulator::Emulator emulator(io, o);
+    std::cout << "listening " << o.bind << ":" << emulator.port() << std::endl;
+    boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+    signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
+    boost::asio::steady_timer end(io);
+    if (lifetime_s > 0.0) {
+      end.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(lifetime_s)));
+      end.async_wait([&](const boost::system::error_code& ec) {
+        if (!ec) {
+          std::cout << "lifetime over" << std::endl;
+          io.stop();
+        }
+      });
+    }
+    io.run();
+    std::cout << "stopped" << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mao-cosmos-emulator: " << e.what() << std::endl;
+    return 2;
+  }
+}
