@@ -45,6 +45,11 @@ if(MAO_BUILD_TESTS)
   add_dependencies(tools_test mao_sim_cli mao_analyze)
 
   mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
+  # CosmosClient and CosmosDrive against the mao-cosmos-emulator process (127.0.0.1 only).
+  mao_add_test(cosmos_test LABEL integration SERIAL
+    SOURCES integration/cosmos_test.cpp
+    LIBS mao_cosmos_backend mao_config)
+  add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
 

@@ -91,7 +91,8 @@ void CosmosDrive::set_target(const Eigen::VectorXd& target) {
   if (target.size() != 2 || !target.allFinite()) {
     ++counts_.targets_refused;
     std::ostringstream why;
-    why << "target refused: " << target.size() << " values (expected 2) or not finite: [" << target.transpose() << "]";
+    why << "target refused: [" << target.transpose() << "]: "
+        << (target.size() != 2 ? std::to_string(target.size()) + " values, expected 2 (Z, X)" : "not finite");
     counts_.last_error = why.str();
     spdlog::warn("COSMOS drive: {}", counts_.last_error);
     return;
