@@ -1,0 +1,149 @@
+#pragma once
+// Excess path length (EPL) per feed from correlator spectra.
+//
+// Per EPL period (0.5 s default), for each feed of the feed pattern:
+//  1. sum the feed's spectra, channels binned N at a time (8 default), keeping
+//     the bins inside [min_frequency_hz, max_frequency_hz) (19.5-22.5 GHz);
+//  2. divide by the feed's bandpass-calibration spectrum C (z = S conj(C)),
+//     taken from the data and retaken every calibration_interval_ns (10 s);
+//  3. fit the phase of z to  phi(f) = 2 pi EPL f / c  (one parameter, through
+//     the origin), with the 2 pi ambiguity resolved (fit_epl below), so the
+//     result stays right past half a wavelength (~7.5 mm at 20 GHz).
+//
+// The EPL is relative to the calibration instant (FACTS.md: q = EPL - EPL_cal
+// - G(el) + G(el_cal)); FeedEpl::reference_ns is that instant (the middle of
+// the calibration period). With chain_calibrations (default) a retake only
+// refreshes the bandpass: the retake period's EPL, measured against the old
+// calibration, becomes the new offset, so the EPL stays relative to the first
+// calibration (at the cost of one estimate's noise per retake, a random walk).
+// Without it, each retake moves the reference (the group's tool's behaviour)
+// and reference_ns changes.
+//
+// A feed's result is valid=false, with the reason, when it had fewer than
+// min_spectra spectra, when it had no calibration before this period (its
+// spectra then became the calibration), or when the fit residual exceeds
+// max_residual_m. `quality` for the bridge is FeedEpl::residual_m.
+//
+// Use: add() every complete spectrum (SpectrumAssembler's output) in time
+// order; when add() returns true, result() holds the period that just ended.
+// flush() ends the current period explicitly (e.g. when data stop). add()
+// and accumulation do not allocate; estimation does not allocate either.
+
+#include <complex>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "correlator/feed_pattern.hpp"
+#include "correlator/spectrum_assembler.hpp"
+
+namespace mao::correlator {
+
+struct EplEstimatorConfig {
+  std::vector<std::string> feed_names{"c", "t", "r", "b", "l"};  // the profile's radiator names
+  std::string pattern = "c t r b l";
+  std::int64_t feed_origin_ns = 0;     // UTC ns where pattern step 0 begins
+  std::int64_t period_ns = 500'000'000;
+  std::int64_t period_origin_ns = 0;   // periods are [origin + k period, origin + (k+1) period)
+  int bin_channels = 8;
+  double min_frequency_hz = 19.5e9;
+  double max_frequency_hz = 22.5e9;
+  std::int64_t calibration_interval_ns = 10'000'000'000;
+  bool chain_calibrations = true;
+  int min_spectra = 3;             // per feed per period
+  double max_residual_m = 1.0e-3;  // rms phase residual as path length at the band centre
+};
+
+enum class EplStatus : std::uint8_t {
+  kOk,
+  kTooFewSpectra,
+  kNoCalibration,     // no calibration before this period (this period's spectra became it)
+  kResidualTooHigh,
+};
+const char* to_string(EplStatus s) noexcept;
+
+struct FeedEpl {
+  double epl_m = 0.0;       // relative to the calibration instant
+  double residual_m = 0.0;  // rms phase residual x c / (2 pi f_centre)
+  double sigma_m = 0.0;     // standard error of epl_m from the residual (this period's fit only)
+  int spectra = 0;
+  bool valid = false;
+  EplStatus status = EplStatus::kTooFewSpectra;
+  std::int64_t reference_ns = 0;  // calibration instant epl_m is relative to (0 = none yet)
+  bool bandpass_taken = false;    // the bandpass calibration was (re)taken from this period
+};
+
+struct EplPeriod {
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+  std::vector<FeedEpl> feeds;  // in feed_names order
+  int skipped_spectra = 0;     // on an 'x' step of the pattern
+  int late_spectra = 0;        // older than the period being accumulated (ignored)
+};
+
+// The phase fit of one feed on n bins of uniformly spaced, increasing f:
+//  a. coarse slope from the mean phase step between neighbouring bins
+//     (arg sum u_i conj(u_{i-1}), u = z/|z|), refined by a least-squares line
+//     on the residual phases: EPL_slope = slope c / (2 pi);
+//  b. the phase phi_0 at the band centre f0 is measured modulo 2 pi; the
+//     cycle count n = round((2 pi EPL_slope f0 / c - phi_0) / 2 pi) that the
+//     slope predicts gives EPL_1 = (phi_0 + 2 pi n) c / (2 pi f0);
+//  c. refit through the origin on the phases unwrapped about EPL_1.
+// Step b needs the slope's EPL within half a wavelength (~7 mm) of the truth;
+// its standard error is ~2.8 mm x the per-bin phase noise (rad) for 375 bins.
+struct PhaseFit {
+  double epl_m = 0.0;
+  double slope_epl_m = 0.0;  // step a
+  double residual_rad = 0.0;
+  double residual_m = 0.0;
+  double sigma_m = 0.0;
+};
+PhaseFit fit_epl(const std::complex<double>* z, const double* f_hz, std::size_t n) noexcept;
+
+class EplEstimator {
+ public:
+  // Throws std::invalid_argument naming the bad setting.
+  explicit EplEstimator(EplEstimatorConfig config);
+
+  // Folds one complete spectrum in. True: the spectrum began a new period and
+  // result() now holds the period before it.
+  bool add(const SpectrumView& spectrum) noexcept;
+  // Ends the period being accumulated, if it has any spectra; true if result() was produced.
+  bool flush() noexcept;
+  const EplPeriod& result() const noexcept { return result_; }
+
+  // Lower-level: the feed of a spectrum (or FeedPattern::kSkip), accumulate
+  // one spectrum for one feed, and estimate from what was accumulated (then reset).
+  int feed_of(const SpectrumView& spectrum) const noexcept;
+  void accumulate(int feed, const SpectrumView& spectrum) noexcept;
+  const EplPeriod& estimate(std::int64_t start_ns, std::int64_t end_ns) noexcept;
+
+  std::size_t bins() const noexcept { return bin_frequency_hz_.size(); }
+  int first_channel() const noexcept { return first_channel_; }
+  const std::vector<double>& bin_frequency_hz() const noexcept { return bin_frequency_hz_; }
+  const EplEstimatorConfig& config() const noexcept { return config_; }
+  const FeedPattern& pattern() const noexcept { return pattern_; }
+
+ private:
+  EplEstimatorConfig config_;
+  FeedPattern pattern_;
+  int first_channel_ = 0;
+  std::vector<double> bin_frequency_hz_;
+  std::vector<std::complex<double>> sums_;         // feeds x bins
+  std::vector<int> counts_;                        // feeds
+  std::vector<std::complex<double>> calibration_;  // feeds x bins
+  std::vector<bool> has_calibration_;
+  std::vector<std::int64_t> bandpass_end_ns_;      // end of the period the bandpass came from
+  std::vector<std::int64_t> reference_ns_;
+  std::vector<double> offset_m_;
+  std::vector<std::complex<double>> work_;         // bins
+  std::int64_t period_ = 0;
+  bool have_period_ = false;
+  bool have_data_ = false;
+  int skipped_ = 0;
+  int late_ = 0;
+  EplPeriod result_;
+};
+
+}  // namespace mao::correlator

@@ -1,0 +1,177 @@
+#include "correlator/spectrum_assembler.hpp"
+
+#include <bit>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace mao::correlator {
+
+const char* to_string(PushStatus s) noexcept {
+  switch (s) {
+    case PushStatus::kAccepted: return "accepted";
+    case PushStatus::kCompleted: return "completed";
+    case PushStatus::kDuplicate: return "duplicate";
+    case PushStatus::kLate: return "late";
+    case PushStatus::kTruncated: return "truncated";
+    case PushStatus::kOversized: return "oversized";
+    case PushStatus::kUndecodable: return "undecodable";
+    case PushStatus::kForeignThread: return "foreign thread";
+    case PushStatus::kWrongIntegration: return "wrong integration";
+  }
+  return "unknown";
+}
+
+SpectrumAssembler::SpectrumAssembler(AssemblerConfig config) : config_(config) {
+  if (config_.slots < 2) {
+    throw std::invalid_argument("spectrum assembler: slots must be >= 2, got " + std::to_string(config_.slots));
+  }
+  if (config_.integration_ms && *config_.integration_ms != 5 && *config_.integration_ms != 10) {
+    throw std::invalid_argument("spectrum assembler: integration must be 5 or 10 ms, got " +
+                                std::to_string(*config_.integration_ms));
+  }
+  if (config_.thread_id && *config_.thread_id > 1023) {
+    throw std::invalid_argument("spectrum assembler: thread id must be 0..1023, got " +
+                                std::to_string(*config_.thread_id));
+  }
+  integration_ms_ = config_.integration_ms.value_or(0);
+  slots_.resize(config_.slots);
+  data_.assign(config_.slots * 2 * kSpectrumChannels, 0);
+  retired_.resize(4 * config_.slots);
+}
+
+std::size_t SpectrumAssembler::in_flight() const noexcept {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < slots_.size(); ++i) n += (slots_[i].used && delivered_ != i) ? 1 : 0;
+  return n;
+}
+
+const SpectrumAssembler::Retired* SpectrumAssembler::find_retired(std::int64_t time_ns,
+                                                                  std::uint32_t thread_id) const noexcept {
+  for (const Retired& r : retired_) {
+    if (r.used && r.time_ns == time_ns && r.thread_id == thread_id) return &r;
+  }
+  return nullptr;
+}
+
+void SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
+  Slot& s = slots_[slot];
+  retired_[retired_next_] = {s.time_ns, s.thread_id, completed, true};
+  retired_next_ = (retired_next_ + 1) % retired_.size();
+  if (!completed) {
+    ++counters_.spectra_dropped;
+    s.used = false;
+  }
+}
+
+std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thread_id) noexcept {
+  // The window is counted in spectra opened, not in time: a frame with a
+  // corrupt time far in the future then costs one slot, not the stream.
+  std::size_t chosen = slots_.size();
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (!slots_[i].used) {
+      chosen = i;
+      break;
+    }
+    if (chosen == slots_.size() || slots_[i].opened < slots_[chosen].opened) chosen = i;
+  }
+  if (slots_[chosen].used) retire(chosen, false);  // fell out of the window: lost
+  Slot& s = slots_[chosen];
+  s.time_ns = time_ns;
+  s.thread_id = thread_id;
+  s.blocks = 0;
+  s.opened = ++opened_;
+  s.used = true;
+  return chosen;
+}
+
+PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) noexcept {
+  if (delivered_) {
+    slots_[*delivered_].used = false;
+    delivered_.reset();
+  }
+  ++counters_.datagrams;
+  if (size < kFrameBytes) {
+    ++counters_.truncated;
+    return {PushStatus::kTruncated};
+  }
+  if (size > kFrameBytes) {
+    ++counters_.oversized;
+    return {PushStatus::kOversized};
+  }
+  const DecodeResult d = decode_frame(data, size);
+  if (!d.ok()) {
+    ++counters_.undecodable;
+    counters_.last_decode_error = d.error;
+    return {PushStatus::kUndecodable, d.error};
+  }
+  const FrameHeader& h = d.header;
+  if (config_.thread_id && h.thread_id != *config_.thread_id) {
+    ++counters_.foreign_thread;
+    return {PushStatus::kForeignThread};
+  }
+  if (integration_ms_ == 0) integration_ms_ = h.integration_ms;
+  if (h.integration_ms != integration_ms_) {
+    ++counters_.wrong_integration;
+    return {PushStatus::kWrongIntegration};
+  }
+  const std::int64_t t = h.sample_time_ns();
+  std::size_t slot = slots_.size();
+  if (slots_[last_slot_].used && slots_[last_slot_].time_ns == t && slots_[last_slot_].thread_id == h.thread_id) {
+    slot = last_slot_;
+  } else {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      if (slots_[i].used && slots_[i].time_ns == t && slots_[i].thread_id == h.thread_id) {
+        slot = i;
+        break;
+      }
+    }
+  }
+  if (slot == slots_.size()) {
+    if (const Retired* r = find_retired(t, h.thread_id)) {
+      if (r->completed) {
+        ++counters_.duplicates;
+        return {PushStatus::kDuplicate};
+      }
+      ++counters_.late;
+      return {PushStatus::kLate};
+    }
+    slot = open_slot(t, h.thread_id);
+  }
+  last_slot_ = slot;
+  Slot& s = slots_[slot];
+  const std::uint64_t bit = std::uint64_t{1} << (h.channel_block - 1);
+  if (s.blocks & bit) {
+    ++counters_.duplicates;
+    return {PushStatus::kDuplicate};
+  }
+  s.blocks |= bit;
+  std::int16_t* dst = data_.data() + slot * 2 * kSpectrumChannels + (h.channel_block - 1) * 2 * kChannelsPerFrame;
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(dst, data + kDataOffset, kDataBytes);
+  } else {
+    for (std::size_t i = 0; i < kChannelsPerFrame; ++i) read_frame_value(data, i, dst[2 * i], dst[2 * i + 1]);
+  }
+  ++counters_.frames_accepted;
+  if (s.blocks != kAllBlocks) return {PushStatus::kAccepted};
+  ++counters_.spectra_completed;
+  retire(slot, true);
+  delivered_ = slot;
+  view_.time_ns = s.time_ns;
+  view_.thread_id = s.thread_id;
+  view_.integration_ms = integration_ms_;
+  view_.iq = data_.data() + slot * 2 * kSpectrumChannels;
+  return {PushStatus::kCompleted, DecodeError::kNone, &view_};
+}
+
+void SpectrumAssembler::flush() noexcept {
+  if (delivered_) {
+    slots_[*delivered_].used = false;
+    delivered_.reset();
+  }
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i].used) retire(i, false);
+  }
+}
+
+}  // namespace mao::correlator

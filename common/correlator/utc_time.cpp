@@ -1,0 +1,47 @@
+#include "correlator/utc_time.hpp"
+
+namespace mao::correlator {
+
+// Count days in a calendar whose year starts on 1 March, so the leap day is
+// the last day of the year; then shift the origin to 1970-01-01.
+std::int64_t days_from_civil(std::int64_t year, int month, int day) noexcept {
+  const std::int64_t y = month <= 2 ? year - 1 : year;      // March-based year
+  const std::int64_t m = month <= 2 ? month + 9 : month - 3; // 0 = March .. 11 = February
+  const std::int64_t cycle = floor_div(y, 400);              // 400-year cycles of 146097 days
+  const std::int64_t year_of_cycle = y - cycle * 400;        // 0..399
+  // Days before month m in a March-based year: 31,30,31,30,31,31,30,31,30,31,31 -> (153 m + 2) / 5.
+  const std::int64_t day_of_year = (153 * m + 2) / 5 + (day - 1);
+  const std::int64_t day_of_cycle =
+      year_of_cycle * 365 + year_of_cycle / 4 - year_of_cycle / 100 + day_of_year;
+  // 0000-03-01 is day -719468 relative to 1970-01-01.
+  return cycle * 146097 + day_of_cycle - 719468;
+}
+
+CivilDate civil_from_days(std::int64_t days) noexcept {
+  const std::int64_t z = days + 719468;  // days since 0000-03-01
+  const std::int64_t cycle = floor_div(z, 146097);
+  const std::int64_t day_of_cycle = z - cycle * 146097;  // 0..146096
+  // Years of the cycle: remove the leap days (one every 4 years, none every 100, one every 400).
+  const std::int64_t year_of_cycle =
+      (day_of_cycle - day_of_cycle / 1460 + day_of_cycle / 36524 - day_of_cycle / 146096) / 365;
+  const std::int64_t day_of_year =
+      day_of_cycle - (365 * year_of_cycle + year_of_cycle / 4 - year_of_cycle / 100);
+  const std::int64_t m = (5 * day_of_year + 2) / 153;  // 0 = March
+  const int day = static_cast<int>(day_of_year - (153 * m + 2) / 5 + 1);
+  const int month = static_cast<int>(m < 10 ? m + 3 : m - 9);
+  const std::int64_t year = year_of_cycle + cycle * 400 + (month <= 2 ? 1 : 0);
+  return {year, month, day};
+}
+
+std::int64_t epoch_start_ns(int epoch) noexcept {
+  const std::int64_t year = 2000 + floor_div(epoch, 2);
+  const int month = floor_mod(epoch, 2) == 0 ? 1 : 7;
+  return days_from_civil(year, month, 1) * kNsPerDay;
+}
+
+int epoch_containing(std::int64_t t_ns) noexcept {
+  const CivilDate d = civil_from_days(floor_div(t_ns, kNsPerDay));
+  return static_cast<int>((d.year - 2000) * 2 + (d.month >= 7 ? 1 : 0));
+}
+
+}  // namespace mao::correlator
