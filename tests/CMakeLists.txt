@@ -52,6 +52,8 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
+
+  mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

@@ -67,7 +67,11 @@ void SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
 std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thread_id) noexcept {
   // The window is counted in spectra opened, not in time: a frame with a
   // corrupt time far in the future then costs one slot, not the stream.
+  const std::uint64_t seq = ++opened_;
   std::size_t chosen = slots_.size();
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i].used && seq - slots_[i].opened >= slots_.size()) retire(i, false);
+  }
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     if (!slots_[i].used) {
       chosen = i;
@@ -80,7 +84,7 @@ std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thr
   s.time_ns = time_ns;
   s.thread_id = thread_id;
   s.blocks = 0;
-  s.opened = ++opened_;
+  s.opened = seq;
   s.used = true;
   return chosen;
 }

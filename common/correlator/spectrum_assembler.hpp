@@ -46,8 +46,8 @@ struct SpectrumView {
 };
 
 struct AssemblerConfig {
-  std::optional<std::uint32_t> thread_id;       // accept only this thread; nullopt = any
-  std::optional<std::uint32_t> integration_ms;  // 5 or 10; nullopt = lock to the first frame seen
+  std::optional<std::uint32_t> thread_id = std::nullopt;       // accept only this thread; nullopt = any
+  std::optional<std::uint32_t> integration_ms = std::nullopt;  // 5 or 10; nullopt = lock to the first frame seen
   std::size_t slots = 8;                        // spectra in flight (>= 2)
 };
 

@@ -34,7 +34,7 @@ namespace mao::correlator_net {
 struct ListenConfig {
   std::string address = "127.0.0.1";  // local address to bind (0.0.0.0 for a multicast group on any)
   std::uint16_t port = 0;             // 0: ephemeral
-  std::optional<std::string> group;   // multicast group to join, e.g. 239.0.0.1
+  std::optional<std::string> group = std::nullopt;  // multicast group to join, e.g. 239.0.0.1
   std::string interface_address = "0.0.0.0";  // interface for the join
   int receive_buffer_bytes = 4 << 20;  // SO_RCVBUF request (the kernel may cap it)
 };
