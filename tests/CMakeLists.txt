@@ -54,6 +54,9 @@ if(MAO_BUILD_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
 
   mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)
+  mao_add_test(correlator_udp_test LABEL integration SERIAL
+    SOURCES integration/correlator_udp_test.cpp LIBS mao_correlator_net)
+  add_dependencies(correlator_udp_test mao_vdif)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
