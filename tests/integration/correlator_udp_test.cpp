@@ -193,5 +193,42 @@ TEST(CorrelatorUdp, EmulateRecordReplayRoundTrip) {
   EXPECT_GE(checked, 2);
 }
 
+TEST(MaoVdif, BadInputExitsTwoNamingTheProblem) {
+  const fs::path dir = fresh_dir("bad-input");
+  {
+    std::ofstream csv(dir / "bad.csv");
+    csv << "time_s,c,t\n0,0.001,0\n0,0.002,0\n";
+  }
+  {
+    std::ofstream junk(dir / "junk.rec");
+    junk << "not a recording";
+  }
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {"emulate --to 10.1.2.3:5000", "not a loopback address"},
+      {"emulate --to 239.0.0.1:11111", "not a loopback address"},
+      {"emulate --to 127.0.0.1:5000 --epl q=0.001", "unknown feed 'q'"},
+      {"emulate --to 127.0.0.1:5000 --epl c=abc", "'abc' is not a finite number"},
+      {"emulate --to 127.0.0.1:5000 --pattern 'c t z'", "unknown feed 'z' at position 3"},
+      {"emulate --to 127.0.0.1:5000 --integration-ms 7", "7 not in {5,10}"},
+      {"emulate --to 127.0.0.1:5000 --snr -1", "'-1' must be a number > 0"},
+      {"emulate --to 127.0.0.1:5000 --epl-csv " + (dir / "bad.csv").string(), "bad.csv:3: time_s 0 does not increase"},
+      {"emulate --to 127.0.0.1 --duration 1", "is not ADDRESS:PORT"},
+      {"replay " + (dir / "junk.rec").string() + " --to 127.0.0.1:5000", "not a mao-vdif recording"},
+      {"replay " + (dir / "missing.rec").string() + " --to 127.0.0.1:5000", "cannot read"},
+      {"record --listen 127.0.0.1:99999 --out " + (dir / "x.rec").string(), "not a number 0..65535"},
+      {"", "A subcommand is required"},
+  };
+  for (const Case& c : cases) {
+    const int rc = run_bounded(c.args, dir / "out.log");
+    const std::string out = slurp(dir / "out.log");
+    EXPECT_EQ(rc, 2) << c.args << "\n" << out;
+    EXPECT_NE(out.find(c.message), std::string::npos) << c.args << "\n" << out;
+  }
+}
+
 }  // namespace
 }  // namespace mao::correlator
