@@ -15,6 +15,9 @@
 //   multicast destinations unless allow_remote is set, so a test or a tool
 //   run by mistake cannot spray a real network.
 //
+// - CorrelatorEplPipeline: VdifReceiver + correlator::EplEstimator, a
+//   handler per EPL period: what the sensor bridge constructs.
+//
 // Construction failures (bad address, port in use, join failure) throw
 // std::runtime_error with the address and the system's message.
 
@@ -27,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "correlator/epl_estimator.hpp"
 #include "correlator/spectrum_assembler.hpp"
 
 namespace mao::correlator_net {
@@ -87,6 +91,40 @@ class VdifReceiver {
   correlator::SpectrumAssembler assembler_;
   SpectrumHandler on_spectrum_;
   DatagramListener listener_;
+};
+
+// The correlator side of the EPL sensor bridge in one object: VDIF datagrams
+// -> assembler -> EPL estimator; on_period gets each finished EPL period (the
+// reference is valid during the call). For the bridge's EplReading, feed i:
+// epl(i) = period.feeds[i].epl_m, valid(i) = period.feeds[i].valid,
+// quality(i) = period.feeds[i].residual_m (metres; feeds in
+// EplEstimatorConfig::feed_names order = the profile's radiator names).
+// Status for logging: counters() (datagram outcomes) and each FeedEpl's status.
+class CorrelatorEplPipeline {
+ public:
+  using PeriodHandler = std::function<void(const correlator::EplPeriod&)>;
+  CorrelatorEplPipeline(boost::asio::io_context& io, const ReceiverConfig& receiver,
+                        correlator::EplEstimatorConfig estimator, PeriodHandler on_period)
+      : estimator_(std::move(estimator)),
+        on_period_(std::move(on_period)),
+        receiver_(io, receiver, [this](const correlator::SpectrumView& s) {
+          if (estimator_.add(s) && on_period_) on_period_(estimator_.result());
+        }) {}
+
+  void start() { receiver_.start(); }
+  void stop() { receiver_.stop(); }
+  // Ends the period being accumulated now (e.g. the stream stopped); calls on_period if it had data.
+  void flush() {
+    if (estimator_.flush() && on_period_) on_period_(estimator_.result());
+  }
+  boost::asio::ip::udp::endpoint local_endpoint() const { return receiver_.local_endpoint(); }
+  const correlator::AssemblerCounters& counters() const noexcept { return receiver_.counters(); }
+  const correlator::EplEstimator& estimator() const noexcept { return estimator_; }
+
+ private:
+  correlator::EplEstimator estimator_;
+  PeriodHandler on_period_;
+  VdifReceiver receiver_;
 };
 
 class DatagramSender {

@@ -2,7 +2,7 @@
 //  1. synthesizer -> DatagramSender -> VdifReceiver -> EplEstimator, in
 //     process, with a datagram lost on the way;
 //  2. `mao-vdif emulate` -> `mao-vdif record` -> file -> `mao-vdif replay` ->
-//     VdifReceiver -> EplEstimator: the EPLs the emulator was given come back.
+//     CorrelatorEplPipeline: the EPLs the emulator was given come back.
 // Every child runs under timeout(1) and is stopped by the test.
 
 #include <gtest/gtest.h>
@@ -149,11 +149,9 @@ TEST(CorrelatorUdp, EmulateRecordReplayRoundTrip) {
 
   // Replay at twice the pace into a receiver in this process.
   boost::asio::io_context io;
-  EplEstimator estimator(EplEstimatorConfig{});
   std::vector<EplPeriod> periods;
-  correlator_net::VdifReceiver sut(io, correlator_net::ReceiverConfig{}, [&](const SpectrumView& s) {
-    if (estimator.add(s)) periods.push_back(estimator.result());
-  });
+  correlator_net::CorrelatorEplPipeline sut(io, correlator_net::ReceiverConfig{}, EplEstimatorConfig{},
+                                            [&](const EplPeriod& p) { periods.push_back(p); });
   sut.start();
   const auto replay_port = std::to_string(sut.local_endpoint().port());
   auto guard = boost::asio::make_work_guard(io);
@@ -164,7 +162,7 @@ TEST(CorrelatorUdp, EmulateRecordReplayRoundTrip) {
   const double replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   boost::asio::post(io, [&] {
-    if (estimator.flush()) periods.push_back(estimator.result());
+    sut.flush();
     sut.stop();
     guard.reset();
     io.stop();
