@@ -10,11 +10,11 @@
 //   arrives whole, so the assembler can count it as oversized).
 // - VdifReceiver: a DatagramListener feeding a correlator::SpectrumAssembler;
 //   complete spectra go to the caller's handler (the view is valid during the
-//   call only). No allocation per datagram.
+//   call only). mao's code allocates nothing per datagram; Asio recycles the
+//   memory of its receive handler (not checked by a test).
 // - DatagramSender: send_to one destination. It refuses non-loopback and
 //   multicast destinations unless allow_remote is set, so a test or a tool
 //   run by mistake cannot spray a real network.
-//
 // - CorrelatorEplPipeline: VdifReceiver + correlator::EplEstimator, a
 //   handler per EPL period: what the sensor bridge constructs.
 //
