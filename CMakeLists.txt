@@ -56,6 +56,8 @@ add_subdirectory(common/dds_layer)
 add_subdirectory(common/service)
 add_subdirectory(common/cosmos)
 add_subdirectory(common/cosmos_net)
+add_subdirectory(common/correlator)
+add_subdirectory(common/correlator_net)
 add_subdirectory(services/mao_controller)
 add_subdirectory(services/mao_actuator)
 include(services/mao_actuator/cosmos_backend.cmake)  # CosmosDrive (issue 4), not yet wired into the service
@@ -68,6 +70,7 @@ add_subdirectory(tools/maoctl)
 add_subdirectory(tools/mao_monitor)
 add_subdirectory(tools/mao_record)
 add_subdirectory(tools/mao_cosmos_emulator)
+add_subdirectory(tools/mao_vdif)
 
 # Folders being brought up (developers' builds): -DMAO_EXTRA_SUBDIRS="a;b".
 set(MAO_EXTRA_SUBDIRS "" CACHE STRING "Extra source folders to add")

@@ -59,10 +59,17 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
+
+  mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)
+  mao_add_test(correlator_udp_test LABEL integration SERIAL
+    SOURCES integration/correlator_udp_test.cpp LIBS mao_correlator_net)
+  add_dependencies(correlator_udp_test mao_vdif)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(mao_bench bench/control_bench.cpp)
   target_link_libraries(mao_bench PRIVATE mao_sim mao_config mao_report benchmark::benchmark)
+  add_executable(mao_correlator_bench bench/correlator_bench.cpp)
+  target_link_libraries(mao_correlator_bench PRIVATE mao_correlator benchmark::benchmark)
 endif()
