@@ -4,6 +4,7 @@ add_library(mao_control
   first_order_plant.cpp
   homology.cpp
   measurement_model.cpp
+  offset_schedule.cpp
   pseudo_inverse.cpp
   telescope_profile.cpp
 )

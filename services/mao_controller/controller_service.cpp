@@ -41,6 +41,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       g_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       g_plus_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       epl_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      offset_in_effect_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
       homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
@@ -98,9 +99,10 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
   });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
   shell_.set_detail([this] { return detail(); });
-  shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s{}",
+  shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s, "
+                    "{} scheduled EPL offsets{}",
                     profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),
-                    settings_.epl_deadline_s, settings_.homology_max_age_s,
+                    settings_.epl_deadline_s, settings_.homology_max_age_s, settings_.offset_schedule.size(),
                     settings_.dry_run ? ", DRY RUN" : "");
   watchdog();
 }
@@ -216,7 +218,9 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
   const double h =
       previous_epl_time_ns_ == 0 ? 0.0 : static_cast<double>(epl.source_time_ns - previous_epl_time_ns_) * 1e-9;
   previous_epl_time_ns_ = epl.source_time_ns;
-  g_plus_offset_ = g_ + epl_offset_;
+  offset_in_effect_ = epl_offset_;
+  if (const auto* scheduled = settings_.offset_schedule.at(epl.source_time_ns)) offset_in_effect_ += *scheduled;
+  g_plus_offset_ = g_ + offset_in_effect_;
   const auto& r = core_.step(y_, g_plus_offset_, h);
   if (r.status == control::StepStatus::kRejectedInput || r.status == control::StepStatus::kRejectedInterval) {
     ++counters.rejected;
@@ -270,7 +274,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
   for (Eigen::Index i = 0; i < m; ++i) {
     t.q_hat_m[i] = r.q_hat(i) * k;
     t.g_m[i] = g_(i) * k;
-    t.epl_offset_m[i] = epl_offset_(i) * k;
+    t.epl_offset_m[i] = offset_in_effect_(i) * k;
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     t.xi_hat_m[i] = r.xi_hat(i) * k;

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "control/awpi_controller.hpp"
+#include "control/offset_schedule.hpp"
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
@@ -30,6 +31,9 @@ struct ControllerSettings {
   double epl_deadline_s = 0.0;       // EPL must arrive within this; 0: 1.5 x the profile's interval
   double homology_max_age_s = 5.0;   // |t_EPL - t_homology| bound
   bool dry_run = false;
+  // The scheduled EPL offsets (--epl-offset-schedule), added to the
+  // operator's offset (SET_EPL_OFFSET) at each sample's source time.
+  control::OffsetSchedule offset_schedule;
 };
 
 class ControllerService {
@@ -54,7 +58,8 @@ class ControllerService {
   control::AwpiController core_;
   Eigen::VectorXd y_;                              // profile units
   Eigen::Matrix<bool, Eigen::Dynamic, 1> used_;    // radiators valid in this sample
-  Eigen::VectorXd g_, g_plus_offset_, epl_offset_;  // profile units
+  Eigen::VectorXd g_, g_plus_offset_, epl_offset_;  // profile units; epl_offset_: the operator's
+  Eigen::VectorXd offset_in_effect_;                // operator's + scheduled, this sample
   std::int64_t homology_time_ns_ = 0;
   bool have_homology_ = false;
   std::int64_t previous_epl_time_ns_ = 0;

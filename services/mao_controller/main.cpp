@@ -18,10 +18,14 @@ int main(int argc, char** argv) {
   app.add_option("--homology-max-age", settings.homology_max_age_s,
                  "largest |t_EPL - t_homology| accepted, s")->capture_default_str();
   app.add_flag("--dry-run", settings.dry_run, "compute and publish telemetry, send no command");
+  std::string offset_schedule;
+  app.add_option("--epl-offset-schedule", offset_schedule,
+                 "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
   return mao::service::run_service_main("mao-controller", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
+    if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::ControllerService service(shell, profile, settings);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <cstring>
+#include <ctime>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -278,64 +280,76 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
       << bus.latest_status("actuator")->reason;
 }
 
+// The test as the sensor bridge and the homology model of a controller:
+// publishes g = 0 (elevation 45 deg) and EPL samples stamped now, about 100 Hz.
+class EplFeeder {
+ public:
+  explicit EplFeeder(TestBus& bus)
+      : bus_(bus),
+        epl_topic_(bus.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
+        homology_topic_(bus.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
+        epl_writer_(bus.participant(), epl_topic_,
+                    dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get()),
+        homology_writer_(bus.participant(), homology_topic_,
+                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
+    bus_.poll_for(0.5);  // discovery
+  }
+  // `samples` samples of y (metres), radiators with valid[i] false sent as NaN.
+  void publish(const Eigen::VectorXd& y, const std::vector<bool>& valid, int samples) {
+    for (int k = 0; k < samples; ++k) {
+      const auto now = dds_layer::now_ns();
+      mao_msg_HomologyCorrection h{};
+      std::strncpy(h.telescope_id, "nobeyama45m", sizeof h.telescope_id - 1);
+      h.sequence_number = ++sequence_;
+      h.source_time_ns = now;
+      h.elevation_deg = 45.0;
+      h.radiator_count = static_cast<std::uint16_t>(y.size());
+      h.in_range = true;
+      homology_writer_.write(h);
+      mao_msg_EplMeasurement e{};
+      std::strncpy(e.telescope_id, "nobeyama45m", sizeof e.telescope_id - 1);
+      e.sequence_number = sequence_;
+      e.source_time_ns = now;
+      e.integration_s = 0.01;
+      e.radiator_count = static_cast<std::uint16_t>(y.size());
+      for (Eigen::Index i = 0; i < y.size(); ++i) {
+        e.valid[i] = valid[static_cast<std::size_t>(i)];
+        e.epl_m[i] = e.valid[i] ? y(i) : std::numeric_limits<double>::quiet_NaN();
+      }
+      epl_writer_.write(e);
+      bus_.poll_for(0.01);
+    }
+  }
+
+ private:
+  TestBus& bus_;
+  dds_layer::Topic epl_topic_, homology_topic_;
+  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
+  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
+  std::uint64_t sequence_ = 0;
+};
+
 TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) {
-  // The test is the sensor bridge and the homology model: it publishes
-  // g = 0 and y = M xi (metres) for xi = [1, 2] mm, then the same with
-  // radiator 1 invalid (and its value NaN), then with only radiators 2 and 4
-  // valid (both [1.607, 0]: rank 1). Expected: xi_hat = [1, 2] mm from the
-  // other four rows (exact, so 1e-12 m), then a hold naming the radiators.
+  // y = M xi (metres) for xi = [1, 2] mm; then radiator r2 invalid (its value
+  // NaN); then only r3 and r5 valid (both [1.607, 0]: rank 1). Expected:
+  // xi_hat = [1, 2] mm from the other four rows (exact, so 1e-12 m), then a
+  // hold naming the invalid radiators.
   use_loopback_dds();
   const int domain = 14;
   const auto logs = log_dir("invalid-radiator");
   TestBus bus(domain);
   ServiceProcess controller("mao-controller", common_args(domain, "nobeyama45m-paper", 0.01), logs / "controller.log");
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
-  const auto& participant = bus.participant();
-  dds_layer::Topic epl_topic(participant, mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl);
-  dds_layer::Topic homology_topic(participant, mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology);
-  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer(
-      participant, epl_topic, dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get());
-  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer(
-      participant, homology_topic, dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get());
-  bus.poll_for(0.5);  // discovery
+  EplFeeder feed(bus);
+  const Eigen::VectorXd y = paper_measurement_matrix() * v2(1e-3, 2e-3);
 
-  const Eigen::MatrixXd m = paper_measurement_matrix();
-  const Eigen::VectorXd y = m * v2(1e-3, 2e-3);
-  std::uint64_t sequence = 0;
-  auto publish = [&](const std::vector<bool>& valid, int samples) {
-    for (int k = 0; k < samples; ++k) {
-      const auto now = dds_layer::now_ns();
-      mao_msg_HomologyCorrection h{};
-      std::strncpy(h.telescope_id, "nobeyama45m", sizeof h.telescope_id - 1);
-      h.sequence_number = ++sequence;
-      h.source_time_ns = now;
-      h.elevation_deg = 45.0;
-      h.radiator_count = 5;
-      h.in_range = true;
-      homology_writer.write(h);
-      mao_msg_EplMeasurement e{};
-      std::strncpy(e.telescope_id, "nobeyama45m", sizeof e.telescope_id - 1);
-      e.sequence_number = sequence;
-      e.source_time_ns = now;
-      e.integration_s = 0.01;
-      e.radiator_count = 5;
-      for (int i = 0; i < 5; ++i) {
-        e.valid[i] = valid[static_cast<std::size_t>(i)];
-        e.epl_m[i] = e.valid[i] ? y(i) : std::numeric_limits<double>::quiet_NaN();
-      }
-      epl_writer.write(e);
-      bus.poll_for(0.01);
-    }
-  };
-  auto last_telemetry = [&] { return bus.telemetry.back(); };
-
-  publish({true, true, true, true, true}, 30);
+  feed.publish(y, {true, true, true, true, true}, 30);
   ASSERT_FALSE(bus.telemetry.empty()) << "no telemetry; log in " << logs;
-  EXPECT_EQ(last_telemetry().mode, mao_msg_MODE_CLOSED_LOOP);
+  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP);
 
-  publish({true, false, true, true, true}, 30);
+  feed.publish(y, {true, false, true, true, true}, 30);
   bus.poll_for(0.1);
-  auto t = last_telemetry();
+  auto t = bus.telemetry.back();
   EXPECT_EQ(t.mode, mao_msg_MODE_CLOSED_LOOP) << "a single invalid radiator must not stop the loop";
   EXPECT_NEAR(t.xi_hat_m[0], 1e-3, 1e-12);
   EXPECT_NEAR(t.xi_hat_m[1], 2e-3, 1e-12);
@@ -344,9 +358,9 @@ TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) 
       2.0))
       << bus.latest_status("controller")->detail;
 
-  publish({false, false, true, false, true}, 30);
+  feed.publish(y, {false, false, true, false, true}, 30);
   bus.poll_for(0.1);
-  t = last_telemetry();
+  t = bus.telemetry.back();
   EXPECT_EQ(t.mode, mao_msg_MODE_HOLD);
   EXPECT_TRUE(bus.poll_until(
       [&] {
@@ -355,6 +369,62 @@ TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) 
       },
       2.0))
       << bus.latest_status("controller")->detail;
+}
+
+std::string utc_text(std::int64_t t_ns) {
+  const std::time_t s = static_cast<std::time_t>(t_ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&s, &tm);
+  char buffer[64];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+TEST(DistributedLoop, ScheduledEplOffsetsApplyFromTheirTimes) {
+  // A schedule written now: entry 1 from t1 (r1 +0.5e-3, r5 -0.25e-3),
+  // entry 2 from t2 = t1 + 2 s (none). Each telemetry sample reports the
+  // offset in effect at its source time, and q_hat = y - g - offset with
+  // y = 0, g = 0.
+  use_loopback_dds();
+  const int domain = 15;
+  const auto logs = log_dir("offset-schedule");
+  const std::int64_t t1 = (dds_layer::now_ns() / 1'000'000'000 + 3) * 1'000'000'000;  // whole seconds
+  const std::int64_t t2 = t1 + 2'000'000'000;
+  const auto file = logs / "offsets.toml";
+  {
+    std::ofstream out(file);
+    out << "length_unit = \"arbitrary\"\n[[offset]]\nfrom = " << utc_text(t1)
+        << "\nepl = { r1 = 0.5e-3, r5 = -0.25e-3 }\n[[offset]]\nfrom = " << utc_text(t2) << "\nepl = {}\n";
+  }
+  TestBus bus(domain);
+  ServiceProcess controller("mao-controller",
+                            plus(common_args(domain, "nobeyama45m-paper", 0.01),
+                                 {"--epl-offset-schedule", file.string()}),
+                            logs / "controller.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
+  EplFeeder feed(bus);
+  const std::int64_t deadline = t2 + 1'000'000'000;
+  while (dds_layer::now_ns() < deadline) feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 10);
+  int before = 0, during = 0, after = 0;
+  for (const auto& s : bus.telemetry) {
+    const double r1 = s.epl_offset_m[0], r5 = s.epl_offset_m[4];
+    if (s.source_time_ns < t1) {
+      ++before;
+      EXPECT_EQ(r1, 0.0);
+    } else if (s.source_time_ns < t2) {
+      ++during;
+      EXPECT_DOUBLE_EQ(r1, 0.5e-3);
+      EXPECT_DOUBLE_EQ(r5, -0.25e-3);
+      EXPECT_DOUBLE_EQ(s.q_hat_m[0], -0.5e-3);  // q = y - g - offset
+    } else {
+      ++after;
+      EXPECT_EQ(r1, 0.0);
+      EXPECT_EQ(r5, 0.0);
+    }
+  }
+  EXPECT_GT(before, 10);
+  EXPECT_GT(during, 50);
+  EXPECT_GT(after, 10);
 }
 
 TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {

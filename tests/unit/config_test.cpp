@@ -242,3 +242,77 @@ TEST(ScenarioErrors, EachIsNamed) {
 
 }  // namespace
 }  // namespace mao::config
+
+namespace mao::config {
+namespace {
+
+std::string schedule_error(const std::string& text) {
+  try {
+    parse_offset_schedule(text, "offsets.toml", load_profile("nobeyama45m-2024"));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OffsetSchedule, ExampleFileReadsTimesInUtcAndOffsetsByRadiatorName) {
+  // Arrange: 19:00 JST = 10:00 UTC; Unix times from Python's datetime:
+  // 2026-12-13T10:00Z = 1797156000 s, 10:30Z = 1797157800 s, 11:00Z = 1797159600 s.
+  const auto profile = load_profile("nobeyama45m-2024");  // radiators c t r b l, mm
+  // Act
+  const auto s = load_offset_schedule(std::string(MAO_SOURCE_DIR) + "/deploy/offsets/example.toml", profile);
+  // Assert
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(s.entries()[0].from_ns, 1797156000LL * 1'000'000'000);
+  EXPECT_EQ(s.entries()[1].from_ns, 1797157800LL * 1'000'000'000);
+  EXPECT_EQ(s.entries()[2].from_ns, 1797159600LL * 1'000'000'000);
+  Eigen::VectorXd first(5), second(5);
+  first << 0.10, 0.0, -0.05, 0.0, 0.0;   // c t r b l, mm (the profile's unit)
+  second << 0.20, 0.0, 0.0, 0.05, 0.0;
+  EXPECT_NEAR((s.entries()[0].offset - first).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((s.entries()[1].offset - second).norm(), 0.0, 1e-15);
+  EXPECT_EQ(s.entries()[2].offset.norm(), 0.0);
+}
+
+TEST(OffsetSchedule, UnitsAreConvertedToTheProfilesUnit) {
+  const auto s = parse_offset_schedule(
+      "length_unit = \"um\"\n[[offset]]\nfrom = 2026-12-13T10:00:00Z\nepl = { l = 25.0 }\n", "um.toml",
+      load_profile("nobeyama45m-2024"));
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_NEAR(s.entries()[0].offset(4), 0.025, 1e-15);  // 25 um = 0.025 mm
+}
+
+TEST(OffsetSchedule, LookupIsStepwiseFromEachEntrysTime) {
+  control::OffsetSchedule s(2, {{100, Eigen::Vector2d(1.0, 0.0)}, {200, Eigen::Vector2d(0.0, 2.0)}});
+  EXPECT_EQ(s.at(99), nullptr);  // before the first: no offset
+  ASSERT_NE(s.at(100), nullptr);
+  EXPECT_EQ((*s.at(100))(0), 1.0);
+  EXPECT_EQ((*s.at(199))(0), 1.0);
+  EXPECT_EQ((*s.at(200))(1), 2.0);
+  EXPECT_EQ((*s.at(1'000'000))(1), 2.0);
+  EXPECT_EQ(control::OffsetSchedule().at(0), nullptr);
+  EXPECT_THROW(control::OffsetSchedule(2, {{100, Eigen::Vector2d(1, 0)}, {100, Eigen::Vector2d(1, 0)}}),
+               std::invalid_argument);
+  EXPECT_THROW(control::OffsetSchedule(3, {{100, Eigen::Vector2d(1, 0)}}), std::invalid_argument);
+  EXPECT_THROW(control::OffsetSchedule(2, {{100, Eigen::Vector2d(NAN, 0)}}), std::invalid_argument);
+}
+
+TEST(OffsetSchedule, EachMistakeIsNamed) {
+  const std::string head = "length_unit = \"mm\"\n[[offset]]\n";
+  expect_contains(schedule_error(head + "from = 2026-12-13T10:00:00\nepl = { c = 1.0 }\n"),
+                  "needs its UTC offset");
+  expect_contains(schedule_error(head + "from = \"tonight\"\nepl = { c = 1.0 }\n"), "must be a date-time");
+  expect_contains(schedule_error(head + "from = 2026-12-13T10:00:00Z\nepl = { x = 1.0 }\n"),
+                  "no radiator of that name in profile 'nobeyama45m-2024' (known: c, t, r, b, l)");
+  expect_contains(schedule_error(head + "from = 2026-12-13T10:00:00Z\nepl = { c = nan }\n"), "offset[0].epl.c");
+  expect_contains(schedule_error(head + "from = 2026-12-13T10:00:00Z\nepl = {}\n[[offset]]\n"
+                                        "from = 2026-12-13T09:00:00Z\nepl = {}\n"),
+                  "must be after the previous entry's time");
+  expect_contains(schedule_error(head + "from = 2026-12-13T10:00:00Z\nepl = {}\nspeed = 2\n"), "speed");
+  expect_contains(schedule_error("length_unit = \"mm\"\n"), "offset");
+  expect_contains(schedule_error("length_unit = \"furlong\"\n[[offset]]\nfrom = 2026-12-13T10:00:00Z\nepl = {}\n"),
+                  "length_unit");
+}
+
+}  // namespace
+}  // namespace mao::config
