@@ -3,7 +3,7 @@
 # three times - under AddressSanitizer + UndefinedBehaviorSanitizer with
 # -Werror (build-asan/, Debug), optimised (build/, Release, as shipped; plus
 # valgrind on the DDS layer and the control core), and under ThreadSanitizer
-# (build-tsan/, Debug).
+# (build-tsan/, Debug); then the network parsers are fuzzed (deploy/fuzz.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -36,3 +36,6 @@ deploy/setup.sh build-tsan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=thread -DMAO_
   > build-tsan.log 2>&1 || { tail -80 build-tsan.log; exit 1; }
 TSAN_OPTIONS="suppressions=$root/deploy/tsan.supp halt_on_error=1" \
   ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600
+
+echo "== fuzzing (libFuzzer + ASan + UBSan): the VDIF and COSMOS parsers, 30 s each"
+deploy/fuzz.sh 30
