@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli/number_check.hpp"
+#include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/qos.hpp"
@@ -192,19 +193,9 @@ int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::o
   auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
                        ->check(number_above(0.0, false));
   app.add_flag("--once", options.once, "print one report, then exit");
-  try {
-    app.parse(argc, argv);
-    if (options.telescope_id.empty() || options.telescope_id.size() > 31) {
-      throw CLI::ValidationError("--telescope", "'" + options.telescope_id +
-                                                    "' must have 1 to 31 characters");
-    }
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {
-      app.exit(e, out, err);
-      return 0;
-    }
-    err << "mao-monitor: " << e.what() << "\n";
-    return 2;
+  if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-monitor", out, err,
+                                           [&] { cli::check_telescope_id(options.telescope_id); })) {
+    return *code;
   }
   if (*deadline) options.deadline_ms = deadline_ms;
   if (*duration) options.duration_s = duration_s;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli/number_check.hpp"
+#include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/qos.hpp"
@@ -265,19 +266,9 @@ int run_mao_record(int argc, const char* const* argv, std::ostream& out, std::os
   auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
                        ->check(number_above(0.0, false));
   app.add_flag("--plot", plot, "draw run.csv with mao-sim's figure script (run.gp -> run.png)");
-  try {
-    app.parse(argc, argv);
-    if (options.telescope_id.empty() || options.telescope_id.size() > 31) {
-      throw CLI::ValidationError("--telescope", "'" + options.telescope_id +
-                                                    "' must have 1 to 31 characters");
-    }
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {
-      app.exit(e, out, err);
-      return 0;
-    }
-    err << "mao-record: " << e.what() << "\n";
-    return 2;
+  if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-record", out, err,
+                                           [&] { cli::check_telescope_id(options.telescope_id); })) {
+    return *code;
   }
   options.domain_id = static_cast<dds_domainid_t>(domain);
   options.out_dir = out_dir;

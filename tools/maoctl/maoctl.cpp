@@ -1,5 +1,6 @@
 #include "maoctl.hpp"
 
+#include "cli/parse.hpp"
 #include "dds_layer/names.hpp"
 
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include <stdexcept>
 
 #include "cli/number_check.hpp"
+#include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
@@ -382,8 +384,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   dry->add_option("mode", on_off, "on|off")->required()->check(CLI::IsMember({"on", "off"}));
 
   CommandRequest request;
-  try {
-    app.parse(argc, argv);
+  const auto parsed = cli::parse_or_exit(app, argc, argv, "maoctl", out, err, [&] {
     if (*gains) {
       if (ki.size() != kp.size()) {
         throw CLI::ValidationError("--ki/--kp", "--ki has " + std::to_string(ki.size()) +
@@ -410,17 +411,9 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (component.size() > 31) {
       throw CLI::ValidationError("component", "'" + component + "' is longer than 31 characters");
     }
-    if (telescope.empty() || telescope.size() > 31) {
-      throw CLI::ValidationError("--telescope", "'" + telescope + "' must have 1 to 31 characters");
-    }
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {
-      app.exit(e, out, err);
-      return 0;
-    }
-    err << "maoctl: " << e.what() << "\n";
-    return 2;
-  }
+    cli::check_telescope_id(telescope);
+  });
+  if (parsed) return *parsed;
 
   const Connection connection{static_cast<dds_domainid_t>(domain), telescope};
   try {
