@@ -125,20 +125,28 @@ void ControllerService::hold_for(const std::string& why) {
 }
 
 void ControllerService::watchdog() {
-  if (shell_.lifecycle().state() == service::State::kEnabled) {
-    const auto silent = std::chrono::steady_clock::now() - last_epl_arrival_;
-    const double silent_s = std::chrono::duration<double>(silent).count();
-    if (silent_s > settings_.epl_deadline_s && !shell_.counters().input_late) {
-      core_.hold();
-      std::ostringstream why;
-      why << "EPL samples late: none for " << std::lround(silent_s * 1e3) << " ms (deadline "
-          << std::lround(settings_.epl_deadline_s * 1e3) << " ms), integrator frozen, command held";
-      shell_.set_input_late(true, why.str());
-    }
+  const auto now = std::chrono::steady_clock::now();
+  const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.epl_deadline_s));
+  const bool watching = shell_.lifecycle().state() == service::State::kEnabled && !shell_.counters().input_late;
+  if (watching && now - last_epl_arrival_ > deadline) {
+    core_.hold();
+    std::ostringstream why;
+    why << "EPL samples late: none for "
+        << std::lround(std::chrono::duration<double>(now - last_epl_arrival_).count() * 1e3) << " ms (deadline "
+        << std::lround(settings_.epl_deadline_s * 1e3) << " ms), integrator frozen, command held";
+    shell_.set_input_late(true, why.str());
   }
-  // Every deadline / 3: a silence is seen within 4/3 of the deadline (2 T at
-  // the default 1.5 T) without waking the service thousands of times a second.
-  watchdog_timer_.expires_after(seconds_ns(std::min(settings_.epl_deadline_s / 3.0, 0.05)));
+  // Wakes when the latest sample's deadline runs out (plus 0.1 ms), so a
+  // silence is seen right at the deadline while the timer fires about once
+  // per deadline, not once per check interval; when already late or not
+  // enabled, a coarse deadline / 3 (capped at 50 ms).
+  auto next = now + std::min(deadline / 3, std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::milliseconds(50)));
+  if (watching) {
+    const auto expiry = last_epl_arrival_ + deadline + std::chrono::microseconds(100);
+    if (expiry > now) next = expiry;
+  }
+  watchdog_timer_.expires_at(next);
   watchdog_timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) watchdog();
   }));
