@@ -71,6 +71,7 @@ add_subdirectory(tools/mao_monitor)
 add_subdirectory(tools/mao_record)
 add_subdirectory(tools/mao_cosmos_emulator)
 add_subdirectory(tools/mao_vdif)
+add_subdirectory(tools/mao_correlator_emulator)
 
 # Folders being brought up (developers' builds): -DMAO_EXTRA_SUBDIRS="a;b".
 set(MAO_EXTRA_SUBDIRS "" CACHE STRING "Extra source folders to add")

@@ -4,10 +4,12 @@ set(MAO_PROFILE_FILES
   ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-paper.toml
   ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-2024.toml
   ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-paper-fast.toml
+  ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-paper-mm.toml
 )
 set(MAO_SCENARIO_FILES
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-fast.toml
+  ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-correlator.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/steps-ramps-sines.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/wind-2024.toml
 )

@@ -60,6 +60,7 @@ void SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
   retired_next_ = (retired_next_ + 1) % retired_.size();
   if (!completed) {
     ++counters_.spectra_dropped;
+    counters_.frames_lost += static_cast<std::uint64_t>(kBlocksPerSpectrum - std::popcount(s.blocks));
     s.used = false;
   }
 }
@@ -150,6 +151,13 @@ PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) n
     return {PushStatus::kDuplicate};
   }
   s.blocks |= bit;
+  if (counters_.frames_accepted > 0 &&
+      (t < newest_time_ns_ || (t == newest_time_ns_ && h.channel_block < newest_block_))) {
+    ++counters_.reordered;
+  } else {
+    newest_time_ns_ = t;
+    newest_block_ = h.channel_block;
+  }
   std::int16_t* dst = data_.data() + slot * 2 * kSpectrumChannels + (h.channel_block - 1) * 2 * kChannelsPerFrame;
   if constexpr (std::endian::native == std::endian::little) {
     std::memcpy(dst, data + kDataOffset, kDataBytes);

@@ -58,6 +58,8 @@ struct AssemblerCounters {
   std::uint64_t spectra_dropped = 0;    // incomplete, fell out of the window (or flushed)
   std::uint64_t duplicates = 0;
   std::uint64_t late = 0;               // block of a spectrum already dropped
+  std::uint64_t frames_lost = 0;        // blocks missing from the dropped spectra
+  std::uint64_t reordered = 0;          // stored frames older than one stored before them
   std::uint64_t truncated = 0;          // shorter than 1312 bytes
   std::uint64_t oversized = 0;          // longer than 1312 bytes
   std::uint64_t undecodable = 0;
@@ -129,6 +131,8 @@ class SpectrumAssembler {
   std::size_t last_slot_ = 0;
   std::optional<std::size_t> delivered_;  // freed at the next push
   std::uint64_t opened_ = 0;
+  std::int64_t newest_time_ns_ = 0;     // (time, block) of the newest stored frame
+  std::uint32_t newest_block_ = 0;
   SpectrumView view_;
   AssemblerCounters counters_;
 };

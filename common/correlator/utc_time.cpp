@@ -44,4 +44,67 @@ int epoch_containing(std::int64_t t_ns) noexcept {
   return static_cast<int>((d.year - 2000) * 2 + (d.month >= 7 ? 1 : 0));
 }
 
+namespace {
+
+// Reads exactly `digits` decimal digits at text[pos]; advances pos.
+bool read_digits(std::string_view text, std::size_t& pos, int digits, std::int64_t& value) noexcept {
+  value = 0;
+  for (int i = 0; i < digits; ++i, ++pos) {
+    if (pos >= text.size() || text[pos] < '0' || text[pos] > '9') return false;
+    value = value * 10 + (text[pos] - '0');
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<std::int64_t> parse_utc_ns(std::string_view text) noexcept {
+  if (text.empty()) return std::nullopt;
+  // Integer nanoseconds (optionally negative).
+  {
+    std::size_t i = (text[0] == '-') ? 1 : 0;
+    bool all_digits = i < text.size();
+    for (std::size_t j = i; j < text.size(); ++j) all_digits = all_digits && text[j] >= '0' && text[j] <= '9';
+    if (all_digits) {
+      if (text.size() - i > 18) return std::nullopt;  // beyond int64 for sure
+      std::int64_t v = 0;
+      for (std::size_t j = i; j < text.size(); ++j) v = v * 10 + (text[j] - '0');
+      return i == 1 ? -v : v;
+    }
+  }
+  std::size_t pos = 0;
+  std::int64_t year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
+  if (!read_digits(text, pos, 4, year) || pos >= text.size() || text[pos++] != '-') return std::nullopt;
+  if (!read_digits(text, pos, 2, month) || pos >= text.size() || text[pos++] != '-') return std::nullopt;
+  if (!read_digits(text, pos, 2, day) || pos >= text.size() || (text[pos] != 'T' && text[pos] != ' ')) return std::nullopt;
+  ++pos;
+  if (!read_digits(text, pos, 2, hour) || pos >= text.size() || text[pos++] != ':') return std::nullopt;
+  if (!read_digits(text, pos, 2, minute) || pos >= text.size() || text[pos++] != ':') return std::nullopt;
+  if (!read_digits(text, pos, 2, second)) return std::nullopt;
+  std::int64_t fraction_ns = 0;
+  if (pos < text.size() && text[pos] == '.') {
+    ++pos;
+    int digits = 0;
+    std::int64_t scale = 100'000'000;
+    while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9') {
+      if (digits >= 9) return std::nullopt;
+      fraction_ns += (text[pos] - '0') * scale;
+      scale /= 10;
+      ++digits;
+      ++pos;
+    }
+    if (digits == 0) return std::nullopt;
+  }
+  if (pos < text.size() && text[pos] == 'Z') ++pos;
+  if (pos != text.size()) return std::nullopt;
+  static constexpr int kDaysIn[] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (month < 1 || month > 12 || day < 1 || day > kDaysIn[month - 1] || hour > 23 || minute > 59 || second > 59) {
+    return std::nullopt;
+  }
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  if (month == 2 && day == 29 && !leap) return std::nullopt;
+  const std::int64_t days = days_from_civil(year, static_cast<int>(month), static_cast<int>(day));
+  return days * kNsPerDay + ((hour * 60 + minute) * 60 + second) * kNsPerSecond + fraction_ns;
+}
+
 }  // namespace mao::correlator

@@ -7,6 +7,8 @@
 // 00:00 UTC: k = 0 -> 2000-01-01, k = 1 -> 2000-07-01, k = 48 -> 2024-01-01.
 
 #include <cstdint>
+#include <optional>
+#include <string_view>
 
 namespace mao::correlator {
 
@@ -38,5 +40,11 @@ constexpr std::int64_t floor_div(std::int64_t a, std::int64_t b) noexcept {
   return (a % b != 0 && a < 0) ? q - 1 : q;
 }
 constexpr std::int64_t floor_mod(std::int64_t a, std::int64_t b) noexcept { return a - floor_div(a, b) * b; }
+
+// A UTC instant as text: integer nanoseconds since 1970 ("1765612800000000000"),
+// or ISO 8601 "YYYY-MM-DDTHH:MM:SS[.fraction][Z]" (a space may replace the T;
+// no zone other than Z/UTC; fractions to 1 ns). nullopt if it is neither or a
+// field is out of range.
+std::optional<std::int64_t> parse_utc_ns(std::string_view text) noexcept;
 
 }  // namespace mao::correlator

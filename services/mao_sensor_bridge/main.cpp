@@ -1,25 +1,62 @@
-// mao-sensor-bridge: the EPL sensor bridge as a DDS service (simulated source).
+// mao-sensor-bridge: the EPL sensor bridge as a DDS service. Source
+// "simulated" (state, elevation, disturbance in) or "correlator" (VDIF over
+// UDP in); EPL out on mao_epl either way.
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
+#include <iostream>
+#include <map>
 
 #include "config/loader.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"mao-sensor-bridge: EPL sensor bridge service (simulated source: state, elevation, disturbance in; EPL out)"};
+  CLI::App app{"mao-sensor-bridge: EPL sensor bridge service (source simulated: state, elevation, disturbance in; "
+               "source correlator: VDIF over UDP in; EPL out)"};
   mao::service::ShellOptions shell_options;
   shell_options.component = "sensor-bridge";
   mao::services::SensorBridgeSettings settings;
+  auto& c = settings.correlator;
   mao::service::ProfileOptions profile_options;
   mao::service::add_profile_options(app, profile_options);
-  app.add_option("--rate", settings.rate_hz, "EPL rate, Hz (default 1 / the profile's interval)");
-  app.add_option("--noise-sigma", settings.noise_sigma_m, "white EPL noise per radiator, m (1 sigma)")->capture_default_str();
-  app.add_option("--seed", settings.seed, "noise seed")->capture_default_str();
-  app.add_flag("--without-scenario", settings.without_scenario,
-               "no scenario player: take w = 0 and elevation 45 deg instead of waiting for them");
+  const std::map<std::string, mao::services::EplSourceKind> kinds{
+      {"simulated", mao::services::EplSourceKind::kSimulated}, {"correlator", mao::services::EplSourceKind::kCorrelator}};
+  app.add_option("--source", settings.source, "where EPL comes from: simulated or correlator")
+      ->transform(CLI::CheckedTransformer(kinds, CLI::ignore_case))
+      ->default_str("simulated");
+  auto* sim = app.add_option_group("simulated source");
+  sim->add_option("--rate", settings.rate_hz, "EPL rate, Hz (default 1 / the profile's interval)");
+  sim->add_option("--noise-sigma", settings.noise_sigma_m, "white EPL noise per radiator, m (1 sigma)")->capture_default_str();
+  sim->add_option("--seed", settings.seed, "noise seed")->capture_default_str();
+  sim->add_flag("--without-scenario", settings.without_scenario,
+                "no scenario player: take w = 0 and elevation 45 deg instead of waiting for them");
+  auto* corr = app.add_option_group("correlator source");
+  corr->add_option("--vdif-listen", c.vdif_listen, "ADDR:PORT to receive VDIF datagrams on")->capture_default_str();
+  corr->add_option("--vdif-group", c.vdif_group, "multicast group to join (the telescope's: 239.0.0.1); default none");
+  corr->add_option("--vdif-interface", c.vdif_interface, "interface address for the multicast join")->capture_default_str();
+  corr->add_option("--feed-pattern", c.feed_pattern, "optical switch pattern: radiator names, 'x' = skip")
+      ->capture_default_str();
+  corr->add_option("--feed-origin", c.feed_origin, "UTC where the pattern's first step begins: ISO 8601 or ns")
+      ->capture_default_str();
+  corr->add_option("--epl-period", c.epl_period_s, "EPL period, s (default: the profile's sample interval)");
+  corr->add_option("--bin-channels", c.bin_channels, "channels averaged per bin")->capture_default_str();
+  corr->add_option("--freq-min", c.freq_min_hz, "lowest frequency used, Hz")->capture_default_str();
+  corr->add_option("--freq-max", c.freq_max_hz, "highest frequency used, Hz")->capture_default_str();
+  corr->add_option("--calibration-interval", c.calibration_interval_s, "bandpass calibration retaken every, s")
+      ->capture_default_str();
+  corr->add_option("--max-residual", c.max_residual_m, "a feed is invalid above this fit residual, m")
+      ->capture_default_str();
+  corr->add_option("--thread-id", c.thread_id, "VDIF thread id to accept (-1: any)")->capture_default_str();
+  corr->add_option("--counters-log-interval", settings.counters_log_interval_s, "log the VDIF counters every, s")
+      ->capture_default_str();
   mao::service::add_shell_options(app, shell_options);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "mao-sensor-bridge: " << e.what() << "\n";
+    return 2;
+  }
   return mao::service::run_service_main("mao-sensor-bridge", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;

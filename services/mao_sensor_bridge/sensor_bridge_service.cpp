@@ -20,6 +20,9 @@ SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeP
   if (!std::isfinite(s.rate_hz) || s.rate_hz <= 0.0 || s.rate_hz > 10000.0) {
     throw std::invalid_argument("--rate " + std::to_string(s.rate_hz) + ": must be in (0, 10000] Hz");
   }
+  if (!std::isfinite(s.counters_log_interval_s) || s.counters_log_interval_s <= 0.0) {
+    throw std::invalid_argument("--counters-log-interval " + std::to_string(s.counters_log_interval_s) + ": must be > 0 s");
+  }
   if (!std::isfinite(s.noise_sigma_m) || s.noise_sigma_m < 0.0) {
     throw std::invalid_argument("--noise-sigma " + std::to_string(s.noise_sigma_m) + ": must be >= 0");
   }
@@ -64,19 +67,108 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
   world_.w = Eigen::VectorXd::Zero(profile_.radiator_count());
   world_.elevation_rad = control::deg_to_rad(45.0);
   world_.have_w = world_.have_elevation = settings_.without_scenario;
+  reading_.epl = Eigen::VectorXd::Zero(profile_.radiator_count());
+  started_ = next_counters_log_ = std::chrono::steady_clock::now();
+  shell_.set_detail([this] { return detail(); });
+  if (settings_.source == EplSourceKind::kCorrelator) {
+    const CorrelatorSourceConfig config = make_correlator_config(settings_.correlator, profile_);
+    for (const auto& w : config.warnings) shell_.log().warn("{}", w);
+    correlator_ = std::make_unique<CorrelatorEplSource>(
+        shell.io(), config, profile_,
+        [this](const EplReading& r, std::int64_t start_ns, std::int64_t end_ns) {
+          publish_reading(r, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
+        },
+        &shell.dispatcher().mutex());
+    const auto ep = correlator_->local_endpoint();
+    vdif_endpoint_ = ep.address().to_string() + ":" + std::to_string(ep.port()) +
+                     (settings_.correlator.vdif_group.empty() ? "" : " group " + settings_.correlator.vdif_group);
+    shell_.log().info("sensor bridge: correlator source, VDIF on {}, feed pattern '{}', EPL period {} s, bins of {} "
+                      "channels in {}..{} Hz, calibration every {} s, max residual {} m",
+                      vdif_endpoint_, settings_.correlator.feed_pattern, config.period_s,
+                      config.estimator.bin_channels, config.estimator.min_frequency_hz,
+                      config.estimator.max_frequency_hz, settings_.correlator.calibration_interval_s,
+                      config.estimator.max_residual_m);
+    correlator_->start();
+    next_ = std::chrono::steady_clock::now();
+    watch_vdif();
+    return;
+  }
   source_ = std::make_unique<SimulatedEplSource>(
       profile_, Eigen::VectorXd::Constant(profile_.radiator_count(), settings_.noise_sigma_m / metres_per_unit_),
       settings_.seed, world_);
-  reading_.epl = Eigen::VectorXd::Zero(profile_.radiator_count());
   shell_.log().info("sensor bridge: {} source, {} Hz, noise {} m{}", source_->kind(), settings_.rate_hz,
                     settings_.noise_sigma_m, settings_.without_scenario ? ", no scenario (w = 0)" : "");
-  shell_.set_detail([this] {
-    return std::string("source=") + source_->kind() + (world_.complete() ? "" : " waiting-for=") +
-           (world_.have_p ? "" : "mao_state,") + (world_.have_w ? "" : "mao_disturbance,") +
-           (world_.have_elevation ? "" : "mao_elevation");
-  });
   next_ = std::chrono::steady_clock::now();
   publish();
+}
+
+std::string SensorBridgeService::detail() const {
+  if (correlator_) {
+    const char* vdif = vdif_silent_ ? "silent" : (correlator_->counters().spectra == 0 ? "waiting" : "ok");
+    return std::string("source=correlator vdif=") + vdif + " " + correlator_->counters_text();
+  }
+  return std::string("source=") + source_->kind() + (world_.complete() ? "" : " waiting-for=") +
+         (world_.have_p ? "" : "mao_state,") + (world_.have_w ? "" : "mao_disturbance,") +
+         (world_.have_elevation ? "" : "mao_elevation");
+}
+
+void SensorBridgeService::watch_vdif() {
+  const auto now = std::chrono::steady_clock::now();
+  const auto since = correlator_->poll();
+  const double period = correlator_->period_s();
+  // Silent: no complete spectrum for two periods (or none at all within 2 s of start).
+  const double quiet_s = since ? std::chrono::duration<double>(*since).count()
+                               : std::chrono::duration<double>(now - started_).count();
+  const bool silent = quiet_s > std::max(2.0 * period, since ? 0.0 : 2.0);
+  if (silent != vdif_silent_) {
+    vdif_silent_ = silent;
+    if (silent) {
+      const std::string why = since ? "no VDIF spectra for " + std::to_string(quiet_s).substr(0, 5) + " s on " + vdif_endpoint_
+                                    : "no VDIF spectra yet on " + vdif_endpoint_;
+      shell_.log().warn("{}: not publishing EPL; {}", why, correlator_->counters_text());
+      shell_.set_input_late(true, why);
+    } else {
+      shell_.log().info("VDIF stream back on {}: {}", vdif_endpoint_, correlator_->counters_text());
+      shell_.set_input_late(false, "");
+    }
+  }
+  if (now >= next_counters_log_) {
+    next_counters_log_ = now + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.counters_log_interval_s));
+    if (correlator_->counters().datagrams > 0) {
+      const auto& c = correlator_->counters();
+      shell_.log().info("VDIF: {} datagrams, {} spectra, {} periods ({} published, {} stale); {}; last period {}",
+                        c.datagrams, c.spectra, c.periods, c.published, c.stale_periods, correlator_->counters_text(),
+                        correlator_->last_period_text());
+    }
+  }
+  next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(period));
+  if (next_ < now) next_ = now;
+  timer_.expires_at(next_);
+  timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
+    if (!ec) watch_vdif();
+  }));
+}
+
+void SensorBridgeService::publish_reading(const EplReading& reading, double integration_s, const char* kind) {
+  if (shell_.lifecycle().state() != service::State::kEnabled) return;
+  mao_msg_EplMeasurement e{};
+  service::copy_name(e.telescope_id, shell_.options().telescope_id);
+  e.sequence_number = ++sequence_;
+  e.source_time_ns = service::now_ns();
+  e.integration_s = integration_s;
+  previous_ns_ = e.source_time_ns;
+  e.radiator_count = static_cast<std::uint16_t>(profile_.radiator_count());
+  for (Eigen::Index i = 0; i < reading.epl.size(); ++i) {
+    e.epl_m[i] = reading.epl(i) * metres_per_unit_;
+    e.valid[i] = reading.valid(i);
+    e.quality[i] = reading.quality(i) * metres_per_unit_;
+  }
+  service::copy_name(e.source, kind);
+  if (epl_writer_.write(e) < 0) {
+    shell_.log().warn("EPL write failed");
+  } else {
+    ++shell_.counters().samples_out;
+  }
 }
 
 void SensorBridgeService::on_inputs() {
@@ -109,24 +201,9 @@ void SensorBridgeService::publish() {
   // Inputs first, so the sample uses the newest state.
   on_inputs();
   if (shell_.lifecycle().state() == service::State::kEnabled && source_->read(reading_)) {
-    mao_msg_EplMeasurement e{};
-    service::copy_name(e.telescope_id, shell_.options().telescope_id);
-    e.sequence_number = ++sequence_;
-    e.source_time_ns = service::now_ns();
-    e.integration_s = previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(e.source_time_ns - previous_ns_) * 1e-9;
-    previous_ns_ = e.source_time_ns;
-    e.radiator_count = static_cast<std::uint16_t>(profile_.radiator_count());
-    for (Eigen::Index i = 0; i < reading_.epl.size(); ++i) {
-      e.epl_m[i] = reading_.epl(i) * metres_per_unit_;
-      e.valid[i] = reading_.valid(i);
-      e.quality[i] = reading_.quality(i) * metres_per_unit_;
-    }
-    service::copy_name(e.source, source_->kind());
-    if (epl_writer_.write(e) < 0) {
-      shell_.log().warn("EPL write failed");
-    } else {
-      ++shell_.counters().samples_out;
-    }
+    const std::int64_t now = service::now_ns();
+    publish_reading(reading_, previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(now - previous_ns_) * 1e-9,
+                    source_->kind());
   }
   next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));
   const auto now = std::chrono::steady_clock::now();

@@ -1,7 +1,15 @@
 #pragma once
-// The EPL sensor bridge: publishes the EPL measurement at its rate from a
-// pluggable EplSource. For the simulated source it follows the actuator's
-// state, the elevation and the scenario player's disturbance.
+// The EPL sensor bridge: publishes the EPL measurement (mao_epl) from one of
+// two sources, and the controller cannot tell which:
+// - simulated (timer-driven, --rate): y = M p + g_true(gamma) + w + noise,
+//   following the actuator's state, the elevation and the scenario player's
+//   disturbance;
+// - correlator (push-based): one sample per completed EPL period of the VDIF
+//   stream (CorrelatorEplSource). A watchdog every period notices a silent
+//   stream: the bridge then publishes nothing (the controller's deadline
+//   handling holds) and reports input_late with "no VDIF ..." in its status;
+//   the assembler / estimator counters are in the status detail and logged
+//   every --counters-log-interval.
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
@@ -12,11 +20,17 @@
 #include "dds_layer/events.hpp"
 #include "mao.h"
 #include "service/service_shell.hpp"
+#include "services/mao_sensor_bridge/correlator_epl_source.hpp"
 #include "services/mao_sensor_bridge/epl_source.hpp"
 
 namespace mao::services {
 
+enum class EplSourceKind { kSimulated, kCorrelator };
+
 struct SensorBridgeSettings {
+  EplSourceKind source = EplSourceKind::kSimulated;
+  CorrelatorSourceSettings correlator;  // for kCorrelator
+  double counters_log_interval_s = 10.0;  // correlator counters to the log
   double rate_hz = 0.0;  // 0: 1 / the profile's sample interval
   double noise_sigma_m = 0.0;
   std::uint64_t seed = 1;
@@ -31,15 +45,22 @@ class SensorBridgeService {
                       SensorBridgeSettings settings);
 
  private:
-  void publish();
+  void publish();  // simulated: one sample per timer tick
+  void publish_reading(const EplReading& reading, double integration_s, const char* kind);
+  void watch_vdif();  // correlator: watchdog and counters, every period
   void on_inputs();
+  std::string detail() const;
 
   service::ServiceShell& shell_;
   control::TelescopeProfile profile_;
   SensorBridgeSettings settings_;
   double metres_per_unit_;
   WorldState world_;
-  std::unique_ptr<EplSource> source_;
+  std::unique_ptr<EplSource> source_;               // simulated
+  std::unique_ptr<CorrelatorEplSource> correlator_;  // correlator
+  std::string vdif_endpoint_;
+  bool vdif_silent_ = false;
+  std::chrono::steady_clock::time_point started_, next_counters_log_;
   EplReading reading_;
   std::uint64_t sequence_ = 0;
   std::int64_t previous_ns_ = 0;

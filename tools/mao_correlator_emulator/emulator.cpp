@@ -1,0 +1,259 @@
+#include "emulator.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <ostream>
+#include <thread>
+#include <vector>
+
+#include "cli/number_check.hpp"
+#include "config/config_error.hpp"
+#include "config/loader.hpp"
+#include "control/homology.hpp"
+#include "control/measurement_model.hpp"
+#include "correlator/synthesizer.hpp"
+#include "correlator/utc_time.hpp"
+#include "correlator_net/udp.hpp"
+#include "dds_layer/clock.hpp"
+#include "dds_layer/dds_error.hpp"
+#include "dds_layer/domain.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/qos.hpp"
+#include "dds_layer/topics.hpp"
+#include "mao.h"
+
+namespace mao::tools {
+
+namespace {
+
+namespace corr = mao::correlator;
+namespace dl = mao::dds_layer;
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+
+template <std::size_t N>
+bool ours(const char (&id)[N], const std::string& telescope) {
+  return std::string_view(id, strnlen(id, N)) == telescope;
+}
+
+// The world as the simulated source sees it (profile unit, radians).
+struct World {
+  Eigen::VectorXd p, w;
+  double elevation_rad = 0.0;
+  bool have_p = false, have_w = false, have_elevation = false;
+  bool complete() const noexcept { return have_p && have_w && have_elevation; }
+};
+
+class Listener {
+ public:
+  Listener(dds_domainid_t domain, const std::string& telescope, const control::TelescopeProfile& profile)
+      : telescope_(telescope),
+        metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+        participant_(domain),
+        state_topic_(participant_, mao_msg_SubreflectorState_desc, dl::kTopicState),
+        elevation_topic_(participant_, mao_msg_Elevation_desc, dl::kTopicElevation),
+        disturbance_topic_(participant_, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
+        state_(participant_, state_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
+        elevation_(participant_, elevation_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
+        disturbance_(participant_, disturbance_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()) {
+    world.p = Eigen::VectorXd::Zero(profile.axis_count());
+    world.w = Eigen::VectorXd::Zero(profile.radiator_count());
+  }
+
+  // Takes what arrived (non-blocking).
+  void take() {
+    state_.take_each([&](const mao_msg_SubreflectorState& s) {
+      if (!ours(s.telescope_id, telescope_) || s.axis_count != world.p.size()) return;
+      for (Eigen::Index i = 0; i < world.p.size(); ++i) {
+        if (std::isfinite(s.p_m[i])) world.p(i) = s.p_m[i] / metres_per_unit_;
+      }
+      world.have_p = true;
+    });
+    elevation_.take_each([&](const mao_msg_Elevation& e) {
+      if (ours(e.telescope_id, telescope_) && std::isfinite(e.elevation_deg)) {
+        world.elevation_rad = control::deg_to_rad(e.elevation_deg);
+        world.have_elevation = true;
+      }
+    });
+    disturbance_.take_each([&](const mao_msg_Disturbance& d) {
+      if (!ours(d.telescope_id, telescope_) || d.radiator_count != world.w.size()) return;
+      for (Eigen::Index i = 0; i < world.w.size(); ++i) {
+        if (std::isfinite(d.w_m[i])) world.w(i) = d.w_m[i] / metres_per_unit_;
+      }
+      world.have_w = true;
+    });
+  }
+
+  World world;
+
+ private:
+  std::string telescope_;
+  double metres_per_unit_;
+  dl::Participant participant_;
+  dl::Topic state_topic_, elevation_topic_, disturbance_topic_;
+  dl::Reader<mao_msg_SubreflectorState> state_;
+  dl::Reader<mao_msg_Elevation> elevation_;
+  dl::Reader<mao_msg_Disturbance> disturbance_;
+};
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+int run(const CorrelatorEmulatorOptions& o, const control::TelescopeProfile& profile,
+        const corr::SynthesizerConfig& sc, std::ostream& out, std::ostream& err) {
+  const auto [host, port] = correlator_net::parse_host_port(o.to);
+  boost::asio::io_context io;
+  correlator_net::DatagramSender sender(io, host, port, o.allow_remote);
+  corr::Synthesizer synth(sc);
+  control::MeasurementModel model(profile.measurement_matrix, profile.homology,
+                                  Eigen::VectorXd::Zero(profile.radiator_count()), o.seed);
+  const double metres_per_unit = config::metres_per_unit(profile.length_unit);
+  err << "mao-correlator-emulator: " << dl::configure_domain(static_cast<dds_domainid_t>(o.domain_id), o.dds_config)
+      << "\n";
+  Listener listener(static_cast<dds_domainid_t>(o.domain_id), o.telescope_id, profile);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+
+  out << "mao-correlator-emulator: profile '" << profile.name << "', pattern '" << o.pattern << "', "
+      << o.integration_ms << " ms integrations, snr " << o.snr << ", to " << o.to
+      << "; waiting for mao_state, mao_disturbance and mao_elevation" << std::endl;
+  const auto wait_start = std::chrono::steady_clock::now();
+  while (!g_stop && !listener.world.complete()) {
+    listener.take();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (g_stop) return 0;
+  out << "mao-correlator-emulator: heard p, w and elevation after "
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_start).count() << " s; sending"
+      << std::endl;
+
+  const std::int64_t T = synth.integration_ns();
+  std::int64_t t = (corr::floor_div(wall_ns(), T) + 1) * T;  // the next integration boundary
+  const std::int64_t t_end = o.duration_s > 0.0 ? t + std::llround(o.duration_s * 1e9) : INT64_MAX;
+  const auto steady0 = std::chrono::steady_clock::now();
+  const std::int64_t wall0 = wall_ns();
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  Eigen::VectorXd y(profile.radiator_count()), g(profile.radiator_count());
+  std::vector<double> epl_m(static_cast<std::size_t>(profile.radiator_count()));
+  std::uint64_t sent = 0, skipped = 0;
+  auto next_report = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                            std::chrono::duration<double>(o.report_interval_s));
+  while (!g_stop && t < t_end) {
+    listener.take();
+    model.measure(listener.world.p, listener.world.elevation_rad, listener.world.w, y, g);
+    for (Eigen::Index i = 0; i < y.size(); ++i) epl_m[static_cast<std::size_t>(i)] = y(i) * metres_per_unit;
+    if (!synth.spectrum_frames(t, epl_m, frames.data())) throw std::runtime_error("time not representable in VDIF");
+    // Sent when the integration ends.
+    std::this_thread::sleep_until(steady0 + std::chrono::nanoseconds(t + T - wall0));
+    for (int b = 0; b < corr::kBlocksPerSpectrum; ++b) {
+      if (!sender.send(frames.data() + static_cast<std::size_t>(b) * corr::kFrameBytes, corr::kFrameBytes)) {
+        err << "mao-correlator-emulator: send to " << o.to << " failed: " << sender.error() << "\n";
+        return 3;
+      }
+    }
+    ++sent;
+    t += T;
+    // More than two integrations behind: skip to the next boundary (lost spectra).
+    const std::int64_t now = wall0 + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - steady0).count();
+    if (now > t + 2 * T) {
+      const std::int64_t resume = (corr::floor_div(now, T) + 1) * T;
+      skipped += static_cast<std::uint64_t>((resume - t) / T);
+      t = resume;
+    }
+    if (std::chrono::steady_clock::now() >= next_report) {
+      next_report += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(o.report_interval_s));
+      out << "mao-correlator-emulator: " << sent << " spectra sent, " << skipped << " skipped (late); EPL [m]";
+      for (double e : epl_m) out << " " << e;
+      out << std::endl;
+    }
+  }
+  out << "mao-correlator-emulator: sent " << sent << " spectra (" << sent * corr::kBlocksPerSpectrum
+      << " datagrams), skipped " << skipped << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"mao-correlator-emulator: the correlator's VDIF stream for the EPL y = M p + g_true(el) + w of the "
+               "simulated world (mao_state, mao_disturbance, mao_elevation in; UDP out)"};
+  CorrelatorEmulatorOptions o;
+  app.add_option("--profile", o.profile, "telescope profile of the true world (name or .toml)")->capture_default_str();
+  app.add_option("--telescope", o.telescope_id, "telescope id")->capture_default_str();
+  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", o.dds_config, "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
+  app.add_option("--to", o.to, "destination ADDR:PORT")->capture_default_str();
+  app.add_flag("--allow-remote", o.allow_remote, "allow a destination that is not loopback");
+  app.add_option("--pattern", o.pattern, "feed pattern: the profile's radiator names, 'x' = skip")->capture_default_str();
+  app.add_option("--feed-origin", o.feed_origin, "UTC where the pattern's first step begins: ISO 8601 or ns")
+      ->capture_default_str();
+  app.add_option("--integration-ms", o.integration_ms, "integration length, ms")
+      ->capture_default_str()
+      ->check(CLI::IsMember({5U, 10U}));
+  app.add_option("--thread-id", o.thread_id, "VDIF thread id")->capture_default_str()->check(CLI::Range(0U, 1023U));
+  app.add_option("--snr", o.snr, "|signal| / rms noise per channel per spectrum")
+      ->capture_default_str()
+      ->check(cli::number_above(0.0, false));
+  app.add_option("--seed", o.seed, "noise seed")->capture_default_str();
+  app.add_option("--duration", o.duration_s, "stop after this many seconds of stream (0: until stopped)")
+      ->capture_default_str()
+      ->check(cli::number_above(0.0, true));
+  app.add_option("--report-interval", o.report_interval_s, "progress line every, s")
+      ->capture_default_str()
+      ->check(cli::number_above(0.0, false));
+  corr::SynthesizerConfig sc;
+  std::optional<control::TelescopeProfile> profile;
+  try {
+    app.parse(argc, argv);
+    profile = config::load_profile(o.profile);
+    const auto origin = corr::parse_utc_ns(o.feed_origin);
+    if (!origin) {
+      throw CLI::ValidationError("--feed-origin", "'" + o.feed_origin + "' is not a UTC time (ISO 8601 or ns)");
+    }
+    sc.feed_names = profile->radiator_names;
+    sc.pattern = o.pattern;
+    sc.feed_origin_ns = *origin;
+    sc.integration_ms = o.integration_ms;
+    sc.thread_id = o.thread_id;
+    sc.snr = o.snr;
+    sc.seed = o.seed;
+    try {
+      corr::FeedPattern check(o.pattern, profile->radiator_names);
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError("--pattern", "'" + o.pattern + "': " + e.what());
+    }
+    correlator_net::parse_host_port(o.to);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      app.exit(e, out, err);
+      return 0;
+    }
+    err << "mao-correlator-emulator: " << e.what() << "\n";
+    return 2;
+  } catch (const config::ConfigError& e) {
+    err << "mao-correlator-emulator: --profile: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    err << "mao-correlator-emulator: --to '" << o.to << "': " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    return run(o, *profile, sc, out, err);
+  } catch (const std::invalid_argument& e) {
+    err << "mao-correlator-emulator: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "mao-correlator-emulator: " << e.what() << "\n";
+    return 3;
+  }
+}
+
+}  // namespace mao::tools
