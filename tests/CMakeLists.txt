@@ -64,6 +64,15 @@ if(MAO_BUILD_TESTS)
   mao_add_test(correlator_udp_test LABEL integration SERIAL
     SOURCES integration/correlator_udp_test.cpp LIBS mao_correlator_net)
   add_dependencies(correlator_udp_test mao_vdif)
+  # The sensor bridge's correlator source in-process (UDP on 127.0.0.1, no DDS).
+  mao_add_test(correlator_source_test LABEL integration
+    SOURCES integration/correlator_source_test.cpp LIBS mao_correlator_source mao_config)
+  # The loop closed through the correlator path: emulator -> VDIF -> bridge -> controller.
+  mao_add_test(correlator_loop_test LABEL integration SERIAL
+    SOURCES integration/correlator_loop_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
+                   mao_scenario_player mao_correlator_emulator)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

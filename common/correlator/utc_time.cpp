@@ -66,9 +66,13 @@ std::optional<std::int64_t> parse_utc_ns(std::string_view text) noexcept {
     bool all_digits = i < text.size();
     for (std::size_t j = i; j < text.size(); ++j) all_digits = all_digits && text[j] >= '0' && text[j] <= '9';
     if (all_digits) {
-      if (text.size() - i > 18) return std::nullopt;  // beyond int64 for sure
+      if (text.size() - i > 19) return std::nullopt;  // beyond int64
       std::int64_t v = 0;
-      for (std::size_t j = i; j < text.size(); ++j) v = v * 10 + (text[j] - '0');
+      for (std::size_t j = i; j < text.size(); ++j) {
+        const int d = text[j] - '0';
+        if (v > (INT64_MAX - d) / 10) return std::nullopt;
+        v = v * 10 + d;
+      }
       return i == 1 ? -v : v;
     }
   }

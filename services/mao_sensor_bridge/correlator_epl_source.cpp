@@ -99,21 +99,26 @@ CorrelatorSourceConfig make_correlator_config(const CorrelatorSourceSettings& s,
   }
   e.period_ns = std::llround(c.period_s * 1e9);
   if (e.period_ns % 1'000'000 != 0) refuse("--epl-period", number(c.period_s), "must be a whole number of ms");
-  // Each visited feed needs min_spectra spectra per period.
-  for (std::size_t i = 0; i < profile.radiator_names.size(); ++i) {
-    const int occ = pattern->occurrences(static_cast<int>(i));
-    if (occ == 0) continue;
-    for (int ms : {5, 10}) {
+  // Each visited feed needs min_spectra spectra per period: refused if even
+  // 5 ms integrations cannot give them, warned if 10 ms ones cannot.
+  for (int ms : {5, 10}) {
+    std::string short_feeds;
+    double fewest = 1e300;
+    for (std::size_t i = 0; i < profile.radiator_names.size(); ++i) {
+      const int occ = pattern->occurrences(static_cast<int>(i));
+      if (occ == 0) continue;
       const double per_period = c.period_s / (static_cast<double>(pattern->length()) * ms * 1e-3) * occ;
       if (per_period + 1e-9 < e.min_spectra) {
-        const std::string msg = "with " + std::to_string(ms) + " ms integrations and the pattern '" + s.feed_pattern +
-                                "', feed '" + profile.radiator_names[i] + "' gets " + number(per_period) +
-                                " spectra per period, fewer than the " + std::to_string(e.min_spectra) + " needed";
-        if (ms == 5) refuse("--epl-period", number(c.period_s), msg);
-        c.warnings.push_back("--epl-period " + number(c.period_s) + ": " + msg + " (it would always be invalid)");
-        break;
+        short_feeds += (short_feeds.empty() ? "" : ",") + profile.radiator_names[i];
+        fewest = std::min(fewest, per_period);
       }
     }
+    if (short_feeds.empty()) continue;
+    const std::string msg = "with " + std::to_string(ms) + " ms integrations and the pattern '" + s.feed_pattern +
+                            "', feeds " + short_feeds + " get as few as " + number(fewest) +
+                            " spectra per period, fewer than the " + std::to_string(e.min_spectra) + " needed";
+    if (ms == 5) refuse("--epl-period", number(c.period_s), msg);
+    c.warnings.push_back("--epl-period " + number(c.period_s) + ": " + msg + " (they would always be invalid)");
   }
 
   // Spectral processing.

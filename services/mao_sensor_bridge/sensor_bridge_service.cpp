@@ -76,7 +76,7 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
     correlator_ = std::make_unique<CorrelatorEplSource>(
         shell.io(), config, profile_,
         [this](const EplReading& r, std::int64_t start_ns, std::int64_t end_ns) {
-          publish_reading(r, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
+          publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
         },
         &shell.dispatcher().mutex());
     const auto ep = correlator_->local_endpoint();
@@ -149,12 +149,13 @@ void SensorBridgeService::watch_vdif() {
   }));
 }
 
-void SensorBridgeService::publish_reading(const EplReading& reading, double integration_s, const char* kind) {
+void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_t end_ns, double integration_s,
+                                          const char* kind) {
   if (shell_.lifecycle().state() != service::State::kEnabled) return;
   mao_msg_EplMeasurement e{};
   service::copy_name(e.telescope_id, shell_.options().telescope_id);
   e.sequence_number = ++sequence_;
-  e.source_time_ns = service::now_ns();
+  e.source_time_ns = end_ns;  // the end of the integration (IDL)
   e.integration_s = integration_s;
   previous_ns_ = e.source_time_ns;
   e.radiator_count = static_cast<std::uint16_t>(profile_.radiator_count());
@@ -202,7 +203,7 @@ void SensorBridgeService::publish() {
   on_inputs();
   if (shell_.lifecycle().state() == service::State::kEnabled && source_->read(reading_)) {
     const std::int64_t now = service::now_ns();
-    publish_reading(reading_, previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(now - previous_ns_) * 1e-9,
+    publish_reading(reading_, now, previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(now - previous_ns_) * 1e-9,
                     source_->kind());
   }
   next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));

@@ -46,7 +46,7 @@ class SensorBridgeService {
 
  private:
   void publish();  // simulated: one sample per timer tick
-  void publish_reading(const EplReading& reading, double integration_s, const char* kind);
+  void publish_reading(const EplReading& reading, std::int64_t end_ns, double integration_s, const char* kind);
   void watch_vdif();  // correlator: watchdog and counters, every period
   void on_inputs();
   std::string detail() const;

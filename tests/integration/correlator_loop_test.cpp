@@ -1,0 +1,315 @@
+// The loop closed through the correlator path, every part a real process on
+// the loopback DDS configuration (domains 51, 52):
+//
+//   scenario player -> (w, elevation) -> mao-correlator-emulator -> VDIF/UDP
+//   127.0.0.1 -> mao-sensor-bridge --source correlator -> mao_epl ->
+//   controller -> actuator (simulated drive) -> mao_state -> emulator ...
+//
+// Profile nobeyama45m-paper-mm (the paper's loop in mm, feeds c t r b l,
+// T = 0.1 s) and scenario paper-correlator (10 w1, 10 w2, 20 w1, 5 s each);
+// 5 ms integrations on the pattern "c t r b l": 4 spectra per feed per period.
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "config/loader.hpp"
+#include "service_process.hpp"
+#include "sim/batch_simulator.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kProfile = "nobeyama45m-paper-mm";
+constexpr const char* kScenario = "paper-correlator";
+constexpr double kPeriod = 0.1;   // s
+constexpr double kMm = 1e3;       // telemetry is in metres; the profile in mm
+
+fs::path log_dir(const std::string& test) {
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / test;
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A UDP port on 127.0.0.1 that was free a moment ago.
+int free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("no free UDP port");
+  }
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+std::vector<std::string> common_args(int domain) {
+  return {"--domain", std::to_string(domain), "--profile", kProfile, "--sample-interval", std::to_string(kPeriod),
+          "--enable", "--heartbeat", "0.2"};
+}
+
+std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+struct Loop {
+  std::unique_ptr<ServiceProcess> homology, actuator, controller, bridge, player, emulator;
+};
+
+std::unique_ptr<ServiceProcess> start_emulator(int domain, int port, const fs::path& log) {
+  return std::make_unique<ServiceProcess>(
+      "mao-correlator-emulator",
+      {"--domain", std::to_string(domain), "--profile", kProfile, "--to", "127.0.0.1:" + std::to_string(port),
+       "--integration-ms", "5", "--snr", "30", "--seed", "7", "--report-interval", "2"},
+      log, 90);
+}
+
+Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs) {
+  Loop l;
+  const auto args = common_args(domain);
+  l.homology = std::make_unique<ServiceProcess>("mao-homology", args, logs / "homology.log", 90);
+  l.actuator = std::make_unique<ServiceProcess>(
+      "mao-actuator", plus(args, {"--drive-rate", "500", "--state-rate", "500"}), logs / "actuator.log", 90);
+  l.controller = std::make_unique<ServiceProcess>("mao-controller", args, logs / "controller.log", 90);
+  l.bridge = std::make_unique<ServiceProcess>(
+      "mao-sensor-bridge",
+      plus(args, {"--source", "correlator", "--vdif-listen", "127.0.0.1:" + std::to_string(port),
+                  "--counters-log-interval", "2"}),
+      logs / "sensor-bridge.log", 90);
+  const bool up = bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      20.0);
+  EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
+  l.emulator = start_emulator(domain, port, logs / "emulator.log");
+  l.player = std::make_unique<ServiceProcess>("mao-scenario-player", plus(args, {"--scenario", kScenario}),
+                                              logs / "scenario-player.log", 90);
+  return l;
+}
+
+double scenario_offset_ns(const std::vector<mao_msg_Disturbance>& d) {
+  std::vector<double> offsets;
+  for (const auto& s : d) {
+    if (s.scenario_time_s > 0.0) offsets.push_back(static_cast<double>(s.source_time_ns) - s.scenario_time_s * 1e9);
+  }
+  if (offsets.empty()) return 0.0;
+  std::nth_element(offsets.begin(), offsets.begin() + static_cast<long>(offsets.size() / 2), offsets.end());
+  return offsets[offsets.size() / 2];
+}
+
+struct Point {
+  double t;
+  Eigen::VectorXd q, xi, v, u;  // mm, mm/s
+};
+
+std::vector<Point> trajectory(const std::vector<mao_msg_ControllerTelemetry>& telemetry, double offset_ns) {
+  std::vector<Point> out;
+  for (const auto& s : telemetry) {
+    if (s.mode != mao_msg_MODE_CLOSED_LOOP) continue;
+    Point p;
+    p.t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
+    p.q = Eigen::Map<const Eigen::VectorXd>(s.q_hat_m, s.radiator_count) * kMm;
+    p.xi = Eigen::Map<const Eigen::VectorXd>(s.xi_hat_m, s.axis_count) * kMm;
+    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_s, s.axis_count) * kMm;
+    p.u = Eigen::Map<const Eigen::VectorXd>(s.u_m, s.axis_count) * kMm;
+    out.push_back(p);
+  }
+  return out;
+}
+
+Eigen::VectorXd mean_over(const std::vector<Point>& run, double a, double b, Eigen::VectorXd Point::*field) {
+  Eigen::VectorXd sum;
+  int n = 0;
+  for (const auto& p : run) {
+    if (p.t < a || p.t > b) continue;
+    sum = n == 0 ? Eigen::VectorXd(p.*field) : Eigen::VectorXd(sum + p.*field);
+    ++n;
+  }
+  EXPECT_GE(n, 5) << "too few closed-loop samples in [" << a << ", " << b << "]";
+  return n > 0 ? Eigen::VectorXd(sum / n) : Eigen::VectorXd::Constant(2, NAN);
+}
+
+Eigen::VectorXd v2(double a, double b) {
+  Eigen::VectorXd v(2);
+  v << a, b;
+  return v;
+}
+
+TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
+  use_loopback_dds();
+  const int domain = 51;
+  const int port = free_udp_port();
+  const auto logs = log_dir("correlator-loop");
+  TestBus bus(domain);
+  auto loop = start_loop(bus, domain, port, logs);
+  // The scenario lasts 20 s; the player exits at its end.
+  ASSERT_TRUE(bus.poll_until([&] { return !loop.player->running(); }, 45.0)) << "logs in " << logs;
+  bus.poll_for(0.3);
+  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  // One sample per 0.1 s for ~20 s, less the start (calibration, discovery).
+  ASSERT_GT(run.size(), 150U) << "closed-loop telemetry samples; logs in " << logs;
+  std::size_t correlator_samples = 0;
+  for (const auto& e : bus.epls) correlator_samples += text(e.source, sizeof e.source) == "correlator" ? 1 : 0;
+  EXPECT_EQ(correlator_samples, bus.epls.size()) << "every EPL sample comes from the correlator source";
+
+  // Settled values, averaged over the last second of each segment, against
+  // values derived independently (numpy, quoted in tests/unit/paper_scenario_test.cpp
+  // and services_test.cpp; the units here are mm). Tolerance 0.02 mm: the
+  // estimator's EPL noise at snr 30 is ~1 um per feed and period (per-bin phase
+  // noise 1 / (30 sqrt(2 x 32)) rad over 375 bins, x c / 2 pi f), and after
+  // 4 s the loop's slowest mode (-1.57 rad/s) has decayed to e^-6.3 = 0.2 %
+  // of a ~2.5 mm step, i.e. ~5 um; 0.02 mm leaves room for both.
+  const double tol = 0.02;
+  EXPECT_LT(mean_over(run, 5.0, 5.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w1";
+  EXPECT_LT((mean_over(run, 5.0, 5.95, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT(mean_over(run, 11.0, 11.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w2";
+  EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::u) - v2(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol);
+  Eigen::VectorXd q_w2(5);  // (I - Pi) 10 w2: w2 is not in Image M
+  q_w2 << -4.136166871179e-03, 1.993924343110e-03, -1.863738816573, 5.284425105050e-04, 1.866261183427;
+  EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::q) - q_w2).cwiseAbs().maxCoeff(), tol);
+  // 20 w1: u_1 held at -u_bar = -4 mm, v_1 = u_bar / k_i = 4 / 1.57, xi_1 = 1.0528 mm.
+  for (const auto& p : run) {
+    if (p.t > 14.5 && p.t < 17.95) EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "t = " << p.t;
+  }
+  EXPECT_NEAR(mean_over(run, 17.0, 17.95, &Point::v)(0), 4.0 / 1.57, tol);
+  EXPECT_NEAR(mean_over(run, 17.0, 17.95, &Point::xi)(0), 1.052838984122, tol);
+  EXPECT_LT(mean_over(run, 19.0, 19.9, &Point::u).cwiseAbs().maxCoeff(), tol) << "back to zero after w";
+
+  // Against the batch simulator at the same period (the same pure code,
+  // instantaneous measurement): settled within the same 0.02 mm; in the
+  // transients within 0.5 mm (an eighth of u_bar). The correlator's EPL is the
+  // average over a period of each feed's integrations, published at the
+  // period's end, so the distributed loop sees a step of w up to a period
+  // later than the batch loop and its transient is delayed by ~T/2 to T.
+  auto profile = config::load_profile(kProfile);
+  const auto scenario = config::load_scenario(kScenario, profile);
+  sim::BatchSimulator batch(profile, scenario, kPeriod);
+  std::vector<Eigen::VectorXd> batch_u;
+  while (!batch.done()) batch_u.push_back(batch.advance().control->u);
+  double worst = 0.0, worst_settled = 0.0;
+  for (const auto& p : run) {
+    if (p.t < 0.5 || p.t > 19.8) continue;
+    const double k = p.t / kPeriod;
+    const auto i = static_cast<std::size_t>(k);
+    if (i + 1 >= batch_u.size()) continue;
+    const double s = k - static_cast<double>(i);
+    const Eigen::VectorXd u_batch = (1.0 - s) * batch_u[i] + s * batch_u[i + 1];
+    const double d = (p.u - u_batch).cwiseAbs().maxCoeff();
+    worst = std::max(worst, d);
+    // The last second of every segment and of each gap between them.
+    const double into = std::fmod(p.t + 1.0, 6.0);  // segments start at 1, 7, 13 s
+    if ((into > 4.0 && into < 4.95) || (p.t > 19.0)) worst_settled = std::max(worst_settled, d);
+  }
+  EXPECT_LT(worst_settled, tol);
+  EXPECT_LT(worst, 0.5);
+  std::cout << "correlator loop vs batch: max |du| " << worst << " mm overall, " << worst_settled << " mm settled; "
+            << run.size() << " closed-loop samples\n";
+
+  // The bridge's status shows the counters, and nothing was lost on loopback.
+  const auto* bridge = bus.latest_status("sensor-bridge");
+  ASSERT_NE(bridge, nullptr);
+  const std::string detail = bridge->detail;
+  EXPECT_NE(detail.find("source=correlator vdif=ok"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("trunc=0 foreign=0"), std::string::npos) << detail;
+}
+
+TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt) {
+  use_loopback_dds();
+  const int domain = 52;
+  const int port = free_udp_port();
+  const auto logs = log_dir("correlator-fault");
+  TestBus bus(domain);
+  auto loop = start_loop(bus, domain, port, logs);
+  // Into the 10 w1 segment (1 .. 6 s): w stays constant until the emulator is back.
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 3.0; }, 30.0))
+      << "logs in " << logs;
+  ASSERT_FALSE(bus.telemetry.empty()) << "no telemetry; logs in " << logs;
+  loop.emulator->stop();
+  const std::int64_t stopped_ns = dds_layer::now_ns();
+  bus.drain();
+  const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2) * kMm;
+  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_s, 2) * kMm;
+  // The controller reports late EPL (its deadline 1.5 T, watchdog every T/2)...
+  const auto late_after = [&](const char* component, const char* reason) {
+    return bus.poll_until(
+        [&] {
+          for (const auto& s : bus.statuses) {
+            if (text(s.component, sizeof s.component) == component && s.input_late && s.source_time_ns > stopped_ns &&
+                std::string(s.reason).find(reason) != std::string::npos) {
+              return true;
+            }
+          }
+          return false;
+        },
+        3.0);
+  };
+  EXPECT_TRUE(late_after("controller", "EPL samples late")) << "logs in " << logs;
+  // ... and the bridge says why: no VDIF.
+  EXPECT_TRUE(late_after("sensor-bridge", "no VDIF spectra")) << "logs in " << logs;
+  EXPECT_NE(std::string(bus.latest_status("sensor-bridge")->detail).find("vdif=silent"), std::string::npos)
+      << bus.latest_status("sensor-bridge")->detail;
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && bus.states.back().holding; }, 2.0));
+  // The bridge published nothing after the stream stopped (the last period
+  // may complete up to one period after the stop; 0.25 s allows for delivery).
+  bus.poll_for(0.5);
+  for (const auto& e : bus.epls) {
+    EXPECT_LT(e.source_time_ns, stopped_ns + 250'000'000) << "EPL published " << (e.source_time_ns - stopped_ns) * 1e-9
+                                                          << " s after the VDIF stream stopped";
+  }
+
+  // Restart the emulator: the loop resumes.
+  const std::size_t telemetry_before = bus.telemetry.size();
+  loop.emulator = start_emulator(domain, port, logs / "emulator-2.log");
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (std::size_t i = telemetry_before; i < bus.telemetry.size(); ++i) {
+          if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) return true;
+        }
+        return false;
+      },
+      15.0))
+      << "logs in " << logs;
+  ASSERT_TRUE(bus.poll_until([&] { auto* s = bus.latest_status("controller"); return s && !s->input_late; }, 2.0));
+  ASSERT_TRUE(bus.poll_until([&] { auto* s = bus.latest_status("sensor-bridge"); return s && !s->input_late; }, 2.0));
+  const mao_msg_ControllerTelemetry* resumed = nullptr;
+  for (std::size_t i = telemetry_before; i < bus.telemetry.size() && !resumed; ++i) {
+    if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) resumed = &bus.telemetry[i];
+  }
+  ASSERT_NE(resumed, nullptr);
+  ASSERT_LT(bus.disturbances.back().scenario_time_s, 5.9) << "the emulator came back after w changed: premise lost";
+  // The integrator was frozen through the gap; the first closed-loop step
+  // after it integrates one period of xi_hat (|xi_hat| < 1 mm this late in
+  // the segment, so |dv| < 0.1 mm/s), and u moves by at most k_p |d xi| plus
+  // k_i |dv|: both well under 0.1 mm.
+  const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2) * kMm;
+  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2) * kMm;
+  EXPECT_LT((v_after - v_before).cwiseAbs().maxCoeff(), 0.1)
+      << "v before [" << v_before.transpose() << "], after [" << v_after.transpose() << "]";
+  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 0.1)
+      << "u before [" << u_before.transpose() << "], after [" << u_after.transpose() << "]";
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && !bus.states.back().holding; }, 2.0));
+}
+
+}  // namespace
+}  // namespace mao::testing

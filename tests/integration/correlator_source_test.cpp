@@ -1,0 +1,313 @@
+// The sensor bridge's correlator source in-process (no DDS): option
+// validation with messages naming the option, feeds mapped to the profile's
+// radiators by name, units, the counters, and stale periods. Datagrams go
+// over UDP on 127.0.0.1 to an ephemeral port; the test runs the io_context
+// itself, one spectrum at a time, so nothing depends on timing.
+
+#include <gtest/gtest.h>
+
+#include <boost/asio/io_context.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <vector>
+
+#include "config/loader.hpp"
+#include "correlator/synthesizer.hpp"
+#include "correlator/utc_time.hpp"
+#include "correlator_net/udp.hpp"
+#include "services/mao_sensor_bridge/correlator_epl_source.hpp"
+
+namespace mao::services {
+namespace {
+
+namespace corr = mao::correlator;
+
+control::TelescopeProfile profile_mm() { return config::load_profile("nobeyama45m-paper-mm"); }  // T = 0.1 s, c t r b l
+
+CorrelatorSourceSettings loopback_settings() {
+  CorrelatorSourceSettings s;
+  s.vdif_listen = "127.0.0.1:0";
+  return s;
+}
+
+// The message of make_correlator_config's refusal ("" if accepted).
+std::string refusal(const CorrelatorSourceSettings& s) {
+  try {
+    make_correlator_config(s, profile_mm());
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CorrelatorSourceOptions, EachBadValueIsRefusedNamingTheOption) {
+  struct Case {
+    void (*set)(CorrelatorSourceSettings&);
+    const char* starts;  // the message begins with the option and value
+    const char* says;
+  };
+  const std::vector<Case> cases{
+      {[](auto& s) { s.vdif_listen = "localhost"; }, "--vdif-listen 'localhost'", "not ADDRESS:PORT"},
+      {[](auto& s) { s.vdif_listen = "127.0.0.1:99999"; }, "--vdif-listen '127.0.0.1:99999'", "0..65535"},
+      {[](auto& s) { s.vdif_listen = "nowhere:11111"; }, "--vdif-listen 'nowhere:11111'", "not an IP address"},
+      {[](auto& s) { s.vdif_group = "10.0.0.1"; }, "--vdif-group '10.0.0.1'", "multicast"},
+      {[](auto& s) { s.vdif_interface = "eth0"; }, "--vdif-interface 'eth0'", "not an IP address"},
+      {[](auto& s) { s.feed_pattern = "c t q b l"; }, "--feed-pattern 'c t q b l'", "radiators: c t r b l"},
+      {[](auto& s) { s.feed_pattern = ""; }, "--feed-pattern ''", ""},
+      {[](auto& s) { s.feed_origin = "yesterday"; }, "--feed-origin 'yesterday'", "ISO 8601"},
+      {[](auto& s) { s.feed_origin = "2026-02-30T00:00:00Z"; }, "--feed-origin", "not a UTC time"},
+      {[](auto& s) { s.epl_period_s = -0.1; }, "--epl-period -0.1", "> 0"},
+      // T = 0.1 s: the EPL writer offers 1.25 T, so 0.2 s would be late on every sample.
+      {[](auto& s) { s.epl_period_s = 0.2; }, "--epl-period 0.2", "longer than 1.25 T = 0.125"},
+      // 5 feeds x 5 ms: 0.05 s gives each feed 2 spectra < 3.
+      {[](auto& s) { s.epl_period_s = 0.05; }, "--epl-period 0.05", "fewer than the 3 needed"},
+      {[](auto& s) { s.epl_period_s = 0.0995; }, "--epl-period 0.0995", "whole number of ms"},
+      {[](auto& s) { s.bin_channels = 0; }, "--bin-channels 0", "1..8192"},
+      {[](auto& s) { s.freq_min_hz = 1e9; }, "--freq-min 1e+09", "valid band"},
+      {[](auto& s) { s.freq_max_hz = 3e10; }, "--freq-max 3e+10", "valid band"},
+      {[](auto& s) { s.freq_min_hz = 22e9; s.freq_max_hz = 21e9; }, "--freq-min 2.2e+10", "below --freq-max"},
+      {[](auto& s) { s.calibration_interval_s = 0.0; }, "--calibration-interval 0", "> 0"},
+      {[](auto& s) { s.calibration_interval_s = 0.1; }, "--calibration-interval 0.1", "two EPL periods"},
+      {[](auto& s) { s.max_residual_m = 0.0; }, "--max-residual 0", "> 0"},
+      {[](auto& s) { s.thread_id = 1024; }, "--thread-id 1024", "0..1023"},
+  };
+  for (const auto& c : cases) {
+    auto s = loopback_settings();
+    c.set(s);
+    const std::string message = refusal(s);
+    EXPECT_EQ(message.rfind(c.starts, 0), 0U) << "message: '" << message << "', expected to start with " << c.starts;
+    EXPECT_NE(message.find(c.says), std::string::npos) << "message: '" << message << "', expected: " << c.says;
+  }
+  EXPECT_EQ(refusal(loopback_settings()), "");
+}
+
+TEST(CorrelatorSourceOptions, DefaultsFollowTheProfileAndOddChoicesAreWarned) {
+  auto s = loopback_settings();
+  const auto c = make_correlator_config(s, profile_mm());
+  EXPECT_DOUBLE_EQ(c.period_s, 0.1);  // the profile's sample interval
+  EXPECT_EQ(c.estimator.period_ns, 100'000'000);
+  EXPECT_EQ(c.estimator.feed_names, (std::vector<std::string>{"c", "t", "r", "b", "l"}));
+  EXPECT_EQ(c.estimator.bin_channels, 8);
+  EXPECT_EQ(c.estimator.calibration_interval_ns, 10'000'000'000);
+  // 10 ms integrations would give each feed 2 spectra per 0.1 s: warned, not refused.
+  ASSERT_EQ(c.warnings.size(), 1U);
+  EXPECT_NE(c.warnings[0].find("with 10 ms integrations"), std::string::npos) << c.warnings[0];
+  EXPECT_NE(c.warnings[0].find("feeds c,t,r,b,l get as few as 2 spectra"), std::string::npos) << c.warnings[0];
+  EXPECT_FALSE(c.receiver.assembler.thread_id.has_value());
+
+  s.feed_pattern = "c t r b";  // l never visited
+  s.epl_period_s = 0.12;       // <= 1.25 T but not T; 3 spectra per feed at 10 ms
+  s.feed_origin = "2026-12-13T08:00:00.25Z";
+  s.thread_id = 3;
+  const auto w = make_correlator_config(s, profile_mm());
+  ASSERT_EQ(w.warnings.size(), 2U);
+  EXPECT_NE(w.warnings[0].find("never visits radiator 'l'"), std::string::npos) << w.warnings[0];
+  EXPECT_NE(w.warnings[1].find("differs from the profile's sample interval"), std::string::npos) << w.warnings[1];
+  // 2026-12-13 is day 20800 since 1970 (Python: date(2026,12,13) - date(1970,1,1)).
+  EXPECT_EQ(w.estimator.feed_origin_ns, 20800LL * 86400 * 1'000'000'000 + 8LL * 3600 * 1'000'000'000 + 250'000'000);
+  EXPECT_EQ(w.receiver.assembler.thread_id, 3U);
+}
+
+TEST(CorrelatorSourceOptions, UtcTextIsIso8601OrNanoseconds) {
+  EXPECT_EQ(corr::parse_utc_ns("0"), 0);
+  EXPECT_EQ(corr::parse_utc_ns("1765612800000000000"), 1765612800000000000LL);
+  EXPECT_EQ(corr::parse_utc_ns("1970-01-02T00:00:01Z"), 86401LL * 1'000'000'000);
+  EXPECT_EQ(corr::parse_utc_ns("2000-01-01 00:00:00.000000001"), 946684800LL * 1'000'000'000 + 1);  // date -d @946684800
+  EXPECT_EQ(corr::parse_utc_ns("2024-02-29T12:00:00"), 1709208000LL * 1'000'000'000);              // a leap day
+  for (const char* bad : {"", "2023-02-29T00:00:00", "2024-13-01T00:00:00", "2024-01-01T24:00:00", "2024-01-01",
+                          "2024-01-01T00:00:00+09:00", "2024-01-01T00:00:00.", "12abc"}) {
+    EXPECT_FALSE(corr::parse_utc_ns(bad).has_value()) << bad;
+  }
+}
+
+// Sends synthesized spectra to a source in-process and collects its readings.
+class SourceHarness {
+ public:
+  explicit SourceHarness(CorrelatorSourceSettings settings, const control::TelescopeProfile& profile)
+      : profile_(profile),
+        config_(make_correlator_config(settings, profile)),
+        sut(io_, config_, profile_,
+            [this](const EplReading& r, std::int64_t start, std::int64_t end) {
+              readings.push_back(r);
+              periods.emplace_back(start, end);
+            }),
+        sender_(io_, "127.0.0.1", sut.local_endpoint().port()) {
+    sut.start();
+  }
+
+  // Sends one datagram and lets the source take it.
+  void send(const std::uint8_t* data, std::size_t size) {
+    ASSERT_TRUE(sender_.send(data, size)) << sender_.error();
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (datagrams() < received_ + 1 && std::chrono::steady_clock::now() < end) io_.run_one_for(std::chrono::milliseconds(1));
+    ++received_;
+  }
+  void send_frames(const std::vector<std::uint8_t>& frames, const std::vector<int>& blocks) {
+    for (int b : blocks) send(frames.data() + static_cast<std::size_t>(b) * corr::kFrameBytes, corr::kFrameBytes);
+  }
+  std::uint64_t datagrams() {
+    sut.poll();
+    return sut.counters().datagrams;
+  }
+
+  std::vector<EplReading> readings;
+  std::vector<std::pair<std::int64_t, std::int64_t>> periods;
+
+ private:
+  boost::asio::io_context io_;
+  control::TelescopeProfile profile_;
+  CorrelatorSourceConfig config_;
+
+ public:
+  CorrelatorEplSource sut;
+
+ private:
+  correlator_net::DatagramSender sender_;
+  std::uint64_t received_ = 0;
+};
+
+std::vector<int> all_blocks() {
+  std::vector<int> b(corr::kBlocksPerSpectrum);
+  for (int i = 0; i < corr::kBlocksPerSpectrum; ++i) b[static_cast<std::size_t>(i)] = i;
+  return b;
+}
+
+std::int64_t now_period_start(std::int64_t period_ns) {
+  const std::int64_t now =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return corr::floor_div(now, period_ns) * period_ns;
+}
+
+TEST(CorrelatorSource, FeedsAreMappedToRadiatorsByNameInTheProfilesUnit) {
+  // The switch visits the feeds in the reverse of the profile's order.
+  auto settings = loopback_settings();
+  settings.feed_pattern = "l b r t c";
+  const auto profile = profile_mm();
+  SourceHarness h(settings, profile);
+  corr::SynthesizerConfig sc;
+  sc.feed_names = profile.radiator_names;  // c t r b l: epl_m[i] is radiator i
+  sc.pattern = settings.feed_pattern;
+  sc.integration_ms = 5;
+  sc.snr = 100.0;
+  corr::Synthesizer synth(sc);
+  // Two periods at EPL 0 (the first becomes the bandpass calibration), then
+  // radiator i at (i + 1) mm: c 1, t 2, r 3, b 4, l 5 mm; one spectrum of a
+  // sixth period closes the fifth.
+  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  for (std::int64_t t = t0; t <= t0 + 5 * T; t += dt) {
+    std::vector<double> epl(5, 0.0);
+    if (t >= t0 + 2 * T) epl = {1e-3, 2e-3, 3e-3, 4e-3, 5e-3};
+    ASSERT_TRUE(synth.spectrum_frames(t, epl, frames.data()));
+    h.send_frames(frames, all_blocks());
+  }
+  ASSERT_EQ(h.readings.size(), 5U) << h.sut.counters_text() << " periods " << h.sut.counters().periods << " published "
+                                   << h.sut.counters().published << " spectra " << h.sut.counters().spectra;
+  // Period 0: no calibration yet, every feed invalid.
+  EXPECT_FALSE(h.readings[0].valid.any());
+  EXPECT_EQ(h.periods[0].first, t0);
+  EXPECT_EQ(h.periods[0].second, t0 + T);
+  // Period 1: calibrated, EPL 0.
+  EXPECT_TRUE(h.readings[1].valid.all());
+  EXPECT_LT(h.readings[1].epl.cwiseAbs().maxCoeff(), 0.005);  // mm
+  // Periods 2..4: each radiator's own EPL, in mm (the profile's unit).
+  // Tolerance 5 um: at snr 100 the fit's standard error is < 1 um
+  // (per-bin phase noise ~ 1 / (100 sqrt(2 x 8 x 4)) rad over 375 bins).
+  for (std::size_t k = 2; k < 5; ++k) {
+    ASSERT_TRUE(h.readings[k].valid.all()) << "period " << k;
+    for (Eigen::Index i = 0; i < 5; ++i) {
+      EXPECT_NEAR(h.readings[k].epl(i), static_cast<double>(i + 1), 0.005) << "radiator " << profile.radiator_names[static_cast<std::size_t>(i)];
+      EXPECT_GT(h.readings[k].quality(i), 0.0);
+      EXPECT_LT(h.readings[k].quality(i), 0.05);  // the residual, mm
+    }
+  }
+  const auto& c = h.sut.counters();
+  EXPECT_EQ(c.spectra, 101U);
+  EXPECT_EQ(c.frames, 101U * 64);
+  EXPECT_EQ(c.periods, 5U);
+  EXPECT_EQ(c.published, 5U);
+  EXPECT_EQ(c.invalid_feeds, 5U);  // the calibration period's five
+  EXPECT_EQ(c.lost + c.duplicated + c.reordered + c.truncated + c.foreign + c.incomplete_spectra + c.stale_periods, 0U);
+}
+
+TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
+  auto settings = loopback_settings();
+  settings.thread_id = 0;
+  const auto profile = profile_mm();
+  SourceHarness h(settings, profile);
+  corr::SynthesizerConfig sc;
+  sc.feed_names = profile.radiator_names;
+  sc.integration_ms = 5;
+  corr::Synthesizer synth(sc);
+  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  const std::vector<double> epl(5, 0.0);
+
+  // Spectrum 0: blocks in reverse order (63 reordered frames), block 7 twice (1 duplicate).
+  ASSERT_TRUE(synth.spectrum_frames(t0, epl, frames.data()));
+  std::vector<int> reverse = all_blocks();
+  std::reverse(reverse.begin(), reverse.end());
+  h.send_frames(frames, {7});
+  h.send_frames(frames, reverse);
+  // Spectrum 1: block 10 missing; it never completes.
+  ASSERT_TRUE(synth.spectrum_frames(t0 + dt, epl, frames.data()));
+  std::vector<int> without_10;
+  for (int b : all_blocks()) if (b != 9) without_10.push_back(b);
+  h.send_frames(frames, without_10);
+  // A truncated datagram and a frame of another thread id.
+  h.send(frames.data(), 100);
+  corr::SynthesizerConfig other = sc;
+  other.thread_id = 5;
+  corr::Synthesizer foreign(other);
+  std::vector<std::uint8_t> foreign_frames(corr::kSpectrumFrameBytes);
+  ASSERT_TRUE(foreign.spectrum_frames(t0 + 2 * dt, epl, foreign_frames.data()));
+  h.send_frames(foreign_frames, {0, 1});
+  // Eight more complete spectra push spectrum 1 out of the assembler's window (8 slots).
+  for (int k = 2; k < 10; ++k) {
+    ASSERT_TRUE(synth.spectrum_frames(t0 + k * dt, epl, frames.data()));
+    h.send_frames(frames, all_blocks());
+  }
+  h.sut.poll();
+  const auto& c = h.sut.counters();
+  EXPECT_EQ(c.datagrams, 1U + 64 + 63 + 1 + 2 + 8 * 64);
+  EXPECT_EQ(c.spectra, 9U);
+  EXPECT_EQ(c.duplicated, 1U);
+  // Reordered = frames stored with a (time, block) older than the newest
+  // stored before them. Stored order: 8, 64, 63, ..., 9, (8 again: the
+  // duplicate, not stored), 7, ..., 1 -> 63..9 (55) and 7..1 (7) are older: 62.
+  EXPECT_EQ(c.reordered, 62U);
+  EXPECT_EQ(c.incomplete_spectra, 1U);
+  EXPECT_EQ(c.lost, 1U);  // block 10 of spectrum 1
+  EXPECT_EQ(c.truncated, 1U);
+  EXPECT_EQ(c.foreign, 2U);
+  const std::string text = h.sut.counters_text();
+  EXPECT_NE(text.find("dup=1 reord=62 trunc=1 foreign=2 incomplete=1"), std::string::npos) << text;
+  EXPECT_NE(text.find("lost=1"), std::string::npos) << text;
+}
+
+TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
+  const auto profile = profile_mm();
+  SourceHarness h(loopback_settings(), profile);
+  corr::SynthesizerConfig sc;
+  sc.feed_names = profile.radiator_names;
+  sc.integration_ms = 5;
+  corr::Synthesizer synth(sc);
+  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  // A stream 10 s in the past: every period is older than max(2 T, 0.2 s) when it completes.
+  const std::int64_t t0 = now_period_start(T) - 100 * T;
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  for (std::int64_t t = t0; t <= t0 + 2 * T; t += dt) {
+    ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
+    h.send_frames(frames, all_blocks());
+  }
+  EXPECT_TRUE(h.readings.empty());
+  EXPECT_EQ(h.sut.counters().periods, 2U);
+  EXPECT_EQ(h.sut.counters().stale_periods, 2U);
+  EXPECT_NE(h.sut.counters_text().find("stale=2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mao::services
