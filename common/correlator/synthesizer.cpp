@@ -29,6 +29,11 @@ Synthesizer::Synthesizer(SynthesizerConfig config)
   if (!(config_.ripple >= 0.0 && config_.ripple < 1.0)) {
     throw std::invalid_argument("synthesizer: ripple must be in [0, 1), got " + std::to_string(config_.ripple));
   }
+  if (config_.first_channel < 0 || config_.end_channel > kSpectrumChannels ||
+      config_.first_channel >= config_.end_channel) {
+    throw std::invalid_argument("synthesizer: channels [" + std::to_string(config_.first_channel) + ", " +
+                                std::to_string(config_.end_channel) + ") are not a range within 0..16384");
+  }
   if (config_.thread_id > 1023) {
     throw std::invalid_argument("synthesizer: thread id must be 0..1023, got " + std::to_string(config_.thread_id));
   }
@@ -65,7 +70,9 @@ void Synthesizer::spectrum_iq(std::int64_t t_ns, std::span<const double> epl_m, 
   const std::size_t row = static_cast<std::size_t>(feed == FeedPattern::kSkip ? 0 : feed) * kSpectrumChannels;
   const double epl = (feed == FeedPattern::kSkip || static_cast<std::size_t>(feed) >= epl_m.size()) ? 0.0
                                                                                                     : epl_m[static_cast<std::size_t>(feed)];
-  for (int k = 0; k < kSpectrumChannels; ++k) {
+  std::fill(iq, iq + 2 * config_.first_channel, std::int16_t{0});
+  std::fill(iq + 2 * config_.end_channel, iq + 2 * kSpectrumChannels, std::int16_t{0});
+  for (int k = config_.first_channel; k < config_.end_channel; ++k) {
     const double a = amplitude_[row + k];
     double re = 0.0, im = 0.0;
     if (feed != FeedPattern::kSkip) {

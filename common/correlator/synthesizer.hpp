@@ -37,6 +37,11 @@ struct SynthesizerConfig {
   double snr = 100.0;  // > 0
   std::uint64_t seed = 1;
   double ripple = 0.1;  // 0 <= ripple < 1
+  // Channels [first_channel, end_channel) are synthesized; the others are
+  // written as 0 (an emulator that must keep real time synthesizes only the
+  // band the estimator uses). Default: all 16384.
+  int first_channel = 0;
+  int end_channel = kSpectrumChannels;
 };
 
 inline constexpr std::size_t kSpectrumFrameBytes = kBlocksPerSpectrum * kFrameBytes;

@@ -224,13 +224,14 @@ TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
     const Eigen::VectorXd u_batch = (1.0 - s) * batch_u[i] + s * batch_u[i + 1];
     csv << p.t << "," << p.u(0) << "," << p.u(1) << "," << u_batch(0) << "," << u_batch(1) << "\n";
     const double d = (p.u - u_batch).cwiseAbs().maxCoeff();
-    // Within two periods after a step of w (at 1, 6, 7, 12, 13, 18 s) the
-    // loops see the step at different instants: not compared.
-    double since_step = 1e9;
+    // From one period before a step of w (at 1, 6, 7, 12, 13, 18 s; the
+    // batch u interpolated between its samples leans into the step) to two
+    // periods after it, the loops see the step at different instants: not compared.
+    bool near_step = false;
     for (double step : {1.0, 6.0, 7.0, 12.0, 13.0, 18.0}) {
-      if (p.t >= step) since_step = std::min(since_step, p.t - step);
+      near_step = near_step || (p.t > step - kPeriod && p.t < step + 2.0 * kPeriod + 0.05);
     }
-    if (since_step < 2.0 * kPeriod + 0.05) continue;
+    if (near_step) continue;
     worst = std::max(worst, d);
     // The last 0.8 s of every segment, clear of the next step.
     const double into = std::fmod(p.t + 5.0, 6.0);  // segments start at 1, 7, 13 s
@@ -258,7 +259,7 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   auto loop = start_loop(bus, domain, port, logs);
   // Into the 10 w1 segment (1 .. 6 s): w stays constant until the emulator is back.
   ASSERT_TRUE(bus.poll_until(
-      [&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 3.0; }, 30.0))
+      [&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 3.5; }, 30.0))
       << "logs in " << logs;
   ASSERT_FALSE(bus.telemetry.empty()) << "no telemetry; logs in " << logs;
   loop.emulator->stop();
@@ -314,15 +315,18 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   }
   ASSERT_NE(resumed, nullptr);
   ASSERT_LT(bus.disturbances.back().scenario_time_s, 5.9) << "the emulator came back after w changed: premise lost";
-  // The integrator was frozen through the gap; the first closed-loop step
-  // after it integrates one period of xi_hat (|xi_hat| < 1 mm this late in
-  // the segment, so |dv| < 0.1 mm/s), and u moves by at most k_p |d xi| plus
-  // k_i |dv|: both well under 0.1 mm.
+  // The integrator was frozen through the gap, so v resumes where it was
+  // but for one period of xi_hat (|xi_hat| < 1 mm 2.5 s into the segment:
+  // |dv| < T x 1 = 0.1 mm). The first period after the restart may be partial
+  // (a feed with fewer than 3 spectra is invalid), and with some feeds left
+  // out M^+ of the remaining rows weighs the insuppressible part of 10 w1
+  // differently: xi_hat may move by up to ~|(I - Pi) 10 w1| = 3.3 mm, u by
+  // k_p x that ~ 1 mm for that one sample. Bound: 1 mm, a quarter of u_bar.
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2) * kMm;
   const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2) * kMm;
   EXPECT_LT((v_after - v_before).cwiseAbs().maxCoeff(), 0.1)
       << "v before [" << v_before.transpose() << "], after [" << v_after.transpose() << "]";
-  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 0.1)
+  EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 1.0)
       << "u before [" << u_before.transpose() << "], after [" << u_after.transpose() << "]";
   ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && !bus.states.back().holding; }, 2.0));
 }

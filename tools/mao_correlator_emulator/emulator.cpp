@@ -159,10 +159,11 @@ int run(const CorrelatorEmulatorOptions& o, const control::TelescopeProfile& pro
     }
     ++sent;
     t += T;
-    // More than two integrations behind: skip to the next boundary (lost spectra).
+    // More than 50 ms behind: skip to the next boundary (lost spectra). Less
+    // is caught up by sending without sleeping.
     const std::int64_t now = wall0 + std::chrono::duration_cast<std::chrono::nanoseconds>(
                                          std::chrono::steady_clock::now() - steady0).count();
-    if (now > t + 2 * T) {
+    if (now > t + T + 50'000'000) {
       const std::int64_t resume = (corr::floor_div(now, T) + 1) * T;
       skipped += static_cast<std::uint64_t>((resume - t) / T);
       t = resume;
@@ -206,6 +207,7 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
   app.add_option("--duration", o.duration_s, "stop after this many seconds of stream (0: until stopped)")
       ->capture_default_str()
       ->check(cli::number_above(0.0, true));
+  app.add_flag("--full-band", o.full_band, "synthesize all 16384 channels (default: 19.0-23.0 GHz, the others 0)");
   app.add_option("--report-interval", o.report_interval_s, "progress line every, s")
       ->capture_default_str()
       ->check(cli::number_above(0.0, false));
@@ -225,6 +227,10 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
     sc.thread_id = o.thread_id;
     sc.snr = o.snr;
     sc.seed = o.seed;
+    if (!o.full_band) {
+      sc.first_channel = static_cast<int>((19.0e9 - corr::kChannel0Hz) / corr::kChannelWidthHz);  // 2616
+      sc.end_channel = static_cast<int>((23.0e9 - corr::kChannel0Hz) / corr::kChannelWidthHz);    // 6616
+    }
     try {
       corr::FeedPattern check(o.pattern, profile->radiator_names);
     } catch (const std::invalid_argument& e) {

@@ -13,8 +13,10 @@
 // phase 2 pi EPL f / c on a bandpass, noise set by --snr, seeded), sending them
 // over UDP when the integration ends, at real pace, with the wall clock as
 // UTC. --profile may differ from the controller's (model error). Spectra it
-// cannot send on time (more than two integrations late) are skipped and
-// counted, as lost spectra of a real stream would be.
+// cannot send on time (more than 50 ms late) are skipped and counted, as
+// lost spectra of a real stream would be. To keep real time it synthesizes
+// only the channels of 19.0-23.0 GHz (the estimator's default band with a
+// margin) and writes the others as 0; --full-band synthesizes all 16384.
 //
 // Destinations must be loopback unless --allow-remote is given.
 
@@ -39,6 +41,7 @@ struct CorrelatorEmulatorOptions {
   std::uint64_t seed = 1;
   double duration_s = 0.0;  // 0: until SIGINT / SIGTERM
   double report_interval_s = 5.0;
+  bool full_band = false;  // synthesize all 16384 channels, not only 19.0-23.0 GHz
 };
 
 // The command line: parses, validates (exit 2 naming the option), runs.
