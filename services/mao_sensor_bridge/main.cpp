@@ -5,7 +5,6 @@
 
 #include <boost/asio/io_context.hpp>
 #include <iostream>
-#include <map>
 
 #include "config/loader.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
@@ -19,11 +18,10 @@ int main(int argc, char** argv) {
   auto& c = settings.correlator;
   mao::service::ProfileOptions profile_options;
   mao::service::add_profile_options(app, profile_options);
-  const std::map<std::string, mao::services::EplSourceKind> kinds{
-      {"simulated", mao::services::EplSourceKind::kSimulated}, {"correlator", mao::services::EplSourceKind::kCorrelator}};
-  app.add_option("--source", settings.source, "where EPL comes from: simulated or correlator")
-      ->transform(CLI::CheckedTransformer(kinds, CLI::ignore_case))
-      ->default_str("simulated");
+  std::string source = "simulated";
+  app.add_option("--source", source, "where EPL comes from: simulated or correlator")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"simulated", "correlator"}));
   auto* sim = app.add_option_group("simulated source");
   sim->add_option("--rate", settings.rate_hz, "EPL rate, Hz (default 1 / the profile's interval)");
   sim->add_option("--noise-sigma", settings.noise_sigma_m, "white EPL noise per radiator, m (1 sigma)")->capture_default_str();
@@ -57,6 +55,8 @@ int main(int argc, char** argv) {
     std::cerr << "mao-sensor-bridge: " << e.what() << "\n";
     return 2;
   }
+  settings.source =
+      source == "correlator" ? mao::services::EplSourceKind::kCorrelator : mao::services::EplSourceKind::kSimulated;
   return mao::service::run_service_main("mao-sensor-bridge", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;

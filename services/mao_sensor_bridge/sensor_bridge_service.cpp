@@ -73,12 +73,18 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
   if (settings_.source == EplSourceKind::kCorrelator) {
     const CorrelatorSourceConfig config = make_correlator_config(settings_.correlator, profile_);
     for (const auto& w : config.warnings) shell_.log().warn("{}", w);
-    correlator_ = std::make_unique<CorrelatorEplSource>(
-        shell.io(), config, profile_,
-        [this](const EplReading& r, std::int64_t start_ns, std::int64_t end_ns) {
-          publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
-        },
-        &shell.dispatcher().mutex());
+    try {
+      correlator_ = std::make_unique<CorrelatorEplSource>(
+          shell.io(), config, profile_,
+          [this](const EplReading& r, std::int64_t start_ns, std::int64_t end_ns) {
+            publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
+          },
+          &shell.dispatcher().mutex());
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--vdif-listen " + settings_.correlator.vdif_listen +
+                                  (settings_.correlator.vdif_group.empty() ? "" : " --vdif-group " + settings_.correlator.vdif_group) +
+                                  ": " + e.what());
+    }
     const auto ep = correlator_->local_endpoint();
     vdif_endpoint_ = ep.address().to_string() + ":" + std::to_string(ep.port()) +
                      (settings_.correlator.vdif_group.empty() ? "" : " group " + settings_.correlator.vdif_group);

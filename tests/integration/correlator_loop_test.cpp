@@ -12,9 +12,12 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <iterator>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -329,6 +332,45 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 1.0)
       << "u before [" << u_before.transpose() << "], after [" << u_after.transpose() << "]";
   ASSERT_TRUE(bus.poll_until([&] { return !bus.states.empty() && !bus.states.back().holding; }, 2.0));
+}
+
+// The processes refuse bad options with exit code 2 and a message naming the option.
+TEST(CorrelatorLoop, BadOptionsExitWithCode2NamingTheOption) {
+  use_loopback_dds();
+  const auto logs = log_dir("correlator-options");
+  const std::string bin = std::string(MAO_BINARY_DIR) + "/bin/";
+  const int busy = free_udp_port();
+  // A port already taken by another socket (no SO_REUSEADDR without a group).
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(busy));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"mao-sensor-bridge --profile nobeyama45m-paper-mm --domain 53 --source correlator --epl-period 0.5",
+       "--epl-period 0.5: longer than 1.25 T"},
+      {"mao-sensor-bridge --profile nobeyama45m-paper-mm --domain 53 --source vdif", "--source"},
+      {"mao-sensor-bridge --profile nobeyama45m-paper --domain 53 --source correlator",
+       "--feed-pattern 'c t r b l': "},  // the paper profile's radiators are r1..r5
+      {"mao-sensor-bridge --profile nobeyama45m-paper-mm --domain 53 --source correlator --vdif-listen 127.0.0.1:" +
+           std::to_string(busy),
+       "--vdif-listen 127.0.0.1:" + std::to_string(busy) + ": cannot bind"},
+      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --to 127.0.0.1:0", "--to '127.0.0.1:0'"},
+      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --to 10.1.2.3:11111", "not a loopback address"},
+      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --integration-ms 7", "--integration-ms"},
+      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --pattern 'c t q'", "--pattern: 'c t q': "},
+  };
+  int k = 0;
+  for (const auto& [command, says] : cases) {
+    const fs::path log = logs / ("case-" + std::to_string(k++) + ".log");
+    const int status = std::system(("timeout 30 " + bin + command + " > " + log.string() + " 2>&1").c_str());
+    std::ifstream in(log);
+    const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << command << " -> status " << status << ": " << output;
+    EXPECT_NE(output.find(says), std::string::npos) << command << ": " << output;
+  }
+  ::close(fd);
 }
 
 }  // namespace

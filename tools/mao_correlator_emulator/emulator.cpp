@@ -236,7 +236,10 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
     } catch (const std::invalid_argument& e) {
       throw CLI::ValidationError("--pattern", "'" + o.pattern + "': " + e.what());
     }
-    correlator_net::parse_host_port(o.to);
+    const auto [host, port] = correlator_net::parse_host_port(o.to);
+    if (port == 0) throw std::invalid_argument("port must be 1..65535");
+    boost::asio::io_context probe;
+    correlator_net::DatagramSender check(probe, host, port, o.allow_remote);  // refuses non-loopback
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) {
       app.exit(e, out, err);
