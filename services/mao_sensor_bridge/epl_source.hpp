@@ -1,9 +1,14 @@
 #pragma once
-// The seam between the EPL sensor bridge and where EPL comes from. The
-// simulated source computes y = M p + g_true(gamma) + w + noise from the
-// actuator's published state, the elevation and the scenario's disturbance;
-// the correlator source (issue 4) will estimate EPL from VDIF spectra. Both
-// fill the same EplMeasurement, so the controller cannot tell them apart.
+// The seam between the EPL sensor bridge and where EPL comes from. Both
+// sources fill the same EplReading, which the bridge publishes as the same
+// EplMeasurement, so the controller cannot tell them apart. They differ in
+// who decides when a sample exists:
+// - SimulatedEplSource (here) is pulled: the bridge's timer calls read() at
+//   its rate; it computes y = M p + g_true(gamma) + w + noise from the
+//   actuator's published state, the elevation and the scenario's disturbance.
+// - CorrelatorEplSource (correlator_epl_source.hpp) pushes: each EPL period
+//   completed by the VDIF stream is handed to the bridge's sink; no stream,
+//   no sample.
 
 #include <Eigen/Dense>
 #include <cstdint>
