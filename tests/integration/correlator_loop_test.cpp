@@ -176,6 +176,23 @@ TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
   std::size_t correlator_samples = 0;
   for (const auto& e : bus.epls) correlator_samples += text(e.source, sizeof e.source) == "correlator" ? 1 : 0;
   EXPECT_EQ(correlator_samples, bus.epls.size()) << "every EPL sample comes from the correlator source";
+  // The samples look like the simulated source's: one per T, per-feed valid
+  // flags, and for a valid feed a quality (the fit residual, m) below the
+  // default --max-residual 1 mm and above 0 (the synthesized noise).
+  std::size_t valid_feeds = 0;
+  for (const auto& e : bus.epls) {
+    EXPECT_NEAR(e.integration_s, kPeriod, 1e-9);
+    ASSERT_EQ(e.radiator_count, 5);
+    for (int i = 0; i < 5; ++i) {
+      if (!e.valid[i]) continue;
+      ++valid_feeds;
+      EXPECT_GT(e.quality[i], 0.0);
+      EXPECT_LT(e.quality[i], 1e-3);
+    }
+  }
+  // Most feed-periods are valid: all but the calibration period and the
+  // periods that straddle a step of w (or lost spectra under load).
+  EXPECT_GT(static_cast<double>(valid_feeds), 0.9 * 5.0 * static_cast<double>(bus.epls.size()));
 
   // Settled values, averaged over the last second of each segment, against
   // values derived independently (numpy, quoted in tests/unit/paper_scenario_test.cpp
