@@ -60,7 +60,6 @@ add_subdirectory(common/correlator)
 add_subdirectory(common/correlator_net)
 add_subdirectory(services/mao_controller)
 add_subdirectory(services/mao_actuator)
-include(services/mao_actuator/cosmos_backend.cmake)  # CosmosDrive (issue 4), not yet wired into the service
 add_subdirectory(services/mao_sensor_bridge)
 add_subdirectory(services/mao_homology)
 add_subdirectory(services/mao_scenario_player)

@@ -58,6 +58,11 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # mao-actuator --backend cosmos against the emulator process, on loopback DDS (domain 41).
+  mao_add_test(actuator_cosmos_test LABEL integration SERIAL
+    SOURCES integration/actuator_cosmos_test.cpp
+    LIBS mao_dds mao_service)
+  add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
 
   mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)

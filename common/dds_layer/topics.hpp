@@ -12,6 +12,7 @@ inline constexpr const char* kTopicDisturbance = "mao_disturbance";      // Dist
 inline constexpr const char* kTopicCommand = "mao_command";              // SubreflectorCommand, command
 inline constexpr const char* kTopicState = "mao_state";                  // SubreflectorState, sensor stream
 inline constexpr const char* kTopicTelemetry = "mao_telemetry";          // ControllerTelemetry, sensor stream
+inline constexpr const char* kTopicWeather = "mao_weather";              // Weather, sensor stream
 inline constexpr const char* kTopicStatus = "mao_status";                // ComponentStatus, latched state
 inline constexpr const char* kTopicOperatorCommand = "mao_operator_command";  // OperatorCommand
 inline constexpr const char* kTopicOperatorAck = "mao_operator_ack";          // OperatorAck

@@ -228,7 +228,7 @@ void ServiceShell::fault(const std::string& reason) {
 }
 
 void ServiceShell::set_input_late(bool late, const std::string& why) {
-  if (late == counters_.input_late) return;
+  if (late == counters_.input_late && (!late || why == late_reason_)) return;
   counters_.input_late = late;
   late_reason_ = why;
   if (late) {

@@ -140,7 +140,7 @@ class ServiceShell {
 
   // Enters FAULT with a reason (logged, status published).
   void fault(const std::string& reason);
-  // Sets input_late and publishes the change.
+  // Sets input_late (or, while late, a new reason) and publishes the change.
   void set_input_late(bool late, const std::string& why);
 
   void publish_status();

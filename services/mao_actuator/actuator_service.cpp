@@ -39,6 +39,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       requested_(Eigen::VectorXd::Zero(profile.axis_count())),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
+      weather_topic_(shell.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
       command_events_(shell.dispatcher(),
                       {.on_data = [this] { on_commands(); },
                        .on_deadline_missed =
@@ -56,7 +57,15 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
                       dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.command_deadline_s)).get(),
                       command_events_.listener()),
       state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
+      weather_writer_(shell.participant(), weather_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
       timer_(shell.io()) {
+  if (settings_.publish_elevation) {
+    elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
+    elevation_writer_.emplace(shell.participant(), *elevation_topic_,
+                              dds_layer::make_qos(QosProfile::kSensorStream).get());
+  }
+  drive_->set_weather_sink([this](const cosmos::Weather& w) { on_weather(w); });
+  shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_operator(c); });
   ticks_per_state_ = std::max(1, static_cast<int>(std::lround(settings_.drive_rate_hz / settings_.state_rate_hz)));
   last_command_arrival_ = std::chrono::steady_clock::now();
   shell_.set_state_hook([this](service::State, service::State to) {
@@ -64,15 +73,22 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
     last_command_arrival_ = std::chrono::steady_clock::now();
   });
   shell_.set_detail([this] { return detail(); });
-  shell_.log().info("actuator: {} axes, {}, drive {} Hz, state {} Hz, command deadline {} s",
+  shell_.log().info("actuator: {} axes, {}, drive {} Hz, state {} Hz, command deadline {} s{}",
                     profile_.axis_count(), drive_->kind(), settings_.drive_rate_hz, settings_.state_rate_hz,
-                    settings_.command_deadline_s);
+                    settings_.command_deadline_s, settings_.publish_elevation ? ", publishing elevation" : "");
   last_tick_ = next_tick_ = std::chrono::steady_clock::now();
   tick();
 }
 
 std::string ActuatorService::detail() const {
   std::ostringstream s;
+  // The status detail holds 127 characters: the drive's link state first
+  // (holding is in the state topic too).
+  const std::string drive = drive_->detail();
+  if (!drive.empty()) {
+    s << drive << " holding=" << holding_;
+    return s.str();
+  }
   const auto& c = limiter_.counts();
   s << "holding=" << holding_ << " travel_clamped=" << c.travel_clamped << " step_clamped=" << c.step_clamped
     << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
@@ -82,9 +98,61 @@ std::string ActuatorService::detail() const {
 void ActuatorService::hold(const std::string& why) {
   if (!holding_) shell_.log().warn("hold: {}", why);
   holding_ = true;
-  limiter_.rebase(drive_->position());
+  limiter_.rebase(drive_->hold_point());
   drive_->set_target(limiter_.previous());
-  if (shell_.lifecycle().state() == service::State::kEnabled) shell_.set_input_late(true, why);
+  if (shell_.lifecycle().state() == service::State::kEnabled) {
+    command_trouble_ = why;
+    refresh_input();
+  }
+}
+
+void ActuatorService::refresh_input() {
+  // The drive's trouble is the more urgent: commands cannot reach it.
+  const std::string& why = !drive_trouble_.empty() ? drive_trouble_ : command_trouble_;
+  shell_.set_input_late(!why.empty(), why);
+}
+
+std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_msg_OperatorCommand& c) {
+  if (c.kind != mao_msg_CMD_SET_DRY_RUN) return std::nullopt;
+  if (c.value_count != 1 || (c.values[0] != 0.0 && c.values[0] != 1.0)) {
+    return service::CommandOutcome{false, "SET_DRY_RUN: expected one value, 1 (dry run) or 0 (drive), got " +
+                                              std::to_string(c.value_count) + " value(s)" +
+                                              (c.value_count >= 1 ? " starting " + std::to_string(c.values[0]) : "")};
+  }
+  const bool on = c.values[0] == 1.0;
+  if (!drive_->set_dry_run(on)) {
+    return service::CommandOutcome{false, std::string("SET_DRY_RUN: the ") + drive_->kind() + " has no dry run"};
+  }
+  shell_.log().info("dry run {}", on ? "on: limits applied and counted, nothing sent" : "off");
+  shell_.publish_status();
+  return service::CommandOutcome{true, on ? "dry run on" : "dry run off"};
+}
+
+void ActuatorService::on_weather(const cosmos::Weather& w) {
+  mao_msg_Weather s{};
+  service::copy_name(s.telescope_id, shell_.options().telescope_id);
+  s.sequence_number = ++weather_sequence_;
+  s.source_time_ns = w.time_utc_ns;
+  s.wind_m_s = w.wind_m_s;
+  s.temperature_c = w.temperature_c;
+  s.elevation_deg = w.elevation_deg;
+  service::copy_name(s.source, std::string("cosmos"));
+  if (weather_writer_.write(s) < 0) {
+    shell_.log().warn("weather write failed");
+  } else {
+    ++shell_.counters().samples_out;
+  }
+  if (!elevation_writer_) return;
+  mao_msg_Elevation e{};
+  service::copy_name(e.telescope_id, shell_.options().telescope_id);
+  e.sequence_number = ++elevation_sequence_;
+  e.source_time_ns = w.time_utc_ns;
+  e.elevation_deg = w.elevation_deg;
+  if (elevation_writer_->write(e) < 0) {
+    shell_.log().warn("elevation write failed");
+  } else {
+    ++shell_.counters().samples_out;
+  }
 }
 
 void ActuatorService::on_commands() {
@@ -109,8 +177,9 @@ void ActuatorService::on_commands() {
     last_tick_ = now;
     if (holding_) {
       holding_ = false;
-      limiter_.rebase(drive_->position());
-      shell_.set_input_late(false, "");
+      limiter_.rebase(drive_->hold_point());
+      command_trouble_.clear();
+      refresh_input();
     }
     drive_->set_target(limiter_.apply(requested_));
     last_command_sequence_ = c.sequence_number;
@@ -131,6 +200,12 @@ void ActuatorService::tick() {
         << std::lround(std::chrono::duration<double>(now - last_command_arrival_).count() * 1e3) << " ms (deadline "
         << std::lround(settings_.command_deadline_s * 1e3) << " ms), holding position";
     hold(why.str());
+  }
+  std::string trouble = drive_->trouble();
+  if (trouble != drive_trouble_) {
+    if (trouble.empty()) shell_.log().info("drive: recovered ({})", drive_trouble_);
+    drive_trouble_ = std::move(trouble);
+    refresh_input();
   }
   if (++tick_count_ >= ticks_per_state_) {
     tick_count_ = 0;
@@ -153,10 +228,12 @@ void ActuatorService::publish_state(std::int64_t now) {
   s.epl_sequence = last_epl_sequence_;
   s.command_applied_time_ns = last_applied_ns_;
   s.axis_count = static_cast<std::uint16_t>(profile_.axis_count());
+  // Both modelled / as followed: see the IDL and DriveBackend (COSMOS has no read-back).
   const auto& p = drive_->position();
+  const auto& t = drive_->target();
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     s.p_m[i] = p(i) * metres_per_unit_;
-    s.target_m[i] = limiter_.previous()(i) * metres_per_unit_;
+    s.target_m[i] = t(i) * metres_per_unit_;
   }
   s.holding = holding_;
   if (state_writer_.write(s) < 0) {

@@ -1,14 +1,24 @@
 #pragma once
 // The subreflector actuator service: applies the controller's commands to a
-// drive backend (here the simulated first-order drive, integrated in real
-// time: exactly, between every tick of its own rate and every command),
+// drive backend (the simulated first-order drive, integrated in real time:
+// exactly, between every tick of its own rate and every command; or COSMOS,
+// cosmos_backend.hpp),
 // enforcing the travel and step limits itself, and publishes the drive state. When commands stop (application watchdog, and
 // Cyclone's requested-deadline-missed) or the service is not ENABLED, it
 // holds the current position and says so in its state and status.
+//
+// State published: target_m = the target the drive follows (COSMOS: the
+// offsets COSMOS confirmed), p_m = the drive position (modelled for both
+// backends: COSMOS gives no read-back). A drive whose link is in trouble
+// (COSMOS down, timing out, answering garbage) makes the service report
+// input trouble (input_late, with the drive's reason) until it recovers.
+// Weather and elevation the drive reports (COSMOS pullwte) are published on
+// "mao_weather" and, if publish_elevation, on "mao_elevation".
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <memory>
+#include <optional>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
@@ -24,6 +34,7 @@ struct ActuatorSettings {
   double drive_rate_hz = 250.0;      // tick rate: drive integration and the command watchdog
   double state_rate_hz = 250.0;      // state publication rate (and on every command)
   double command_deadline_s = 0.0;   // 0: 2 x the profile's sample interval
+  bool publish_elevation = false;    // the drive's elevation reports on "mao_elevation"
 };
 
 class ActuatorService {
@@ -36,6 +47,9 @@ class ActuatorService {
   void tick();
   void hold(const std::string& why);
   void publish_state(std::int64_t now);
+  void on_weather(const cosmos::Weather& w);
+  void refresh_input();
+  std::optional<service::CommandOutcome> on_operator(const mao_msg_OperatorCommand& c);
   std::string detail() const;
 
   service::ServiceShell& shell_;
@@ -55,11 +69,17 @@ class ActuatorService {
   int ticks_per_state_ = 1;
   int tick_count_ = 0;
   std::uint64_t state_sequence_ = 0;
+  std::uint64_t weather_sequence_ = 0, elevation_sequence_ = 0;
+  std::string command_trouble_;  // commands late ("" = none)
+  std::string drive_trouble_;    // the drive's link ("" = none)
 
-  dds_layer::Topic command_topic_, state_topic_;
+  dds_layer::Topic command_topic_, state_topic_, weather_topic_;
+  std::optional<dds_layer::Topic> elevation_topic_;
   dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_SubreflectorCommand> command_reader_;
   dds_layer::Writer<mao_msg_SubreflectorState> state_writer_;
+  dds_layer::Writer<mao_msg_Weather> weather_writer_;
+  std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
 };
 

@@ -1,6 +1,7 @@
 #include "services/mao_actuator/cosmos_backend.hpp"
 
 #include <algorithm>
+#include <boost/asio/post.hpp>
 #include <cmath>
 #include <sstream>
 #include <spdlog/spdlog.h>
@@ -57,8 +58,10 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
       options_(std::move(options)),
       limiter_(effective(profile, x_index_, mm_per_unit_, cosmos::kCosmosLimitsX, "X"),
                effective(profile, z_index_, mm_per_unit_, cosmos::kCosmosLimitsZ, "Z")),
+      io_(io),
       client_(io, options_.client),
-      position_(Eigen::VectorXd::Zero(2)),
+      plant_(profile.time_constant_s),
+      target_(Eigen::VectorXd::Zero(2)),
       dry_run_(options_.dry_run) {
   if (!std::isfinite(options_.weather_interval_s) || options_.weather_interval_s < 0.0) {
     throw std::invalid_argument("COSMOS drive: weather interval " + std::to_string(options_.weather_interval_s) +
@@ -68,6 +71,7 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
   spdlog::info("COSMOS drive: {}:{}, X = axis {}, Z = axis {}, {} mm per unit{}", options_.client.host,
                options_.client.port, x_index_, z_index_, mm_per_unit_, dry_run_ ? ", DRY RUN" : "");
   client_.start();
+  link_ = client_.status();
 }
 
 CosmosDrive::~CosmosDrive() { client_.stop(); }
@@ -78,12 +82,47 @@ const char* CosmosDrive::kind() const noexcept {
   return dry_run_ ? "COSMOS pushsub (dry run: nothing sent)" : "COSMOS pushsub";
 }
 
-void CosmosDrive::set_dry_run(bool on) {
-  if (on == dry_run_) return;
+template <class F>
+auto CosmosDrive::locked(F f) {
+  return [this, alive = std::weak_ptr<int>(alive_), run = options_.run_locked, f = std::move(f)](const auto& result) {
+    const auto body = [&] {
+      if (alive.expired()) return;
+      f(result);
+      link_ = client_.status();
+    };
+    if (run) {
+      run(body);
+    } else {
+      body();
+    }
+  };
+}
+
+bool CosmosDrive::on_link_thread() const {
+  return !options_.run_locked || io_.get_executor().running_in_this_thread();
+}
+
+cosmos_net::LinkStatus CosmosDrive::link_status() const { return on_link_thread() ? client_.status() : link_; }
+
+void CosmosDrive::post_pump() {
+  if (pump_posted_) return;
+  pump_posted_ = true;
+  boost::asio::post(io_, [this, alive = std::weak_ptr<int>(alive_), run = options_.run_locked] {
+    run([&] {
+      if (alive.expired()) return;
+      pump_posted_ = false;
+      pump();
+    });
+  });
+}
+
+bool CosmosDrive::set_dry_run(bool on) {
+  if (on == dry_run_) return true;
   dry_run_ = on;
   // Leaving dry run: steps count again from what COSMOS holds.
   if (!on) limiter_.rebase(confirmed_x_mm_, confirmed_z_mm_);
   spdlog::info("COSMOS drive: dry run {}", on ? "on" : "off");
+  return true;
 }
 
 void CosmosDrive::set_target(const Eigen::VectorXd& target) {
@@ -101,7 +140,12 @@ void CosmosDrive::set_target(const Eigen::VectorXd& target) {
   desired_x_mm_ = target(x_index_) * mm_per_unit_;
   desired_z_mm_ = target(z_index_) * mm_per_unit_;
   pending_ = true;
-  pump();
+  // Dry run touches no link; otherwise the client is the io thread's.
+  if (dry_run_ || on_link_thread()) {
+    pump();
+  } else {
+    post_pump();
+  }
 }
 
 void CosmosDrive::pump() {
@@ -120,11 +164,7 @@ void CosmosDrive::pump() {
   }
   ++counts_.commands_sent;
   in_flight_ = true;
-  std::weak_ptr<int> alive = alive_;
-  client_.send_offsets(x, z, [this, alive](const cosmos_net::OffsetsResult& result) {
-    if (alive.expired()) return;
-    on_sent(result);
-  });
+  client_.send_offsets(x, z, locked([this](const cosmos_net::OffsetsResult& result) { on_sent(result); }));
 }
 
 void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
@@ -134,20 +174,25 @@ void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
   update_position();
   if (result.ok) {
     ++counts_.commands_confirmed;
+    exchange_error_.clear();
   } else {
     ++counts_.commands_failed;
     counts_.last_error = "command failed: " + result.error;
+    exchange_error_ = counts_.last_error;
     limiter_.rebase(confirmed_x_mm_, confirmed_z_mm_);
   }
   pump();
 }
 
 void CosmosDrive::update_position() {
-  position_(x_index_) = confirmed_x_mm_ / mm_per_unit_;
-  position_(z_index_) = confirmed_z_mm_ / mm_per_unit_;
+  target_(x_index_) = confirmed_x_mm_ / mm_per_unit_;
+  target_(z_index_) = confirmed_z_mm_ / mm_per_unit_;
 }
 
-void CosmosDrive::advance(double) {
+void CosmosDrive::advance(double dt_s) {
+  if (dt_s > 0.0) plant_.step(target_, dt_s);
+  if (!on_link_thread()) return;  // the next tick on the io thread does the rest
+  link_ = client_.status();
   pump();
   if (options_.weather_interval_s <= 0.0 || pending_ || in_flight_ || !client_.idle()) return;
   const auto now = std::chrono::steady_clock::now();
@@ -156,23 +201,38 @@ void CosmosDrive::advance(double) {
                             std::chrono::duration<double>(options_.weather_interval_s));
   ++counts_.weather_polls;
   in_flight_ = true;
-  std::weak_ptr<int> alive = alive_;
-  client_.poll_weather([this, alive](const cosmos_net::WeatherResult& result) {
-    if (alive.expired()) return;
+  client_.poll_weather(locked([this](const cosmos_net::WeatherResult& result) {
     in_flight_ = false;
     if (result.weather) {
       weather_ = TimedWeather{*result.weather, std::chrono::steady_clock::now()};
+      exchange_error_.clear();
+      if (weather_sink_) weather_sink_(*result.weather);
     } else {
       ++counts_.weather_errors;
       counts_.last_error = "pullwte failed: " + result.error;
+      exchange_error_ = counts_.last_error;
     }
     pump();
-  });
+  }));
+}
+
+std::string CosmosDrive::trouble() const {
+  const cosmos_net::LinkStatus link = link_status();
+  // The first connection attempt, nothing failed yet: not trouble.
+  const bool first_attempt = link.state == cosmos_net::LinkState::kConnecting && link.last_error.empty();
+  if (link.state != cosmos_net::LinkState::kConnected && !first_attempt) {
+    std::string t = "COSMOS " + options_.client.host + ":" + std::to_string(options_.client.port) + " " +
+                    cosmos_net::to_string(link.state);
+    if (!link.last_error.empty()) t += ": " + link.last_error;
+    return t;
+  }
+  if (!exchange_error_.empty()) return "COSMOS " + exchange_error_;
+  return {};
 }
 
 CosmosDriveStatus CosmosDrive::status() const {
   CosmosDriveStatus s = counts_;
-  s.link = client_.status();
+  s.link = link_status();
   s.dry_run = dry_run_;
   s.x_limits = limiter_.counts(cosmos::Axis::kX);
   s.z_limits = limiter_.counts(cosmos::Axis::kZ);
@@ -186,11 +246,12 @@ std::string CosmosDrive::detail() const {
   const CosmosDriveStatus s = status();
   const auto& c = s.link.counters;
   std::ostringstream d;
-  d << "cosmos=" << cosmos_net::to_string(s.link.state) << " dry_run=" << s.dry_run << " x_mm=" << s.confirmed_x_mm
-    << " z_mm=" << s.confirmed_z_mm << " sent=" << s.commands_sent << " confirmed=" << s.commands_confirmed
-    << " failed=" << s.commands_failed << " dry_run_commands=" << s.dry_run_commands
-    << " exchanges=" << c.exchanges << " timeouts=" << c.timeouts << " parse_errors=" << c.parse_errors
-    << " reconnects=" << c.reconnects << " step_clamped=" << s.x_limits.step_clamped + s.z_limits.step_clamped
+  // Most telling first: the status detail holds 127 characters.
+  d << "cosmos=" << cosmos_net::to_string(s.link.state) << " dry_run=" << s.dry_run << " sent=" << s.commands_sent
+    << " confirmed=" << s.commands_confirmed << " failed=" << s.commands_failed << " timeouts=" << c.timeouts
+    << " parse_errors=" << c.parse_errors << " reconnects=" << c.reconnects
+    << " dry_run_commands=" << s.dry_run_commands << " x_mm=" << s.confirmed_x_mm << " z_mm=" << s.confirmed_z_mm
+    << " exchanges=" << c.exchanges << " step_clamped=" << s.x_limits.step_clamped + s.z_limits.step_clamped
     << " below_step_min=" << s.x_limits.below_step_min + s.z_limits.below_step_min
     << " travel_clamped=" << s.x_limits.travel_clamped + s.z_limits.travel_clamped;
   if (s.weather) d << " el_deg=" << s.weather->weather.elevation_deg;

@@ -14,26 +14,40 @@
 //   superseded): the latest target wins. Non-finite or wrongly sized targets
 //   are refused (counted, logged). Dry run: the same limiting, logged and
 //   counted, and nothing is sent.
-// - position(): the last offsets COSMOS confirmed with "set x"/"set z"
-//   (0, 0 until the first confirmation), in the profile's unit and order. It
-//   is NOT a measured position: COSMOS gives no readback of the cylinders, and
-//   the drive's own motion after the confirmation is not modelled here. In dry
-//   run it stays at the last confirmed offsets.
-// - advance(dt): drives nothing; sends a waiting target when the link is free
-//   and polls pullwte every weather_interval_s (also in dry run: it is
-//   read-only). Call it regularly (the actuator's tick does).
+// - target(): the last offsets COSMOS confirmed with "set x"/"set z"
+//   (0, 0 until the first confirmation; mao assumes COSMOS starts at zero
+//   offsets), in the profile's unit and order. In dry run it stays at the
+//   last confirmed offsets.
+// - position(): MODELLED, not measured: COSMOS gives no read-back of the
+//   cylinders, so this is the first-order response (the profile's time
+//   constants, T dp/dt + p = target()) following the confirmed offsets,
+//   integrated in advance(dt).
+// - advance(dt): integrates the model; sends a waiting target when the link
+//   is free and polls pullwte every weather_interval_s (also in dry run: it
+//   is read-only). Call it regularly (the actuator's tick does).
+// - trouble(): "" while the link is connected and the last exchange
+//   succeeded; else the link state or the failed exchange, with the error
+//   text. It clears by itself when COSMOS answers again (the client
+//   reconnects with backoff; pullwte keeps probing).
 // After a failed exchange the limiter is re-based on the confirmed offsets
 // (the unconfirmed command may or may not have been applied; the next step is
 // then at most 2 x step_max from what COSMOS holds).
-// Single-threaded: every call on the io_context's thread.
+// Threading. Without run_locked (tests): every call on the io_context's
+// thread, or with that context not running. With run_locked (the actuator):
+// calls may come from any thread under the service lock; the CosmosClient is
+// only touched on the io_context's thread (a target set elsewhere is posted
+// there), every completion of the client runs through run_locked, and the
+// status seen from other threads is the copy taken on the io thread.
 
 #include <Eigen/Dense>
 #include <boost/asio/io_context.hpp>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "control/first_order_plant.hpp"
 #include "control/telescope_profile.hpp"
 #include "cosmos/limits.hpp"
 #include "cosmos_net/cosmos_client.hpp"
@@ -45,6 +59,9 @@ struct CosmosDriveOptions {
   cosmos_net::ClientOptions client;  // host, port, timeouts, backoff, set tolerance
   bool dry_run = false;
   double weather_interval_s = 1.0;   // pullwte period, s; 0: never poll
+  // Runs f under the service's lock (the shell's Dispatcher); empty: runs f
+  // directly (single-threaded use).
+  std::function<void(const std::function<void()>&)> run_locked;
 };
 
 struct TimedWeather {
@@ -82,29 +99,44 @@ class CosmosDrive final : public DriveBackend {
 
   void set_target(const Eigen::VectorXd& target) override;
   void advance(double dt_s) override;
-  const Eigen::VectorXd& position() const override { return position_; }
+  const Eigen::VectorXd& position() const override { return plant_.position(); }
+  const Eigen::VectorXd& target() const override { return target_; }
   const char* kind() const noexcept override;
+  Eigen::VectorXd hold_point() const override { return target_; }
+  std::string trouble() const override;
+  std::string detail() const override;
+  bool set_dry_run(bool on) override;
+  void set_weather_sink(WeatherSink sink) override { weather_sink_ = std::move(sink); }
 
-  void set_dry_run(bool on);
   bool dry_run() const noexcept { return dry_run_; }
   // The latest pullwte reply that parsed, and when it arrived.
   const std::optional<TimedWeather>& weather() const noexcept { return weather_; }
   CosmosDriveStatus status() const;
-  // One line for the service's status detail.
-  std::string detail() const;
   void stop();  // closes the link; nothing more is sent
 
  private:
   void pump();
   void on_sent(const cosmos_net::OffsetsResult& result);
   void update_position();
+  bool on_link_thread() const;
+  cosmos_net::LinkStatus link_status() const;
+  void post_pump();
+  // Wraps a client completion: runs under run_locked, and not after destruction.
+  template <class F>
+  auto locked(F f);
 
   double mm_per_unit_;
   Eigen::Index x_index_ = 0, z_index_ = 1;
   CosmosDriveOptions options_;
   cosmos::OffsetLimiter limiter_;
+  boost::asio::io_context& io_;
   cosmos_net::CosmosClient client_;
-  Eigen::VectorXd position_;
+  control::FirstOrderPlant plant_;  // the modelled drive, profile unit
+  Eigen::VectorXd target_;          // confirmed offsets, profile unit
+  cosmos_net::LinkStatus link_;     // copy taken on the io thread
+  std::string exchange_error_;      // of the last exchange; "" if it succeeded
+  bool pump_posted_ = false;
+  WeatherSink weather_sink_;
   bool dry_run_;
   bool pending_ = false, in_flight_ = false;
   double desired_x_mm_ = 0.0, desired_z_mm_ = 0.0;

@@ -1,23 +1,52 @@
 #pragma once
 // The seam between the actuator service and a subreflector drive. The
 // simulated drive integrates the first-order model in real time; the COSMOS
-// backend (issue 4) will send pushsub commands instead.
+// backend (cosmos_backend.hpp) sends pushsub commands and models the drive's
+// response, since COSMOS gives no read-back.
+//
+// Every call is made under the service lock (the shell's Dispatcher), from
+// Cyclone's receive thread (commands) or the io_context thread (ticks).
 
 #include <Eigen/Dense>
+#include <functional>
+#include <string>
 
 #include "control/first_order_plant.hpp"
+#include "cosmos/protocol.hpp"
 
 namespace mao::services {
 
 class DriveBackend {
  public:
+  using WeatherSink = std::function<void(const cosmos::Weather&)>;
+
   virtual ~DriveBackend() = default;
   // Follow `target` (n, profile length unit) from now on.
   virtual void set_target(const Eigen::VectorXd& target) = 0;
   // Advance by dt seconds of real time (simulated drives integrate here).
   virtual void advance(double dt_s) = 0;
+  // Drive position (n, profile unit): modelled for both backends here (the
+  // simulated plant; for COSMOS the first-order response to target()).
   virtual const Eigen::VectorXd& position() const = 0;
+  // The target the drive follows (n, profile unit): for COSMOS, the offsets
+  // COSMOS confirmed, which may lag set_target().
+  virtual const Eigen::VectorXd& target() const = 0;
   virtual const char* kind() const noexcept = 0;
+
+  // Where holding keeps the drive: the simulated drive stops where it is;
+  // COSMOS keeps its confirmed offsets (sending the modelled position would
+  // move it back).
+  virtual Eigen::VectorXd hold_point() const { return position(); }
+  // Trouble of the drive's link now ("" = none), for the service's status.
+  virtual std::string trouble() const { return {}; }
+  // key=value text for the service's status detail ("" = nothing).
+  virtual std::string detail() const { return {}; }
+  // Dry run: limits applied and counted, nothing moved. Returns false if the
+  // backend has no dry run.
+  virtual bool set_dry_run(bool) { return false; }
+  // Weather and elevation as the drive's controller reports them (COSMOS
+  // pullwte); the sink is called under the service lock.
+  virtual void set_weather_sink(WeatherSink) {}
 };
 
 class SimulatedDrive final : public DriveBackend {
@@ -27,6 +56,7 @@ class SimulatedDrive final : public DriveBackend {
   void set_target(const Eigen::VectorXd& target) override { target_ = target; }
   void advance(double dt_s) override { plant_.step(target_, dt_s); }
   const Eigen::VectorXd& position() const override { return plant_.position(); }
+  const Eigen::VectorXd& target() const override { return target_; }
   const char* kind() const noexcept override { return "simulated first-order drive"; }
 
  private:

@@ -2,9 +2,33 @@
 #include <CLI/CLI.hpp>
 
 #include <boost/asio/io_context.hpp>
+#include <cmath>
+#include <stdexcept>
 
 #include "config/loader.hpp"
 #include "services/mao_actuator/actuator_service.hpp"
+#include "services/mao_actuator/cosmos_backend.hpp"
+
+namespace {
+
+struct BackendOptions {
+  std::string backend = "simulated";
+  std::string cosmos_host = "127.0.0.1";
+  std::uint16_t cosmos_port = 11111;
+  double cosmos_timeout_s = 1.0;
+  double weather_interval_s = 1.0;
+  bool dry_run = false;
+  bool publish_elevation = false, no_publish_elevation = false;
+};
+
+std::chrono::milliseconds checked_ms(double s, const char* option) {
+  if (!std::isfinite(s) || s < 0.001 || s > 3600.0) {
+    throw std::invalid_argument(std::string(option) + " " + std::to_string(s) + ": must be 0.001 .. 3600 s");
+  }
+  return std::chrono::milliseconds(std::lround(s * 1e3));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mao-actuator: subreflector actuator service (command in, drive state out)"};
@@ -12,19 +36,63 @@ int main(int argc, char** argv) {
   shell_options.component = "actuator";
   mao::services::ActuatorSettings settings;
   mao::service::ProfileOptions profile_options;
+  BackendOptions b;
   mao::service::add_profile_options(app, profile_options);
   app.add_option("--drive-rate", settings.drive_rate_hz, "tick rate (drive integration, command watchdog), Hz; the drive is integrated exactly between ticks and commands")->capture_default_str();
   app.add_option("--state-rate", settings.state_rate_hz, "state publication rate, Hz")->capture_default_str();
   app.add_option("--command-deadline", settings.command_deadline_s,
                  "hold position when no command arrives within this, s (default 2 x the profile's interval)");
+  app.add_option("--backend", b.backend, "drive: simulated (first-order model) or cosmos (pushsub to COSMOS over TCP)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"simulated", "cosmos"}));
+  auto* host = app.add_option("--cosmos-host", b.cosmos_host, "COSMOS host (cosmos backend)")->capture_default_str();
+  auto* port = app.add_option("--cosmos-port", b.cosmos_port, "COSMOS TCP port (cosmos backend)")->capture_default_str();
+  auto* timeout = app.add_option("--cosmos-timeout", b.cosmos_timeout_s,
+                                 "COSMOS connect and reply timeout, s; a late reply drops the link (cosmos backend)")
+                      ->capture_default_str();
+  auto* weather = app.add_option("--weather-interval", b.weather_interval_s,
+                                 "pullwte period, s; 0: never (cosmos backend)")->capture_default_str();
+  auto* dry = app.add_flag("--dry-run", b.dry_run,
+                           "cosmos backend: limits applied, logged and counted, nothing sent to COSMOS");
+  auto* pe = app.add_flag("--publish-elevation", b.publish_elevation,
+                          "publish COSMOS's elevation on mao_elevation (default with --backend cosmos)");
+  auto* npe = app.add_flag("--no-publish-elevation", b.no_publish_elevation,
+                           "do not publish COSMOS's elevation (a scenario player publishes it)");
+  pe->excludes(npe);
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
   return mao::service::run_service_main("mao-actuator", [&] {
+    const bool cosmos = b.backend == "cosmos";
+    if (!cosmos) {
+      for (const CLI::Option* o : {host, port, timeout, weather, dry, pe, npe}) {
+        if (o->count() > 0) throw std::invalid_argument(o->get_name() + ": only with --backend cosmos");
+      }
+    }
+    settings.publish_elevation = cosmos && !b.no_publish_elevation;
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
-    mao::services::ActuatorService service(
-        shell, profile, settings, std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s));
+    std::unique_ptr<mao::services::DriveBackend> drive;
+    if (cosmos) {
+      if (profile.length_unit == "arbitrary") {
+        throw std::invalid_argument("--backend cosmos: profile " + profile.name +
+                                    " has length_unit \"arbitrary\"; COSMOS needs a profile in physical units "
+                                    "(e.g. --profile nobeyama45m-2024)");
+      }
+      mao::services::CosmosDriveOptions o;
+      o.client.host = b.cosmos_host;
+      o.client.port = b.cosmos_port;
+      o.client.connect_timeout = o.client.exchange_timeout = checked_ms(b.cosmos_timeout_s, "--cosmos-timeout");
+      o.dry_run = b.dry_run;
+      o.weather_interval_s = b.weather_interval_s;
+      // Client completions touch the service's state: under the shell's lock.
+      o.run_locked = [&shell](const std::function<void()>& f) { shell.guarded([&f] { f(); })(); };
+      drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
+                                                           mao::config::metres_per_unit(profile.length_unit), o);
+    } else {
+      drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s);
+    }
+    mao::services::ActuatorService service(shell, profile, settings, std::move(drive));
     return shell.run();
   });
 }

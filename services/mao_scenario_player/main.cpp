@@ -19,9 +19,13 @@ int main(int argc, char** argv) {
   app.add_option("--speed", settings.speed, "scenario seconds per wall-clock second")->capture_default_str();
   app.add_option("--start-delay", settings.start_delay_s, "wait before the scenario's t = 0, s")->capture_default_str();
   app.add_flag("--loop", settings.loop, "start again at the end instead of exiting");
+  bool no_elevation = false;
+  app.add_flag("--no-elevation", no_elevation,
+               "do not publish the scenario's elevation (with COSMOS or its emulator, mao-actuator publishes it)");
   mao::service::add_shell_options(app, shell_options);
   CLI11_PARSE(app, argc, argv);
   return mao::service::run_service_main("mao-scenario-player", [&] {
+    settings.publish_elevation = !no_elevation;
     const auto profile = mao::service::load_service_profile(profile_options);
     auto scenario = mao::config::load_scenario(scenario_name, profile);
     boost::asio::io_context io;

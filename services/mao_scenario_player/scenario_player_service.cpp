@@ -31,12 +31,17 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
       settings_(validated(settings)),
       w_(Eigen::VectorXd::Zero(scenario_.radiator_count())),
       disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
-      elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
       disturbance_writer_(shell.participant(), disturbance_topic_,
                           dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
-      elevation_writer_(shell.participant(), elevation_topic_,
-                        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
       timer_(shell.io()) {
+  if (settings_.publish_elevation) {
+    elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
+    elevation_writer_.emplace(
+        shell.participant(), *elevation_topic_,
+        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get());
+  } else {
+    shell_.log().info("elevation not published (--no-elevation): another source, e.g. COSMOS, publishes it");
+  }
   shell_.log().info("scenario {} ({} s), {} Hz, speed x{}, start in {} s{}", scenario_.name(), scenario_.duration_s(),
                     settings_.rate_hz, settings_.speed, settings_.start_delay_s, settings_.loop ? ", looping" : "");
   start_ = std::chrono::steady_clock::now() + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.start_delay_s));
@@ -78,9 +83,9 @@ void ScenarioPlayerService::tick() {
     e.sequence_number = sequence_;
     e.source_time_ns = stamp;
     e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t));
-    const bool ok = disturbance_writer_.write(d) >= 0 && elevation_writer_.write(e) >= 0;
+    const bool ok = disturbance_writer_.write(d) >= 0 && (!elevation_writer_ || elevation_writer_->write(e) >= 0);
     if (ok) {
-      shell_.counters().samples_out += 2;
+      shell_.counters().samples_out += elevation_writer_ ? 2 : 1;
     } else {
       shell_.log().warn("scenario write failed");
     }

@@ -6,6 +6,7 @@
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
+#include <optional>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
@@ -20,6 +21,7 @@ struct ScenarioPlayerSettings {
   double speed = 1.0;          // scenario seconds per wall-clock second
   double start_delay_s = 0.0;  // wait before t = 0 (discovery)
   bool loop = false;           // start again at the end, else stop the process
+  bool publish_elevation = true;  // false: the elevation comes from elsewhere (COSMOS via mao-actuator)
 };
 
 class ScenarioPlayerService {
@@ -38,9 +40,10 @@ class ScenarioPlayerService {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point next_;
   std::uint64_t sequence_ = 0;
-  dds_layer::Topic disturbance_topic_, elevation_topic_;
+  dds_layer::Topic disturbance_topic_;
+  std::optional<dds_layer::Topic> elevation_topic_;
   dds_layer::Writer<mao_msg_Disturbance> disturbance_writer_;
-  dds_layer::Writer<mao_msg_Elevation> elevation_writer_;
+  std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
 };
 

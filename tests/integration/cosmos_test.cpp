@@ -420,8 +420,8 @@ TEST(CosmosDrive, LimitsEnforcedBeforeSending) {
     f.target(10.0, -50.0);
     ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == k; })) << f.sut->detail();
   }
-  EXPECT_DOUBLE_EQ(f.sut->position()(0), 1.2);   // Z = 4 x 0.3 mm (profile unit mm)
-  EXPECT_DOUBLE_EQ(f.sut->position()(1), -1.5);  // X = 4 x -0.375 mm
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), 1.2);   // Z = 4 x 0.3 mm (profile unit mm)
+  EXPECT_DOUBLE_EQ(f.sut->target()(1), -1.5);  // X = 4 x -0.375 mm
   // X -1.5 -> -1.52: a 0.02 mm step < 0.05 is not made; Z unchanged: nothing to send.
   f.target(1.2, -1.52);
   f.target(std::nan(""), 0.0);  // refused
@@ -479,13 +479,13 @@ TEST(CosmosDrive, DryRunSendsNothing) {
   auto s = f.sut->status();
   EXPECT_EQ(s.dry_run_commands, 3u);
   EXPECT_EQ(s.commands_sent, 0u);
-  EXPECT_EQ(f.sut->position()(0), 0.0);  // nothing confirmed
+  EXPECT_EQ(f.sut->target()(0), 0.0);  // nothing confirmed
   EXPECT_TRUE(emu.received().empty());
   // Dry run off: the step counts from what COSMOS confirmed (0), not from 0.9.
   f.sut->set_dry_run(false);
   f.target(5.0, 0.0);
   ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; }));
-  EXPECT_DOUBLE_EQ(f.sut->position()(0), 0.3);
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.3);
   EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub z 0.3000"}));
 }
 
@@ -500,11 +500,11 @@ TEST(CosmosDrive, DropIsReportedAndTheNextTargetGoesOut) {
   auto s = f.sut->status();
   EXPECT_EQ(s.link.state, LinkState::kBackingOff);
   EXPECT_EQ(s.last_error, "command failed: COSMOS closed the connection");
-  EXPECT_DOUBLE_EQ(f.sut->position()(0), 0.3);  // what COSMOS confirmed
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.3);  // what COSMOS confirmed
   EXPECT_NE(f.sut->detail().find("cosmos=backing-off"), std::string::npos) << f.sut->detail();
   f.target(0.6, 0.0);  // waits for the link, then goes out
   ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 2; }));
-  EXPECT_DOUBLE_EQ(f.sut->position()(0), 0.6);
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.6);
   EXPECT_EQ(f.sut->status().link.counters.reconnects, 1u);
   EXPECT_EQ(emu.received_pushsub(),
             (std::vector<std::string>{"pushsub z 0.3000", "pushsub z 0.6000", "pushsub z 0.6000"}));

@@ -80,6 +80,9 @@ struct Monitor::Impl {
     add<mao_msg_OperatorAck>(TopicId::kOperatorAck, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck,
                              dl::QosProfile::kOperatorCommand, none,
                              [this](const auto& s) { state.on_operator_ack(s, now_ns()); });
+    // Weather comes at the pullwte period (1 s by default), not the loop's: no deadline.
+    add<mao_msg_Weather>(TopicId::kWeather, mao_msg_Weather_desc, dl::kTopicWeather, dl::QosProfile::kSensorStream,
+                         none, [this](const auto& s) { state.on_weather(s, now_ns()); });
   }
 
   ~Impl() {

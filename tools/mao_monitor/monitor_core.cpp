@@ -49,7 +49,8 @@ std::string ms(double seconds) {
 const char* topic_name(TopicId topic) noexcept {
   static constexpr const char* kNames[kTopicCount] = {
       "mao_epl",   "mao_elevation", "mao_homology", "mao_disturbance",      "mao_command",
-      "mao_state", "mao_telemetry", "mao_status",   "mao_operator_command", "mao_operator_ack"};
+      "mao_state", "mao_telemetry", "mao_status",   "mao_operator_command", "mao_operator_ack",
+      "mao_weather"};
   return kNames[static_cast<std::size_t>(topic)];
 }
 
@@ -99,6 +100,12 @@ std::string compact(const mao_msg_EplMeasurement& s) {
 std::string compact(const mao_msg_Elevation& s) {
   std::ostringstream o;
   o << "seq " << s.sequence_number << " el_deg " << std::setprecision(6) << s.elevation_deg;
+  return o.str();
+}
+std::string compact(const mao_msg_Weather& s) {
+  std::ostringstream o;
+  o << "seq " << s.sequence_number << " wind_m_s " << std::setprecision(4) << s.wind_m_s << " tmp_c "
+    << s.temperature_c << " el_deg " << std::setprecision(6) << s.elevation_deg << " src " << text(s.source);
   return o.str();
 }
 std::string compact(const mao_msg_HomologyCorrection& s) {
@@ -225,6 +232,11 @@ void MonitorState::on_operator_ack(const mao_msg_OperatorAck& s, std::int64_t) {
   count(TopicId::kOperatorAck);
   operator_ack_ = s;
 }
+void MonitorState::on_weather(const mao_msg_Weather& s, std::int64_t) {
+  if (!mine(s.telescope_id)) return;
+  count(TopicId::kWeather);
+  weather_ = s;
+}
 void MonitorState::on_deadline_missed(TopicId topic, std::uint32_t total_count) {
   Counter& c = counters_[static_cast<std::size_t>(topic)];
   c.deadline_total = std::max(c.deadline_total, total_count);
@@ -240,7 +252,7 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
   const std::string latests[kTopicCount] = {
       latest(epl_),   latest(elevation_), latest(homology_), latest(disturbance_),
       latest(command_), latest(state_),   latest(telemetry_), latest(status_),
-      latest(operator_command_), latest(operator_ack_)};
+      latest(operator_command_), latest(operator_ack_), latest(weather_)};
   for (std::size_t i = 0; i < kTopicCount; ++i) {
     Counter& c = counters_[i];
     TopicReport& t = r.topics[i];

@@ -37,8 +37,9 @@ enum class TopicId : std::size_t {
   kStatus,
   kOperatorCommand,
   kOperatorAck,
+  kWeather,
 };
-inline constexpr std::size_t kTopicCount = 10;
+inline constexpr std::size_t kTopicCount = 11;
 const char* topic_name(TopicId topic) noexcept;  // "mao_epl", ...
 
 // p in [0, 100] of `values` (any order), linear interpolation; NaN when empty.
@@ -114,6 +115,7 @@ class MonitorState {
   void on_status(const mao_msg_ComponentStatus& s, std::int64_t receive_ns);
   void on_operator_command(const mao_msg_OperatorCommand& s, std::int64_t receive_ns);
   void on_operator_ack(const mao_msg_OperatorAck& s, std::int64_t receive_ns);
+  void on_weather(const mao_msg_Weather& s, std::int64_t receive_ns);
   // The reader's requested-deadline-missed total_count (cumulative).
   void on_deadline_missed(TopicId topic, std::uint32_t total_count);
   void on_incompatible_qos(TopicId topic);
@@ -152,6 +154,7 @@ class MonitorState {
   std::optional<mao_msg_ComponentStatus> status_;
   std::optional<mao_msg_OperatorCommand> operator_command_;
   std::optional<mao_msg_OperatorAck> operator_ack_;
+  std::optional<mao_msg_Weather> weather_;
 };
 
 // Compact one-line renderings of a sample (lengths in metres, 4 significant digits).
@@ -165,6 +168,7 @@ std::string compact(const mao_msg_ControllerTelemetry& s);
 std::string compact(const mao_msg_ComponentStatus& s);
 std::string compact(const mao_msg_OperatorCommand& s);
 std::string compact(const mao_msg_OperatorAck& s);
+std::string compact(const mao_msg_Weather& s);
 
 void print_report(std::ostream& out, const Report& report);
 

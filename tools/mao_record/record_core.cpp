@@ -111,6 +111,16 @@ void fields(V& v, const mao_msg_Elevation& s) {
   v.scalar("elevation_deg", s.elevation_deg);
 }
 template <class V>
+void fields(V& v, const mao_msg_Weather& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("wind_m_s", s.wind_m_s);
+  v.scalar("temperature_c", s.temperature_c);
+  v.scalar("elevation_deg", s.elevation_deg);
+  v.label("source", text(s.source));
+}
+template <class V>
 void fields(V& v, const mao_msg_HomologyCorrection& s) {
   v.label("telescope_id", text(s.telescope_id));
   v.scalar("sequence_number", s.sequence_number);
@@ -316,6 +326,7 @@ MAO_RECORD_INSTANTIATE(mao_msg_ControllerTelemetry)
 MAO_RECORD_INSTANTIATE(mao_msg_ComponentStatus)
 MAO_RECORD_INSTANTIATE(mao_msg_OperatorCommand)
 MAO_RECORD_INSTANTIATE(mao_msg_OperatorAck)
+MAO_RECORD_INSTANTIATE(mao_msg_Weather)
 #undef MAO_RECORD_INSTANTIATE
 
 RunJoiner::RunJoiner(std::string telescope_id, RowSink sink, std::size_t max_pending)

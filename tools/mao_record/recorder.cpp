@@ -54,6 +54,7 @@ struct Recorder::Impl {
         status(o.out_dir / (std::string(dl::kTopicStatus) + ".csv")),
         operator_command(o.out_dir / (std::string(dl::kTopicOperatorCommand) + ".csv")),
         operator_ack(o.out_dir / (std::string(dl::kTopicOperatorAck) + ".csv")),
+        weather(o.out_dir / (std::string(dl::kTopicWeather) + ".csv")),
         run_csv(o.out_dir / "run.csv"),
         joiner(o.telescope_id, [this](const RunRow& row) { run_csv.write(row); }),
         participant(o.domain_id),
@@ -68,6 +69,8 @@ struct Recorder::Impl {
                                 });
     add<mao_msg_Elevation>(mao_msg_Elevation_desc, dl::kTopicElevation, P::kSensorStream,
                            [this](const auto& s) { elevation.write(s, now_ns()); });
+    add<mao_msg_Weather>(mao_msg_Weather_desc, dl::kTopicWeather, P::kSensorStream,
+                         [this](const auto& s) { weather.write(s, now_ns()); });
     add<mao_msg_HomologyCorrection>(mao_msg_HomologyCorrection_desc, dl::kTopicHomology,
                                     P::kSensorStream,
                                     [this](const auto& s) { homology.write(s, now_ns()); });
@@ -139,6 +142,7 @@ struct Recorder::Impl {
     status.flush();
     operator_command.flush();
     operator_ack.flush();
+    weather.flush();
     run_csv.flush();
   }
 
@@ -169,11 +173,11 @@ struct Recorder::Impl {
     c.topics = {dl::kTopicEpl,      dl::kTopicElevation, dl::kTopicHomology,
                 dl::kTopicDisturbance, dl::kTopicCommand, dl::kTopicState,
                 dl::kTopicTelemetry, dl::kTopicStatus,    dl::kTopicOperatorCommand,
-                dl::kTopicOperatorAck};
+                dl::kTopicOperatorAck, dl::kTopicWeather};
     c.samples = {epl.samples(),     elevation.samples(),        homology.samples(),
                  disturbance.samples(), command.samples(),      state.samples(),
                  telemetry.samples(), status.samples(),         operator_command.samples(),
-                 operator_ack.samples()};
+                 operator_ack.samples(), weather.samples()};
     c.rows = joiner.rows();
     c.unmatched_epl = joiner.unmatched_epl();
     c.unmatched_telemetry = joiner.unmatched_telemetry();
@@ -199,6 +203,7 @@ struct Recorder::Impl {
     close(status);
     close(operator_command);
     close(operator_ack);
+    close(weather);
     close(run_csv);
     if (!error.empty()) throw std::runtime_error(error);
     return c;
@@ -217,6 +222,7 @@ struct Recorder::Impl {
   TopicCsv<mao_msg_ComponentStatus> status;
   TopicCsv<mao_msg_OperatorCommand> operator_command;
   TopicCsv<mao_msg_OperatorAck> operator_ack;
+  TopicCsv<mao_msg_Weather> weather;
   RunCsv run_csv;
   RunJoiner joiner;
   boost::asio::io_context io;

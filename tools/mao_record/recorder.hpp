@@ -20,7 +20,7 @@
 
 namespace mao::record {
 
-inline constexpr std::size_t kTopicCount = 10;
+inline constexpr std::size_t kTopicCount = 11;
 
 struct RecordOptions {
   dds_domainid_t domain_id = 0;

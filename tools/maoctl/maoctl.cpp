@@ -377,7 +377,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   auto* offset = command("epl-offset", "controller: EPL offset per radiator, metres",
                          mao_msg_CMD_SET_EPL_OFFSET);
   offset->add_option("offsets", offsets, "v1,...,vm in metres")->required()->delimiter(',');
-  auto* dry = command("dry-run", "controller: dry run (compute, do not command) on or off",
+  auto* dry = command("dry-run", "controller: dry run (compute, do not command); actuator (COSMOS): limit, do not send; on or off",
                       mao_msg_CMD_SET_DRY_RUN);
   dry->add_option("mode", on_off, "on|off")->required()->check(CLI::IsMember({"on", "off"}));
 

@@ -1,0 +1,423 @@
+// mao-actuator --backend cosmos against mao-cosmos-emulator, both real
+// processes: the emulator on 127.0.0.1 (a free port it picks and prints on
+// its first line), the actuator and this test's own participant on the
+// loopback-only DDS configuration, domain 41. Every process is bounded by
+// timeout(1) and its own lifetime and stopped by the test.
+//
+// The test profile is nobeyama45m-2024 (mm, axes Z then X; steps
+// 0.05 .. 0.300 mm Z, 0.05 .. 0.375 mm X) with the travel limits tightened
+// to |Z| <= 0.5 mm and |X| <= 0.6 mm, so that both travel and step limits act
+// within two commands. Expected values are worked out by hand in the
+// comments; offsets travel with 4 decimals, so the wire text compares exactly
+// and confirmed values within 1e-12 m (rounding of mm -> m only).
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds_layer/entity.hpp"
+#include "dds_layer/topics.hpp"
+#include "service/service_shell.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kDomain = 41;
+
+fs::path log_dir(const std::string& test) {
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / "actuator_cosmos" / test;
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+// The 2024 profile with travel |Z| <= 0.5 mm, |X| <= 0.6 mm (tighter than
+// COSMOS's 24 / 48 mm, as the limiters require).
+fs::path tight_profile(const fs::path& dir) {
+  std::ifstream in(fs::path(MAO_SOURCE_DIR) / "deploy/profiles/nobeyama45m-2024.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  const auto replace = [&t](const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    if (at == std::string::npos) throw std::runtime_error("profile template lacks: " + from);
+    t.replace(at, from.size(), to);
+  };
+  replace("name = \"nobeyama45m-2024\"", "name = \"nobeyama45m-2024-tight-travel\"");
+  replace("travel_limit = 24.0", "travel_limit = 0.5");
+  replace("travel_limit = 48.0", "travel_limit = 0.6");
+  const fs::path p = dir / "tight-travel.toml";
+  std::ofstream(p) << t;
+  return p;
+}
+
+// mao-cosmos-emulator: at most 90 s (its --lifetime, and timeout -s KILL 100).
+struct Emulator {
+  Emulator(const fs::path& dir, std::vector<std::string> args = {}) : log(dir / "emulator.log") {
+    std::vector<std::string> a{"--port", "0", "--lifetime", "90"};
+    a.insert(a.end(), args.begin(), args.end());
+    process = std::make_unique<ServiceProcess>("mao-cosmos-emulator", a, log, 100);
+    const std::regex listening(R"(^listening 127\.0\.0\.1:(\d+)$)");
+    for (const auto end = Clock::now() + 10s; Clock::now() < end && port == 0;) {
+      const auto lines = read_lines(log);
+      std::smatch m;
+      if (!lines.empty() && std::regex_match(lines.front(), m, listening)) {
+        port = static_cast<std::uint16_t>(std::stoi(m[1]));
+      }
+      if (port == 0) std::this_thread::sleep_for(20ms);
+    }
+    if (port == 0) throw std::runtime_error("the emulator did not print its port; see " + log.string());
+  }
+  std::vector<std::string> received_pushsub() const {
+    std::vector<std::string> r;
+    const std::regex recv(R"re(^recv \d+ "(pushsub.*)"$)re");
+    for (const auto& l : read_lines(log)) {
+      std::smatch m;
+      if (std::regex_match(l, m, recv)) r.push_back(m[1]);
+    }
+    return r;
+  }
+  bool log_contains(const std::string& s) const {
+    for (const auto& l : read_lines(log)) {
+      if (l.find(s) != std::string::npos) return true;
+    }
+    return false;
+  }
+  // One emulator-control line ("emu ...") on its own connection; the reply line.
+  std::string control(const std::string& line) const {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    timeval tv{2, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(port);
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    std::string reply;
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+      const std::string out = line + "\n";
+      if (::send(fd, out.data(), out.size(), 0) == static_cast<ssize_t>(out.size())) {
+        char c = 0;
+        while (::recv(fd, &c, 1, 0) == 1 && c != '\n') reply += c;
+      }
+    }
+    ::close(fd);
+    return reply;
+  }
+
+  fs::path log;
+  std::unique_ptr<ServiceProcess> process;
+  std::uint16_t port = 0;
+};
+
+// The test's participant: TestBus (status, state, acks, operator commands)
+// plus a command writer and elevation / weather readers.
+struct Bus {
+  Bus()
+      : bus(kDomain),
+        command_topic(bus.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
+        elevation_topic(bus.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
+        weather_topic(bus.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
+        // Offers a 10 s deadline: within the actuator's requested 30 s (--command-deadline).
+        command_writer(bus.participant(), command_topic,
+                       dds_layer::make_qos(dds_layer::QosProfile::kCommand, std::chrono::seconds(10)).get()),
+        elevation_reader(bus.participant(), elevation_topic, deep().get()),
+        weather_reader(bus.participant(), weather_topic, deep().get()) {}
+
+  static dds_layer::QosPtr deep() {
+    auto q = dds_layer::make_qos(dds_layer::QosProfile::kSensorStream);
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1000);
+    return q;
+  }
+  // u in metres, profile order (Z, X).
+  void command(double z_m, double x_m) {
+    mao_msg_SubreflectorCommand c{};
+    service::copy_name(c.telescope_id, std::string("nobeyama45m"));
+    c.sequence_number = ++sequence;
+    c.source_time_ns = service::now_ns();
+    c.epl_sequence = sequence;
+    c.axis_count = 2;
+    c.u_m[0] = c.u_tilde_m[0] = z_m;
+    c.u_m[1] = c.u_tilde_m[1] = x_m;
+    ASSERT_GE(command_writer.write(c), 0);
+  }
+  bool poll_until(const std::function<bool()>& done, double timeout_s) {
+    return bus.poll_until(
+        [&] {
+          elevation_reader.take_each([this](const auto& s) { elevations.push_back(s); });
+          weather_reader.take_each([this](const auto& s) { weathers.push_back(s); });
+          return done();
+        },
+        timeout_s);
+  }
+  const mao_msg_ComponentStatus* actuator() const { return bus.latest_status("actuator"); }
+  std::string detail() const {
+    const auto* s = actuator();
+    return s ? text(s->detail, sizeof s->detail) : std::string("(no status)");
+  }
+  std::string reason() const {
+    const auto* s = actuator();
+    return s ? text(s->reason, sizeof s->reason) : std::string("(no status)");
+  }
+  bool detail_has(const std::string& what) const { return detail().find(what) != std::string::npos; }
+  // The newest state whose command_sequence is `seq`, or nullptr.
+  const mao_msg_SubreflectorState* state_for(std::uint64_t seq) const {
+    for (auto it = bus.states.rbegin(); it != bus.states.rend(); ++it) {
+      if (it->command_sequence == seq) return &*it;
+    }
+    return nullptr;
+  }
+
+  TestBus bus;
+  dds_layer::Topic command_topic, elevation_topic, weather_topic;
+  dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer;
+  dds_layer::Reader<mao_msg_Elevation, 64> elevation_reader;
+  dds_layer::Reader<mao_msg_Weather, 64> weather_reader;
+  std::vector<mao_msg_Elevation> elevations;
+  std::vector<mao_msg_Weather> weathers;
+  std::uint64_t sequence = 0;
+};
+
+// mao-actuator --backend cosmos, enabled, at most 90 s.
+std::unique_ptr<ServiceProcess> start_actuator(const fs::path& dir, std::uint16_t port,
+                                               std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{"--domain",        std::to_string(kDomain),
+                             "--profile",       tight_profile(dir).string(),
+                             "--backend",       "cosmos",
+                             "--cosmos-port",   std::to_string(port),
+                             "--weather-interval", "0.2",
+                             "--command-deadline", "30",
+                             "--heartbeat",     "0.2",
+                             "--enable"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return std::make_unique<ServiceProcess>("mao-actuator", a, dir / "actuator.log", 90);
+}
+
+class ActuatorCosmos : public ::testing::Test {
+ protected:
+  void SetUp() override { use_loopback_dds(); }
+};
+
+TEST_F(ActuatorCosmos, LimitedOffsetsReachCosmosAndTheStateFollows) {
+  const fs::path dir = log_dir("limits");
+  Emulator emu(dir, {"--el-start", "30", "--wind", "3.5", "--temperature", "-2"});
+  Bus bus;
+  auto sut = start_actuator(dir, emu.port);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected") && bus.actuator()->input_late == 0; },
+                             20.0))
+      << "actuator not connected to COSMOS: " << bus.detail() << " / " << bus.reason() << "; logs in " << dir;
+
+  // Command 1: Z 1.0 mm, X -1.0 mm. Travel: Z -> 0.5, X -> -0.6; step from 0:
+  // Z 0.5 > 0.300 -> 0.300, X -0.6 beyond -0.375 -> -0.375. X is sent before Z.
+  bus.command(1.0e-3, -1.0e-3);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.state_for(1);
+        return s && std::abs(s->target_m[0] - 0.3e-3) < 1e-12 && std::abs(s->target_m[1] + 0.375e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  // Command 2, the same request: Z 0.3 -> 0.5 (step 0.2, travel), X -0.375 -> -0.6 (step 0.225, travel).
+  bus.command(1.0e-3, -1.0e-3);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.state_for(2);
+        return s && std::abs(s->target_m[0] - 0.5e-3) < 1e-12 && std::abs(s->target_m[1] + 0.6e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  // Command 3, the same again: at the travel limits, step 0 < step_min: nothing sent.
+  bus.command(1.0e-3, -1.0e-3);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.state_for(3) != nullptr; }, 5.0));
+  const auto confirmed_at = Clock::now();
+
+  // p_m is modelled: T dp/dt + p = target, T = 0.2 s. 2.5 s after the last
+  // confirmation |p - target| <= 0.6 mm x exp(-12.5) = 2.2e-9 m: within 1e-8 m.
+  bus.poll_until([&] { return Clock::now() - confirmed_at > 2500ms; }, 5.0);
+  const auto& last = bus.bus.states.back();
+  EXPECT_NEAR(last.p_m[0], 0.5e-3, 1e-8);
+  EXPECT_NEAR(last.p_m[1], -0.6e-3, 1e-8);
+  EXPECT_NEAR(last.target_m[0], 0.5e-3, 1e-12);
+  EXPECT_NEAR(last.target_m[1], -0.6e-3, 1e-12);
+  // ...and it moves continuously: some state had Z strictly between the first
+  // confirmed offset's start (0) and the final target.
+  bool between = false;
+  for (const auto& s : bus.bus.states) between |= s.p_m[0] > 1e-6 && s.p_m[0] < 0.5e-3 - 1e-6;
+  EXPECT_TRUE(between) << "p_m jumped instead of following the first-order model";
+
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x -0.3750", "pushsub z 0.3000",
+                                                              "pushsub x -0.6000", "pushsub z 0.5000"}));
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+
+  // Elevation and weather from pullwte (every 0.2 s): the emulator's values
+  // exactly as configured (rate 0), COSMOS's time stamp converted from JST to
+  // UTC: within 5 s of this machine's clock (same clock; the bound covers
+  // scheduling under the sanitizers).
+  ASSERT_TRUE(bus.poll_until([&] { return bus.elevations.size() >= 3 && bus.weathers.size() >= 3; }, 5.0))
+      << bus.elevations.size() << " elevation, " << bus.weathers.size() << " weather samples";
+  const std::int64_t now = service::now_ns();
+  for (const auto& e : bus.elevations) {
+    EXPECT_NEAR(e.elevation_deg, 30.0, 1e-9);
+    EXPECT_LT(std::llabs(e.source_time_ns - now), 5'000'000'000LL);
+    EXPECT_EQ(text(e.telescope_id, sizeof e.telescope_id), "nobeyama45m");
+  }
+  for (std::size_t i = 0; i < bus.weathers.size(); ++i) {
+    const auto& w = bus.weathers[i];
+    EXPECT_NEAR(w.wind_m_s, 3.5, 1e-9);
+    EXPECT_NEAR(w.temperature_c, -2.0, 1e-9);
+    EXPECT_NEAR(w.elevation_deg, 30.0, 1e-9);
+    EXPECT_EQ(text(w.source, sizeof w.source), "cosmos");
+    EXPECT_LT(std::llabs(w.source_time_ns - now), 5'000'000'000LL);
+    if (i > 0) {
+      EXPECT_GT(w.sequence_number, bus.weathers[i - 1].sequence_number);
+    }
+  }
+  EXPECT_EQ(sut->stop(), 0) << "actuator did not exit cleanly; log " << dir / "actuator.log";
+}
+
+TEST_F(ActuatorCosmos, DryRunSendsNothingUntilTurnedOff) {
+  const fs::path dir = log_dir("dry-run");
+  Emulator emu(dir);
+  Bus bus;
+  auto sut = start_actuator(dir, emu.port, {"--dry-run"});
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected"); }, 20.0)) << bus.detail();
+  EXPECT_TRUE(bus.detail_has("dry_run=1")) << bus.detail();
+
+  // Three commands, each would move Z by a step: limited, counted, not sent.
+  for (int k = 0; k < 3; ++k) {
+    bus.command(0.2e-3, 0.0);
+    bus.poll_until([] { return false; }, 0.2);
+  }
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("dry_run_commands=1"); }, 5.0)) << bus.detail();
+  // The weather is still polled (read-only), so the link was used meanwhile.
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.weathers.empty(); }, 5.0));
+  const auto* s = bus.state_for(3);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->target_m[0], 0.0);  // nothing confirmed
+  EXPECT_TRUE(emu.received_pushsub().empty());
+
+  // The operator turns dry run off (SET_DRY_RUN 0): the next command goes out,
+  // its step counted from what COSMOS holds (0): Z 0.2 mm (0.05 <= 0.2 <= 0.3).
+  const auto id = bus.bus.send("actuator", mao_msg_CMD_SET_DRY_RUN, {0.0});
+  const auto* ack = bus.bus.final_ack(id);
+  ASSERT_NE(ack, nullptr);
+  EXPECT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  EXPECT_TRUE(bus.bus.accepted(id));
+  // A malformed one is refused with the reason.
+  const auto bad = bus.bus.send("actuator", mao_msg_CMD_SET_DRY_RUN, {2.0});
+  const auto* bad_ack = bus.bus.final_ack(bad);
+  ASSERT_NE(bad_ack, nullptr);
+  EXPECT_EQ(bad_ack->result, mao_msg_ACK_REJECTED);
+  EXPECT_NE(text(bad_ack->reason, sizeof bad_ack->reason).find("1 (dry run) or 0"), std::string::npos);
+
+  bus.command(0.2e-3, 0.0);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* st = bus.state_for(4);
+        return st && std::abs(st->target_m[0] - 0.2e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub z 0.2000"}));
+  EXPECT_TRUE(bus.detail_has("dry_run=0")) << bus.detail();
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// The index of the first actuator status at or after `from` that matches, or -1.
+long find_status(const Bus& bus, std::size_t from, const std::function<bool(const mao_msg_ComponentStatus&)>& pred) {
+  for (std::size_t i = from; i < bus.bus.statuses.size(); ++i) {
+    const auto& s = bus.bus.statuses[i];
+    if (text(s.component, sizeof s.component) == "actuator" && pred(s)) return static_cast<long>(i);
+  }
+  return -1;
+}
+
+TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
+  const fs::path dir = log_dir("faults");
+  Emulator emu(dir);
+  Bus bus;
+  // Replies later than 0.3 s drop the link; pullwte every 0.2 s probes it.
+  auto sut = start_actuator(dir, emu.port, {"--cosmos-timeout", "0.3"});
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected") && bus.actuator()->input_late == 0; },
+                             20.0))
+      << bus.detail() << " / " << bus.reason();
+
+  struct Fault {
+    const char* name;
+    const char* emulator_line;  // switches the fault on
+    const char* reason;         // in the actuator's status reason while it lasts
+  };
+  const Fault faults[] = {
+      // The next request (a pullwte) is answered by closing the connection.
+      {"drop", "emu drop-after 0", "closed the connection"},
+      // Every reply 600 ms late > 300 ms: timeout, the link is dropped, reconnects, times out again.
+      {"late", "emu delay 600", "within 300 ms"},
+      // Every reply is garbage: the exchange fails, the connection stays.
+      {"garbage", "emu garbage-every 1", "pullwte failed"},
+  };
+  for (const Fault& f : faults) {
+    const std::size_t from = bus.bus.statuses.size();
+    ASSERT_EQ(emu.control(f.emulator_line).rfind("emu ok", 0), 0u) << f.name;
+    long trouble = -1;
+    ASSERT_TRUE(bus.poll_until(
+        [&] {
+          trouble = find_status(bus, from, [&](const mao_msg_ComponentStatus& s) {
+            return s.input_late && text(s.reason, sizeof s.reason).find(f.reason) != std::string::npos;
+          });
+          return trouble >= 0;
+        },
+        10.0))
+        << f.name << ": no status with input trouble \"" << f.reason << "\"; latest reason \"" << bus.reason()
+        << "\", detail " << bus.detail();
+    ASSERT_EQ(emu.control("emu reset").rfind("emu ok", 0), 0u) << f.name;
+    // Recovers by itself: reconnect after the backoff (0.25 s doubling, at
+    // most 8 s) and a pullwte that parses; bound 20 s.
+    ASSERT_TRUE(bus.poll_until(
+        [&] {
+          return find_status(bus, static_cast<std::size_t>(trouble) + 1,
+                             [](const mao_msg_ComponentStatus& s) { return !s.input_late; }) >= 0;
+        },
+        20.0))
+        << f.name << ": did not recover; latest reason \"" << bus.reason() << "\", detail " << bus.detail();
+  }
+  // The counters say what happened: at least the drop and the timeouts reconnected, one timeout, one parse error.
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected"); }, 5.0));
+  const std::string d = bus.detail();
+  const auto counter = [&d](const std::string& key) {
+    const auto at = d.find(" " + key + "=");
+    return at == std::string::npos ? -1L : std::stol(d.substr(at + key.size() + 2));
+  };
+  EXPECT_GE(counter("reconnects"), 2) << d;
+  EXPECT_GE(counter("timeouts"), 1) << d;
+  EXPECT_GE(counter("parse_errors"), 1) << d;
+  EXPECT_EQ(bus.actuator()->state, mao_msg_STATE_ENABLED);
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+}  // namespace
+}  // namespace mao::testing
