@@ -6,7 +6,7 @@
 //
 // The test profile is nobeyama45m-2024 (mm, axes Z then X; steps
 // 0.05 .. 0.300 mm Z, 0.05 .. 0.375 mm X) with the travel limits tightened
-// to |Z| <= 0.5 mm and |X| <= 0.6 mm, so that both travel and step limits act
+// to |Z| <= 0.5 mm and |X| <= 0.6 mm (u_bar likewise), so that both travel and step limits act
 // within two commands. Expected values are worked out by hand in the
 // comments; offsets travel with 4 decimals, so the wire text compares exactly
 // and confirmed values within 1e-12 m (rounding of mm -> m only).
@@ -72,6 +72,8 @@ fs::path tight_profile(const fs::path& dir) {
   replace("name = \"nobeyama45m-2024\"", "name = \"nobeyama45m-2024-tight-travel\"");
   replace("travel_limit = 24.0", "travel_limit = 0.5");
   replace("travel_limit = 48.0", "travel_limit = 0.6");
+  replace("saturation_limit = 19.0", "saturation_limit = 0.5");  // u_bar <= travel (the loader's rule)
+  replace("saturation_limit = 38.0", "saturation_limit = 0.6");
   const fs::path p = dir / "tight-travel.toml";
   std::ofstream(p) << t;
   return p;
@@ -373,8 +375,8 @@ TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
     const char* reason;         // in the actuator's status reason while it lasts
   };
   const Fault faults[] = {
-      // The next request (a pullwte) is answered by closing the connection.
-      {"drop", "emu drop-after 0", "closed the connection"},
+      // The second request from now (a pullwte) is answered by closing the connection.
+      {"drop", "emu drop-after 1", "closed the connection"},
       // Every reply 600 ms late > 300 ms: timeout, the link is dropped, reconnects, times out again.
       {"late", "emu delay 600", "within 300 ms"},
       // Every reply is garbage: the exchange fails, the connection stays.
