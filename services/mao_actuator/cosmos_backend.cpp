@@ -216,6 +216,13 @@ void CosmosDrive::advance(double dt_s) {
   }));
 }
 
+Eigen::VectorXd CosmosDrive::hold_point() const {
+  Eigen::VectorXd p(2);
+  p(x_index_) = limiter_.previous_mm(cosmos::Axis::kX) / mm_per_unit_;
+  p(z_index_) = limiter_.previous_mm(cosmos::Axis::kZ) / mm_per_unit_;
+  return p;
+}
+
 std::string CosmosDrive::trouble() const {
   const cosmos_net::LinkStatus link = link_status();
   // The first connection attempt, nothing failed yet: not trouble.

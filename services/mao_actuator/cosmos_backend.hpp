@@ -102,7 +102,9 @@ class CosmosDrive final : public DriveBackend {
   const Eigen::VectorXd& position() const override { return plant_.position(); }
   const Eigen::VectorXd& target() const override { return target_; }
   const char* kind() const noexcept override;
-  Eigen::VectorXd hold_point() const override { return target_; }
+  // The offsets last sent (or confirmed, after a failure): holding sends
+  // nothing new, and does not undo a command still in flight.
+  Eigen::VectorXd hold_point() const override;
   std::string trouble() const override;
   std::string detail() const override;
   bool set_dry_run(bool on) override;

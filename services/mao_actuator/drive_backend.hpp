@@ -34,7 +34,7 @@ class DriveBackend {
   virtual const char* kind() const noexcept = 0;
 
   // Where holding keeps the drive: the simulated drive stops where it is;
-  // COSMOS keeps its confirmed offsets (sending the modelled position would
+  // COSMOS keeps the offsets last sent (sending the modelled position would
   // move it back).
   virtual Eigen::VectorXd hold_point() const { return position(); }
   // Trouble of the drive's link now ("" = none), for the service's status.

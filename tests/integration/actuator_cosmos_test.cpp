@@ -421,5 +421,33 @@ TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
   EXPECT_EQ(sut->stop(), 0);
 }
 
+// Bad options end the process at once (exit 2) with a message naming what was wrong.
+TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
+  const fs::path dir = log_dir("bad-options");
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const Case cases[] = {
+      {{"--dry-run"}, "--dry-run: only with --backend cosmos"},
+      {{"--backend", "cosmos"}, "length_unit \"arbitrary\""},
+      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--cosmos-timeout", "0"}, "--cosmos-timeout 0"},
+      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--weather-interval", "-1"}, "weather interval"},
+      {{"--backend", "cosmos", "--publish-elevation", "--no-publish-elevation"}, "excludes"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    std::vector<std::string> a{"--domain", std::to_string(kDomain)};
+    a.insert(a.end(), c.args.begin(), c.args.end());
+    const fs::path log = dir / ("case" + std::to_string(++k) + ".log");
+    ServiceProcess p("mao-actuator", a, log, 30);
+    for (const auto end = Clock::now() + 20s; p.running() && Clock::now() < end;) std::this_thread::sleep_for(20ms);
+    EXPECT_FALSE(p.running()) << c.message << ": still running";
+    bool found = false;
+    for (const auto& l : read_lines(log)) found |= l.find(c.message) != std::string::npos;
+    EXPECT_TRUE(found) << "no \"" << c.message << "\" in " << log;
+  }
+}
+
 }  // namespace
 }  // namespace mao::testing
