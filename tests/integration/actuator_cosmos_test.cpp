@@ -421,6 +421,26 @@ TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
   EXPECT_EQ(sut->stop(), 0);
 }
 
+// A simulation beside the emulator: the scenario player with --no-elevation
+// leaves COSMOS's elevation (52.5 deg here; wind-2024 would give 30 .. 70) the
+// only one on mao_elevation, while its disturbance still flows.
+TEST_F(ActuatorCosmos, ScenarioPlayerWithNoElevationLeavesCosmosTheOnlyElevation) {
+  const fs::path dir = log_dir("no-elevation");
+  Emulator emu(dir, {"--el-start", "52.5"});
+  Bus bus;
+  auto sut = start_actuator(dir, emu.port);
+  ServiceProcess player("mao-scenario-player",
+                        {"--domain", std::to_string(kDomain), "--profile", "nobeyama45m-2024", "--scenario", "wind-2024",
+                         "--rate", "50", "--no-elevation", "--enable"},
+                        dir / "scenario-player.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.bus.disturbances.size() >= 50 && bus.elevations.size() >= 5; }, 20.0))
+      << bus.bus.disturbances.size() << " disturbance, " << bus.elevations.size() << " elevation samples; logs in "
+      << dir;
+  for (const auto& e : bus.elevations) EXPECT_NEAR(e.elevation_deg, 52.5, 1e-9);
+  EXPECT_EQ(player.stop(), 0);
+  EXPECT_EQ(sut->stop(), 0);
+}
+
 // Bad options end the process at once (exit 2) with a message naming what was wrong.
 TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
   const fs::path dir = log_dir("bad-options");

@@ -16,6 +16,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -508,6 +509,28 @@ TEST(CosmosDrive, DropIsReportedAndTheNextTargetGoesOut) {
   EXPECT_EQ(f.sut->status().link.counters.reconnects, 1u);
   EXPECT_EQ(emu.received_pushsub(),
             (std::vector<std::string>{"pushsub z 0.3000", "pushsub z 0.6000", "pushsub z 0.6000"}));
+}
+
+TEST(CosmosDrive, PositionIsTheFirstOrderModelOfTheConfirmedOffsets) {
+  Emulator emu("drive-model");
+  DriveFixture f(emu.port);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  f.target(0.3, -0.2);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; }));
+  // Nothing integrated yet (advance(0) only): the model is still at 0, the target is what COSMOS confirmed.
+  EXPECT_EQ(f.sut->position()(0), 0.0);
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.3);
+  EXPECT_DOUBLE_EQ(f.sut->target()(1), -0.2);
+  // T = 0.2 s (profile): after 0.2 s p = target (1 - e^-1), after 0.2 s more target (1 - e^-2).
+  f.sut->advance(0.2);
+  EXPECT_NEAR(f.sut->position()(0), 0.3 * (1.0 - std::exp(-1.0)), 1e-12);
+  EXPECT_NEAR(f.sut->position()(1), -0.2 * (1.0 - std::exp(-1.0)), 1e-12);
+  f.sut->advance(0.2);
+  EXPECT_NEAR(f.sut->position()(0), 0.3 * (1.0 - std::exp(-2.0)), 1e-12);
+  // Holding keeps the offsets last sent.
+  EXPECT_DOUBLE_EQ(f.sut->hold_point()(0), 0.3);
+  EXPECT_DOUBLE_EQ(f.sut->hold_point()(1), -0.2);
+  EXPECT_EQ(f.sut->trouble(), "");
 }
 
 TEST(CosmosDrive, RefusesAProfileWithoutXAndZ) {
