@@ -441,6 +441,40 @@ TEST_F(ActuatorCosmos, ScenarioPlayerWithNoElevationLeavesCosmosTheOnlyElevation
   EXPECT_EQ(sut->stop(), 0);
 }
 
+// Monitoring sees the weather: mao-record writes mao_weather.csv with its
+// columns, mao-monitor shows the topic with the emulator's values.
+TEST_F(ActuatorCosmos, RecorderAndMonitorSeeTheWeather) {
+  const fs::path dir = log_dir("monitoring");
+  fs::remove_all(dir / "record");
+  Emulator emu(dir, {"--wind", "7.25", "--temperature", "12.5", "--el-start", "41"});
+  Bus bus;
+  auto sut = start_actuator(dir, emu.port);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.weathers.size() >= 2; }, 20.0)) << "no weather; logs in " << dir;
+  // Both tools stop by themselves after 3 s (weather every 0.2 s: about 15 samples).
+  ServiceProcess recorder("mao-record", {"--domain", std::to_string(kDomain), "--out", (dir / "record").string(),
+                                         "--duration", "3"},
+                          dir / "record.log", 30);
+  ServiceProcess monitor("mao-monitor", {"--domain", std::to_string(kDomain), "--interval", "1", "--duration", "3"},
+                         dir / "monitor.log", 30);
+  for (const auto end = Clock::now() + 20s; (recorder.running() || monitor.running()) && Clock::now() < end;) {
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_FALSE(recorder.running());
+  EXPECT_FALSE(monitor.running());
+  const auto csv = read_lines(dir / "record" / "mao_weather.csv");
+  ASSERT_GE(csv.size(), 4u) << "expected a header and >= 3 rows in " << dir / "record";
+  EXPECT_EQ(csv[0],
+            "receive_time_ns,telescope_id,sequence_number,source_time_ns,wind_m_s,temperature_c,elevation_deg,source");
+  EXPECT_NE(csv[1].find(",nobeyama45m,"), std::string::npos) << csv[1];
+  EXPECT_NE(csv[1].find(",7.25,12.5,41,cosmos"), std::string::npos) << csv[1];
+  bool shown = false;
+  for (const auto& l : read_lines(dir / "monitor.log")) {
+    shown |= l.rfind("mao_weather", 0) == 0 && l.find("wind_m_s 7.25 tmp_c 12.5 el_deg 41 src cosmos") != std::string::npos;
+  }
+  EXPECT_TRUE(shown) << "mao-monitor did not show mao_weather; see " << dir / "monitor.log";
+  EXPECT_EQ(sut->stop(), 0);
+}
+
 // Bad options end the process at once (exit 2) with a message naming what was wrong.
 TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
   const fs::path dir = log_dir("bad-options");
