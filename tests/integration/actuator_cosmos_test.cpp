@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -81,8 +82,11 @@ fs::path tight_profile(const fs::path& dir) {
 
 // mao-cosmos-emulator: at most 90 s (its --lifetime, and timeout -s KILL 100).
 struct Emulator {
-  Emulator(const fs::path& dir, std::vector<std::string> args = {}) : log(dir / "emulator.log") {
-    std::vector<std::string> a{"--port", "0", "--lifetime", "90"};
+  // port 0: a free one.
+  Emulator(const fs::path& dir, std::vector<std::string> args = {}, std::uint16_t at = 0,
+           const std::string& name = "emulator")
+      : log(dir / (name + ".log")) {
+    std::vector<std::string> a{"--port", std::to_string(at), "--lifetime", "90"};
     a.insert(a.end(), args.begin(), args.end());
     process = std::make_unique<ServiceProcess>("mao-cosmos-emulator", a, log, 100);
     const std::regex listening(R"(^listening 127\.0\.0\.1:(\d+)$)");
@@ -140,14 +144,15 @@ struct Emulator {
 // The test's participant: TestBus (status, state, acks, operator commands)
 // plus a command writer and elevation / weather readers.
 struct Bus {
-  Bus()
+  // command_deadline: offered by the command writer; the actuator must request at least as long.
+  explicit Bus(std::chrono::nanoseconds command_deadline = std::chrono::seconds(10))
       : bus(kDomain),
         command_topic(bus.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
         elevation_topic(bus.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
         weather_topic(bus.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
-        // Offers a 10 s deadline: within the actuator's requested 30 s (--command-deadline).
+        // Offers 10 s by default: within the actuator's requested 30 s (--command-deadline).
         command_writer(bus.participant(), command_topic,
-                       dds_layer::make_qos(dds_layer::QosProfile::kCommand, std::chrono::seconds(10)).get()),
+                       dds_layer::make_qos(dds_layer::QosProfile::kCommand, command_deadline).get()),
         elevation_reader(bus.participant(), elevation_topic, deep().get()),
         weather_reader(bus.participant(), weather_topic, deep().get()) {}
 
@@ -213,9 +218,12 @@ std::unique_ptr<ServiceProcess> start_actuator(const fs::path& dir, std::uint16_
                              "--backend",       "cosmos",
                              "--cosmos-port",   std::to_string(port),
                              "--weather-interval", "0.2",
-                             "--command-deadline", "30",
                              "--heartbeat",     "0.2",
                              "--enable"};
+  // No command lateness unless a test asks for it (30 s; the writer offers 10 s).
+  if (std::find(extra.begin(), extra.end(), "--command-deadline") == extra.end()) {
+    a.insert(a.end(), {"--command-deadline", "30"});
+  }
   a.insert(a.end(), extra.begin(), extra.end());
   return std::make_unique<ServiceProcess>("mao-actuator", a, dir / "actuator.log", 90);
 }
@@ -472,6 +480,82 @@ TEST_F(ActuatorCosmos, RecorderAndMonitorSeeTheWeather) {
     shown |= l.rfind("mao_weather", 0) == 0 && l.find("wind_m_s 7.25 tmp_c 12.5 el_deg 41 src cosmos") != std::string::npos;
   }
   EXPECT_TRUE(shown) << "mao-monitor did not show mao_weather; see " << dir / "monitor.log";
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// Commands stop: the actuator holds and sends COSMOS nothing new; the next
+// command continues from the offset held.
+TEST_F(ActuatorCosmos, LateCommandsHoldWithoutMovingCosmos) {
+  const fs::path dir = log_dir("hold");
+  Emulator emu(dir);
+  Bus bus(std::chrono::milliseconds(500));  // offered 0.5 s <= requested 1 s
+  auto sut = start_actuator(dir, emu.port, {"--command-deadline", "1"});
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected"); }, 20.0)) << bus.detail();
+  bus.command(0.3e-3, 0.0);  // Z 0 -> 0.3 (one full step)
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.state_for(1);
+        return s && std::abs(s->target_m[0] - 0.3e-3) < 1e-12 && !s->holding;
+      },
+      5.0))
+      << bus.detail();
+  // No command for > 1 s: holding, input trouble "commands late".
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.actuator();
+        return s && s->input_late && bus.reason().find("commands late") != std::string::npos &&
+               bus.bus.states.back().holding;
+      },
+      5.0))
+      << bus.reason();
+  bus.poll_until([] { return false; }, 0.5);
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub z 0.3000"}));
+  EXPECT_NEAR(bus.bus.states.back().target_m[0], 0.3e-3, 1e-12);
+  // Resume: Z 0.3 -> 0.5 (a 0.2 mm step from the held offset, at the test profile's travel limit).
+  bus.command(0.5e-3, 0.0);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.state_for(2);
+        return s && std::abs(s->target_m[0] - 0.5e-3) < 1e-12 && !s->holding && !bus.actuator()->input_late;
+      },
+      5.0))
+      << bus.detail() << " / " << bus.reason();
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub z 0.3000", "pushsub z 0.5000"}));
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// COSMOS gone (the emulator stopped): the status says the link is down with
+// the error; COSMOS back on the same port: the actuator reconnects by itself
+// and the next command goes out.
+TEST_F(ActuatorCosmos, CosmosGoneIsReportedAndItsReturnIsFoundWithoutHelp) {
+  const fs::path dir = log_dir("gone");
+  auto emu = std::make_unique<Emulator>(dir);
+  const std::uint16_t port = emu->port;
+  Bus bus;
+  auto sut = start_actuator(dir, port);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected") && !bus.actuator()->input_late; }, 20.0))
+      << bus.detail();
+  emu.reset();  // SIGTERM; the link breaks, reconnects are refused
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.actuator();
+        return s && s->input_late && bus.reason().find("COSMOS 127.0.0.1:" + std::to_string(port)) == 0 &&
+               bus.reason().find("refused") != std::string::npos;
+      },
+      10.0))
+      << bus.reason();
+  bus.command(0.1e-3, 0.0);  // waits for the link
+  bus.poll_until([] { return false; }, 0.5);
+  emu = std::make_unique<Emulator>(dir, std::vector<std::string>{}, port, "emulator-2");
+  // Backoff 0.25 s doubling to at most 8 s: back within 8 s + the connect; bound 20 s.
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = bus.state_for(1);
+        return s && std::abs(s->target_m[0] - 0.1e-3) < 1e-12 && !bus.actuator()->input_late;
+      },
+      20.0))
+      << bus.detail() << " / " << bus.reason();
+  EXPECT_EQ(emu->received_pushsub(), (std::vector<std::string>{"pushsub z 0.1000"}));
   EXPECT_EQ(sut->stop(), 0);
 }
 
