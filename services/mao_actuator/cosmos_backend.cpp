@@ -171,7 +171,7 @@ void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
   in_flight_ = false;
   if (result.x_mm) confirmed_x_mm_ = *result.x_mm;
   if (result.z_mm) confirmed_z_mm_ = *result.z_mm;
-  update_position();
+  update_target();
   if (result.ok) {
     ++counts_.commands_confirmed;
     exchange_error_.clear();
@@ -184,7 +184,7 @@ void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
   pump();
 }
 
-void CosmosDrive::update_position() {
+void CosmosDrive::update_target() {
   target_(x_index_) = confirmed_x_mm_ / mm_per_unit_;
   target_(z_index_) = confirmed_z_mm_ / mm_per_unit_;
 }

@@ -119,7 +119,7 @@ class CosmosDrive final : public DriveBackend {
  private:
   void pump();
   void on_sent(const cosmos_net::OffsetsResult& result);
-  void update_position();
+  void update_target();
   bool on_link_thread() const;
   cosmos_net::LinkStatus link_status() const;
   void post_pump();
