@@ -227,8 +227,8 @@ void ServiceShell::fault(const std::string& reason) {
   transition(from);
 }
 
-void ServiceShell::set_input_late(bool late, const std::string& why) {
-  if (late == counters_.input_late && (!late || why == late_reason_)) return;
+void ServiceShell::set_input_late(bool late, const std::string& why, bool update_reason) {
+  if (late == counters_.input_late && (!late || !update_reason || why == late_reason_)) return;
   counters_.input_late = late;
   late_reason_ = why;
   if (late) {

@@ -140,8 +140,9 @@ class ServiceShell {
 
   // Enters FAULT with a reason (logged, status published).
   void fault(const std::string& reason);
-  // Sets input_late (or, while late, a new reason) and publishes the change.
-  void set_input_late(bool late, const std::string& why);
+  // Sets input_late and publishes the change; with update_reason, a new
+  // reason while late is a change too.
+  void set_input_late(bool late, const std::string& why, bool update_reason = false);
 
   void publish_status();
   // Runs until SIGINT / SIGTERM or stop(); returns the process exit code.

@@ -109,7 +109,7 @@ void ActuatorService::hold(const std::string& why) {
 void ActuatorService::refresh_input() {
   // The drive's trouble is the more urgent: commands cannot reach it.
   const std::string& why = !drive_trouble_.empty() ? drive_trouble_ : command_trouble_;
-  shell_.set_input_late(!why.empty(), why);
+  shell_.set_input_late(!why.empty(), why, /*update_reason=*/true);  // e.g. commands late -> COSMOS down
 }
 
 std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_msg_OperatorCommand& c) {
