@@ -5,7 +5,7 @@ target_link_libraries(mao_cosmos_backend PUBLIC mao_cosmos_net mao_control)
 
 add_library(mao_actuator_service actuator_service.cpp)
 target_include_directories(mao_actuator_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mao_actuator_service PUBLIC mao_service mao_control mao_config mao_cosmos_backend)
+target_link_libraries(mao_actuator_service PUBLIC mao_service mao_control mao_config mao_cosmos_backend mao_stats)
 add_executable(mao_actuator main.cpp)
 set_target_properties(mao_actuator PROPERTIES OUTPUT_NAME mao-actuator)
 target_link_libraries(mao_actuator PRIVATE mao_actuator_service)

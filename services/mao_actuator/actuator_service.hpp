@@ -18,6 +18,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <memory>
+#include <vector>
 #include <optional>
 
 #include "control/telescope_profile.hpp"
@@ -41,6 +42,8 @@ class ActuatorService {
  public:
   ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                   ActuatorSettings settings, std::unique_ptr<DriveBackend> drive);
+  // Logs the EPL -> applied latency over the run (see latency_ns_).
+  ~ActuatorService();
 
  private:
   void on_commands();
@@ -58,6 +61,11 @@ class ActuatorService {
   double metres_per_unit_;
   std::unique_ptr<DriveBackend> drive_;
   CommandLimiter limiter_;
+  // Each applied command's latency from its EPL sample's source time, ns
+  // (the first kLatencyCapacity; no allocation while running): the loop's
+  // own EPL -> drive figure, measured where it ends, without a monitor.
+  static constexpr std::size_t kLatencyCapacity = 1 << 20;
+  std::vector<std::int64_t> latency_ns_;
   Eigen::VectorXd requested_;
   bool holding_ = true;
   std::uint64_t last_command_sequence_ = 0;

@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
@@ -85,12 +86,18 @@ std::unique_ptr<ServiceProcess> start_emulator(int domain, int port, const fs::p
       log, 90);
 }
 
-Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs) {
+// cosmos_port > 0: the actuator drives COSMOS (its emulator on that port),
+// whose pullwte elevation is the only one (the player sends none).
+Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs, int cosmos_port = 0) {
   Loop l;
   const auto args = common_args(domain);
   l.homology = std::make_unique<ServiceProcess>("mao-homology", args, logs / "homology.log", 90);
-  l.actuator = std::make_unique<ServiceProcess>(
-      "mao-actuator", plus(args, {"--drive-rate", "500", "--state-rate", "500"}), logs / "actuator.log", 90);
+  auto actuator_args = plus(args, {"--drive-rate", "500", "--state-rate", "500"});
+  if (cosmos_port > 0) {
+    actuator_args = plus(actuator_args, {"--backend", "cosmos", "--cosmos-port", std::to_string(cosmos_port),
+                                         "--weather-interval", "0.5"});
+  }
+  l.actuator = std::make_unique<ServiceProcess>("mao-actuator", actuator_args, logs / "actuator.log", 90);
   l.controller = std::make_unique<ServiceProcess>("mao-controller", args, logs / "controller.log", 90);
   l.bridge = std::make_unique<ServiceProcess>(
       "mao-sensor-bridge",
@@ -107,8 +114,9 @@ Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs) {
       20.0);
   EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
   l.emulator = start_emulator(domain, port, logs / "emulator.log");
-  l.player = std::make_unique<ServiceProcess>("mao-scenario-player", plus(args, {"--scenario", kScenario}),
-                                              logs / "scenario-player.log", 90);
+  auto player_args = plus(args, {"--scenario", kScenario});
+  if (cosmos_port > 0) player_args.push_back("--no-elevation");
+  l.player = std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "scenario-player.log", 90);
   return l;
 }
 
@@ -268,6 +276,85 @@ TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
   const std::string detail = bridge->detail;
   EXPECT_NE(detail.find("source=correlator vdif=ok"), std::string::npos) << detail;
   EXPECT_NE(detail.find("trunc=0 foreign=0"), std::string::npos) << detail;
+}
+
+std::vector<std::string> read_lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+// mao-cosmos-emulator on a free port (it prints "listening 127.0.0.1:<port>"),
+// elevation fixed at 45 deg, at most 90 s.
+std::unique_ptr<ServiceProcess> start_cosmos(const fs::path& log, int& port) {
+  auto p = std::make_unique<ServiceProcess>(
+      "mao-cosmos-emulator", std::vector<std::string>{"--port", "0", "--lifetime", "90", "--el-start", "45", "--el-rate", "0"},
+      log, 100);
+  const std::string prefix = "listening 127.0.0.1:";
+  for (int i = 0; i < 500 && port == 0; ++i) {
+    const auto lines = read_lines(log);
+    if (!lines.empty() && lines.front().rfind(prefix, 0) == 0) port = std::stoi(lines.front().substr(prefix.size()));
+    if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return p;
+}
+
+TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosStepLimits) {
+  // The whole real-interface path: scenario -> correlator emulator -> UDP ->
+  // bridge -> controller -> actuator -> COSMOS emulator (TCP), the drive state
+  // (modelled from what COSMOS confirmed) -> correlator emulator.
+  use_loopback_dds();
+  const int domain = 54;
+  const int port = free_udp_port();
+  const auto logs = log_dir("correlator-cosmos-loop");
+  int cosmos_port = 0;
+  auto cosmos = start_cosmos(logs / "cosmos-emulator.log", cosmos_port);
+  ASSERT_GT(cosmos_port, 0) << "the COSMOS emulator did not print its port; logs in " << logs;
+  TestBus bus(domain);
+  auto loop = start_loop(bus, domain, port, logs, cosmos_port);
+  ASSERT_TRUE(bus.poll_until([&] { return !loop.player->running(); }, 45.0)) << "logs in " << logs;
+  bus.poll_for(0.3);
+  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  ASSERT_GT(run.size(), 150U) << "closed-loop telemetry samples; logs in " << logs;
+
+  // COSMOS's own limits apply on top of the profile's (which has none):
+  // per command |dZ| <= 0.300 mm, |dX| <= 0.375 mm, and steps below 0.05 mm
+  // are not sent. So u can rest up to 0.05 mm from the controller's command,
+  // and xi_hat up to that from 0: tolerance 0.05 mm + the 0.02 mm of the
+  // simulated-drive correlator loop above = 0.07 mm.
+  const double tol = 0.07;
+  EXPECT_LT(mean_over(run, 5.0, 5.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w1";
+  EXPECT_LT((mean_over(run, 5.0, 5.95, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT(mean_over(run, 11.0, 11.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w2";
+  EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::u) - v2(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol);
+  // 20 w1: the controller holds u_1 at -u_bar = -4 mm (exactly, its own
+  // saturation), v_1 at u_bar / k_i; COSMOS confirmed Z = -4.0000 mm.
+  for (const auto& p : run) {
+    if (p.t > 15.0 && p.t < 17.95) {
+      EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "t = " << p.t;
+    }
+  }
+  EXPECT_NEAR(mean_over(run, 17.0, 17.95, &Point::v)(0), 4.0 / 1.57, tol);
+  const auto offset = scenario_offset_ns(bus.disturbances);
+  bool z_at_limit = false;
+  for (const auto& st : bus.states) {
+    const double t = (static_cast<double>(st.source_time_ns) - offset) * 1e-9;
+    if (t > 17.0 && t < 17.95) z_at_limit = std::abs(st.target_m[0] * kMm + 4.0) < 1e-4;
+  }
+  EXPECT_TRUE(z_at_limit) << "COSMOS's confirmed Z at the end of 20 w1 should be -4 mm";
+
+  // COSMOS saw pushsub commands, each within its limits.
+  int pushsub = 0;
+  for (const auto& l : read_lines(logs / "cosmos-emulator.log")) {
+    pushsub += l.find("\"pushsub ") != std::string::npos ? 1 : 0;
+    EXPECT_EQ(l.find("limit-violation"), std::string::npos) << l;
+  }
+  EXPECT_GT(pushsub, 50) << "pushsub commands received by the COSMOS emulator";
+  const auto* actuator = bus.latest_status("actuator");
+  ASSERT_NE(actuator, nullptr);
+  EXPECT_NE(std::string(actuator->detail).find("cosmos=connected"), std::string::npos) << actuator->detail;
+  cosmos->stop();
 }
 
 TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt) {

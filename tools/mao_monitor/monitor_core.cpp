@@ -54,26 +54,6 @@ const char* topic_name(TopicId topic) noexcept {
   return kNames[static_cast<std::size_t>(topic)];
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const double rank = std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(rank));
-  if (i + 1 >= v.size()) return v.back();
-  const double f = rank - static_cast<double>(i);
-  return v[i] + f * (v[i + 1] - v[i]);
-}
-
-LatencySummary summarize_latencies(const std::vector<double>& latencies_s) {
-  LatencySummary s{latencies_s.size(), kNaN, kNaN, kNaN, kNaN};
-  if (latencies_s.empty()) return s;
-  s.p50_s = percentile(latencies_s, 50.0);
-  s.p99_s = percentile(latencies_s, 99.0);
-  s.p999_s = percentile(latencies_s, 99.9);
-  s.max_s = *std::max_element(latencies_s.begin(), latencies_s.end());
-  return s;
-}
-
 double rate_hz(std::uint64_t samples, double interval_s) noexcept {
   return interval_s > 0.0 ? static_cast<double>(samples) / interval_s : 0.0;
 }

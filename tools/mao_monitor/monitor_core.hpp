@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "stats/latency.hpp"
 #include "mao.h"
 
 namespace mao::monitor {
@@ -42,17 +43,10 @@ enum class TopicId : std::size_t {
 inline constexpr std::size_t kTopicCount = 11;
 const char* topic_name(TopicId topic) noexcept;  // "mao_epl", ...
 
-// p in [0, 100] of `values` (any order), linear interpolation; NaN when empty.
-double percentile(std::vector<double> values, double p);
-
-struct LatencySummary {
-  std::size_t count = 0;
-  double p50_s;  // NaN when count == 0
-  double p99_s;
-  double p999_s;
-  double max_s;
-};
-LatencySummary summarize_latencies(const std::vector<double>& latencies_s);
+// Latency percentiles (common/stats).
+using stats::LatencySummary;
+using stats::percentile;
+using stats::summarize_latencies;
 
 // Samples per second over an interval; 0 for a non-positive interval.
 double rate_hz(std::uint64_t samples, double interval_s) noexcept;
