@@ -5,6 +5,8 @@
 # the same loopback configuration as the floor. Also deadline misses and the
 # CPU and memory of each service. Needs the Release build (deploy/setup.sh build).
 #   deploy/bench-latency.sh [SECONDS per rate, default 60] [RT PRIORITY, default 0]
+# MAO_BENCH_MONITOR=0 leaves mao-monitor out (the loop's writers then send to
+# the loop's own readers only); the actuator's own latency log is the figure.
 # RT PRIORITY > 0 runs the services (--realtime-priority) and ddsperf
 # (chrt -f) under SCHED_FIFO at that priority: needs root or CAP_SYS_NICE.
 set -euo pipefail
@@ -53,14 +55,21 @@ for rate in 100 1000; do
   pids+=($!)
   sleep 3
   start_ticks=$(awk '{print $14+$15}' /proc/"${pids[2]}"/stat)
-  "$bin/mao-monitor" --domain "$domain" --interval "$seconds" --duration "$((seconds + 1))" > "$out/monitor-$rate.log" 2>&1 || true
-  echo "loop latency and rates (mao-monitor, the report over the whole run):"
-  awk '/^--- interval/ {n++} n == 1' "$out/monitor-$rate.log" |
-    grep -iE "latency|mao_epl |mao_command |mao_state " | sed 's/^/  /'
+  if [ "${MAO_BENCH_MONITOR:-1}" != 0 ]; then
+    "$bin/mao-monitor" --domain "$domain" --interval "$seconds" --duration "$((seconds + 1))" > "$out/monitor-$rate.log" 2>&1 || true
+    echo "loop latency and rates (mao-monitor, the report over the whole run):"
+    awk '/^--- interval/ {n++} n == 1' "$out/monitor-$rate.log" |
+      grep -iE "latency|mao_epl |mao_command |mao_state " | sed 's/^/  /'
+  else
+    echo "(no mao-monitor: the loop's writers send to the loop's readers only)"
+    sleep "$((seconds + 1))"
+  fi
   echo "per service: CPU (average since start, % of one core), RSS:"
   for pid in "${pids[@]}"; do
     ps -o comm=,%cpu=,rss= -p "$pid" | awk '{printf "  %-22s %5s %%  %6.1f MiB\n", $1, $2, $3/1024}'
   done
   "$bin/maoctl" status --domain "$domain" --wait 1 | sed 's/^/  /' || true
   cleanup
+  echo "the actuator's own figure (EPL source time -> command applied, every command since start):"
+  grep "latency EPL sample" "$out/actuator-$rate.log" | sed 's/^.*\] /  /' 
 done

@@ -6,12 +6,28 @@
 # Environment: MAO_PROFILE (nobeyama45m-paper), MAO_SCENARIO (paper),
 # MAO_INTERVAL (loop period, 0.01 s), MAO_DOMAIN (0), MAO_DDS_CONFIG (a
 # Cyclone XML file; default deploy/cyclonedds-loopback.xml), MAO_OUT (out/loop).
+# MAO_INSTRUMENTS=emulated closes the loop through the real instrument
+# interfaces instead, with emulators of both: the correlator emulator sends
+# VDIF over UDP (127.0.0.1:MAO_VDIF_PORT, 22222) to the bridge's correlator
+# source, and the actuator drives the COSMOS emulator over TCP, whose
+# elevation is the only one (defaults then: profile nobeyama45m-paper-mm,
+# scenario paper-correlator, period 0.1 s).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build/bin"
-profile="${MAO_PROFILE:-nobeyama45m-paper}"
-scenario="${MAO_SCENARIO:-paper}"
-interval="${MAO_INTERVAL:-0.01}"
+instruments="${MAO_INSTRUMENTS:-simulated}"
+if [ "$instruments" = emulated ]; then
+  profile="${MAO_PROFILE:-nobeyama45m-paper-mm}"
+  scenario="${MAO_SCENARIO:-paper-correlator}"
+  interval="${MAO_INTERVAL:-0.1}"
+elif [ "$instruments" = simulated ]; then
+  profile="${MAO_PROFILE:-nobeyama45m-paper}"
+  scenario="${MAO_SCENARIO:-paper}"
+  interval="${MAO_INTERVAL:-0.01}"
+else
+  echo "run-loop.sh: MAO_INSTRUMENTS=$instruments: must be simulated or emulated" >&2
+  exit 2
+fi
 domain="${MAO_DOMAIN:-0}"
 out="${MAO_OUT:-$root/out/loop}"
 config="${MAO_DDS_CONFIG:-$root/deploy/cyclonedds-loopback.xml}"
@@ -29,17 +45,45 @@ trap 'exit 130' INT TERM
 common=(--domain "$domain" --profile "$profile" --sample-interval "$interval" --enable)
 echo "mao loop: profile $profile, scenario $scenario, period $interval s, domain $domain, DDS $config"
 echo "          logs in $out/logs"
-for service in homology actuator controller sensor-bridge; do
-  "$bin/mao-$service" "${common[@]}" > "$out/logs/$service.log" 2>&1 &
+actuator_args=()
+bridge_args=()
+player_args=()
+if [ "$instruments" = emulated ]; then
+  vdif_port="${MAO_VDIF_PORT:-22222}"
+  "$bin/mao-cosmos-emulator" --port 0 --el-start 45 --el-rate 0 > "$out/logs/cosmos-emulator.log" 2>&1 &
   pids+=($!)
-done
+  cosmos_port=""
+  for _ in $(seq 100); do
+    cosmos_port="$(sed -n '1s/^listening 127\.0\.0\.1:\([0-9]*\)$/\1/p' "$out/logs/cosmos-emulator.log")"
+    [ -n "$cosmos_port" ] && break
+    sleep 0.05
+  done
+  [ -n "$cosmos_port" ] || { echo "run-loop.sh: the COSMOS emulator did not start" >&2; exit 1; }
+  echo "          instruments emulated: COSMOS emulator on 127.0.0.1:$cosmos_port, VDIF on 127.0.0.1:$vdif_port"
+  actuator_args=(--backend cosmos --cosmos-port "$cosmos_port")
+  bridge_args=(--source correlator --vdif-listen "127.0.0.1:$vdif_port")
+  player_args=(--no-elevation)
+fi
+"$bin/mao-homology" "${common[@]}" > "$out/logs/homology.log" 2>&1 &
+pids+=($!)
+"$bin/mao-actuator" "${common[@]}" "${actuator_args[@]}" > "$out/logs/actuator.log" 2>&1 &
+pids+=($!)
+"$bin/mao-controller" "${common[@]}" > "$out/logs/controller.log" 2>&1 &
+pids+=($!)
+"$bin/mao-sensor-bridge" "${common[@]}" "${bridge_args[@]}" > "$out/logs/sensor-bridge.log" 2>&1 &
+pids+=($!)
+if [ "$instruments" = emulated ]; then
+  "$bin/mao-correlator-emulator" --domain "$domain" --profile "$profile" --to "127.0.0.1:$vdif_port" \
+    --integration-ms 5 --snr 30 > "$out/logs/correlator-emulator.log" 2>&1 &
+  pids+=($!)
+fi
 "$bin/mao-record" --domain "$domain" --out "$out" --plot > "$out/logs/record.log" 2>&1 &
 recorder=$!
 "$bin/mao-monitor" --domain "$domain" --interval 5 &
 pids+=($!)
 sleep 2  # discovery
 "$bin/maoctl" status --domain "$domain" --wait 1 || true
-"$bin/mao-scenario-player" "${common[@]}" --scenario "$scenario" > "$out/logs/scenario-player.log" 2>&1
+"$bin/mao-scenario-player" "${common[@]}" --scenario "$scenario" "${player_args[@]}" > "$out/logs/scenario-player.log" 2>&1
 sleep 0.5
 "$bin/maoctl" status --domain "$domain" --wait 1 || true
 kill -INT "$recorder" 2>/dev/null || true

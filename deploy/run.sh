@@ -6,7 +6,10 @@
 #     separate processes on Cyclone DDS (embedded loopback-only configuration),
 #     with the live monitor and the recorder (deploy/run-loop.sh; time-scaled
 #     paper by default, MAO_PROFILE=nobeyama45m-paper MAO_SCENARIO=paper for
-#     the 90 s original).
+#     the 90 s original), and
+#  3. the loop closed through the real instrument interfaces, with emulators
+#     of the correlator (VDIF over UDP) and of COSMOS (TCP) (run-loop.sh with
+#     MAO_INSTRUMENTS=emulated).
 # Extra arguments go to mao-sim.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,4 +20,7 @@ build/bin/mao-sim --out out/paper "$@"
 echo
 echo "== 2. distributed loop (five DDS services, monitor, recorder)"
 MAO_PROFILE="${MAO_PROFILE:-nobeyama45m-paper-fast}" MAO_SCENARIO="${MAO_SCENARIO:-paper-fast}" \
-  exec deploy/run-loop.sh
+  deploy/run-loop.sh
+echo
+echo "== 3. the loop through the instrument interfaces (correlator and COSMOS emulators)"
+MAO_INSTRUMENTS=emulated MAO_OUT="$root/out/instruments" MAO_PROFILE= MAO_SCENARIO= deploy/run-loop.sh
