@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <boost/asio/io_context.hpp>
+#include <atomic>
 #include <boost/asio/steady_timer.hpp>
 #include <cstring>
 #include <thread>
@@ -164,6 +165,63 @@ TEST(DdsLayer, DeadlineMissedAfterTheFirstSampleAndDataEventsArePosted) {
   ASSERT_EQ(writer.write(e), DDS_RETCODE_OK);
   ASSERT_TRUE(run_until(io, [&] { return data_events > 0 && misses > 0; }, 3000ms))
       << "data events " << data_events << ", deadline misses " << misses;
+}
+
+TEST(DdsLayer, DispatcherRunsDataHandlersOnTheDeliveringThreadUnderTheLockOnlyWhileOpen) {
+  // A service's Events: data handlers run at once on the thread that
+  // delivers the sample (never posted to the io_context, which this test
+  // never runs), holding the dispatcher's lock; a sample that arrives before
+  // open() is handled at open(); none after close(). The writer is in this
+  // process, so Cyclone delivers on the writing thread: a thread of its own.
+  testing::use_loopback_dds();
+  boost::asio::io_context io;
+  Dispatcher dispatcher(io);
+  Participant participant(26);
+  Topic topic(participant, mao_msg_Elevation_desc, "test_dispatcher");
+  std::atomic<int> calls{0};
+  std::thread::id handler_thread;
+  ReaderEvents events(dispatcher, {.on_data =
+                                       [&] {
+                                         handler_thread = std::this_thread::get_id();
+                                         ++calls;
+                                       },
+                                   .on_deadline_missed = {},
+                                   .on_incompatible_qos = {},
+                                   .on_matched = {},
+                                   .on_liveliness = {}});
+  Reader<mao_msg_Elevation> reader(participant, topic, make_qos(QosProfile::kCommand).get(), events.listener());
+  Writer<mao_msg_Elevation> writer(participant, topic, make_qos(QosProfile::kCommand).get());
+  mao_msg_Elevation e{};
+  std::strcpy(e.telescope_id, "t");
+  std::thread::id writer_thread;
+  auto write_on_a_thread = [&] {
+    return std::thread([&] {
+      writer_thread = std::this_thread::get_id();
+      EXPECT_EQ(writer.write(e), DDS_RETCODE_OK);
+    });
+  };
+  // Before open: deferred to open(), which runs it on the calling thread.
+  write_on_a_thread().join();
+  EXPECT_EQ(calls, 0);
+  dispatcher.open();
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(handler_thread, std::this_thread::get_id());
+  // Open: at once, on the delivering thread.
+  write_on_a_thread().join();
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(handler_thread, writer_thread);
+  // The handler takes the lock: while this thread holds it, delivery waits.
+  dispatcher.mutex().lock();
+  auto blocked = write_on_a_thread();
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(calls, 2);
+  dispatcher.mutex().unlock();
+  blocked.join();
+  EXPECT_EQ(calls, 3);
+  // Closed: dropped.
+  dispatcher.close();
+  write_on_a_thread().join();
+  EXPECT_EQ(calls, 3);
 }
 
 TEST(DdsLayer, BadConfigurationFileIsNamed) {
