@@ -1,10 +1,12 @@
 // mao-actuator: the subreflector actuator as a DDS service.
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include <boost/asio/io_context.hpp>
 #include <cmath>
 #include <stdexcept>
 
+#include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_actuator/actuator_service.hpp"
 #include "services/mao_actuator/cosmos_backend.hpp"
@@ -60,7 +62,7 @@ int main(int argc, char** argv) {
                            "do not publish COSMOS's elevation (a scenario player publishes it)");
   pe->excludes(npe);
   mao::service::add_shell_options(app, shell_options);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-actuator", std::cout, std::cerr)) return *code;
   return mao::service::run_service_main("mao-actuator", [&] {
     const bool cosmos = b.backend == "cosmos";
     if (!cosmos) {

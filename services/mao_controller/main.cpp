@@ -1,8 +1,10 @@
 // mao-controller: the AWPI controller as a DDS service.
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include <boost/asio/io_context.hpp>
 
+#include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_controller/controller_service.hpp"
 
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");
   mao::service::add_shell_options(app, shell_options);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-controller", std::cout, std::cerr)) return *code;
   return mao::service::run_service_main("mao-controller", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);

@@ -1,8 +1,10 @@
 // mao-homology: the homology model g(gamma) as a DDS service.
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include <boost/asio/io_context.hpp>
 
+#include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_homology/homology_service.hpp"
 
@@ -13,7 +15,7 @@ int main(int argc, char** argv) {
   mao::service::ProfileOptions profile_options;
   mao::service::add_profile_options(app, profile_options);
   mao::service::add_shell_options(app, shell_options);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-homology", std::cout, std::cerr)) return *code;
   return mao::service::run_service_main("mao-homology", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     boost::asio::io_context io;

@@ -1,8 +1,10 @@
 // mao-scenario-player: publishes a scenario's disturbance and elevation on DDS.
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include <boost/asio/io_context.hpp>
 
+#include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_scenario_player/scenario_player_service.hpp"
 
@@ -23,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-elevation", no_elevation,
                "do not publish the scenario's elevation (with COSMOS or its emulator, mao-actuator publishes it)");
   mao::service::add_shell_options(app, shell_options);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-scenario-player", std::cout, std::cerr)) return *code;
   return mao::service::run_service_main("mao-scenario-player", [&] {
     settings.publish_elevation = !no_elevation;
     const auto profile = mao::service::load_service_profile(profile_options);

@@ -6,6 +6,7 @@
 #include <boost/asio/io_context.hpp>
 #include <iostream>
 
+#include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
 
@@ -48,13 +49,7 @@ int main(int argc, char** argv) {
   corr->add_option("--counters-log-interval", settings.counters_log_interval_s, "log the VDIF counters every, s")
       ->capture_default_str();
   mao::service::add_shell_options(app, shell_options);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "mao-sensor-bridge: " << e.what() << "\n";
-    return 2;
-  }
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-sensor-bridge", std::cout, std::cerr)) return *code;
   settings.source =
       source == "correlator" ? mao::services::EplSourceKind::kCorrelator : mao::services::EplSourceKind::kSimulated;
   return mao::service::run_service_main("mao-sensor-bridge", [&] {

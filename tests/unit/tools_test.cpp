@@ -158,3 +158,24 @@ TEST(MaoAnalyze, ReportsTheGroupsPeriodAndWritesTheSensitivity) {
 
 }  // namespace
 }  // namespace mao::tools
+
+namespace mao::tools {
+namespace {
+
+TEST(ServiceOptions, AnUnknownKeyInTheConfigFileIsNamedAndNothingStarts) {
+  // Parsing fails before any DDS participant exists, so no DDS traffic.
+  const fs::path dir = fresh_dir("service-config");
+  std::ofstream(dir / "controller.toml") << "homology-max-age = 2.0\nhomology_maximum = 3\n";
+  auto r = run_tool("mao-controller", "--config '" + (dir / "controller.toml").string() + "'", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("mao-controller: --config: unknown key 'homology_maximum'"), std::string::npos) << r.output;
+  r = run_tool("mao-controller", "--no-such-option", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("mao-controller: The following argument was not expected: --no-such-option"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mao::tools

@@ -8,6 +8,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <iostream>
 
+#include "cli/parse.hpp"
 #include "cli/number_check.hpp"
 #include "emulator.hpp"
 
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--delay-ms", o.delay_ms, "answer every request this late, ms")->capture_default_str()->check(mao::cli::number_above(0.0, true));
   app.add_option("--garbage-every", o.garbage_every, "answer every N-th request with garbage; 0: off")->capture_default_str();
   app.add_option("--lifetime", lifetime_s, "exit after this many seconds; 0: run until SIGINT/SIGTERM")->capture_default_str()->check(mao::cli::number_above(0.0, true));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-cosmos-emulator", std::cout, std::cerr)) return *code;
   try {
     boost::asio::io_context io;
     mao::cosmos_emulator::Emulator emulator(io, o);

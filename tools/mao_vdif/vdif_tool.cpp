@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cli/number_check.hpp"
+#include "cli/parse.hpp"
 #include "correlator/record_file.hpp"
 #include "correlator/synthesizer.hpp"
 #include "correlator/utc_time.hpp"
@@ -362,16 +363,7 @@ int run_mao_vdif(int argc, const char* const* argv, std::ostream& out, std::ostr
   emu->add_option("--feed-origin-ns", em.feed_origin_ns, "UTC ns where the pattern's first step begins")->capture_default_str();
   emu->add_flag("--allow-remote", em.allow_remote, "allow a non-loopback destination");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {
-      out << app.help();
-      return 0;
-    }
-    err << "mao-vdif: " << e.what() << "\n";
-    return 2;
-  }
+  if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-vdif", out, err)) return *code;
   try {
     if (*rec) return record(listen, group, iface, out_path, record_duration, out);
     if (*rep) return replay(replay_path, replay_to, speed, replay_remote, out);
