@@ -2,6 +2,7 @@
 
 #include <boost/asio/ip/address.hpp>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -173,6 +174,11 @@ CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const Corr
       stale_after_ns_(std::max<std::int64_t>(2 * config.estimator.period_ns, 200'000'000)),
       names_(profile.radiator_names),
       last_status_(profile.radiator_names.size(), correlator::EplStatus::kTooFewSpectra),
+      homology_(profile.homology),
+      reference_ns_(profile.radiator_names.size(), 0),
+      el_cal_rad_(Eigen::VectorXd::Constant(profile.radiator_count(), std::numeric_limits<double>::quiet_NaN())),
+      g_cal_(Eigen::VectorXd::Zero(profile.radiator_count())),
+      g_work_(Eigen::VectorXd::Zero(profile.radiator_count())),
       pipeline_(io, config.receiver, config.estimator,
                 [this](const correlator::EplPeriod& p) { on_period(p); }) {
   const auto m = static_cast<Eigen::Index>(names_.size());
@@ -188,11 +194,27 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
   for (std::size_t i = 0; i < period.feeds.size() && i < names_.size(); ++i) {
     const auto& f = period.feeds[i];
     const auto k = static_cast<Eigen::Index>(i);
-    reading_.epl(k) = f.epl_m / metres_per_unit_;
-    reading_.valid(k) = f.valid;
+    bool have_cal_elevation = true;
+    if (elevation_rad_ && homology_) {
+      if (f.reference_ns != reference_ns_[i]) {  // a new calibration reference: its elevation is now
+        reference_ns_[i] = f.reference_ns;
+        el_cal_rad_(k) = std::numeric_limits<double>::quiet_NaN();
+      }
+      if (f.reference_ns != 0 && std::isnan(el_cal_rad_(k))) {
+        if (const auto el = elevation_rad_()) {
+          el_cal_rad_(k) = *el;
+          homology_->evaluate(*el, g_work_);
+          g_cal_(k) = g_work_(k);
+        }
+      }
+      have_cal_elevation = f.reference_ns == 0 || !std::isnan(el_cal_rad_(k));
+      if (!have_cal_elevation) ++no_cal_elevation_;
+    }
+    reading_.epl(k) = f.epl_m / metres_per_unit_ + g_cal_(k);
+    reading_.valid(k) = f.valid && have_cal_elevation;
     reading_.quality(k) = f.residual_m / metres_per_unit_;
     last_status_[i] = f.status;
-    if (!f.valid) ++invalid_;
+    if (!reading_.valid(k)) ++invalid_;
   }
   const std::int64_t now_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();

@@ -100,6 +100,21 @@ class CorrelatorEplSource {
   CorrelatorEplSource(boost::asio::io_context& io, const CorrelatorSourceConfig& config,
                       const control::TelescopeProfile& profile, Sink sink, std::recursive_mutex* lock = nullptr);
 
+  // The correlator's EPL is relative to its bandpass calibration (FACTS:
+  // q = EPL - EPL_cal - G(el) + G(el_cal)). So that the controller, which
+  // subtracts G(el), sees what the simulated source gives, each feed's
+  // reading is EPL_rel + G(el_cal), with el_cal the elevation when that
+  // feed's calibration reference was taken (from `elevation`, the newest
+  // mao_elevation; nullopt = none heard yet). A feed whose calibration
+  // elevation is not known yet is invalid; it takes the first elevation heard
+  // afterwards. Without an elevation
+  // function no term is added (tests of the estimation path).
+  void set_elevation_source(std::function<std::optional<double>()> elevation_rad) {
+    elevation_rad_ = std::move(elevation_rad);
+  }
+  // The elevation (rad) each feed's calibration reference was taken at; NaN: not known yet.
+  const Eigen::VectorXd& calibration_elevation_rad() const noexcept { return el_cal_rad_; }
+
   void start() { pipeline_.start(); }
   void stop() { pipeline_.stop(); }
   const char* kind() const noexcept { return "correlator"; }
@@ -134,6 +149,13 @@ class CorrelatorEplSource {
   std::uint64_t spectra_seen_ = 0;
   std::chrono::steady_clock::time_point last_spectrum_{};
   std::vector<correlator::EplStatus> last_status_;
+  std::shared_ptr<const control::HomologyModel> homology_;
+  std::function<std::optional<double>()> elevation_rad_;
+  std::vector<std::int64_t> reference_ns_;  // per feed: the calibration reference el_cal belongs to
+  Eigen::VectorXd el_cal_rad_;              // per feed, NaN: not known
+  Eigen::VectorXd g_cal_;                   // per feed G(el_cal), profile unit
+  Eigen::VectorXd g_work_;
+  std::uint64_t no_cal_elevation_ = 0;      // feed-periods invalid for want of it
   correlator_net::CorrelatorEplPipeline pipeline_;
 };
 

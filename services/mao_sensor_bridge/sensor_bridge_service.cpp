@@ -80,6 +80,10 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
             publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
           },
           &shell.dispatcher().mutex());
+      correlator_->set_elevation_source([this]() -> std::optional<double> {
+        if (!world_.have_elevation) return std::nullopt;
+        return world_.elevation_rad;
+      });
     } catch (const std::exception& e) {
       throw std::invalid_argument("--vdif-listen " + settings_.correlator.vdif_listen +
                                   (settings_.correlator.vdif_group.empty() ? "" : " --vdif-group " + settings_.correlator.vdif_group) +

@@ -12,6 +12,10 @@
 #include <cstring>
 #include <vector>
 
+#include <cmath>
+#include <functional>
+#include <optional>
+
 #include "config/loader.hpp"
 #include "correlator/synthesizer.hpp"
 #include "correlator/utc_time.hpp"
@@ -307,6 +311,79 @@ TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
   EXPECT_EQ(h.sut.counters().periods, 2U);
   EXPECT_EQ(h.sut.counters().stale_periods, 2U);
   EXPECT_NE(h.sut.counters_text().find("stale=2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mao::services
+
+namespace mao::services {
+namespace {
+
+// Sends `periods` periods of the 2024 profile's feeds at EPL 0 (10 ms
+// integrations, 0.5 s periods, pattern c t r b l) plus one spectrum to close
+// the last; `before_each_period(k)` runs before period k's first spectrum.
+void send_zero_epl_periods(SourceHarness& h, const control::TelescopeProfile& profile, int periods,
+                           const std::function<void(int)>& before_each_period) {
+  corr::SynthesizerConfig sc;
+  sc.feed_names = profile.radiator_names;
+  sc.pattern = "c t r b l";
+  sc.integration_ms = 10;
+  sc.snr = 100.0;
+  corr::Synthesizer synth(sc);
+  const std::int64_t T = 500'000'000, dt = 10'000'000;
+  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  const std::vector<double> epl(5, 0.0);
+  for (std::int64_t t = t0; t <= t0 + periods * T; t += dt) {
+    if ((t - t0) % T == 0) before_each_period(static_cast<int>((t - t0) / T));
+    ASSERT_TRUE(synth.spectrum_frames(t, epl, frames.data()));
+    h.send_frames(frames, all_blocks());
+  }
+}
+
+TEST(CorrelatorSource, ReadingsAddTheHomologyAtTheCalibrationElevation) {
+  // The correlator measures EPL relative to its calibration; the bridge adds
+  // G(el_cal) so the controller's q = y - G(el) is EPL - EPL_cal - G(el) +
+  // G(el_cal) (FACTS). EPL 0 throughout, calibration at 30 deg, later the
+  // telescope at 50 deg: every reading is G(30 deg) of the 2024 feed model,
+  // G_i = A_i sin(30 - B_i) + C_i from the FACTS table (Python):
+  // c -18.874606, t -29.492356, r -11.188073, b 8.218299, l -10.820782 mm.
+  const auto profile = config::load_profile("nobeyama45m-2024");
+  auto settings = loopback_settings();
+  SourceHarness h(settings, profile);
+  double elevation_deg = 30.0;
+  h.sut.set_elevation_source([&]() -> std::optional<double> { return elevation_deg * M_PI / 180.0; });
+  // A period's reading comes out with the next period's first spectrum, so
+  // the elevation turns to 50 deg as period 2's reading is made.
+  send_zero_epl_periods(h, profile, 3, [&](int k) { elevation_deg = k >= 3 ? 50.0 : 30.0; });
+  ASSERT_EQ(h.readings.size(), 3U) << h.sut.counters_text();
+  const double expected[5] = {-18.874606, -29.492356, -11.188073, 8.218299, -10.820782};
+  for (std::size_t k = 1; k < 3; ++k) {  // period 0 is the calibration
+    ASSERT_TRUE(h.readings[k].valid.all()) << "period " << k;
+    for (Eigen::Index i = 0; i < 5; ++i) {
+      // 5 um: the EPL fit's noise at snr 100 (< 1 um) and the 1e-6 mm rounding of the hand values.
+      EXPECT_NEAR(h.readings[k].epl(i), expected[i], 0.005) << "radiator " << profile.radiator_names[static_cast<std::size_t>(i)];
+    }
+  }
+  EXPECT_NEAR(h.sut.calibration_elevation_rad()(0), 30.0 * M_PI / 180.0, 1e-12);
+}
+
+TEST(CorrelatorSource, AFeedIsInvalidUntilItsCalibrationElevationIsKnown) {
+  // No elevation heard while period 1's reading is made: invalid; then
+  // 50 deg arrives and is taken as the calibration elevation:
+  // G(50 deg) = c -0.500226, t -0.196565, r -0.044625, b 0.010599, l -0.057338 mm.
+  const auto profile = config::load_profile("nobeyama45m-2024");
+  SourceHarness h(loopback_settings(), profile);
+  std::optional<double> elevation;
+  h.sut.set_elevation_source([&] { return elevation; });
+  send_zero_epl_periods(h, profile, 3, [&](int k) {  // readings come out with the next period's first spectrum
+    if (k == 3) elevation = 50.0 * M_PI / 180.0;
+  });
+  ASSERT_EQ(h.readings.size(), 3U) << h.sut.counters_text();
+  EXPECT_FALSE(h.readings[1].valid.any()) << "calibrated, but at an unknown elevation";
+  ASSERT_TRUE(h.readings[2].valid.all());
+  const double expected[5] = {-0.500226, -0.196565, -0.044625, 0.010599, -0.057338};
+  for (Eigen::Index i = 0; i < 5; ++i) EXPECT_NEAR(h.readings[2].epl(i), expected[i], 0.005);
 }
 
 }  // namespace
