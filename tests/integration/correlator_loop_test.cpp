@@ -329,7 +329,8 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
   EXPECT_LT(mean_over(run, 11.0, 11.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w2";
   EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::u) - v2(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol);
   // 20 w1: the controller holds u_1 at -u_bar = -4 mm (exactly, its own
-  // saturation), v_1 at u_bar / k_i; COSMOS confirmed Z = -4.0000 mm.
+  // saturation), v_1 at u_bar / k_i; COSMOS confirmed Z within 0.05 mm of
+  // -4 mm (it makes no step below 0.05 mm, so it may stop short of -4).
   for (const auto& p : run) {
     if (p.t > 15.0 && p.t < 17.95) {
       EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "t = " << p.t;
@@ -338,11 +339,15 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
   EXPECT_NEAR(mean_over(run, 17.0, 17.95, &Point::v)(0), 4.0 / 1.57, tol);
   const auto offset = scenario_offset_ns(bus.disturbances);
   bool z_at_limit = false;
+  double last_z_mm = NAN;
   for (const auto& st : bus.states) {
     const double t = (static_cast<double>(st.source_time_ns) - offset) * 1e-9;
-    if (t > 17.0 && t < 17.95) z_at_limit = std::abs(st.target_m[0] * kMm + 4.0) < 1e-4;
+    if (t > 17.0 && t < 17.95) {
+      last_z_mm = st.target_m[0] * kMm;
+      z_at_limit = std::abs(last_z_mm + 4.0) <= 0.05 + 1e-9;
+    }
   }
-  EXPECT_TRUE(z_at_limit) << "COSMOS's confirmed Z at the end of 20 w1 should be -4 mm";
+  EXPECT_TRUE(z_at_limit) << "COSMOS's confirmed Z at the end of 20 w1: " << last_z_mm << " mm, wanted -4 +- 0.05 mm";
 
   // COSMOS saw pushsub commands, each within its limits.
   int pushsub = 0;
