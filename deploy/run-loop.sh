@@ -62,7 +62,10 @@ if [ "$instruments" = emulated ]; then
   echo "          instruments emulated: COSMOS emulator on 127.0.0.1:$cosmos_port, VDIF on 127.0.0.1:$vdif_port"
   actuator_args=(--backend cosmos --cosmos-port "$cosmos_port")
   bridge_args=(--source correlator --vdif-listen "127.0.0.1:$vdif_port")
-  player_args=(--no-elevation)
+  # The emulator sends only once it hears the player, and the bridge's first
+  # period of spectra is the EPL zero: the lead-in holds w(0) = 0 for 3 s so
+  # that this calibration is taken before the scenario moves anything.
+  player_args=(--no-elevation --lead-in 3)
 fi
 "$bin/mao-homology" "${common[@]}" > "$out/logs/homology.log" 2>&1 &
 pids+=($!)

@@ -1,5 +1,7 @@
 #include "correlator/utc_time.hpp"
 
+#include <cstdio>
+
 namespace mao::correlator {
 
 // Count days in a calendar whose year starts on 1 March, so the leap day is
@@ -109,6 +111,18 @@ std::optional<std::int64_t> parse_utc_ns(std::string_view text) noexcept {
   if (month == 2 && day == 29 && !leap) return std::nullopt;
   const std::int64_t days = days_from_civil(year, static_cast<int>(month), static_cast<int>(day));
   return days * kNsPerDay + ((hour * 60 + minute) * 60 + second) * kNsPerSecond + fraction_ns;
+}
+
+std::string format_utc_ms(std::int64_t t_ns) {
+  const std::int64_t ms = floor_div(t_ns, 1'000'000);
+  const std::int64_t days = floor_div(ms, 86'400'000);
+  const std::int64_t in_day = ms - days * 86'400'000;
+  const CivilDate d = civil_from_days(days);
+  char text[40];
+  std::snprintf(text, sizeof text, "%04lld-%02d-%02dT%02lld:%02lld:%02lld.%03lldZ", static_cast<long long>(d.year), d.month,
+                d.day, static_cast<long long>(in_day / 3'600'000), static_cast<long long>(in_day / 60'000 % 60),
+                static_cast<long long>(in_day / 1000 % 60), static_cast<long long>(in_day % 1000));
+  return text;
 }
 
 }  // namespace mao::correlator

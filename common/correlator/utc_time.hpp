@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace mao::correlator {
@@ -46,5 +47,9 @@ constexpr std::int64_t floor_mod(std::int64_t a, std::int64_t b) noexcept { retu
 // no zone other than Z/UTC; fractions to 1 ns). nullopt if it is neither or a
 // field is out of range.
 std::optional<std::int64_t> parse_utc_ns(std::string_view text) noexcept;
+
+// t as ISO 8601 UTC to the millisecond, "2026-12-13T11:12:00.250Z" (what
+// parse_utc_ns reads back, to the millisecond).
+std::string format_utc_ms(std::int64_t t_ns);
 
 }  // namespace mao::correlator

@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   app.add_option("--rate", settings.rate_hz, "publication rate, Hz")->capture_default_str();
   app.add_option("--speed", settings.speed, "scenario seconds per wall-clock second")->capture_default_str();
   app.add_option("--start-delay", settings.start_delay_s, "wait before the scenario's t = 0, s")->capture_default_str();
+  app.add_option("--lead-in", settings.lead_in_s,
+                 "publish the scenario's t = 0 state (w, elevation) this long before its clock starts, s; "
+                 "e.g. so the correlator's calibration, the EPL zero, is taken at that state")
+      ->capture_default_str();
   app.add_flag("--loop", settings.loop, "start again at the end instead of exiting");
   bool no_elevation = false;
   app.add_flag("--no-elevation", no_elevation,

@@ -1,5 +1,6 @@
 #include "services/mao_scenario_player/scenario_player_service.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "config/loader.hpp"
@@ -18,6 +19,9 @@ ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
   service::require_positive(s.speed, "--speed");
   if (!std::isfinite(s.start_delay_s) || s.start_delay_s < 0.0) {
     throw std::invalid_argument("--start-delay " + std::to_string(s.start_delay_s) + ": must be >= 0");
+  }
+  if (!std::isfinite(s.lead_in_s) || s.lead_in_s < 0.0) {
+    throw std::invalid_argument("--lead-in " + std::to_string(s.lead_in_s) + ": must be >= 0");
   }
   return s;
 }
@@ -42,10 +46,13 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
   } else {
     shell_.log().info("elevation not published (--no-elevation): another source, e.g. COSMOS, publishes it");
   }
-  shell_.log().info("scenario {} ({} s), {} Hz, speed x{}, start in {} s{}", scenario_.name(), scenario_.duration_s(),
-                    settings_.rate_hz, settings_.speed, settings_.start_delay_s, settings_.loop ? ", looping" : "");
-  start_ = std::chrono::steady_clock::now() + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.start_delay_s));
-  next_ = start_;
+  shell_.log().info("scenario {} ({} s), {} Hz, speed x{}, start in {} s, lead-in {} s{}", scenario_.name(),
+                    scenario_.duration_s(), settings_.rate_hz, settings_.speed, settings_.start_delay_s,
+                    settings_.lead_in_s, settings_.loop ? ", looping" : "");
+  // The first tick after the start delay; the clock's t = 0 after the lead-in
+  // (t is held at 0 until then).
+  next_ = std::chrono::steady_clock::now() + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.start_delay_s));
+  start_ = next_ + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.lead_in_s));
   shell_.set_detail([this] {
     const double t = settings_.speed * std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     return "scenario=" + scenario_.name() + " t=" + std::to_string(std::max(0.0, t));
@@ -58,7 +65,7 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
 
 void ScenarioPlayerService::tick() {
   const auto now = std::chrono::steady_clock::now();
-  double t = settings_.speed * std::chrono::duration<double>(now - start_).count();
+  double t = std::max(0.0, settings_.speed * std::chrono::duration<double>(now - start_).count());
   if (t > scenario_.duration_s()) {
     if (settings_.loop) {
       start_ = now;

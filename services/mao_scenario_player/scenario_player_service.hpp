@@ -19,7 +19,8 @@ namespace mao::services {
 struct ScenarioPlayerSettings {
   double rate_hz = 100.0;
   double speed = 1.0;          // scenario seconds per wall-clock second
-  double start_delay_s = 0.0;  // wait before t = 0 (discovery)
+  double start_delay_s = 0.0;  // wait before t = 0 (discovery), publishing nothing
+  double lead_in_s = 0.0;      // then publish the state at t = 0 this long before the clock runs
   bool loop = false;           // start again at the end, else stop the process
   bool publish_elevation = true;  // false: the elevation comes from elsewhere (COSMOS via mao-actuator)
 };

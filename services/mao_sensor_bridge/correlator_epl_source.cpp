@@ -191,15 +191,21 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
   std::unique_lock<std::recursive_mutex> guard;
   if (lock_) guard = std::unique_lock<std::recursive_mutex>(*lock_);
   ++periods_;
+  std::vector<std::string> new_reference;
+  std::int64_t new_reference_ns = 0;
   for (std::size_t i = 0; i < period.feeds.size() && i < names_.size(); ++i) {
     const auto& f = period.feeds[i];
     const auto k = static_cast<Eigen::Index>(i);
+    if (f.reference_ns != reference_ns_[i]) {  // a new calibration reference: its elevation is now
+      reference_ns_[i] = f.reference_ns;
+      el_cal_rad_(k) = std::numeric_limits<double>::quiet_NaN();
+      if (f.reference_ns != 0) {
+        new_reference.push_back(names_[i]);
+        new_reference_ns = f.reference_ns;
+      }
+    }
     bool have_cal_elevation = true;
     if (elevation_rad_ && homology_) {
-      if (f.reference_ns != reference_ns_[i]) {  // a new calibration reference: its elevation is now
-        reference_ns_[i] = f.reference_ns;
-        el_cal_rad_(k) = std::numeric_limits<double>::quiet_NaN();
-      }
       if (f.reference_ns != 0 && std::isnan(el_cal_rad_(k))) {
         if (const auto el = elevation_rad_()) {
           el_cal_rad_(k) = *el;
@@ -216,6 +222,7 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
     last_status_[i] = f.status;
     if (!reading_.valid(k)) ++invalid_;
   }
+  if (!new_reference.empty() && reference_observer_) reference_observer_(new_reference, new_reference_ns);
   const std::int64_t now_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   const std::int64_t age = now_ns - period.end_ns;

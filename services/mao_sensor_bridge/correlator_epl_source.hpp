@@ -112,6 +112,13 @@ class CorrelatorEplSource {
   void set_elevation_source(std::function<std::optional<double>()> elevation_rad) {
     elevation_rad_ = std::move(elevation_rad);
   }
+  // Called (under the lock) when feeds take a new calibration reference - at
+  // the first period each feed sees, and on a retake without chaining - with
+  // those feeds' names and the reference instant (UTC ns). The EPLs are
+  // relative to the surface and subreflector at that instant, so the service
+  // logs it for the operator.
+  using ReferenceObserver = std::function<void(const std::vector<std::string>& feeds, std::int64_t reference_ns)>;
+  void set_reference_observer(ReferenceObserver observer) { reference_observer_ = std::move(observer); }
   // The elevation (rad) each feed's calibration reference was taken at; NaN: not known yet.
   const Eigen::VectorXd& calibration_elevation_rad() const noexcept { return el_cal_rad_; }
 
@@ -151,6 +158,7 @@ class CorrelatorEplSource {
   std::vector<correlator::EplStatus> last_status_;
   std::shared_ptr<const control::HomologyModel> homology_;
   std::function<std::optional<double>()> elevation_rad_;
+  ReferenceObserver reference_observer_;
   std::vector<std::int64_t> reference_ns_;  // per feed: the calibration reference el_cal belongs to
   Eigen::VectorXd el_cal_rad_;              // per feed, NaN: not known
   Eigen::VectorXd g_cal_;                   // per feed G(el_cal), profile unit

@@ -5,6 +5,7 @@
 
 #include "config/loader.hpp"
 #include "control/homology.hpp"
+#include "correlator/utc_time.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -80,6 +81,13 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
             publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
           },
           &shell.dispatcher().mutex());
+      correlator_->set_reference_observer([this](const std::vector<std::string>& feeds, std::int64_t reference_ns) {
+        std::string names;
+        for (const auto& f : feeds) names += (names.empty() ? "" : ",") + f;
+        shell_.log().info("EPL reference (bandpass calibration) of feeds {} taken at {}: their EPLs are relative to "
+                          "the surface and subreflector then",
+                          names, correlator::format_utc_ms(reference_ns));
+      });
       correlator_->set_elevation_source([this]() -> std::optional<double> {
         if (!world_.have_elevation) return std::nullopt;
         return world_.elevation_rad;

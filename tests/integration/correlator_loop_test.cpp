@@ -27,6 +27,7 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "loop_helpers.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
@@ -40,12 +41,6 @@ constexpr const char* kProfile = "nobeyama45m-paper-mm";
 constexpr const char* kScenario = "paper-correlator";
 constexpr double kPeriod = 0.1;   // s
 constexpr double kMm = 1e3;       // telemetry is in metres; the profile in mm
-
-fs::path log_dir(const std::string& test) {
-  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / test;
-  fs::create_directories(dir);
-  return dir;
-}
 
 // A UDP port on 127.0.0.1 that was free a moment ago.
 int free_udp_port() {
@@ -67,11 +62,6 @@ int free_udp_port() {
 std::vector<std::string> common_args(int domain) {
   return {"--domain", std::to_string(domain), "--profile", kProfile, "--sample-interval", std::to_string(kPeriod),
           "--enable", "--heartbeat", "0.2"};
-}
-
-std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
 }
 
 struct Loop {
@@ -114,58 +104,27 @@ Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs, int co
       20.0);
   EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
   l.emulator = start_emulator(domain, port, logs / "emulator.log");
-  auto player_args = plus(args, {"--scenario", kScenario});
+  // The bridge's first period of spectra becomes each feed's bandpass
+  // calibration, the zero of its EPL, and the emulator sends only once it
+  // hears the world from the player. The player's lead-in holds the
+  // scenario's t = 0 state (w = 0) for 4 s so that the calibration is taken
+  // there even when everything starts slowly (ThreadSanitizer); a calibration
+  // inside the first segment would shift every later one by 10 w1.
+  // calibration_before_first_step() checks it.
+  auto player_args = plus(args, {"--scenario", kScenario, "--lead-in", "4"});
   if (cosmos_port > 0) player_args.push_back("--no-elevation");
   l.player = std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "scenario-player.log", 90);
   return l;
 }
 
-double scenario_offset_ns(const std::vector<mao_msg_Disturbance>& d) {
-  std::vector<double> offsets;
-  for (const auto& s : d) {
-    if (s.scenario_time_s > 0.0) offsets.push_back(static_cast<double>(s.source_time_ns) - s.scenario_time_s * 1e9);
-  }
-  if (offsets.empty()) return 0.0;
-  std::nth_element(offsets.begin(), offsets.begin() + static_cast<long>(offsets.size() / 2), offsets.end());
-  return offsets[offsets.size() / 2];
-}
-
-struct Point {
-  double t;
-  Eigen::VectorXd q, xi, v, u;  // mm, mm/s
-};
-
-std::vector<Point> trajectory(const std::vector<mao_msg_ControllerTelemetry>& telemetry, double offset_ns) {
-  std::vector<Point> out;
-  for (const auto& s : telemetry) {
-    if (s.mode != mao_msg_MODE_CLOSED_LOOP) continue;
-    Point p;
-    p.t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
-    p.q = Eigen::Map<const Eigen::VectorXd>(s.q_hat_m, s.radiator_count) * kMm;
-    p.xi = Eigen::Map<const Eigen::VectorXd>(s.xi_hat_m, s.axis_count) * kMm;
-    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_s, s.axis_count) * kMm;
-    p.u = Eigen::Map<const Eigen::VectorXd>(s.u_m, s.axis_count) * kMm;
-    out.push_back(p);
-  }
-  return out;
-}
-
-Eigen::VectorXd mean_over(const std::vector<Point>& run, double a, double b, Eigen::VectorXd Point::*field) {
-  Eigen::VectorXd sum;
-  int n = 0;
-  for (const auto& p : run) {
-    if (p.t < a || p.t > b) continue;
-    sum = n == 0 ? Eigen::VectorXd(p.*field) : Eigen::VectorXd(sum + p.*field);
-    ++n;
-  }
-  EXPECT_GE(n, 5) << "too few closed-loop samples in [" << a << ", " << b << "]";
-  return n > 0 ? Eigen::VectorXd(sum / n) : Eigen::VectorXd::Constant(2, NAN);
-}
-
-Eigen::VectorXd v2(double a, double b) {
-  Eigen::VectorXd v(2);
-  v << a, b;
-  return v;
+// The bridge's first published EPL period ends no earlier than its
+// calibration period (the first it saw): before w's first step at 1 s, the
+// EPL zero is the state at w = 0, as the batch simulator's is.
+void expect_calibrated_before_first_step(const TestBus& bus, double offset_ns, const fs::path& logs) {
+  ASSERT_FALSE(bus.epls.empty()) << "no EPL sample; logs in " << logs;
+  const double t = (static_cast<double>(bus.epls.front().source_time_ns) - offset_ns) * 1e-9;
+  EXPECT_LT(t, 1.0) << "the bridge's calibration period ended at scenario t >= " << t
+                    << " s, after w's first step at 1 s; logs in " << logs;
 }
 
 TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
@@ -178,7 +137,9 @@ TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
   // The scenario lasts 20 s; the player exits at its end.
   ASSERT_TRUE(bus.poll_until([&] { return !loop.player->running(); }, 45.0)) << "logs in " << logs;
   bus.poll_for(0.3);
-  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  expect_calibrated_before_first_step(bus, offset_ns, logs);
+  const auto run = trajectory(bus.telemetry, offset_ns, kMm);
   // One sample per 0.1 s for ~20 s, less the start (calibration, discovery).
   ASSERT_GT(run.size(), 150U) << "closed-loop telemetry samples; logs in " << logs;
   std::size_t correlator_samples = 0;
@@ -318,7 +279,9 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
   auto loop = start_loop(bus, domain, port, logs, cosmos_port);
   ASSERT_TRUE(bus.poll_until([&] { return !loop.player->running(); }, 45.0)) << "logs in " << logs;
   bus.poll_for(0.3);
-  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  expect_calibrated_before_first_step(bus, offset_ns, logs);
+  const auto run = trajectory(bus.telemetry, offset_ns, kMm);
   ASSERT_GT(run.size(), 150U) << "closed-loop telemetry samples; logs in " << logs;
 
   // COSMOS's own limits apply on top of the profile's (which has none):
@@ -340,11 +303,10 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
     }
   }
   EXPECT_NEAR(mean_over(run, 17.0, 17.95, &Point::v)(0), 4.0 / 1.57, tol);
-  const auto offset = scenario_offset_ns(bus.disturbances);
   bool z_at_limit = false;
   double last_z_mm = NAN;
   for (const auto& st : bus.states) {
-    const double t = (static_cast<double>(st.source_time_ns) - offset) * 1e-9;
+    const double t = (static_cast<double>(st.source_time_ns) - offset_ns) * 1e-9;
     if (t > 17.0 && t < 17.95) {
       last_z_mm = st.target_m[0] * kMm;
       z_at_limit = std::abs(last_z_mm + 4.0) <= 0.05 + 1e-9;

@@ -18,6 +18,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 #include "../unit/test_profiles.hpp"
+#include "loop_helpers.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
@@ -27,20 +28,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path log_dir(const std::string& test) {
-  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / test;
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::vector<std::string> common_args(int domain, const std::string& profile, double interval) {
   return {"--domain", std::to_string(domain), "--profile", profile, "--sample-interval", std::to_string(interval),
           "--enable", "--heartbeat", "0.2"};
-}
-
-std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
 }
 
 struct Loop {
@@ -67,57 +57,6 @@ Loop start_loop(TestBus& bus, int domain, const std::string& profile, double int
       20.0);
   EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
   return l;
-}
-
-// Scenario time of a source timestamp, from the player's own samples
-// (scenario_time_s against source_time_ns; speed 1).
-double scenario_offset_ns(const std::vector<mao_msg_Disturbance>& d) {
-  std::vector<double> offsets;
-  for (const auto& s : d) {
-    if (s.scenario_time_s > 0.0) offsets.push_back(static_cast<double>(s.source_time_ns) - s.scenario_time_s * 1e9);
-  }
-  if (offsets.empty()) return 0.0;
-  std::nth_element(offsets.begin(), offsets.begin() + static_cast<long>(offsets.size() / 2), offsets.end());
-  return offsets[offsets.size() / 2];
-}
-
-struct Point {
-  double t;
-  Eigen::VectorXd q, xi, v, u;
-};
-
-std::vector<Point> trajectory(const std::vector<mao_msg_ControllerTelemetry>& telemetry, double offset_ns) {
-  std::vector<Point> out;
-  for (const auto& s : telemetry) {
-    if (s.mode != mao_msg_MODE_CLOSED_LOOP) continue;
-    Point p;
-    p.t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
-    p.q = Eigen::Map<const Eigen::VectorXd>(s.q_hat_m, s.radiator_count);
-    p.xi = Eigen::Map<const Eigen::VectorXd>(s.xi_hat_m, s.axis_count);
-    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_s, s.axis_count);
-    p.u = Eigen::Map<const Eigen::VectorXd>(s.u_m, s.axis_count);
-    out.push_back(p);
-  }
-  return out;
-}
-
-// Mean of a quantity over the samples with t in [a, b].
-Eigen::VectorXd mean_over(const std::vector<Point>& run, double a, double b, Eigen::VectorXd Point::*field) {
-  Eigen::VectorXd sum;
-  int n = 0;
-  for (const auto& p : run) {
-    if (p.t < a || p.t > b) continue;
-    sum = n == 0 ? Eigen::VectorXd(p.*field) : Eigen::VectorXd(sum + p.*field);
-    ++n;
-  }
-  EXPECT_GT(n, 5) << "too few samples in [" << a << ", " << b << "]";
-  return n > 0 ? Eigen::VectorXd(sum / n) : Eigen::VectorXd();
-}
-
-Eigen::VectorXd v2(double a, double b) {
-  Eigen::VectorXd v(2);
-  v << a, b;
-  return v;
 }
 
 TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) {
@@ -425,6 +364,52 @@ TEST(DistributedLoop, ScheduledEplOffsetsApplyFromTheirTimes) {
   EXPECT_GT(before, 10);
   EXPECT_GT(during, 50);
   EXPECT_GT(after, 10);
+}
+
+TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {
+  // w = 2 w1 mm on [0, 0.5) s, 0 after; 1 s long. With --lead-in 1 the
+  // player first publishes w(0) at scenario time 0 for 1 s, then plays the
+  // scenario on its clock and exits at its end.
+  use_loopback_dds();
+  const int domain = 16;
+  const auto logs = log_dir("lead-in");
+  const auto file = logs / "lead-in.toml";
+  {
+    std::ofstream out(file);
+    out << "name = \"lead-in\"\nlength_unit = \"mm\"\nduration_s = 1.0\nradiator_count = 5\n"
+           "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
+           "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.0\nend_s = 0.5\ndirection = \"w1\"\namplitude = 2.0\n"
+           "[elevation]\nconstant_deg = 30.0\n";
+  }
+  TestBus bus(domain);
+  ServiceProcess player("mao-scenario-player",
+                        plus(common_args(domain, "nobeyama45m-paper-mm", 0.01),
+                             {"--scenario", file.string(), "--rate", "50", "--lead-in", "1"}),
+                        logs / "scenario-player.log");
+  ASSERT_TRUE(bus.poll_until([&] { return !player.running(); }, 20.0)) << "logs in " << logs;
+  bus.poll_for(0.2);
+  ASSERT_FALSE(bus.disturbances.empty()) << "logs in " << logs;
+  const double w1[5] = {0.435, 0.302, 0.302, 0.376, 0.698};
+  const std::int64_t first_ns = bus.disturbances.front().source_time_ns;
+  std::int64_t clock_start_ns = 0;  // source time of the first sample past t = 0
+  int held = 0, on = 0, off = 0;
+  double last_t = 0.0;
+  for (const auto& d : bus.disturbances) {
+    ASSERT_GE(d.scenario_time_s, last_t) << "scenario time runs forward";
+    last_t = d.scenario_time_s;
+    if (d.scenario_time_s > 0.0 && clock_start_ns == 0) clock_start_ns = d.source_time_ns;
+    const double amplitude_m = d.scenario_time_s < 0.5 ? 2e-3 : 0.0;  // mm -> m
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(d.w_m[i], amplitude_m * w1[i], 1e-15) << "t = " << d.scenario_time_s;
+    (d.scenario_time_s == 0.0 ? held : d.scenario_time_s < 0.5 ? on : off) += 1;
+  }
+  EXPECT_EQ(last_t, 1.0) << "the last sample is at the scenario's end";
+  // 1 s at 50 Hz: ~50 samples held at t = 0, ~25 on each half of the scenario;
+  // the clock starts 1 s after the first sample (timer jitter: 0.1 s allowed).
+  EXPECT_GE(held, 45);
+  EXPECT_GE(on, 20);
+  EXPECT_GE(off, 20);
+  ASSERT_GT(clock_start_ns, 0);
+  EXPECT_NEAR(static_cast<double>(clock_start_ns - first_ns) * 1e-9, 1.0, 0.1);
 }
 
 TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {

@@ -206,6 +206,15 @@ TEST(UtcTime, ReferenceEpochsAreHalfYearsFrom2000) {
   EXPECT_EQ(epoch_containing(1719792000 * kS), 49);
 }
 
+TEST(UtcTime, FormatsIsoToTheMillisecondAndParsesBack) {
+  // 2024-01-01 (1704067200 s) + 59 days is 29 February (31 in January, then 28).
+  const std::int64_t t = (1704067200 + 59 * 86400 + 13 * 3600 + 7 * 60 + 9) * kS + 250 * kMs + 999;
+  EXPECT_EQ(format_utc_ms(t), "2024-02-29T13:07:09.250Z");
+  EXPECT_EQ(parse_utc_ns(format_utc_ms(t)), t - 999);
+  EXPECT_EQ(format_utc_ms(0), "1970-01-01T00:00:00.000Z");
+  EXPECT_EQ(format_utc_ms(-1), "1969-12-31T23:59:59.999Z");  // floors, as the VDIF times do
+}
+
 TEST(UtcTime, SampleTimeFieldsInvertTheHeaderTime) {
   const std::int64_t t = 1723155943 * kS + 50 * kMs;
   const SampleTime st = sample_time_fields(t, 10);
