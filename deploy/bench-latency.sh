@@ -71,5 +71,7 @@ for rate in 100 1000; do
   "$bin/maoctl" status --domain "$domain" --wait 1 | sed 's/^/  /' || true
   cleanup
   echo "the actuator's own figure (EPL source time -> command applied, every command since start):"
-  grep "latency EPL sample" "$out/actuator-$rate.log" | sed 's/^.*\] /  /' 
+  grep "latency EPL sample" "$out/actuator-$rate.log" | sed 's/^.*\] /  /'
+  echo "the controller's (EPL source time -> sample received, -> command written):"
+  grep "latency EPL sample" "$out/controller-$rate.log" | sed 's/^.*\] /  /'
 done

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace mao::stats {
@@ -28,6 +29,20 @@ LatencySummary summarize_latencies(const std::vector<double>& latencies_s) {
   s.p999_s = percentile(latencies_s, 99.9);
   s.max_s = *std::max_element(latencies_s.begin(), latencies_s.end());
   return s;
+}
+
+std::string latency_text(const LatencySummary& s, const char* what) {
+  char text[160];
+  std::snprintf(text, sizeof text, "over %zu %s: p50 %.3f ms p99 %.3f ms p99.9 %.3f ms max %.3f ms", s.count, what,
+                s.p50_s * 1e3, s.p99_s * 1e3, s.p999_s * 1e3, s.max_s * 1e3);
+  return text;
+}
+
+LatencySummary LatencyRecorder::summary() const {
+  std::vector<double> s;
+  s.reserve(ns_.size());
+  for (const auto ns : ns_) s.push_back(static_cast<double>(ns) * 1e-9);
+  return summarize_latencies(s);
 }
 
 }  // namespace mao::stats

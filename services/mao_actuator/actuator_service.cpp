@@ -60,7 +60,6 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
       weather_writer_(shell.participant(), weather_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
       timer_(shell.io()) {
-  latency_ns_.reserve(kLatencyCapacity);
   if (settings_.publish_elevation) {
     elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
     elevation_writer_.emplace(shell.participant(), *elevation_topic_,
@@ -158,14 +157,9 @@ void ActuatorService::on_weather(const cosmos::Weather& w) {
 }
 
 ActuatorService::~ActuatorService() {
-  if (latency_ns_.empty()) return;
-  std::vector<double> s;
-  s.reserve(latency_ns_.size());
-  for (const auto ns : latency_ns_) s.push_back(static_cast<double>(ns) * 1e-9);
-  const auto l = stats::summarize_latencies(s);
-  shell_.log().info("latency EPL sample -> command applied over {} commands: p50 {:.3f} ms p99 {:.3f} ms "
-                    "p99.9 {:.3f} ms max {:.3f} ms",
-                    l.count, l.p50_s * 1e3, l.p99_s * 1e3, l.p999_s * 1e3, l.max_s * 1e3);
+  if (!latency_.empty()) {
+    shell_.log().info("latency EPL sample -> command applied {}", stats::latency_text(latency_.summary(), "commands"));
+  }
 }
 
 void ActuatorService::on_commands() {
@@ -198,7 +192,7 @@ void ActuatorService::on_commands() {
     last_command_sequence_ = c.sequence_number;
     last_epl_sequence_ = c.epl_sequence;
     last_applied_ns_ = service::now_ns();
-    if (latency_ns_.size() < latency_ns_.capacity()) latency_ns_.push_back(last_applied_ns_ - c.source_time_ns);
+    latency_.record(last_applied_ns_ - c.source_time_ns);
     last_command_arrival_ = std::chrono::steady_clock::now();
     publish_state(last_applied_ns_);
   });

@@ -26,6 +26,7 @@
 #include "dds_layer/events.hpp"
 #include "mao.h"
 #include "service/service_shell.hpp"
+#include "stats/latency.hpp"
 #include "services/mao_actuator/command_limiter.hpp"
 #include "services/mao_actuator/drive_backend.hpp"
 
@@ -42,7 +43,7 @@ class ActuatorService {
  public:
   ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                   ActuatorSettings settings, std::unique_ptr<DriveBackend> drive);
-  // Logs the EPL -> applied latency over the run (see latency_ns_).
+  // Logs the EPL -> applied latency over the run (see latency_).
   ~ActuatorService();
 
  private:
@@ -61,11 +62,9 @@ class ActuatorService {
   double metres_per_unit_;
   std::unique_ptr<DriveBackend> drive_;
   CommandLimiter limiter_;
-  // Each applied command's latency from its EPL sample's source time, ns
-  // (the first kLatencyCapacity; no allocation while running): the loop's
-  // own EPL -> drive figure, measured where it ends, without a monitor.
-  static constexpr std::size_t kLatencyCapacity = 1 << 20;
-  std::vector<std::int64_t> latency_ns_;
+  // Each applied command's latency from its EPL sample's source time: the
+  // loop's own figure, logged at shutdown.
+  stats::LatencyRecorder latency_;
   Eigen::VectorXd requested_;
   bool holding_ = true;
   std::uint64_t last_command_sequence_ = 0;

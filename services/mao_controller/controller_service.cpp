@@ -119,6 +119,14 @@ std::string ControllerService::detail() const {
   return s.str();
 }
 
+ControllerService::~ControllerService() {
+  if (received_.empty()) return;
+  shell_.log().info("latency EPL sample -> received {}", stats::latency_text(received_.summary(), "samples"));
+  if (!commanded_.empty()) {
+    shell_.log().info("latency EPL sample -> command written {}", stats::latency_text(commanded_.summary(), "commands"));
+  }
+}
+
 void ControllerService::hold_for(const std::string& why) {
   if (hold_reason_.empty()) hold_reason_ = why;
   core_.hold();
@@ -180,6 +188,7 @@ void ControllerService::on_epl() {
 
 void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
   if (!shell_.ours(epl.telescope_id)) return;
+  received_.record(service::now_ns() - epl.source_time_ns);
   auto& counters = shell_.counters();
   ++counters.samples_in;
   const Eigen::Index m = profile_.radiator_count();
@@ -268,6 +277,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
       shell_.log().warn("command write failed");
     } else {
       ++shell_.counters().samples_out;
+      commanded_.record(service::now_ns() - epl.source_time_ns);
     }
   }
   mao_msg_ControllerTelemetry t{};

@@ -24,6 +24,7 @@
 #include "dds_layer/events.hpp"
 #include "mao.h"
 #include "service/service_shell.hpp"
+#include "stats/latency.hpp"
 
 namespace mao::services {
 
@@ -40,6 +41,10 @@ class ControllerService {
  public:
   ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,
                     ControllerSettings settings);
+  // Logs the per-hop latencies measured over the run (received_, commanded_).
+  ~ControllerService();
+  ControllerService(const ControllerService&) = delete;
+  ControllerService& operator=(const ControllerService&) = delete;
 
  private:
   void on_epl();
@@ -52,6 +57,10 @@ class ControllerService {
   std::string detail() const;
 
   service::ServiceShell& shell_;
+  // From each EPL sample's source time to its arrival here (the first hop),
+  // and to its command written (the hop and the step): with the actuator's
+  // EPL -> applied figure they locate the loop's latency.
+  stats::LatencyRecorder received_, commanded_;
   control::TelescopeProfile profile_;
   ControllerSettings settings_;
   double metres_per_unit_;

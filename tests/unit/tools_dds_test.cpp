@@ -12,6 +12,8 @@
 // for a bounded time and are always joined.
 
 #include <gtest/gtest.h>
+
+#include "stats/latency.hpp"
 #include <unistd.h>
 
 #include <atomic>
@@ -672,6 +674,20 @@ TEST(MonitorCore, PercentilesInterpolateLikeNumpy) {
   EXPECT_NEAR(s.max_s, 0.004, 1e-15);
   EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(100, 2.0), 50.0);
   EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(5, 0.0), 0.0);
+}
+
+TEST(LatencyRecorder, KeepsTheFirstCapacityCountsAllAndSummarisesInMilliseconds) {
+  mao::stats::LatencyRecorder r(4);
+  EXPECT_TRUE(r.empty());
+  for (std::int64_t ns : {4'000'000, 1'000'000, 3'000'000, 2'000'000, 9'000'000}) r.record(ns);
+  EXPECT_EQ(r.count(), 5u);
+  const auto s = r.summary();  // of 1, 2, 3, 4 ms: the fifth (9 ms) is past the capacity
+  EXPECT_EQ(s.count, 4u);
+  EXPECT_NEAR(s.p50_s, 0.0025, 1e-15);
+  EXPECT_NEAR(s.max_s, 0.004, 1e-15);
+  // p99: rank 0.99 x 3 = 2.97 -> 3.97 ms; p99.9: 2.997 -> 3.997 ms
+  EXPECT_EQ(mao::stats::latency_text(s, "commands"),
+            "over 4 commands: p50 2.500 ms p99 3.970 ms p99.9 3.997 ms max 4.000 ms");
 }
 
 TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
