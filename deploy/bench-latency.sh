@@ -9,6 +9,9 @@
 # the loop's own readers only); the actuator's own latency log is the figure.
 # RT PRIORITY > 0 runs the services (--realtime-priority) and ddsperf
 # (chrt -f) under SCHED_FIFO at that priority: needs root or CAP_SYS_NICE.
+# MAO_BENCH_CPUS=LIST (e.g. 1) pins the loop's path - sensor bridge,
+# controller, actuator (--cpus) - and, for a like floor, ddsperf ping and
+# pong (taskset) to those CPUs; the player and the homology model stay free.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build/bin"
@@ -16,6 +19,10 @@ seconds="${1:-60}"
 rt="${2:-0}"
 chrt=()
 if [ "$rt" -gt 0 ]; then chrt=(chrt -f "$rt"); fi
+cpus="${MAO_BENCH_CPUS:-}"
+pin=()
+loop_pin=()
+if [ -n "$cpus" ]; then pin=(taskset -c "$cpus"); loop_pin=(--cpus "$cpus"); fi
 out="$root/out/bench"
 mkdir -p "$out"
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-loopback.xml"
@@ -28,7 +35,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-echo "scheduling: $([ "$rt" -gt 0 ] && echo "SCHED_FIFO priority $rt" || echo "normal (SCHED_OTHER)")"
+echo "scheduling: $([ "$rt" -gt 0 ] && echo "SCHED_FIFO priority $rt" || echo "normal (SCHED_OTHER)")$([ -n "$cpus" ] && echo ", loop path and ddsperf on CPUs $cpus")"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem/{print $2}') GiB"
 for rate in 100 1000; do
   interval=$(awk "BEGIN{print 1/$rate}")
@@ -36,10 +43,10 @@ for rate in 100 1000; do
   echo
   echo "== ${rate} Hz, ${seconds} s"
   # Floor: ddsperf ping at the loop's rate against a pong, same configuration.
-  timeout $((seconds / 4 + 10)) "${chrt[@]}" ddsperf -D $((seconds / 4 + 3)) -i "$domain" pong > "$out/pong-$rate.log" 2>&1 &
+  timeout $((seconds / 4 + 10)) "${chrt[@]}" "${pin[@]}" ddsperf -D $((seconds / 4 + 3)) -i "$domain" pong > "$out/pong-$rate.log" 2>&1 &
   pids+=($!)
   sleep 0.5
-  timeout $((seconds / 4 + 10)) "${chrt[@]}" ddsperf -D $((seconds / 4)) -i "$domain" ping "${rate}Hz" > "$out/ping-$rate.log" 2>&1 || true
+  timeout $((seconds / 4 + 10)) "${chrt[@]}" "${pin[@]}" ddsperf -D $((seconds / 4)) -i "$domain" ping "${rate}Hz" > "$out/ping-$rate.log" 2>&1 || true
   cleanup
   echo "ddsperf round trip (two hops), each second (the floor is their median p50):"
   grep " mean " "$out/ping-$rate.log" | sed 's/^/  /'
@@ -47,8 +54,10 @@ for rate in 100 1000; do
     awk '{v[NR]=$1} END {if (NR) printf "  ddsperf two-hop p50 (median over %d s): %.1f us\n", NR, v[int((NR+1)/2)]}'
   common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1
           --realtime-priority "$rt")
-  for service in homology actuator controller sensor-bridge; do
-    "$bin/mao-$service" "${common[@]}" > "$out/$service-$rate.log" 2>&1 &
+  "$bin/mao-homology" "${common[@]}" > "$out/homology-$rate.log" 2>&1 &
+  pids+=($!)
+  for service in actuator controller sensor-bridge; do
+    "$bin/mao-$service" "${common[@]}" "${loop_pin[@]}" > "$out/$service-$rate.log" 2>&1 &
     pids+=($!)
   done
   "$bin/mao-scenario-player" "${common[@]}" --scenario paper --loop > "$out/scenario-player-$rate.log" 2>&1 &

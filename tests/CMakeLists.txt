@@ -52,6 +52,7 @@ if(MAO_BUILD_TESTS)
   add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
+  mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
 
   # The distributed system: services as processes on the loopback DDS configuration.
   mao_add_test(services_test LABEL integration SERIAL

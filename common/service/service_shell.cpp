@@ -1,5 +1,7 @@
 #include "service/service_shell.hpp"
 
+#include "service/cpu_affinity.hpp"
+
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <boost/asio/post.hpp>
@@ -34,6 +36,10 @@ dds_layer::Participant make_participant(const ShellOptions& o, spdlog::logger& l
     throw std::invalid_argument("--domain " + std::to_string(o.domain_id) + ": must be 0..230");
   }
   const auto domain = static_cast<dds_domainid_t>(o.domain_id);
+  if (!o.cpus.empty()) {  // before Cyclone starts its threads, so that they inherit it
+    set_cpu_affinity(parse_cpu_list(o.cpus));
+    log.info("pinned to CPUs {}", o.cpus);
+  }
   if (o.realtime_priority > 0) {
     enter_realtime(o.realtime_priority);
     log.info("SCHED_FIFO priority {}, memory locked", o.realtime_priority);
@@ -90,6 +96,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--realtime-priority", o.realtime_priority,
                  "run under SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling")
       ->capture_default_str();
+  app.add_option("--cpus", o.cpus,
+                 "run on these CPUs only, e.g. 1 or 0,2-3 (the loop's path - sensor bridge, controller, actuator - "
+                 "on one core crosses no CPU per hop); default: any");
   // Every option can come from a TOML file too (key = option name without
   // the dashes); unknown keys are errors. Command-line values win.
   app.set_config("--config", "", "service configuration file (TOML, keys = option names)");

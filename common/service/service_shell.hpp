@@ -43,6 +43,7 @@ struct ShellOptions {
   double heartbeat_s = 0.5;
   bool start_enabled = false;        // enable at start-up (simulations, tests)
   int realtime_priority = 0;         // > 0: SCHED_FIFO at this priority, memory locked
+  std::string cpus;                  // --cpus: "" = any; else e.g. "1" or "0,2-3" (service/cpu_affinity.hpp)
 };
 
 // Puts the calling process under SCHED_FIFO at `priority` (1..99) and locks
@@ -51,7 +52,7 @@ struct ShellOptions {
 void enter_realtime(int priority);
 
 // Adds --telescope, --domain, --dds-config, --log-level, --heartbeat, --enable,
-// --realtime-priority.
+// --realtime-priority, --cpus.
 void add_shell_options(CLI::App& app, ShellOptions& options);
 
 // The telescope profile every service loads: --profile, and --sample-interval

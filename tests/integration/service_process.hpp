@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -74,16 +75,27 @@ class ServiceProcess {
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = 0;
+      exited_with_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
       return false;
     }
     return true;
   }
+  // The exit status once running() has seen the process end by itself; -1 otherwise.
+  int exited_with() const noexcept { return exited_with_; }
   const std::filesystem::path& log() const noexcept { return log_; }
+  // The service's own pid (the child of timeout(1)); 0 if not (yet) found.
+  pid_t service_pid() const {
+    std::ifstream in("/proc/" + std::to_string(pid_) + "/task/" + std::to_string(pid_) + "/children");
+    pid_t child = 0;
+    in >> child;
+    return child;
+  }
 
  private:
   std::string name_;
   std::filesystem::path log_;
   pid_t pid_ = 0;
+  int exited_with_ = -1;
 };
 
 }  // namespace mao::testing

@@ -412,6 +412,45 @@ TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {
   EXPECT_NEAR(static_cast<double>(clock_start_ns - first_ns) * 1e-9, 1.0, 0.1);
 }
 
+TEST(ServiceShell, CpusPinsEveryThreadOfTheServiceAndABadListIsNamed) {
+  use_loopback_dds();
+  const int domain = 17;
+  const auto logs = log_dir("cpus");
+  TestBus bus(domain);
+  ServiceProcess homology("mao-homology", plus(common_args(domain, "nobeyama45m-paper", 0.01), {"--cpus", "0"}),
+                          logs / "homology.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) << "logs in " << logs;
+  const pid_t pid = homology.service_pid();
+  ASSERT_GT(pid, 0);
+  // Every thread, Cyclone's included (they start after the pinning): CPU 0 only.
+  int threads = 0;
+  for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    std::ifstream in(task.path() / "status");
+    std::string line, allowed;
+    while (std::getline(in, line)) {
+      if (line.rfind("Cpus_allowed_list:", 0) == 0) allowed = line.substr(line.find_first_not_of(" \t", 18));
+    }
+    EXPECT_EQ(allowed, "0") << "thread " << task.path().filename();
+    ++threads;
+  }
+  EXPECT_GT(threads, 3) << "Cyclone runs several threads";
+  homology.stop();
+  std::ifstream in(logs / "homology.log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("pinned to CPUs 0"), std::string::npos) << log;
+
+  for (const auto& [cpus, says] : std::vector<std::pair<std::string, std::string>>{
+           {"0,x", "--cpus 0,x: 'x' is not a CPU number 0..1023"}, {"1023", "--cpus 1023: refused: "}}) {
+    ServiceProcess bad("mao-homology", {"--domain", std::to_string(domain), "--cpus", cpus}, logs / "bad.log", 30);
+    for (int i = 0; i < 200 && bad.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_FALSE(bad.running());
+    EXPECT_EQ(bad.exited_with(), 2);
+    std::ifstream bad_in(logs / "bad.log");
+    const std::string out((std::istreambuf_iterator<char>(bad_in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(out.find(says), std::string::npos) << out;
+  }
+}
+
 TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
   use_loopback_dds();
   const int domain = 13;
