@@ -58,7 +58,8 @@ void set_cpu_affinity(const std::vector<int>& cpus, const std::string& option) {
   for (const int c : cpus) {
     if (c < 0 || c > kMaxCpu) throw std::invalid_argument(option + ": CPU " + std::to_string(c) + " out of range");
     CPU_SET(c, &set);
-    text += (text.empty() ? "" : ",") + std::to_string(c);
+    if (!text.empty()) text += ',';
+    text += std::to_string(c);
   }
   if (cpus.empty()) throw std::invalid_argument(option + ": no CPU given");
   if (sched_setaffinity(0, sizeof set, &set) != 0) {

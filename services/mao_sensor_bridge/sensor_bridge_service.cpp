@@ -83,7 +83,10 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
           &shell.dispatcher().mutex());
       correlator_->set_reference_observer([this](const std::vector<std::string>& feeds, std::int64_t reference_ns) {
         std::string names;
-        for (const auto& f : feeds) names += (names.empty() ? "" : ",") + f;
+        for (const auto& f : feeds) {
+          if (!names.empty()) names += ',';
+          names += f;
+        }
         shell_.log().info("EPL reference (bandpass calibration) of feeds {} taken at {}: their EPLs are relative to "
                           "the surface and subreflector then",
                           names, correlator::format_utc_ms(reference_ns));
