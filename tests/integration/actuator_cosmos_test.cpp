@@ -33,6 +33,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/service_shell.hpp"
+#include "cosmos_emulator_process.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
 
@@ -49,13 +50,6 @@ fs::path log_dir(const std::string& test) {
   const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / "actuator_cosmos" / test;
   fs::create_directories(dir);
   return dir;
-}
-
-std::vector<std::string> read_lines(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
 }
 
 // The 2024 profile with travel |Z| <= 0.5 mm, |X| <= 0.6 mm (tighter than
@@ -80,65 +74,11 @@ fs::path tight_profile(const fs::path& dir) {
   return p;
 }
 
-// mao-cosmos-emulator: at most 90 s (its --lifetime, and timeout -s KILL 100).
-struct Emulator {
-  // port 0: a free one.
+// mao-cosmos-emulator: at most 90 s; port 0: a free one.
+struct Emulator : CosmosEmulatorProcess {
   Emulator(const fs::path& dir, std::vector<std::string> args = {}, std::uint16_t at = 0,
            const std::string& name = "emulator")
-      : log(dir / (name + ".log")) {
-    std::vector<std::string> a{"--port", std::to_string(at), "--lifetime", "90"};
-    a.insert(a.end(), args.begin(), args.end());
-    process = std::make_unique<ServiceProcess>("mao-cosmos-emulator", a, log, 100);
-    const std::regex listening(R"(^listening 127\.0\.0\.1:(\d+)$)");
-    for (const auto end = Clock::now() + 10s; Clock::now() < end && port == 0;) {
-      const auto lines = read_lines(log);
-      std::smatch m;
-      if (!lines.empty() && std::regex_match(lines.front(), m, listening)) {
-        port = static_cast<std::uint16_t>(std::stoi(m[1]));
-      }
-      if (port == 0) std::this_thread::sleep_for(20ms);
-    }
-    if (port == 0) throw std::runtime_error("the emulator did not print its port; see " + log.string());
-  }
-  std::vector<std::string> received_pushsub() const {
-    std::vector<std::string> r;
-    const std::regex recv(R"re(^recv \d+ "(pushsub.*)"$)re");
-    for (const auto& l : read_lines(log)) {
-      std::smatch m;
-      if (std::regex_match(l, m, recv)) r.push_back(m[1]);
-    }
-    return r;
-  }
-  bool log_contains(const std::string& s) const {
-    for (const auto& l : read_lines(log)) {
-      if (l.find(s) != std::string::npos) return true;
-    }
-    return false;
-  }
-  // One emulator-control line ("emu ...") on its own connection; the reply line.
-  std::string control(const std::string& line) const {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    timeval tv{2, 0};
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(port);
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    std::string reply;
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
-      const std::string out = line + "\n";
-      if (::send(fd, out.data(), out.size(), 0) == static_cast<ssize_t>(out.size())) {
-        char c = 0;
-        while (::recv(fd, &c, 1, 0) == 1 && c != '\n') reply += c;
-      }
-    }
-    ::close(fd);
-    return reply;
-  }
-
-  fs::path log;
-  std::unique_ptr<ServiceProcess> process;
-  std::uint16_t port = 0;
+      : CosmosEmulatorProcess(dir / (name + ".log"), std::move(args), at, 90) {}
 };
 
 // The test's participant: TestBus (status, state, acks, operator commands)

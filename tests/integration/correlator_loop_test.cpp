@@ -27,7 +27,9 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "../unit/tool_run.hpp"
 #include "loop_helpers.hpp"
+#include "cosmos_emulator_process.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
@@ -242,28 +244,6 @@ TEST(CorrelatorLoop, ClosedThroughVdifItConvergesAsTheBatchSimulator) {
   EXPECT_NE(detail.find("trunc=0 foreign=0"), std::string::npos) << detail;
 }
 
-std::vector<std::string> read_lines(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
-
-// mao-cosmos-emulator on a free port (it prints "listening 127.0.0.1:<port>"),
-// elevation fixed at 45 deg, at most 90 s.
-std::unique_ptr<ServiceProcess> start_cosmos(const fs::path& log, int& port) {
-  auto p = std::make_unique<ServiceProcess>(
-      "mao-cosmos-emulator", std::vector<std::string>{"--port", "0", "--lifetime", "90", "--el-start", "45", "--el-rate", "0"},
-      log, 100);
-  const std::string prefix = "listening 127.0.0.1:";
-  for (int i = 0; i < 500 && port == 0; ++i) {
-    const auto lines = read_lines(log);
-    if (!lines.empty() && lines.front().rfind(prefix, 0) == 0) port = std::stoi(lines.front().substr(prefix.size()));
-    if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return p;
-}
-
 TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosStepLimits) {
   // The whole real-interface path: scenario -> correlator emulator -> UDP ->
   // bridge -> controller -> actuator -> COSMOS emulator (TCP), the drive state
@@ -272,9 +252,9 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
   const int domain = 54;
   const int port = free_udp_port();
   const auto logs = log_dir("correlator-cosmos-loop");
-  int cosmos_port = 0;
-  auto cosmos = start_cosmos(logs / "cosmos-emulator.log", cosmos_port);
-  ASSERT_GT(cosmos_port, 0) << "the COSMOS emulator did not print its port; logs in " << logs;
+  // Elevation fixed at 45 deg, at most 90 s.
+  CosmosEmulatorProcess cosmos(logs / "cosmos-emulator.log", {"--el-start", "45", "--el-rate", "0"});
+  const int cosmos_port = cosmos.port;
   TestBus bus(domain);
   auto loop = start_loop(bus, domain, port, logs, cosmos_port);
   ASSERT_TRUE(bus.poll_until([&] { return !loop.player->running(); }, 45.0)) << "logs in " << logs;
@@ -315,16 +295,12 @@ TEST(CorrelatorLoop, FromVdifToCosmosItConvergesAsTheSimulatedLoopWithinCosmosSt
   EXPECT_TRUE(z_at_limit) << "COSMOS's confirmed Z at the end of 20 w1: " << last_z_mm << " mm, wanted -4 +- 0.05 mm";
 
   // COSMOS saw pushsub commands, each within its limits.
-  int pushsub = 0;
-  for (const auto& l : read_lines(logs / "cosmos-emulator.log")) {
-    pushsub += l.find("\"pushsub ") != std::string::npos ? 1 : 0;
-    EXPECT_EQ(l.find("limit-violation"), std::string::npos) << l;
-  }
-  EXPECT_GT(pushsub, 50) << "pushsub commands received by the COSMOS emulator";
+  EXPECT_GT(cosmos.received_pushsub().size(), 50U) << "pushsub commands received by the COSMOS emulator";
+  EXPECT_FALSE(cosmos.log_contains("limit-violation"));
   const auto* actuator = bus.latest_status("actuator");
   ASSERT_NE(actuator, nullptr);
   EXPECT_NE(std::string(actuator->detail).find("cosmos=connected"), std::string::npos) << actuator->detail;
-  cosmos->stop();
+  cosmos.process->stop();
 }
 
 TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt) {
@@ -412,7 +388,6 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
 TEST(CorrelatorLoop, BadOptionsExitWithCode2NamingTheOption) {
   use_loopback_dds();
   const auto logs = log_dir("correlator-options");
-  const std::string bin = std::string(MAO_BINARY_DIR) + "/bin/";
   const int busy = free_udp_port();
   // A port already taken by another socket (no SO_REUSEADDR without a group).
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -430,19 +405,18 @@ TEST(CorrelatorLoop, BadOptionsExitWithCode2NamingTheOption) {
       {"mao-sensor-bridge --profile nobeyama45m-paper-mm --domain 53 --source correlator --vdif-listen 127.0.0.1:" +
            std::to_string(busy),
        "--vdif-listen 127.0.0.1:" + std::to_string(busy) + ": cannot bind"},
-      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --to 127.0.0.1:0", "--to '127.0.0.1:0'"},
+      {"mao-correlator-emulator --profile nobeyama45m-paper-mm --to 127.0.0.1:0", "--to: '127.0.0.1:0': port must be 1..65535"},
       {"mao-correlator-emulator --profile nobeyama45m-paper-mm --to 10.1.2.3:11111", "not a loopback address"},
       {"mao-correlator-emulator --profile nobeyama45m-paper-mm --integration-ms 7", "--integration-ms"},
       {"mao-correlator-emulator --profile nobeyama45m-paper-mm --pattern 'c t q'", "--pattern: 'c t q': "},
   };
   int k = 0;
   for (const auto& [command, says] : cases) {
-    const fs::path log = logs / ("case-" + std::to_string(k++) + ".log");
-    const int status = std::system(("timeout 30 " + bin + command + " > " + log.string() + " 2>&1").c_str());
-    std::ifstream in(log);
-    const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << command << " -> status " << status << ": " << output;
-    EXPECT_NE(output.find(says), std::string::npos) << command << ": " << output;
+    const auto space = command.find(' ');
+    const auto r = run_tool_logged(command.substr(0, space), command.substr(space + 1),
+                                   logs / ("case-" + std::to_string(k++) + ".log"), 30);
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << command << ": " << r.output;
   }
   ::close(fd);
 }

@@ -22,6 +22,7 @@
 #include "correlator/epl_estimator.hpp"
 #include "correlator/synthesizer.hpp"
 #include "correlator_net/udp.hpp"
+#include "../unit/tool_run.hpp"
 #include "service_process.hpp"
 
 namespace mao::correlator {
@@ -31,19 +32,8 @@ namespace fs = std::filesystem;
 constexpr std::int64_t kMs = 1'000'000;
 constexpr std::int64_t kT0 = 1709251200LL * 1'000'000'000;  // 2024-03-01, a 0.5 s boundary
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mao-correlator-udp-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::slurp;
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("mao-correlator-udp", name); }
 
 TEST(CorrelatorUdp, SenderToReceiverToEstimatorRecoversEpl) {
   boost::asio::io_context io;
@@ -109,10 +99,7 @@ std::string wait_for(const fs::path& log, const std::regex& pattern, int seconds
 }
 
 int run_bounded(const std::string& args, const fs::path& log) {
-  const std::string command = "timeout -s KILL 60 " + std::string(MAO_BINARY_DIR) + "/bin/mao-vdif " + args + " > '" +
-                              log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return testing::run_tool_logged("mao-vdif", args, log, 60).exit_code;
 }
 
 TEST(CorrelatorUdp, EmulateRecordReplayRoundTrip) {

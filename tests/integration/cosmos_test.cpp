@@ -27,6 +27,7 @@
 
 #include "config/loader.hpp"
 #include "cosmos_net/cosmos_client.hpp"
+#include "cosmos_emulator_process.hpp"
 #include "service_process.hpp"
 #include "services/mao_actuator/cosmos_backend.hpp"
 
@@ -45,76 +46,10 @@ fs::path log_path(const std::string& name) {
   return dir / (name + ".log");
 }
 
-std::vector<std::string> read_lines(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
-
-// The emulator as a child process: at most 60 s (its --lifetime, and timeout -s KILL 70).
-struct Emulator {
-  explicit Emulator(const std::string& name, std::vector<std::string> args = {}) : log(log_path(name)) {
-    std::vector<std::string> a{"--port", "0", "--lifetime", "60"};
-    a.insert(a.end(), args.begin(), args.end());
-    process = std::make_unique<ServiceProcess>("mao-cosmos-emulator", a, log, 70);
-    const std::regex listening(R"(^listening 127\.0\.0\.1:(\d+)$)");
-    for (const auto end = Clock::now() + 10s; Clock::now() < end && port == 0;) {
-      for (const auto& l : read_lines(log)) {
-        std::smatch m;
-        if (std::regex_match(l, m, listening)) port = static_cast<std::uint16_t>(std::stoi(m[1]));
-      }
-      if (port == 0) std::this_thread::sleep_for(20ms);
-    }
-    if (port == 0) throw std::runtime_error("the emulator did not print its port; see " + log.string());
-  }
-  // The lines the emulator received (the text inside recv <conn> "...").
-  std::vector<std::string> received() const {
-    std::vector<std::string> r;
-    const std::regex recv(R"re(^recv \d+ "(.*)"$)re");
-    for (const auto& l : read_lines(log)) {
-      std::smatch m;
-      if (std::regex_match(l, m, recv)) r.push_back(m[1]);
-    }
-    return r;
-  }
-  std::vector<std::string> received_pushsub() const {
-    std::vector<std::string> r;
-    for (const auto& l : received()) {
-      if (l.rfind("pushsub", 0) == 0) r.push_back(l);
-    }
-    return r;
-  }
-  bool log_contains(const std::string& s) const {
-    for (const auto& l : read_lines(log)) {
-      if (l.find(s) != std::string::npos) return true;
-    }
-    return false;
-  }
-  // One emulator-control line on its own connection (POSIX socket, 2 s receive timeout).
-  std::string control(const std::string& line) const {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    timeval tv{2, 0};
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(port);
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    std::string reply;
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
-      const std::string out = line + "\n";
-      if (::send(fd, out.data(), out.size(), 0) == static_cast<ssize_t>(out.size())) {
-        char c = 0;
-        while (::recv(fd, &c, 1, 0) == 1 && c != '\n') reply += c;
-      }
-    }
-    ::close(fd);
-    return reply;
-  }
-
-  fs::path log;
-  std::unique_ptr<ServiceProcess> process;
-  std::uint16_t port = 0;
+// The emulator as a child process: at most 60 s.
+struct Emulator : CosmosEmulatorProcess {
+  explicit Emulator(const std::string& name, std::vector<std::string> args = {})
+      : CosmosEmulatorProcess(log_path(name), std::move(args), 0, 60) {}
 };
 
 template <class Pred>

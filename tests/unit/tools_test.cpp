@@ -11,39 +11,17 @@
 
 #include "report/csv_writer.hpp"
 #include "sim_tool.hpp"
+#include "tool_run.hpp"
 
 namespace mao::tools {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mao-tools-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-// Runs a built tool with a time bound (timeout(1)); output captured in a file.
-Outcome run_tool(const std::string& tool, const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / (tool + ".log");
-  const std::string command = "timeout 120 " + std::string(MAO_BINARY_DIR) + "/bin/" + tool + " " +
-                              args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(log)};
-}
+using testing::Outcome;
+using testing::run_tool;
+using testing::slurp;
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("mao-tools-test", name); }
 
 TEST(MaoSim, PaperRunWritesCsvFigureAndSummary) {
   const fs::path dir = fresh_dir("paper");

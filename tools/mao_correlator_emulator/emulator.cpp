@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/number_check.hpp"
+#include "cli/parse.hpp"
 #include "config/config_error.hpp"
 #include "config/loader.hpp"
 #include "control/homology.hpp"
@@ -213,9 +214,13 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
       ->check(cli::number_above(0.0, false));
   corr::SynthesizerConfig sc;
   std::optional<control::TelescopeProfile> profile;
-  try {
-    app.parse(argc, argv);
-    profile = config::load_profile(o.profile);
+  // Cross-option checks after parsing; each names its option (exit 2).
+  const auto check = [&] {
+    try {
+      profile = config::load_profile(o.profile);
+    } catch (const config::ConfigError& e) {
+      throw CLI::ValidationError("--profile", e.what());
+    }
     const auto origin = corr::parse_utc_ns(o.feed_origin);
     if (!origin) {
       throw CLI::ValidationError("--feed-origin", "'" + o.feed_origin + "' is not a UTC time (ISO 8601 or ns)");
@@ -232,28 +237,20 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
       sc.end_channel = static_cast<int>((23.0e9 - corr::kChannel0Hz) / corr::kChannelWidthHz);    // 6616
     }
     try {
-      corr::FeedPattern check(o.pattern, profile->radiator_names);
+      corr::FeedPattern pattern(o.pattern, profile->radiator_names);
     } catch (const std::invalid_argument& e) {
       throw CLI::ValidationError("--pattern", "'" + o.pattern + "': " + e.what());
     }
-    const auto [host, port] = correlator_net::parse_host_port(o.to);
-    if (port == 0) throw std::invalid_argument("port must be 1..65535");
-    boost::asio::io_context probe;
-    correlator_net::DatagramSender check(probe, host, port, o.allow_remote);  // refuses non-loopback
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {
-      app.exit(e, out, err);
-      return 0;
+    try {
+      const auto [host, port] = correlator_net::parse_host_port(o.to);
+      if (port == 0) throw std::invalid_argument("port must be 1..65535");
+      boost::asio::io_context probe;
+      correlator_net::DatagramSender sender(probe, host, port, o.allow_remote);  // refuses non-loopback
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError("--to", "'" + o.to + "': " + e.what());
     }
-    err << "mao-correlator-emulator: " << e.what() << "\n";
-    return 2;
-  } catch (const config::ConfigError& e) {
-    err << "mao-correlator-emulator: --profile: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    err << "mao-correlator-emulator: --to '" << o.to << "': " << e.what() << "\n";
-    return 2;
-  }
+  };
+  if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-correlator-emulator", out, err, check)) return *code;
   try {
     return run(o, *profile, sc, out, err);
   } catch (const std::invalid_argument& e) {
