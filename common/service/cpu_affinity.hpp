@@ -1,7 +1,8 @@
 #pragma once
 // Pinning a service to CPUs (--cpus): the loop's path (sensor bridge,
 // controller, actuator) on one core crosses no CPU boundary per hop, which on
-// a small machine halves the EPL -> drive latency (README "Performance").
+// this project's 2-core VM cut the EPL -> drive p50 by a third at 100 Hz and
+// its p99.9 by three quarters at 1 kHz (README "Performance").
 
 #include <string>
 #include <string_view>
@@ -14,8 +15,8 @@ namespace mao::service {
 // not a number, a range backwards, a number above 1023).
 std::vector<int> parse_cpu_list(std::string_view text, const std::string& option = "--cpus");
 
-// Restricts the calling process's threads started afterwards (and the
-// caller) to `cpus`. Throws std::runtime_error naming `option` and the
+// Restricts the calling thread, and the threads it starts afterwards, to
+// `cpus`. Throws std::runtime_error naming `option` and the
 // system's reason (e.g. a CPU this machine does not have).
 void set_cpu_affinity(const std::vector<int>& cpus, const std::string& option = "--cpus");
 
