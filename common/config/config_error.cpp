@@ -6,7 +6,12 @@ namespace {
 std::string compose(const std::string& file, const std::string& key, const std::string& value,
                     const std::string& reason, int line, int column) {
   std::string out = file;
-  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  if (line > 0) {  // appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on ":" + to_string(...)
+    out += ':';
+    out += std::to_string(line);
+    out += ':';
+    out += std::to_string(column);
+  }
   out += ": ";
   if (!key.empty()) {
     out += key;

@@ -136,6 +136,15 @@ control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
     }
     profile.sample_interval_s = o.sample_interval_s;
   }
+  // The topics' arrays have fixed capacities (idl/mao.idl); a larger profile
+  // would not fit its samples.
+  if (profile.radiator_count() > mao_msg_kMaxRadiators || profile.axis_count() > mao_msg_kMaxAxes) {
+    throw std::invalid_argument("--profile " + o.profile + ": " + std::to_string(profile.radiator_count()) +
+                                " radiators and " + std::to_string(profile.axis_count()) +
+                                " axes; the DDS topics carry at most " + std::to_string(mao_msg_kMaxRadiators) +
+                                " radiators and " + std::to_string(mao_msg_kMaxAxes) +
+                                " axes (kMaxRadiators, kMaxAxes in idl/mao.idl)");
+  }
   return profile;
 }
 

@@ -412,7 +412,7 @@ TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {
   EXPECT_NEAR(static_cast<double>(clock_start_ns - first_ns) * 1e-9, 1.0, 0.1);
 }
 
-TEST(ServiceShell, CpusPinsEveryThreadOfTheServiceAndABadListIsNamed) {
+TEST(ServiceShell, CpusPinsEveryThreadAndBadCpusOrATooLargeProfileAreNamed) {
   use_loopback_dds();
   const int domain = 17;
   const auto logs = log_dir("cpus");
@@ -438,6 +438,31 @@ TEST(ServiceShell, CpusPinsEveryThreadOfTheServiceAndABadListIsNamed) {
   std::ifstream in(logs / "homology.log");
   const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(log.find("pinned to CPUs 0"), std::string::npos) << log;
+
+  // A profile larger than the topics' arrays is refused by name.
+  {
+    std::ofstream big(logs / "33-radiators.toml");
+    big << "name = \"big\"\nlength_unit = \"m\"\n[controller]\nsample_interval_s = 0.01\n[homology]\nmodel = \"zero\"\n"
+           "id = \"zero\"\n";
+    for (const char* axis : {"Z", "X"}) {
+      big << "[[axis]]\nname = \"" << axis << "\"\ntime_constant_s = 0.2\nintegral_gain_per_s = 1.0\n"
+          << "proportional_gain = 0.3\nsaturation_limit = 1.0\n";
+    }
+    for (int r = 0; r < 33; ++r) {
+      big << "[[radiator]]\nname = \"r" << r << "\"\nmeasurement_row = [1.0, " << 0.1 * r << "]\n";
+    }
+  }
+  const std::string big = (logs / "33-radiators.toml").string();
+  ServiceProcess too_big("mao-homology", {"--domain", std::to_string(domain), "--profile", big}, logs / "big.log", 30);
+  for (int i = 0; i < 200 && too_big.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(too_big.exited_with(), 2);
+  {
+    std::ifstream in_big(logs / "big.log");
+    const std::string out((std::istreambuf_iterator<char>(in_big)), std::istreambuf_iterator<char>());
+    EXPECT_NE(out.find("--profile " + big + ": 33 radiators and 2 axes; the DDS topics carry at most 32 radiators"),
+              std::string::npos)
+        << out;
+  }
 
   for (const auto& [cpus, says] : std::vector<std::pair<std::string, std::string>>{
            {"0,x", "--cpus 0,x: 'x' is not a CPU number 0..1023"}, {"1023", "--cpus 1023: refused: "}}) {

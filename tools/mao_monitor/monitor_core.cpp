@@ -70,7 +70,7 @@ std::optional<std::int64_t> EplTimeRing::find(std::uint64_t sequence) const noex
 
 std::string compact(const mao_msg_EplMeasurement& s) {
   std::size_t invalid = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(s.radiator_count, 32); ++i) invalid += !s.valid[i];
+  for (std::size_t i = 0; i < std::min<std::size_t>(s.radiator_count, mao_msg_kMaxRadiators); ++i) invalid += !s.valid[i];
   std::ostringstream o;
   o << "seq " << s.sequence_number << " y_m " << values(s.epl_m, s.radiator_count);
   if (invalid) o << " invalid " << invalid;
