@@ -74,6 +74,7 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
   bus.poll_for(0.3);
   const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
   ASSERT_GT(run.size(), 1500U) << "closed-loop telemetry samples (100 Hz for 18 s); logs in " << logs;
+  // (holds: see the comparison with the batch simulator below)
 
   // The paper's claims at the time scale 1/5 (profile nobeyama45m-paper-fast),
   // averaged over the last 0.3 s of each segment. The expected values are
@@ -107,9 +108,34 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
   sim::BatchSimulator batch(profile, scenario, 0.01);
   std::vector<Eigen::VectorXd> batch_u;
   while (!batch.done()) batch_u.push_back(batch.advance().control->u);
+  // A late sample makes the controller (or the actuator) hold for a period:
+  // the loop's defined answer, which the batch simulator does not have. Held
+  // instants (scenario time) and the 0.5 s after them - four time constants
+  // of the slowest mode (k_i = 7.85/s), a hold's trace then below 2 % - are
+  // left out of the transient comparison; holds must stay rare (< 2 % of the
+  // 1800 samples). The settled comparison keeps every segment.
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  std::vector<double> holds;
+  for (const auto& s : bus.telemetry) {
+    if (s.mode == mao_msg_MODE_HOLD) holds.push_back((static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9);
+  }
+  std::size_t held_samples = 0;  // controller samples in HOLD, and actuator holds (each counted once)
+  for (const double h : holds) held_samples += (h > 0.1 && h < 17.9) ? 1 : 0;
+  bool was_holding = false;
+  for (const auto& s : bus.states) {
+    const bool holding = s.holding && s.command_sequence > 0;  // before the first command it holds anyway
+    const double t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
+    if (holding) holds.push_back(t);
+    if (holding && !was_holding && t > 0.1 && t < 17.9) ++held_samples;
+    was_holding = holding;
+  }
+  EXPECT_LT(held_samples, 36U) << "holds in the scenario (controller samples, actuator episodes)";
   double worst = 0.0, worst_settled = 0.0;
+  std::size_t after_hold = 0;
   for (const auto& p : run) {
     if (p.t < 0.1 || p.t > 17.9) continue;
+    const bool near_hold =
+        std::any_of(holds.begin(), holds.end(), [&](double h) { return p.t >= h - 0.011 && p.t <= h + 0.5; });
     const double k = p.t / 0.01;
     const auto i = static_cast<std::size_t>(k);
     const double s = k - static_cast<double>(i);
@@ -119,8 +145,12 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
     // instants (the player's 10 ms period, DDS delivery): not compared.
     if (into_segment < 0.03 || into_segment > 1.97) continue;
     const double d = (p.u - u_batch).cwiseAbs().maxCoeff();
-    worst = std::max(worst, d);
     if (into_segment > 1.5) worst_settled = std::max(worst_settled, d);
+    if (near_hold) {
+      ++after_hold;
+      continue;
+    }
+    worst = std::max(worst, d);
   }
   // Stated tolerances: in the last quarter of every 2 s segment within 5e-3;
   // anywhere else (transients, where the distributed loop's timing shows:
@@ -128,7 +158,8 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
   // 0.5, an eighth of u_bar.
   EXPECT_LT(worst_settled, 5e-3);
   EXPECT_LT(worst, 0.5);
-  std::cout << "distributed vs batch: max |du| " << worst << " overall, " << worst_settled << " settled\n";
+  std::cout << "distributed vs batch: max |du| " << worst << " overall, " << worst_settled << " settled; "
+            << held_samples << " holds, " << after_hold << " samples within 0.5 s after one not compared\n";
 }
 
 TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator) {
