@@ -413,34 +413,43 @@ TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {
            "[elevation]\nconstant_deg = 30.0\n";
   }
   TestBus bus(domain);
+  // --start-delay 1: silent while the bus and the player discover each other
+  // (samples written before that are lost to a volatile reader); the sequence
+  // numbers count every tick regardless, so a lost first sample cannot fake
+  // a short lead-in.
   ServiceProcess player("mao-scenario-player",
                         plus(common_args(domain, "nobeyama45m-paper-mm", 0.01),
-                             {"--scenario", file.string(), "--rate", "50", "--lead-in", "1"}),
+                             {"--scenario", file.string(), "--rate", "50", "--start-delay", "1", "--lead-in", "1"}),
                         logs / "scenario-player.log");
   ASSERT_TRUE(bus.poll_until([&] { return !player.running(); }, 20.0)) << "logs in " << logs;
   bus.poll_for(0.2);
   ASSERT_FALSE(bus.disturbances.empty()) << "logs in " << logs;
   const double w1[5] = {0.435, 0.302, 0.302, 0.376, 0.698};
-  const std::int64_t first_ns = bus.disturbances.front().source_time_ns;
-  std::int64_t clock_start_ns = 0;  // source time of the first sample past t = 0
+  const mao_msg_Disturbance* clock_start = nullptr;  // the first sample past t = 0
   int held = 0, on = 0, off = 0;
   double last_t = 0.0;
   for (const auto& d : bus.disturbances) {
     ASSERT_GE(d.scenario_time_s, last_t) << "scenario time runs forward";
     last_t = d.scenario_time_s;
-    if (d.scenario_time_s > 0.0 && clock_start_ns == 0) clock_start_ns = d.source_time_ns;
+    if (d.scenario_time_s > 0.0 && clock_start == nullptr) clock_start = &d;
     const double amplitude_m = d.scenario_time_s < 0.5 ? 2e-3 : 0.0;  // mm -> m
     for (int i = 0; i < 5; ++i) EXPECT_NEAR(d.w_m[i], amplitude_m * w1[i], 1e-15) << "t = " << d.scenario_time_s;
     (d.scenario_time_s == 0.0 ? held : d.scenario_time_s < 0.5 ? on : off) += 1;
   }
   EXPECT_EQ(last_t, 1.0) << "the last sample is at the scenario's end";
-  // 1 s at 50 Hz: ~50 samples held at t = 0, ~25 on each half of the scenario;
-  // the clock starts 1 s after the first sample (timer jitter: 0.1 s allowed).
-  EXPECT_GE(held, 45);
+  ASSERT_NE(clock_start, nullptr);
+  ASSERT_GT(held, 0) << "no sample of the lead-in received";
+  // 1 s at 50 Hz: ticks 1..50 at t = 0 (the lead-in), so the first tick past
+  // it is number 51 (+-2: timer jitter); ~25 ticks on each half of the scenario.
+  EXPECT_NEAR(static_cast<double>(clock_start->sequence_number), 51.0, 2.0);
+  EXPECT_GE(held, 40);
   EXPECT_GE(on, 20);
   EXPECT_GE(off, 20);
-  ASSERT_GT(clock_start_ns, 0);
-  EXPECT_NEAR(static_cast<double>(clock_start_ns - first_ns) * 1e-9, 1.0, 0.1);
+  // The lead-in's pace: the first received tick k was (51 - k) x 20 ms before
+  // the clock started (0.1 s allowed for timer jitter).
+  const auto& first = bus.disturbances.front();
+  EXPECT_NEAR(static_cast<double>(clock_start->source_time_ns - first.source_time_ns) * 1e-9,
+              static_cast<double>(clock_start->sequence_number - first.sequence_number) * 0.02, 0.1);
 }
 
 TEST(ServiceShell, CpusPinsEveryThreadAndBadCpusOrATooLargeProfileAreNamed) {
