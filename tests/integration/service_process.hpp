@@ -75,13 +75,10 @@ class ServiceProcess {
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = 0;
-      exited_with_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
       return false;
     }
     return true;
   }
-  // The exit status once running() has seen the process end by itself; -1 otherwise.
-  int exited_with() const noexcept { return exited_with_; }
   const std::filesystem::path& log() const noexcept { return log_; }
   // The service's own pid (the child of timeout(1)); 0 if not (yet) found.
   pid_t service_pid() const {
@@ -95,7 +92,6 @@ class ServiceProcess {
   std::string name_;
   std::filesystem::path log_;
   pid_t pid_ = 0;
-  int exited_with_ = -1;
 };
 
 }  // namespace mao::testing

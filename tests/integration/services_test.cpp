@@ -18,6 +18,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 #include "../unit/test_profiles.hpp"
+#include "../unit/tool_run.hpp"
 #include "loop_helpers.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
@@ -475,8 +476,7 @@ TEST(ServiceShell, CpusPinsEveryThreadAndBadCpusOrATooLargeProfileAreNamed) {
   }
   EXPECT_GT(threads, 3) << "Cyclone runs several threads";
   homology.stop();
-  std::ifstream in(logs / "homology.log");
-  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string log = slurp(logs / "homology.log");
   EXPECT_NE(log.find("pinned to CPUs 0"), std::string::npos) << log;
 
   // A profile larger than the topics' arrays is refused by name.
@@ -493,26 +493,19 @@ TEST(ServiceShell, CpusPinsEveryThreadAndBadCpusOrATooLargeProfileAreNamed) {
     }
   }
   const std::string big = (logs / "33-radiators.toml").string();
-  ServiceProcess too_big("mao-homology", {"--domain", std::to_string(domain), "--profile", big}, logs / "big.log", 30);
-  for (int i = 0; i < 200 && too_big.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_EQ(too_big.exited_with(), 2);
-  {
-    std::ifstream in_big(logs / "big.log");
-    const std::string out((std::istreambuf_iterator<char>(in_big)), std::istreambuf_iterator<char>());
-    EXPECT_NE(out.find("--profile " + big + ": 33 radiators and 2 axes; the DDS topics carry at most 32 radiators"),
-              std::string::npos)
-        << out;
-  }
+  const auto too_big = run_tool_logged("mao-homology", "--domain " + std::to_string(domain) + " --profile '" + big + "'",
+                                       logs / "big.log", 30);
+  EXPECT_EQ(too_big.exit_code, 2);
+  EXPECT_NE(too_big.output.find("--profile " + big + ": 33 radiators and 2 axes; the DDS topics carry at most 32 radiators"),
+            std::string::npos)
+      << too_big.output;
 
   for (const auto& [cpus, says] : std::vector<std::pair<std::string, std::string>>{
            {"0,x", "--cpus 0,x: 'x' is not a CPU number 0..1023"}, {"1023", "--cpus 1023: refused: "}}) {
-    ServiceProcess bad("mao-homology", {"--domain", std::to_string(domain), "--cpus", cpus}, logs / "bad.log", 30);
-    for (int i = 0; i < 200 && bad.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    EXPECT_FALSE(bad.running());
-    EXPECT_EQ(bad.exited_with(), 2);
-    std::ifstream bad_in(logs / "bad.log");
-    const std::string out((std::istreambuf_iterator<char>(bad_in)), std::istreambuf_iterator<char>());
-    EXPECT_NE(out.find(says), std::string::npos) << out;
+    const auto bad = run_tool_logged("mao-homology", "--domain " + std::to_string(domain) + " --cpus " + cpus,
+                                     logs / "bad.log", 30);
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.output.find(says), std::string::npos) << bad.output;
   }
 }
 
