@@ -33,14 +33,20 @@ struct Outcome {
   std::string output;  // stdout and stderr
 };
 
-// MAO_BINARY_DIR/bin/<tool> <args> (a shell command line), killed after
-// bound_s; stdout and stderr into `log`.
-inline Outcome run_tool_logged(const std::string& tool, const std::string& args, const std::filesystem::path& log,
-                               int bound_s = 120) {
-  const std::string command = "timeout -s KILL " + std::to_string(bound_s) + " " + std::string(MAO_BINARY_DIR) +
-                              "/bin/" + tool + " " + args + " > '" + log.string() + "' 2>&1";
+// <program> <args> (a shell command line), killed after bound_s; stdout and
+// stderr into `log`.
+inline Outcome run_command_logged(const std::string& program, const std::string& args,
+                                  const std::filesystem::path& log, int bound_s = 120) {
+  const std::string command = "timeout -s KILL " + std::to_string(bound_s) + " " + program + " " + args + " > '" +
+                              log.string() + "' 2>&1";
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(log)};
+}
+
+// MAO_BINARY_DIR/bin/<tool> <args>, as run_command_logged.
+inline Outcome run_tool_logged(const std::string& tool, const std::string& args, const std::filesystem::path& log,
+                               int bound_s = 120) {
+  return run_command_logged(std::string(MAO_BINARY_DIR) + "/bin/" + tool, args, log, bound_s);
 }
 
 // The same with the output in <dir>/<tool>.log.

@@ -155,5 +155,76 @@ TEST(ServiceOptions, AnUnknownKeyInTheConfigFileIsNamedAndNothingStarts) {
   fs::remove_all(dir);
 }
 
+// deploy/platform-jitter.sh counts a cyclictest histogram (bucket in us, then
+// one count per thread) against the slack 0.5 T. Hand-made histogram, counts
+// summed by hand:
+//   thread 0: 900 + 50 + 30 + 10 + 7 + 2 = 999 in the histogram, 1 overflow;
+//     at 1 kHz (slack 500 us): >= 500 us 30 + 10 + 7 + 2 + 1 = 50, >= 1000 us 7 + 2 + 1 = 10;
+//     at 100 Hz (slack 5 ms): only the overflow (> the 10 ms histogram), 1.
+//   thread 1: 950 + 40 + 5 + 3 + 1 = 999, no overflow;
+//     at 1 kHz: >= 500 us 5 + 3 + 1 = 9, >= 1000 us 1; at 100 Hz: 0.
+std::string platform_jitter(const std::string& args, const fs::path& dir, int& exit_code) {
+  const auto r = testing::run_command_logged("bash " + std::string(MAO_SOURCE_DIR) + "/deploy/platform-jitter.sh",
+                                             args, dir / "platform-jitter.log", 30);
+  exit_code = r.exit_code;
+  return r.output;
+}
+
+TEST(PlatformJitter, CountsTheWakeUpsLaterThanHalfAPeriodInACyclictestHistogram) {
+  const fs::path dir = fresh_dir("jitter");
+  const fs::path log = dir / "cyclictest.log";
+  std::ofstream(log) << "# /dev/cpu_dma_latency set to 0us\n# Histogram\n"
+                        "000010 000900\t000950\n000499 000050\t000040\n000500 000030\t000005\n"
+                        "000999 000010\t000003\n001000 000007\t000001\n001500 000002\t000000\n"
+                        "# Total: 000000999 000000999\n# Min Latencies: 00010 00010\n"
+                        "# Avg Latencies: 00020 00020\n# Max Latencies: 12000 01500\n"
+                        "# Histogram Overflows: 00001 00000\n";
+  int rc = 0;
+  std::string out = platform_jitter("--from '" + log.string() + "' 1000", dir, rc);
+  EXPECT_EQ(rc, 1) << out;  // some wake-ups late: the host cannot hold the deadline
+  EXPECT_NE(out.find("thread 0: 1000 wake-ups, 50 late by >= 500 us (0.5 T: a deadline miss), 10 by >= 1000 us (T), "
+                     "max 12.000 ms"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("thread 1: 999 wake-ups, 9 late by >= 500 us (0.5 T: a deadline miss), 1 by >= 1000 us (T), "
+                     "max 1.500 ms"),
+            std::string::npos)
+      << out;
+  out = platform_jitter("--from '" + log.string() + "' 100", dir, rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("thread 0: 1000 wake-ups, 1 late by >= 5000 us"), std::string::npos) << out;
+  EXPECT_NE(out.find("thread 1: 999 wake-ups, 0 late by >= 5000 us"), std::string::npos) << out;
+
+  // Without the overflow nothing is 5 ms late: the host holds a 100 Hz loop's deadline.
+  std::string text = slurp(log);
+  text.replace(text.find("Overflows: 00001"), 16, "Overflows: 00000");
+  std::ofstream(log) << text;
+  out = platform_jitter("--from '" + log.string() + "' 100", dir, rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("thread 0: 999 wake-ups, 0 late by >= 5000 us"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(PlatformJitter, BadArgumentsAreNamedAndNothingRuns) {
+  const fs::path dir = fresh_dir("jitter-args");
+  int rc = 0;
+  std::string out = platform_jitter("0 60", dir, rc);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("RATE_HZ '0': a whole number of Hz, 1..100000"), std::string::npos) << out;
+  out = platform_jitter("1000 soon", dir, rc);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("SECONDS 'soon': a whole number of seconds, at least 1"), std::string::npos) << out;
+  out = platform_jitter("1000 60 'cpu1'", dir, rc);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("CPU LIST 'cpu1': CPU numbers and ranges"), std::string::npos) << out;
+  out = platform_jitter("1000 60 1 100", dir, rc);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("RT PRIORITY '100': 0 (SCHED_OTHER) or 1..99 (SCHED_FIFO)"), std::string::npos) << out;
+  out = platform_jitter("--from '" + (dir / "missing.log").string() + "' 1000", dir, rc);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("no such readable file"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace mao::tools
