@@ -83,7 +83,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
 
 std::string ActuatorService::detail() const {
   std::ostringstream s;
-  // The status detail holds 127 characters: the drive's link state first
+  // The status detail holds 511 characters: the drive's link state first
   // (holding is in the state topic too).
   const std::string drive = drive_->detail();
   if (!drive.empty()) {

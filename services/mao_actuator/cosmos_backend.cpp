@@ -253,7 +253,7 @@ std::string CosmosDrive::detail() const {
   const CosmosDriveStatus s = status();
   const auto& c = s.link.counters;
   std::ostringstream d;
-  // Most telling first: the status detail holds 127 characters.
+  // Most telling first (the status detail holds 511 characters).
   d << "cosmos=" << cosmos_net::to_string(s.link.state) << " dry_run=" << s.dry_run << " sent=" << s.commands_sent
     << " confirmed=" << s.commands_confirmed << " failed=" << s.commands_failed << " timeouts=" << c.timeouts
     << " parse_errors=" << c.parse_errors << " reconnects=" << c.reconnects

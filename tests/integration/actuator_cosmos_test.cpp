@@ -365,6 +365,11 @@ TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
   EXPECT_GE(counter("reconnects"), 2) << d;
   EXPECT_GE(counter("timeouts"), 1) << d;
   EXPECT_GE(counter("parse_errors"), 1) << d;
+  // Nothing cut (the detail once held 127 characters): the last COSMOS counter
+  // and the actuator's own field after it arrive whole.
+  EXPECT_GE(counter("travel_clamped"), 0) << d;
+  EXPECT_GE(counter("holding"), 0) << d;
+  EXPECT_GT(d.size(), 127u) << d;
   EXPECT_EQ(bus.actuator()->state, mao_msg_STATE_ENABLED);
   EXPECT_EQ(sut->stop(), 0);
 }
