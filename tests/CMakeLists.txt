@@ -42,7 +42,7 @@ if(MAO_BUILD_TESTS)
     LIBS mao_sim mao_config)
   mao_add_test(loop_analysis_test LABEL unit SOURCES unit/loop_analysis_test.cpp LIBS mao_analysis mao_control)
   mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
-  add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller)
+  add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller mao_actuator mao_sensor_bridge mao_scenario_player)
 
   mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
   # CosmosClient and CosmosDrive against the mao-cosmos-emulator process (127.0.0.1 only).

@@ -16,6 +16,8 @@ using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
 
+}  // namespace
+
 ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
   if (s.command_deadline_s == 0.0) s.command_deadline_s = 2.0 * p.sample_interval_s;
   service::require_positive(s.drive_rate_hz, "--drive-rate");
@@ -27,7 +29,6 @@ ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& 
   }
   return s;
 }
-}  // namespace
 
 ActuatorService::ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                                  ActuatorSettings settings, std::unique_ptr<DriveBackend> drive)

@@ -39,6 +39,11 @@ struct ActuatorSettings {
   bool publish_elevation = false;    // the drive's elevation reports on "mao_elevation"
 };
 
+// The settings with their defaults resolved against the profile; throws
+// std::invalid_argument naming the option. Called before the service joins
+// the DDS domain (and again by the service).
+ActuatorSettings validated(ActuatorSettings settings, const control::TelescopeProfile& profile);
+
 class ActuatorService {
  public:
   ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,

@@ -72,8 +72,12 @@ int main(int argc, char** argv) {
     }
     settings.publish_elevation = cosmos && !b.no_publish_elevation;
     const auto profile = mao::service::load_service_profile(profile_options);
+    // Everything is checked, and the drive built, before the service joins the DDS domain.
+    settings = mao::services::validated(settings, profile);
     boost::asio::io_context io;
-    mao::service::ServiceShell shell(io, shell_options);
+    // The drive's completions run on io's thread, under the shell's lock; io
+    // runs only once the shell below exists.
+    mao::service::ServiceShell* shell_ptr = nullptr;
     std::unique_ptr<mao::services::DriveBackend> drive;
     if (cosmos) {
       if (profile.length_unit == "arbitrary") {
@@ -87,13 +91,14 @@ int main(int argc, char** argv) {
       o.client.connect_timeout = o.client.exchange_timeout = checked_ms(b.cosmos_timeout_s, "--cosmos-timeout");
       o.dry_run = b.dry_run;
       o.weather_interval_s = b.weather_interval_s;
-      // Client completions touch the service's state: under the shell's lock.
-      o.run_locked = [&shell](const std::function<void()>& f) { shell.guarded([&f] { f(); })(); };
+      o.run_locked = [&shell_ptr](const std::function<void()>& f) { shell_ptr->guarded([&f] { f(); })(); };
       drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
                                                            mao::config::metres_per_unit(profile.length_unit), o);
     } else {
       drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s);
     }
+    mao::service::ServiceShell shell(io, shell_options);
+    shell_ptr = &shell;
     mao::services::ActuatorService service(shell, profile, settings, std::move(drive));
     return shell.run();
   });

@@ -15,6 +15,7 @@ using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 
 using service::seconds_ns;
+}  // namespace
 
 ControllerSettings validated(ControllerSettings s, const control::TelescopeProfile& p) {
   if (s.epl_deadline_s == 0.0) s.epl_deadline_s = 1.5 * p.sample_interval_s;
@@ -27,7 +28,6 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
   }
   return s;
 }
-}  // namespace
 
 ControllerService::ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,
                                      ControllerSettings settings)

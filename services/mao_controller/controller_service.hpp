@@ -37,6 +37,11 @@ struct ControllerSettings {
   control::OffsetSchedule offset_schedule;
 };
 
+// The settings with their defaults resolved against the profile; throws
+// std::invalid_argument naming the option. Called before the service joins
+// the DDS domain (and again by the service).
+ControllerSettings validated(ControllerSettings settings, const control::TelescopeProfile& profile);
+
 class ControllerService {
  public:
   ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   return mao::service::run_service_main("mao-controller", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
     if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);
+    settings = mao::services::validated(settings, profile);  // before joining the DDS domain
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::ControllerService service(shell, profile, settings);

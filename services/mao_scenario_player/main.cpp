@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     settings.publish_elevation = !no_elevation;
     const auto profile = mao::service::load_service_profile(profile_options);
     auto scenario = mao::config::load_scenario(scenario_name, profile);
+    settings = mao::services::validated(settings);  // before joining the DDS domain
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::ScenarioPlayerService service(shell, profile, std::move(scenario), settings);

@@ -14,6 +14,8 @@ using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
 
+}  // namespace
+
 ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
   service::require_positive(s.rate_hz, "--rate");
   service::require_positive(s.speed, "--speed");
@@ -25,7 +27,6 @@ ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
   }
   return s;
 }
-}  // namespace
 
 ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                                              scenario::Scenario scenario, ScenarioPlayerSettings settings)

@@ -25,6 +25,10 @@ struct ScenarioPlayerSettings {
   bool publish_elevation = true;  // false: the elevation comes from elsewhere (COSMOS via mao-actuator)
 };
 
+// The settings checked; throws std::invalid_argument naming the option.
+// Called before the service joins the DDS domain (and again by the service).
+ScenarioPlayerSettings validated(ScenarioPlayerSettings settings);
+
 class ScenarioPlayerService {
  public:
   ScenarioPlayerService(service::ServiceShell& shell, const control::TelescopeProfile& profile,

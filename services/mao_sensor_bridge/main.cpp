@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
       source == "correlator" ? mao::services::EplSourceKind::kCorrelator : mao::services::EplSourceKind::kSimulated;
   return mao::service::run_service_main("mao-sensor-bridge", [&] {
     const auto profile = mao::service::load_service_profile(profile_options);
+    settings = mao::services::validated(settings, profile);  // before joining the DDS domain
     boost::asio::io_context io;
     mao::service::ServiceShell shell(io, shell_options);
     mao::services::SensorBridgeService service(shell, profile, settings);

@@ -16,6 +16,8 @@ using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
 
+}  // namespace
+
 SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeProfile& p) {
   if (s.rate_hz == 0.0) s.rate_hz = 1.0 / p.sample_interval_s;
   if (!std::isfinite(s.rate_hz) || s.rate_hz <= 0.0 || s.rate_hz > 10000.0) {
@@ -27,10 +29,10 @@ SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeP
   if (!std::isfinite(s.noise_sigma_m) || s.noise_sigma_m < 0.0) {
     throw std::invalid_argument("--noise-sigma " + std::to_string(s.noise_sigma_m) + ": must be >= 0");
   }
+  // The correlator's settings too (the socket is bound later, by the service).
+  if (s.source == EplSourceKind::kCorrelator) (void)make_correlator_config(s.correlator, p);
   return s;
 }
-
-}  // namespace
 
 SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                                          SensorBridgeSettings settings)

@@ -39,6 +39,12 @@ struct SensorBridgeSettings {
   bool without_scenario = false;
 };
 
+// The settings with their defaults resolved against the profile, the
+// correlator source's included; throws std::invalid_argument naming the
+// option. Called before the service joins the DDS domain (and again by the
+// service).
+SensorBridgeSettings validated(SensorBridgeSettings settings, const control::TelescopeProfile& profile);
+
 class SensorBridgeService {
  public:
   SensorBridgeService(service::ServiceShell& shell, const control::TelescopeProfile& profile,

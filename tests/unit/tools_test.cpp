@@ -155,6 +155,43 @@ TEST(ServiceOptions, AnUnknownKeyInTheConfigFileIsNamedAndNothingStarts) {
   fs::remove_all(dir);
 }
 
+// Each service checks its settings before it joins the DDS domain: with a DDS
+// configuration that cannot even be read, a bad setting is still what is
+// reported (exit 2), and Cyclone is never asked for a participant.
+TEST(ServiceSettings, ABadSettingIsRefusedBeforeTheServiceJoinsTheDdsDomain) {
+  const fs::path dir = fresh_dir("service-settings");
+  const std::string no_dds = "env CYCLONEDDS_URI=file://" + (dir / "no-such-dds.xml").string() + " ";
+  const auto run = [&](const std::string& service, const std::string& args) {
+    return testing::run_command_logged(no_dds + MAO_BINARY_DIR + "/bin/" + service, "--domain 79 " + args,
+                                       dir / (service + ".log"), 30);
+  };
+  const struct {
+    const char* service;
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"mao-controller", "--epl-deadline -1", "--epl-deadline -1.000000: must be > 0"},
+      {"mao-actuator", "--drive-rate 100 --state-rate 500", "--state-rate 500.000000: must not exceed --drive-rate 100"},
+      {"mao-actuator", "--backend cosmos", "--backend cosmos: profile nobeyama45m-paper has length_unit \"arbitrary\""},
+      {"mao-sensor-bridge", "--rate -5", "--rate -5.000000: must be in (0, 10000] Hz"},
+      {"mao-sensor-bridge", "--profile nobeyama45m-paper-mm --source correlator --bin-channels 0",
+       "--bin-channels 0: must be 1.."},
+      {"mao-scenario-player", "--lead-in -1", "--lead-in -1.000000: must be >= 0"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.service, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.service << " " << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.service << " " << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find("participant"), std::string::npos) << c.service << " " << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find("configuration file"), std::string::npos) << c.service << " " << c.args << ": " << r.output;
+  }
+  // The control: good settings do reach DDS, which refuses the unreadable configuration.
+  const auto r = run("mao-controller", "");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("creating participant"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 // deploy/platform-jitter.sh counts a cyclictest histogram (bucket in us, then
 // one count per thread) against the slack 0.5 T. Hand-made histogram, counts
 // summed by hand:
