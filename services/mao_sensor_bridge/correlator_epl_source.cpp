@@ -226,8 +226,12 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
   const std::int64_t now_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   const std::int64_t age = now_ns - period.end_ns;
+  const bool after_gap = last_period_end_ns_ != 0 && period.start_ns != last_period_end_ns_;
+  last_period_end_ns_ = period.end_ns;
   if (age > stale_after_ns_) {
     ++stale_;
+  } else if (after_gap) {
+    ++after_gap_;
   } else if (sink_) {
     ++published_;
     sink_(reading_, period.start_ns, period.end_ns);
@@ -251,6 +255,7 @@ void CorrelatorEplSource::refresh() noexcept {
   snapshot_.periods = periods_;
   snapshot_.published = published_;
   snapshot_.stale_periods = stale_;
+  snapshot_.after_gap = after_gap_;
   snapshot_.invalid_feeds = invalid_;
 }
 
@@ -272,7 +277,7 @@ std::string CorrelatorEplSource::counters_text() const {
          " dup=" + std::to_string(c.duplicated) + " reord=" + std::to_string(c.reordered) +
          " trunc=" + std::to_string(c.truncated) + " foreign=" + std::to_string(c.foreign + c.undecodable) +
          " incomplete=" + std::to_string(c.incomplete_spectra) + " invalid=" + std::to_string(c.invalid_feeds) +
-         " stale=" + std::to_string(c.stale_periods);
+         " stale=" + std::to_string(c.stale_periods) + " after_gap=" + std::to_string(c.after_gap);
 }
 
 std::string CorrelatorEplSource::last_period_text() const {

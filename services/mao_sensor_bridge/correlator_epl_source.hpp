@@ -20,6 +20,12 @@
 // A period that ends more than max(2 periods, 0.2 s) before it is completed
 // (the stream stopped mid-period and resumed later) is not published but
 // counted as stale, so no EPL from before a gap reaches the controller.
+// The first period after a gap (one that does not follow the previous period
+// estimated) is not published either, but counted as after_gap: the stream
+// may have resumed part way through it, and a period with only the feeds the
+// switch visited last valid would make the controller's M^+ of those rows
+// jump (by k_p M_S^+ (I - Pi) w, up to several mm for two feeds). The
+// controller holds one period longer instead.
 //
 // Threading: datagrams are handled on the io_context's thread. With a
 // `lock` (the service's Dispatcher mutex) the period handler - the sink and
@@ -86,6 +92,7 @@ struct CorrelatorCounters {
   std::uint64_t periods = 0;              // EPL periods estimated
   std::uint64_t published = 0;            // readings handed to the sink
   std::uint64_t stale_periods = 0;        // not published (ended before a gap)
+  std::uint64_t after_gap = 0;            // not published (the first period after a gap, maybe partial)
   std::uint64_t invalid_feeds = 0;        // feed-periods with valid = false
   std::uint64_t receive_errors = 0;
 };
@@ -152,7 +159,8 @@ class CorrelatorEplSource {
   std::vector<std::string> names_;
   EplReading reading_;
   CorrelatorCounters snapshot_;
-  std::uint64_t periods_ = 0, published_ = 0, stale_ = 0, invalid_ = 0;
+  std::uint64_t periods_ = 0, published_ = 0, stale_ = 0, after_gap_ = 0, invalid_ = 0;
+  std::int64_t last_period_end_ns_ = 0;  // of the previous period estimated (0: none yet)
   std::uint64_t spectra_seen_ = 0;
   std::chrono::steady_clock::time_point last_spectrum_{};
   std::vector<correlator::EplStatus> last_status_;

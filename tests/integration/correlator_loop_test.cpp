@@ -368,13 +368,25 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   }
   ASSERT_NE(resumed, nullptr);
   ASSERT_LT(bus.disturbances.back().scenario_time_s, 5.9) << "the emulator came back after w changed: premise lost";
-  // The integrator was frozen through the gap, so v resumes where it was
-  // but for one period of xi_hat (|xi_hat| < 1 mm 2.5 s into the segment:
-  // |dv| < T x 1 = 0.1 mm). The first period after the restart may be partial
-  // (a feed with fewer than 3 spectra is invalid), and with some feeds left
-  // out M^+ of the remaining rows weighs the insuppressible part of 10 w1
-  // differently: xi_hat may move by up to ~|(I - Pi) 10 w1| = 3.3 mm, u by
-  // k_p x that ~ 1 mm for that one sample. Bound: 1 mm, a quarter of u_bar.
+  // The first period after the restart is not published (the emulator may
+  // have come back part way through it, leaving only the feeds the switch
+  // visits last valid: M^+ of those rows would move xi_hat by M_S^+ (I - Pi)
+  // 10 w1, u by up to 4.9 mm for two feeds, 1.59 mm for b and l - CI once saw
+  // exactly that). So the first sample resumed with has every feed, ...
+  const mao_msg_EplMeasurement* resumed_epl = nullptr;  // the first EPL sample after the gap seen here
+  for (const auto& e : bus.epls) {
+    if (e.source_time_ns > stopped_ns + 250'000'000 && !resumed_epl) resumed_epl = &e;
+  }
+  ASSERT_NE(resumed_epl, nullptr) << "no EPL sample after the restart; logs in " << logs;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_TRUE(resumed_epl->valid[i]) << "feed " << i << " of EPL sample " << resumed_epl->sequence_number
+                                       << ", the first after the gap (the controller resumed on "
+                                       << resumed->epl_sequence << ")";
+  }
+  // ... w did not change and the plant held, so xi_hat is where it was; the
+  // integrator was frozen through the gap, so v resumes where it was but for
+  // one period of xi_hat (|xi_hat| < 1 mm 2.5 s into the segment: |dv| < T x 1
+  // = 0.1 mm), and u by k_p |dxi_hat| plus the noise: bound 1 mm, a quarter of u_bar.
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2) * kMm;
   const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2) * kMm;
   EXPECT_LT((v_after - v_before).cwiseAbs().maxCoeff(), 0.1)

@@ -313,6 +313,44 @@ TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
   EXPECT_NE(h.sut.counters_text().find("stale=2"), std::string::npos);
 }
 
+TEST(CorrelatorSource, TheFirstPeriodAfterAGapIsNotPublished) {
+  // Periods 0, 1, 2 whole; the stream stops; it resumes 3.5 periods later, in
+  // the middle of period 5 (the switch's last feeds, b and l, only); periods 6
+  // and 7 whole, one spectrum of 8 closes 7. Period 2 is closed only by the
+  // first spectrum after the gap: in this test it is not older than the stale
+  // bound, so it is published (as a period that ended before a gap and came
+  // in late would not be: the test above). Period 5 follows no period: not
+  // published, counted after_gap. Published: 0 (the calibration, invalid), 1,
+  // 2, 6, 7 - and 6 with every feed valid.
+  const auto profile = profile_mm();
+  SourceHarness h(loopback_settings(), profile);
+  corr::SynthesizerConfig sc;
+  sc.feed_names = profile.radiator_names;
+  sc.integration_ms = 5;
+  sc.snr = 100.0;
+  corr::Synthesizer synth(sc);
+  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
+  const auto send = [&](std::int64_t from, std::int64_t to) {
+    for (std::int64_t t = from; t < to; t += dt) {
+      ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
+      h.send_frames(frames, all_blocks());
+    }
+  };
+  send(t0, t0 + 3 * T);
+  send(t0 + 5 * T + T / 2 + dt, t0 + 8 * T + dt);  // 0.55 T into period 5: feed pattern c t r b l, 20 ms each
+  const auto& c = h.sut.counters();
+  EXPECT_EQ(c.periods, 6U) << h.sut.counters_text();  // 0, 1, 2, 5, 6, 7
+  EXPECT_EQ(c.after_gap, 1U) << h.sut.counters_text();
+  EXPECT_EQ(c.stale_periods, 0U) << h.sut.counters_text();
+  ASSERT_EQ(h.readings.size(), 5U) << h.sut.counters_text();
+  const std::int64_t starts[] = {t0, t0 + T, t0 + 2 * T, t0 + 6 * T, t0 + 7 * T};
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(h.periods[k].first, starts[k]) << "reading " << k;
+  EXPECT_TRUE(h.readings[3].valid.all()) << "the first period published after the gap is whole";
+  EXPECT_NE(h.sut.counters_text().find("after_gap=1"), std::string::npos) << h.sut.counters_text();
+}
+
 }  // namespace
 }  // namespace mao::services
 
