@@ -292,21 +292,36 @@ TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
   EXPECT_NE(text.find("lost=1"), std::string::npos) << text;
 }
 
+// Spectra at EPL 0 from the profile's five feeds (5 ms integrations, default
+// pattern), every spectrum in [from, to) sent to the harness whole.
+struct ZeroEplStream {
+  static constexpr std::int64_t kT = 100'000'000, kDt = 5'000'000;  // period, spectrum
+  explicit ZeroEplStream(const control::TelescopeProfile& profile) : synth(config(profile)) {}
+  static corr::SynthesizerConfig config(const control::TelescopeProfile& profile) {
+    corr::SynthesizerConfig sc;
+    sc.feed_names = profile.radiator_names;
+    sc.integration_ms = 5;
+    sc.snr = 100.0;
+    return sc;
+  }
+  void send(SourceHarness& h, std::int64_t from, std::int64_t to) {
+    for (std::int64_t t = from; t < to; t += kDt) {
+      ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
+      h.send_frames(frames, all_blocks());
+    }
+  }
+  corr::Synthesizer synth;
+  std::vector<std::uint8_t> frames = std::vector<std::uint8_t>(corr::kSpectrumFrameBytes);
+};
+
 TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
   const auto profile = profile_mm();
   SourceHarness h(loopback_settings(), profile);
-  corr::SynthesizerConfig sc;
-  sc.feed_names = profile.radiator_names;
-  sc.integration_ms = 5;
-  corr::Synthesizer synth(sc);
-  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  ZeroEplStream stream(profile);
+  const std::int64_t T = ZeroEplStream::kT;
   // A stream 10 s in the past: every period is older than max(2 T, 0.2 s) when it completes.
   const std::int64_t t0 = now_period_start(T) - 100 * T;
-  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
-  for (std::int64_t t = t0; t <= t0 + 2 * T; t += dt) {
-    ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
-    h.send_frames(frames, all_blocks());
-  }
+  stream.send(h, t0, t0 + 2 * T + ZeroEplStream::kDt);
   EXPECT_TRUE(h.readings.empty());
   EXPECT_EQ(h.sut.counters().periods, 2U);
   EXPECT_EQ(h.sut.counters().stale_periods, 2U);
@@ -324,22 +339,11 @@ TEST(CorrelatorSource, TheFirstPeriodAfterAGapIsNotPublished) {
   // 2, 6, 7 - and 6 with every feed valid.
   const auto profile = profile_mm();
   SourceHarness h(loopback_settings(), profile);
-  corr::SynthesizerConfig sc;
-  sc.feed_names = profile.radiator_names;
-  sc.integration_ms = 5;
-  sc.snr = 100.0;
-  corr::Synthesizer synth(sc);
-  const std::int64_t T = 100'000'000, dt = 5'000'000;
+  ZeroEplStream stream(profile);
+  const std::int64_t T = ZeroEplStream::kT, dt = ZeroEplStream::kDt;
   const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
-  std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
-  const auto send = [&](std::int64_t from, std::int64_t to) {
-    for (std::int64_t t = from; t < to; t += dt) {
-      ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
-      h.send_frames(frames, all_blocks());
-    }
-  };
-  send(t0, t0 + 3 * T);
-  send(t0 + 5 * T + T / 2 + dt, t0 + 8 * T + dt);  // 0.55 T into period 5: feed pattern c t r b l, 20 ms each
+  stream.send(h, t0, t0 + 3 * T);
+  stream.send(h, t0 + 5 * T + T / 2 + dt, t0 + 8 * T + dt);  // 0.55 T into period 5: feed pattern c t r b l, 20 ms each
   const auto& c = h.sut.counters();
   EXPECT_EQ(c.periods, 6U) << h.sut.counters_text();  // 0, 1, 2, 5, 6, 7
   EXPECT_EQ(c.after_gap, 1U) << h.sut.counters_text();
