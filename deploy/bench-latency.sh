@@ -52,12 +52,9 @@ for rate in 100 1000; do
   grep " mean " "$out/ping-$rate.log" | sed 's/^/  /'
   grep " mean " "$out/ping-$rate.log" | sed -E 's/.* 50% ([0-9.]+)us.*/\1/' | sort -g |
     awk '{v[NR]=$1} END {if (NR) printf "  ddsperf two-hop p50 (median over %d s): %.1f us\n", NR, v[int((NR+1)/2)]}'
-  # The platform's own jitter at this period, same CPUs and scheduling.
-  if command -v cyclictest > /dev/null; then
-    "$root/deploy/platform-jitter.sh" "$rate" "$seconds" "$cpus" "$rt" || true
-  else
-    echo "(cyclictest not installed - Debian package rt-tests: no platform jitter figure)"
-  fi
+  # The platform's own jitter at this period, same CPUs and scheduling (it
+  # says so itself when cyclictest is missing; late wake-ups exit 1).
+  "$root/deploy/platform-jitter.sh" "$rate" "$seconds" "$cpus" "$rt" || true
   common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1
           --realtime-priority "$rt")
   "$bin/mao-homology" "${common[@]}" > "$out/homology-$rate.log" 2>&1 &

@@ -73,9 +73,9 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
   // The scenario lasts 18 s; the player exits at its end.
   bus.poll_until([&] { return !loop.player->running(); }, 40.0);
   bus.poll_for(0.3);
-  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  const auto run = trajectory(bus.telemetry, offset_ns);
   ASSERT_GT(run.size(), 1500U) << "closed-loop telemetry samples (100 Hz for 18 s); logs in " << logs;
-  // (holds: see the comparison with the batch simulator below)
 
   // The paper's claims at the time scale 1/5 (profile nobeyama45m-paper-fast),
   // averaged over the last 0.3 s of each segment. The expected values are
@@ -115,7 +115,6 @@ TEST(DistributedLoop, PaperScenarioThroughFiveServicesMatchesTheBatchSimulator) 
   // of the slowest mode (k_i = 7.85/s), a hold's trace then below 2 % - are
   // left out of the transient comparison; holds must stay rare (< 2 % of the
   // 1800 samples). The settled comparison keeps every segment.
-  const double offset_ns = scenario_offset_ns(bus.disturbances);
   std::vector<double> holds;
   for (const auto& s : bus.telemetry) {
     if (s.mode == mao_msg_MODE_HOLD) holds.push_back((static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9);
