@@ -46,6 +46,7 @@ find_package(spdlog REQUIRED)
 
 add_subdirectory(idl)
 add_subdirectory(common/control)
+add_subdirectory(common/safety)
 add_subdirectory(common/scenario)
 add_subdirectory(common/sim)
 add_subdirectory(common/analysis)

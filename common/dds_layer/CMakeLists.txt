@@ -9,6 +9,7 @@ add_custom_command(
   DEPENDS ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   VERBATIM)
 add_library(mao_dds
+  clock.cpp
   dds_error.cpp
   domain.cpp
   events.cpp

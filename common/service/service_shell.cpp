@@ -11,6 +11,7 @@
 #include <iostream>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
@@ -64,6 +65,15 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
 
 std::int64_t now_ns() { return dds_layer::now_ns(); }
 
+const std::string& host_name() {
+  static const std::string name = [] {
+    char buffer[256] = {};
+    if (gethostname(buffer, sizeof buffer - 1) != 0) return std::string("?");
+    return std::string(buffer);
+  }();
+  return name;
+}
+
 void enter_realtime(int priority) {
   const std::string option = "--realtime-priority " + std::to_string(priority);
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
@@ -99,6 +109,11 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--cpus", o.cpus,
                  "run on these CPUs only, e.g. 1 or 0,2-3 (the loop's path - sensor bridge, controller, actuator - "
                  "on one core crosses no CPU per hop); default: any");
+  app.add_option("--max-clock-skew", o.max_clock_skew_s,
+                 "largest clock offset allowed between hosts, s: a sample stamped further ahead of this host's "
+                 "clock is refused and counted")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   // Every option can come from a TOML file too (key = option name without
   // the dashes); unknown keys are errors. Command-line values win.
   app.set_config("--config", "", "service configuration file (TOML, keys = option names)");
@@ -219,7 +234,10 @@ void ServiceShell::publish_status() {
   copy_name(s.telescope_id, options_.telescope_id);
   copy_name(s.component, options_.component);
   s.sequence_number = ++status_sequence_;
+  s.writer_incarnation = dds_layer::process_incarnation();
   s.source_time_ns = now_ns();
+  copy_name(s.host, host_name());
+  s.pid = static_cast<std::int64_t>(getpid());
   s.state = to_wire(lifecycle_.state());
   copy_name(s.reason, counters_.input_late ? late_reason_ : lifecycle_.reason());
   s.input_late = counters_.input_late;

@@ -44,6 +44,10 @@ struct ShellOptions {
   bool start_enabled = false;        // enable at start-up (simulations, tests)
   int realtime_priority = 0;         // > 0: SCHED_FIFO at this priority, memory locked
   std::string cpus;                  // --cpus: "" = any; else e.g. "1" or "0,2-3" (service/cpu_affinity.hpp)
+  // --max-clock-skew: how far ahead of this host's clock a sample's source
+  // time may be (clocks synchronised to better than this), s; every input's
+  // safety::SampleGate uses it (README, "Safety").
+  double max_clock_skew_s = 0.05;
 };
 
 // Puts the calling process under SCHED_FIFO at `priority` (1..99) and locks
@@ -52,7 +56,7 @@ struct ShellOptions {
 void enter_realtime(int priority);
 
 // Adds --telescope, --domain, --dds-config, --log-level, --heartbeat, --enable,
-// --realtime-priority, --cpus.
+// --realtime-priority, --cpus, --max-clock-skew.
 void add_shell_options(CLI::App& app, ShellOptions& options);
 
 // The telescope profile every service loads: --profile, and --sample-interval
@@ -81,6 +85,8 @@ struct CommandOutcome {
 
 // Nanoseconds since the Unix epoch, now.
 std::int64_t now_ns();
+// This host's name (gethostname), for status.
+const std::string& host_name();
 
 // Seconds as a chrono duration (for deadlines and timers).
 inline std::chrono::nanoseconds seconds_ns(double s) {

@@ -84,6 +84,7 @@ const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
     case mao_msg_CMD_SET_EPL_OFFSET: return "epl-offset";
     case mao_msg_CMD_SET_DRY_RUN: return "dry-run";
     case mao_msg_CMD_STATUS: return "status";
+    case mao_msg_CMD_CONFIRM_OFFSETS: return "confirm-offsets";
   }
   return "?";
 }
