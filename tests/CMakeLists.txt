@@ -45,6 +45,9 @@ if(MAO_BUILD_TESTS)
   add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller mao_actuator mao_sensor_bridge mao_scenario_player)
 
   mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
+  # The actuator's slew limit (CommandLimiter), the profile key and the COSMOS state file, no DDS.
+  mao_add_test(actuator_limits_test LABEL unit
+    SOURCES unit/actuator_limits_test.cpp LIBS mao_cosmos_backend mao_config)
   # CosmosClient and CosmosDrive against the mao-cosmos-emulator process (127.0.0.1 only).
   mao_add_test(cosmos_test LABEL integration SERIAL
     SOURCES integration/cosmos_test.cpp

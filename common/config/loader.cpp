@@ -84,10 +84,11 @@ void require_unique(TableReader& reader, const std::vector<std::string>& names,
 
 struct AxisRead {
   std::string name;
-  double time_constant_s, ki, kp, ka, saturation, travel, step_min, step_max;
+  double time_constant_s, ki, kp, ka, saturation, travel, step_min, step_max, slew;
 };
 
-AxisRead read_axis(TableReader& a) {
+// sample_interval_s: the profile's nominal period, for the default slew limit.
+AxisRead read_axis(TableReader& a, double sample_interval_s) {
   AxisRead out{};
   out.name = a.string("name");
   a.optional_string("description");
@@ -127,6 +128,14 @@ AxisRead read_axis(TableReader& a) {
   if (!(out.step_max > out.step_min)) {
     a.fail("step_max", a.raw().get("step_max"), "must exceed step_min");
   }
+  // Default: the per-command step limit at the nominal period, so a flood of
+  // commands moves the drive no faster than the controller at its own rate.
+  if (auto slew = a.optional_number("slew_limit_per_s")) {
+    detail::require_positive(a, "slew_limit_per_s", *slew);
+    out.slew = *slew;
+  } else {
+    out.slew = out.step_max / sample_interval_s;
+  }
   a.finish();
   return out;
 }
@@ -163,8 +172,9 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
   p.travel_limit.resize(n);
   p.step_min.resize(n);
   p.step_max.resize(n);
+  p.slew_limit_per_s.resize(n);
   for (Index i = 0; i < n; ++i) {
-    const AxisRead a = read_axis(axes[static_cast<std::size_t>(i)]);
+    const AxisRead a = read_axis(axes[static_cast<std::size_t>(i)], p.sample_interval_s);
     p.axis_names.push_back(a.name);
     p.time_constant_s(i) = a.time_constant_s;
     p.gains.integral(i) = a.ki;
@@ -174,6 +184,7 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
     p.travel_limit(i) = a.travel;
     p.step_min(i) = a.step_min;
     p.step_max(i) = a.step_max;
+    p.slew_limit_per_s(i) = a.slew;
   }
   require_unique(top, p.axis_names, "axis");
 

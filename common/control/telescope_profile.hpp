@@ -1,7 +1,7 @@
 #pragma once
 // A telescope profile: every number that describes one MAO installation -
 // measurement matrix M, drive time constants T_s, AWPI gains, saturation
-// limits u_bar, the actuator's travel and step limits and the homology model -
+// limits u_bar, the actuator's travel, step and slew limits and the homology model -
 // with the names of its axes and radiators. Plain data: the configuration
 // layer fills it from a file, the controller, simulator and analysis read it.
 
@@ -31,6 +31,11 @@ struct TelescopeProfile {
   Eigen::VectorXd travel_limit;        // hard |p| limit of the actuator (inf: none)
   Eigen::VectorXd step_min;            // smallest per-cycle step the actuator applies (0: any)
   Eigen::VectorXd step_max;            // largest per-cycle step accepted (inf: any)
+  // Largest commanded slew, length unit per second (inf: none): the actuator
+  // moves its target at most this fast however many commands arrive. The
+  // loader's default is step_max / sample_interval_s (the per-command limit at
+  // the nominal period; inf when step_max is).
+  Eigen::VectorXd slew_limit_per_s;
 
   std::shared_ptr<const HomologyModel> homology;
   std::string homology_id;

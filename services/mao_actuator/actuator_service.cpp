@@ -16,6 +16,33 @@ using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
 
+// CONFIRM_OFFSETS values (metres, one per axis in the profile's order) in the
+// profile unit, or why they are refused.
+std::string offsets_from(const mao_msg_OperatorCommand& c, const control::TelescopeProfile& p, double metres_per_unit,
+                         Eigen::VectorXd& offsets) {
+  const Eigen::Index n = p.axis_count();
+  std::string axes;
+  for (const auto& a : p.axis_names) axes += (axes.empty() ? "" : ", ") + a;
+  if (c.value_count != n) {
+    return "expected " + std::to_string(n) + " values (the offsets in m, axes " + axes + "), got " +
+           std::to_string(c.value_count);
+  }
+  offsets.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double v = c.values[i];
+    const double travel_m = p.travel_limit(i) * metres_per_unit;
+    if (!std::isfinite(v) || std::abs(v) > travel_m) {
+      std::ostringstream why;
+      why << "axis " << p.axis_names[static_cast<std::size_t>(i)] << " offset " << v << " m: "
+          << (std::isfinite(v) ? "beyond the travel limit " : "not finite (travel limit ") << travel_m << " m"
+          << (std::isfinite(v) ? "" : ")");
+      return why.str();
+    }
+    offsets(i) = v / metres_per_unit;
+  }
+  return {};
+}
+
 }  // namespace
 
 ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
@@ -37,7 +64,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       settings_(validated(settings, profile)),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       drive_(std::move(drive)),
-      limiter_(profile.travel_limit, profile.step_min, profile.step_max),
+      limiter_(profile.travel_limit, profile.step_min, profile.step_max, profile.slew_limit_per_s),
       requested_(Eigen::VectorXd::Zero(profile.axis_count())),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
@@ -88,12 +115,12 @@ std::string ActuatorService::detail() const {
   // (holding is in the state topic too).
   const std::string drive = drive_->detail();
   if (!drive.empty()) {
-    s << drive << " holding=" << holding_;
+    s << drive << " holding=" << holding_ << " slew_clamped=" << limiter_.counts().slew_clamped;
     return s.str();
   }
   const auto& c = limiter_.counts();
   s << "holding=" << holding_ << " travel_clamped=" << c.travel_clamped << " step_clamped=" << c.step_clamped
-    << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
+    << " slew_clamped=" << c.slew_clamped << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
   return s.str();
 }
 
@@ -115,6 +142,23 @@ void ActuatorService::refresh_input() {
 }
 
 std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_msg_OperatorCommand& c) {
+  if (c.kind == mao_msg_CMD_CONFIRM_OFFSETS) {
+    Eigen::VectorXd offsets;
+    std::string why = offsets_from(c, profile_, metres_per_unit_, offsets);
+    if (why.empty()) why = drive_->confirm_offsets(offsets);
+    if (!why.empty()) {
+      shell_.log().warn("CONFIRM_OFFSETS refused: {}", why);
+      return service::CommandOutcome{false, "CONFIRM_OFFSETS: " + why};
+    }
+    // Steps count from the confirmed offsets from now on.
+    limiter_.rebase(drive_->hold_point());
+    drive_->set_target(limiter_.previous());
+    std::ostringstream what;
+    what << "offsets confirmed by the operator: [" << (offsets * metres_per_unit_).transpose() << "] m";
+    shell_.log().warn("{}", what.str());
+    shell_.publish_status();
+    return service::CommandOutcome{true, what.str()};
+  }
   if (c.kind != mao_msg_CMD_SET_DRY_RUN) return std::nullopt;
   if (c.value_count != 1 || (c.values[0] != 0.0 && c.values[0] != 1.0)) {
     return service::CommandOutcome{false, "SET_DRY_RUN: expected one value, 1 (dry run) or 0 (drive), got " +
@@ -189,7 +233,8 @@ void ActuatorService::on_commands() {
       command_trouble_.clear();
       refresh_input();
     }
-    drive_->set_target(limiter_.apply(requested_));
+    drive_->set_target(limiter_.apply(requested_, std::chrono::duration<double>(now - last_limited_).count()));
+    last_limited_ = now;
     last_command_sequence_ = c.sequence_number;
     last_epl_sequence_ = c.epl_sequence;
     last_applied_ns_ = service::now_ns();

@@ -3,7 +3,7 @@
 // drive backend (the simulated first-order drive, integrated in real time:
 // exactly, between every tick of its own rate and every command; or COSMOS,
 // cosmos_backend.hpp),
-// enforcing the travel and step limits itself, and publishes the drive state. When commands stop (application watchdog, and
+// enforcing the travel, step and slew limits itself (command_limiter.hpp), and publishes the drive state. When commands stop (application watchdog, and
 // Cyclone's requested-deadline-missed) or the service is not ENABLED, it
 // holds the current position and says so in its state and status.
 //
@@ -76,6 +76,7 @@ class ActuatorService {
   std::uint64_t last_epl_sequence_ = 0;
   std::int64_t last_applied_ns_ = 0;
   std::chrono::steady_clock::time_point last_command_arrival_;
+  std::chrono::steady_clock::time_point last_limited_;  // of the previous limiter_.apply (slew limit)
   std::chrono::steady_clock::time_point next_tick_;
   std::chrono::steady_clock::time_point last_tick_;
   int ticks_per_state_ = 1;

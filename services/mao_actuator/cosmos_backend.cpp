@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <boost/asio/post.hpp>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <spdlog/spdlog.h>
 #include <stdexcept>
+
+#include "services/mao_actuator/cosmos_offsets_file.hpp"
 
 namespace mao::services {
 
@@ -62,14 +65,61 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
       client_(io, options_.client),
       plant_(profile.time_constant_s),
       target_(Eigen::VectorXd::Zero(2)),
-      dry_run_(options_.dry_run) {
+      dry_run_(options_.dry_run),
+      unknown_(Eigen::VectorXd::Constant(2, std::numeric_limits<double>::quiet_NaN())) {
   if (!std::isfinite(options_.weather_interval_s) || options_.weather_interval_s < 0.0) {
     throw std::invalid_argument("COSMOS drive: weather interval " + std::to_string(options_.weather_interval_s) +
                                 " s must be >= 0");
   }
+  if (options_.state_file.empty()) {
+    throw std::invalid_argument("COSMOS drive: no state file for COSMOS's offsets (--cosmos-state-file)");
+  }
+  for (const auto& n : profile.axis_names) axis_order_ += (axis_order_.empty() ? "" : ",") + n;
+  for (Eigen::Index i = 0; i < profile.axis_count(); ++i) {
+    if (std::isinf(profile.slew_limit_per_s(i))) {
+      spdlog::warn("COSMOS drive: profile {} has no slew limit on axis {}: a flood of commands moves COSMOS by up "
+                   "to step_max per exchange",
+                   profile.name, profile.axis_names[static_cast<std::size_t>(i)]);
+    }
+  }
   next_weather_ = std::chrono::steady_clock::now();
-  spdlog::info("COSMOS drive: {}:{}, X = axis {}, Z = axis {}, {} mm per unit{}", options_.client.host,
-               options_.client.port, x_index_, z_index_, mm_per_unit_, dry_run_ ? ", DRY RUN" : "");
+  spdlog::info("COSMOS drive: {}:{}, X = axis {}, Z = axis {}, {} mm per unit{}, state file {}", options_.client.host,
+               options_.client.port, x_index_, z_index_, mm_per_unit_, dry_run_ ? ", DRY RUN" : "",
+               options_.state_file);
+  if (options_.assume_zero) {
+    const RestoredOffsets old = read_cosmos_offsets(options_.state_file, options_.telescope_id);
+    if (old.offsets && (old.offsets->x_mm != 0.0 || old.offsets->z_mm != 0.0)) {
+      spdlog::warn("COSMOS drive: state file {} said x {} mm, z {} mm; --cosmos-assume-zero overrides it",
+                   options_.state_file, old.offsets->x_mm, old.offsets->z_mm);
+    }
+    set_known(0.0, 0.0);
+    if (!persist()) throw std::invalid_argument("COSMOS drive: --cosmos-assume-zero: " + persist_error_);
+    spdlog::warn("COSMOS drive: ASSUMING COSMOS holds x 0 mm, z 0 mm (--cosmos-assume-zero: a fresh emulator); "
+                 "written to {}",
+                 options_.state_file);
+  } else {
+    const RestoredOffsets r = read_cosmos_offsets(options_.state_file, options_.telescope_id);
+    if (r.offsets) {
+      const double tx = limiter_.limits(cosmos::Axis::kX).travel_mm, tz = limiter_.limits(cosmos::Axis::kZ).travel_mm;
+      if (std::abs(r.offsets->x_mm) > tx || std::abs(r.offsets->z_mm) > tz) {
+        std::ostringstream why;
+        why << "state file " << options_.state_file << ": x " << r.offsets->x_mm << " mm, z " << r.offsets->z_mm
+            << " mm is beyond the travel limits (" << tx << ", " << tz << " mm)";
+        offsets_problem_ = why.str();
+      } else {
+        set_known(r.offsets->x_mm, r.offsets->z_mm);
+        spdlog::info("COSMOS drive: restored COSMOS's offsets x {} mm, z {} mm from {}", r.offsets->x_mm,
+                     r.offsets->z_mm, options_.state_file);
+      }
+    } else {
+      offsets_problem_ = r.problem;
+    }
+    if (!offsets_known_) {
+      counts_.last_error = offsets_problem_;
+      spdlog::error("COSMOS drive: {}; nothing is sent until an operator confirms the offsets COSMOS holds: {}",
+                    offsets_problem_, offsets_trouble());
+    }
+  }
   client_.start();
   link_ = client_.status();
 }
@@ -125,6 +175,66 @@ bool CosmosDrive::set_dry_run(bool on) {
   return true;
 }
 
+void CosmosDrive::set_known(double x_mm, double z_mm) {
+  confirmed_x_mm_ = x_mm;
+  confirmed_z_mm_ = z_mm;
+  limiter_.rebase(x_mm, z_mm);
+  update_target();
+  plant_.reset(target_);
+  pending_ = false;  // computed against other offsets
+  offsets_known_ = true;
+  offsets_problem_.clear();
+}
+
+bool CosmosDrive::persist() { return persist(confirmed_x_mm_, confirmed_z_mm_); }
+
+bool CosmosDrive::persist(double x_mm, double z_mm) {
+  const std::string why = write_cosmos_offsets(options_.state_file, options_.telescope_id, CosmosOffsets{x_mm, z_mm});
+  next_persist_retry_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  if (!why.empty()) {
+    ++counts_.state_write_errors;
+    if (persist_error_ != why) spdlog::error("COSMOS drive: {}: nothing is sent until it is written", why);
+    persist_error_ = why;
+    counts_.last_error = why;
+    return false;
+  }
+  ++counts_.state_writes;
+  if (!persist_error_.empty()) spdlog::info("COSMOS drive: state file {} written again", options_.state_file);
+  persist_error_.clear();
+  return true;
+}
+
+std::string CosmosDrive::offsets_trouble() const {
+  if (!offsets_known_) {
+    // The status reason holds 127 characters: the file's problem is in the detail (last_error) and the log.
+    return "COSMOS offsets unknown: confirm with `" + options_.confirm_hint + " --offsets " + axis_order_ + "` (m)";
+  }
+  if (!persist_error_.empty()) return "COSMOS offsets not saved: " + persist_error_;
+  return {};
+}
+
+std::string CosmosDrive::confirm_offsets(const Eigen::VectorXd& offsets) {
+  if (offsets.size() != 2 || !offsets.allFinite()) return "expected 2 finite offsets (" + axis_order_ + ")";
+  if (pushsub_in_flight_) return "a pushsub is in flight: confirm again once it is answered";
+  const double x = cosmos::quantise_mm(offsets(x_index_) * mm_per_unit_);
+  const double z = cosmos::quantise_mm(offsets(z_index_) * mm_per_unit_);
+  const double tx = limiter_.limits(cosmos::Axis::kX).travel_mm, tz = limiter_.limits(cosmos::Axis::kZ).travel_mm;
+  if (std::abs(x) > tx || std::abs(z) > tz) {
+    std::ostringstream why;
+    why << "x " << x << " mm, z " << z << " mm is beyond COSMOS's travel limits (" << tx << ", " << tz << " mm)";
+    return why.str();
+  }
+  // Taken only once it is saved: a failed write changes nothing.
+  if (!persist(x, z)) return persist_error_;
+  const bool was_known = offsets_known_;
+  const double old_x = confirmed_x_mm_, old_z = confirmed_z_mm_;
+  set_known(x, z);
+  spdlog::warn("COSMOS drive: the operator confirmed COSMOS holds x {} mm, z {} mm{}; written to {}", x, z,
+               was_known ? " (was " + std::to_string(old_x) + ", " + std::to_string(old_z) + ")" : "",
+               options_.state_file);
+  return {};
+}
+
 void CosmosDrive::set_target(const Eigen::VectorXd& target) {
   ++counts_.targets;
   if (target.size() != 2 || !target.allFinite()) {
@@ -150,6 +260,17 @@ void CosmosDrive::set_target(const Eigen::VectorXd& target) {
 
 void CosmosDrive::pump() {
   if (!pending_) return;
+  if (!offsets_known_ || !persist_error_.empty()) {
+    // Nothing is computed against offsets COSMOS may not hold, nor sent
+    // while the last confirmation is not saved.
+    if (offsets_known_ && std::chrono::steady_clock::now() >= next_persist_retry_ && persist()) {
+      // saved now: go on
+    } else {
+      pending_ = false;
+      ++counts_.held_unknown;
+      return;
+    }
+  }
   if (!dry_run_ && (in_flight_ || !client_.idle())) return;  // waits for the link
   const cosmos::LimitedOffsets r = limiter_.apply(desired_x_mm_, desired_z_mm_);  // finite: checked
   pending_ = false;
@@ -163,15 +284,18 @@ void CosmosDrive::pump() {
     return;
   }
   ++counts_.commands_sent;
-  in_flight_ = true;
+  in_flight_ = pushsub_in_flight_ = true;
   client_.send_offsets(x, z, locked([this](const cosmos_net::OffsetsResult& result) { on_sent(result); }));
 }
 
 void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
-  in_flight_ = false;
+  in_flight_ = pushsub_in_flight_ = false;
+  const double before_x = confirmed_x_mm_, before_z = confirmed_z_mm_;
   if (result.x_mm) confirmed_x_mm_ = *result.x_mm;
   if (result.z_mm) confirmed_z_mm_ = *result.z_mm;
   update_target();
+  // Every confirmation is saved before anything more is sent.
+  if (confirmed_x_mm_ != before_x || confirmed_z_mm_ != before_z) persist();
   if (result.ok) {
     ++counts_.commands_confirmed;
     exchange_error_.clear();
@@ -224,6 +348,8 @@ Eigen::VectorXd CosmosDrive::hold_point() const {
 }
 
 std::string CosmosDrive::trouble() const {
+  // Unknown or unsaved offsets first: nothing moves until that is resolved.
+  if (std::string t = offsets_trouble(); !t.empty()) return t;
   const cosmos_net::LinkStatus link = link_status();
   // The first connection attempt, nothing failed yet: not trouble.
   const bool first_attempt = link.state == cosmos_net::LinkState::kConnecting && link.last_error.empty();
@@ -246,6 +372,7 @@ CosmosDriveStatus CosmosDrive::status() const {
   s.confirmed_x_mm = confirmed_x_mm_;
   s.confirmed_z_mm = confirmed_z_mm_;
   s.weather = weather_;
+  s.offsets_known = offsets_known_;
   return s;
 }
 
@@ -254,16 +381,18 @@ std::string CosmosDrive::detail() const {
   const auto& c = s.link.counters;
   std::ostringstream d;
   // Most telling first (the status detail holds 511 characters).
-  d << "cosmos=" << cosmos_net::to_string(s.link.state) << " dry_run=" << s.dry_run << " sent=" << s.commands_sent
+  d << "cosmos=" << cosmos_net::to_string(s.link.state) << " offsets=" << (s.offsets_known ? "known" : "UNKNOWN")
+    << " dry_run=" << s.dry_run << " sent=" << s.commands_sent
     << " confirmed=" << s.commands_confirmed << " failed=" << s.commands_failed << " timeouts=" << c.timeouts
     << " parse_errors=" << c.parse_errors << " reconnects=" << c.reconnects
     << " dry_run_commands=" << s.dry_run_commands << " x_mm=" << s.confirmed_x_mm << " z_mm=" << s.confirmed_z_mm
     << " exchanges=" << c.exchanges << " step_clamped=" << s.x_limits.step_clamped + s.z_limits.step_clamped
     << " below_step_min=" << s.x_limits.below_step_min + s.z_limits.below_step_min
-    << " travel_clamped=" << s.x_limits.travel_clamped + s.z_limits.travel_clamped;
+    << " travel_clamped=" << s.x_limits.travel_clamped + s.z_limits.travel_clamped
+    << " held_unknown=" << s.held_unknown << " state_write_errors=" << s.state_write_errors;
   if (s.weather) d << " el_deg=" << s.weather->weather.elevation_deg;
   const std::string& err = !s.last_error.empty() ? s.last_error : s.link.last_error;
-  if (!err.empty()) d << " last_error=\"" << cosmos::quote_reply(err, 200) << "\"";
+  if (!err.empty()) d << " last_error=\"" << cosmos::quote_reply(err, 150) << "\"";
   return d.str();
 }
 

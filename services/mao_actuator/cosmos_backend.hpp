@@ -14,10 +14,24 @@
 //   superseded): the latest target wins. Non-finite or wrongly sized targets
 //   are refused (counted, logged). Dry run: the same limiting, logged and
 //   counted, and nothing is sent.
-// - target(): the last offsets COSMOS confirmed with "set x"/"set z"
-//   (0, 0 until the first confirmation; mao assumes COSMOS starts at zero
-//   offsets), in the profile's unit and order. In dry run it stays at the
-//   last confirmed offsets.
+// - target(): the last offsets COSMOS confirmed with "set x"/"set z", in the
+//   profile's unit and order. In dry run it stays at the last confirmed
+//   offsets. NaN while the offsets are unknown (below).
+// Offsets at start: COSMOS gives no read-back, so the drive never assumes
+// zero. It restores the offsets last confirmed from the state file
+// (cosmos_offsets_file.hpp; written atomically on every confirmation) and
+// moves from there within the limits. With no state file, or one that cannot
+// be read, is corrupt, is another telescope's or holds offsets beyond travel,
+// the offsets are UNKNOWN: nothing is sent (targets are counted as
+// held_unknown, also in dry run), trouble() says so and how to confirm, and
+// position() / target() are NaN, until an operator confirms the offsets COSMOS
+// holds (confirm_offsets, CMD_CONFIRM_OFFSETS), which are then written to the
+// state file. assume_zero (a fresh emulator) takes 0, 0 as such a
+// confirmation at start, logged as an assumption and written to the file.
+// A confirmation that cannot be written to the state file is an error: the
+// drive then sends nothing (trouble() names the file and the error) and
+// retries the write once a second, so the file never lags what COSMOS holds
+// by more than the exchange in flight.
 // - position(): MODELLED, not measured: COSMOS gives no read-back of the
 //   cylinders, so this is the first-order response (the profile's time
 //   constants, T dp/dt + p = target()) following the confirmed offsets,
@@ -62,6 +76,11 @@ struct CosmosDriveOptions {
   // Runs f under the service's lock (the shell's Dispatcher); empty: runs f
   // directly (single-threaded use).
   std::function<void(const std::function<void()>&)> run_locked;
+  std::string state_file;                  // required: the COSMOS offsets (cosmos_offsets_file.hpp)
+  std::string telescope_id = "nobeyama45m";  // written into the state file and checked on reading it
+  bool assume_zero = false;                // COSMOS holds 0, 0 at start (a fresh emulator): logged, persisted
+  // How to confirm, in trouble() while the offsets are unknown.
+  std::string confirm_hint = "maoctl confirm-offsets actuator";
 };
 
 struct TimedWeather {
@@ -80,6 +99,9 @@ struct CosmosDriveStatus {
   std::uint64_t commands_failed = 0;
   std::uint64_t dry_run_commands = 0;  // commands computed but not sent
   std::uint64_t weather_polls = 0, weather_errors = 0;
+  std::uint64_t held_unknown = 0;      // targets not sent: offsets unknown or not persisted
+  std::uint64_t state_writes = 0, state_write_errors = 0;
+  bool offsets_known = false;
   cosmos::AxisLimitCounts x_limits, z_limits;
   double confirmed_x_mm = 0.0, confirmed_z_mm = 0.0;
   std::string last_error;  // of this drive (refused target, failed command or poll)
@@ -89,8 +111,9 @@ struct CosmosDriveStatus {
 class CosmosDrive final : public DriveBackend {
  public:
   // metres_per_unit: of profile.length_unit (config::metres_per_unit). Throws
-  // std::invalid_argument unless the profile has exactly the axes X and Z, or
-  // for bad client options / limits. Starts connecting (on io's thread).
+  // std::invalid_argument unless the profile has exactly the axes X and Z, for
+  // bad client options / limits, no state file, or (assume_zero) a state file
+  // that cannot be written. Starts connecting (on io's thread).
   CosmosDrive(boost::asio::io_context& io, const control::TelescopeProfile& profile, double metres_per_unit,
               CosmosDriveOptions options);
   ~CosmosDrive() override;
@@ -99,8 +122,8 @@ class CosmosDrive final : public DriveBackend {
 
   void set_target(const Eigen::VectorXd& target) override;
   void advance(double dt_s) override;
-  const Eigen::VectorXd& position() const override { return plant_.position(); }
-  const Eigen::VectorXd& target() const override { return target_; }
+  const Eigen::VectorXd& position() const override { return offsets_known_ ? plant_.position() : unknown_; }
+  const Eigen::VectorXd& target() const override { return offsets_known_ ? target_ : unknown_; }
   const char* kind() const noexcept override;
   // The offsets last sent (or confirmed, after a failure): holding sends
   // nothing new, and does not undo a command still in flight.
@@ -109,6 +132,11 @@ class CosmosDrive final : public DriveBackend {
   std::string detail() const override;
   bool set_dry_run(bool on) override;
   void set_weather_sink(WeatherSink sink) override { weather_sink_ = std::move(sink); }
+  // offsets: what COSMOS holds now (profile unit and order). Refused (with
+  // the reason, nothing changed) while a pushsub is in flight, beyond the
+  // travel limits, or when the state file cannot be written.
+  std::string confirm_offsets(const Eigen::VectorXd& offsets) override;
+  bool offsets_known() const noexcept { return offsets_known_; }
 
   bool dry_run() const noexcept { return dry_run_; }
   // The latest pullwte reply that parsed, and when it arrived.
@@ -120,6 +148,12 @@ class CosmosDrive final : public DriveBackend {
   void pump();
   void on_sent(const cosmos_net::OffsetsResult& result);
   void update_target();
+  // COSMOS holds (x, z) mm: the limiter, target and model start there.
+  void set_known(double x_mm, double z_mm);
+  // Writes the confirmed offsets to the state file; false (and trouble) if it failed.
+  bool persist();
+  bool persist(double x_mm, double z_mm);
+  std::string offsets_trouble() const;
   bool on_link_thread() const;
   cosmos_net::LinkStatus link_status() const;
   void post_pump();
@@ -140,7 +174,13 @@ class CosmosDrive final : public DriveBackend {
   bool pump_posted_ = false;
   WeatherSink weather_sink_;
   bool dry_run_;
-  bool pending_ = false, in_flight_ = false;
+  bool pending_ = false, in_flight_ = false, pushsub_in_flight_ = false;
+  bool offsets_known_ = false;
+  std::string offsets_problem_;  // why unknown (the state file's problem)
+  std::string persist_error_;    // of the last state file write; "" if it succeeded
+  std::chrono::steady_clock::time_point next_persist_retry_;
+  std::string axis_order_;       // the profile's axis names, e.g. "Z,X"
+  Eigen::VectorXd unknown_;      // NaN: position / target while the offsets are unknown
   double desired_x_mm_ = 0.0, desired_z_mm_ = 0.0;
   double confirmed_x_mm_ = 0.0, confirmed_z_mm_ = 0.0;
   std::chrono::steady_clock::time_point next_weather_;

@@ -47,6 +47,15 @@ class DriveBackend {
   // Weather and elevation as the drive's controller reports them (COSMOS
   // pullwte); the sink is called under the service lock.
   virtual void set_weather_sink(WeatherSink) {}
+  // An operator states the offsets the drive holds now (n, profile unit,
+  // already checked for count, finiteness and travel by the service): for a
+  // drive without read-back whose offsets are unknown (COSMOS without a state
+  // file). From then on it moves from there within its limits; hold_point()
+  // is `offsets`. Returns "" when taken, else why not (nothing changed). A
+  // drive that knows its position refuses.
+  virtual std::string confirm_offsets(const Eigen::VectorXd& /*offsets*/) {
+    return std::string("the ") + kind() + " knows its own position: nothing to confirm";
+  }
 };
 
 class SimulatedDrive final : public DriveBackend {

@@ -20,6 +20,8 @@ struct BackendOptions {
   double cosmos_timeout_s = 1.0;
   double weather_interval_s = 1.0;
   bool dry_run = false;
+  std::string state_file;  // "": kDefaultStateDir/<telescope>-cosmos-offsets
+  bool assume_zero = false;
   bool publish_elevation = false, no_publish_elevation = false;
 };
 
@@ -29,6 +31,10 @@ std::chrono::milliseconds checked_ms(double s, const char* option) {
   }
   return std::chrono::milliseconds(std::lround(s * 1e3));
 }
+
+// Where the COSMOS offsets are kept by default (deploy: a directory the
+// actuator's user may write, e.g. systemd's StateDirectory=mao).
+constexpr const char* kDefaultStateDir = "/var/lib/mao";
 
 }  // namespace
 
@@ -56,6 +62,14 @@ int main(int argc, char** argv) {
                                  "pullwte period, s; 0: never (cosmos backend)")->capture_default_str();
   auto* dry = app.add_flag("--dry-run", b.dry_run,
                            "cosmos backend: limits applied, logged and counted, nothing sent to COSMOS");
+  auto* state = app.add_option("--cosmos-state-file", b.state_file,
+                               std::string("COSMOS's offsets, restored at start and written atomically on every "
+                                           "confirmation (cosmos backend; default ") +
+                                   kDefaultStateDir + "/<telescope>-cosmos-offsets); without it the actuator "
+                                                      "sends nothing until `maoctl confirm-offsets`");
+  auto* zero = app.add_flag("--cosmos-assume-zero", b.assume_zero,
+                            "cosmos backend: COSMOS holds 0, 0 now (a fresh emulator only): taken as a confirmation, "
+                            "logged, written to the state file");
   auto* pe = app.add_flag("--publish-elevation", b.publish_elevation,
                           "publish COSMOS's elevation on mao_elevation (default with --backend cosmos)");
   auto* npe = app.add_flag("--no-publish-elevation", b.no_publish_elevation,
@@ -66,7 +80,7 @@ int main(int argc, char** argv) {
   return mao::service::run_service_main("mao-actuator", [&] {
     const bool cosmos = b.backend == "cosmos";
     if (!cosmos) {
-      for (const CLI::Option* o : {host, port, timeout, weather, dry, pe, npe}) {
+      for (const CLI::Option* o : {host, port, timeout, weather, dry, state, zero, pe, npe}) {
         if (o->count() > 0) throw std::invalid_argument(o->get_name() + ": only with --backend cosmos");
       }
     }
@@ -91,6 +105,11 @@ int main(int argc, char** argv) {
       o.client.connect_timeout = o.client.exchange_timeout = checked_ms(b.cosmos_timeout_s, "--cosmos-timeout");
       o.dry_run = b.dry_run;
       o.weather_interval_s = b.weather_interval_s;
+      o.telescope_id = shell_options.telescope_id;
+      o.state_file = !b.state_file.empty()
+                         ? b.state_file
+                         : std::string(kDefaultStateDir) + "/" + shell_options.telescope_id + "-cosmos-offsets";
+      o.assume_zero = b.assume_zero;
       o.run_locked = [&shell_ptr](const std::function<void()>& f) { shell_ptr->guarded([&f] { f(); })(); };
       drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
                                                            mao::config::metres_per_unit(profile.length_unit), o);

@@ -36,6 +36,12 @@ void validate(const EmulatorOptions& o) {
   if (!std::isfinite(o.el_start_deg) || !std::isfinite(o.el_rate_deg_s)) throw std::invalid_argument("--el-start / --el-rate must be finite");
   if (!(o.wind_m_s >= 0.0 && o.wind_m_s <= 100.0)) throw std::invalid_argument("--wind must be in 0 .. 100 m/s");
   if (!(o.temperature_c >= -60.0 && o.temperature_c <= 60.0)) throw std::invalid_argument("--temperature must be in -60 .. 60 deg C");
+  if (!(std::abs(o.x_start_mm) <= cosmos::kCosmosLimitsX.travel_mm)) {
+    throw std::invalid_argument("--x-start " + std::to_string(o.x_start_mm) + ": must be within +-48 mm");
+  }
+  if (!(std::abs(o.z_start_mm) <= cosmos::kCosmosLimitsZ.travel_mm)) {
+    throw std::invalid_argument("--z-start " + std::to_string(o.z_start_mm) + ": must be within +-24 mm");
+  }
   if (o.delay_ms < 0) throw std::invalid_argument("--delay-ms " + std::to_string(o.delay_ms) + ": must be >= 0");
 }
 
@@ -77,6 +83,8 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
     acceptor_.bind(ep);
     acceptor_.listen();
     drop_at_ = opt_.drop_after > 0 ? opt_.drop_after + 1 : 0;
+    target_x_ = pos_x_ = cosmos::quantise_mm(opt_.x_start_mm);
+    target_z_ = pos_z_ = cosmos::quantise_mm(opt_.z_start_mm);
   }
 
   void start() { accept(); }

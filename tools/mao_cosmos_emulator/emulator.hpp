@@ -39,6 +39,9 @@ struct EmulatorOptions {
   std::string bind = "127.0.0.1";
   std::uint16_t port = 11111;  // 0: any free port (see Emulator::port())
   double tau_x_s = 0.5, tau_z_s = 0.5;  // first-order time constants of the drive
+  // Offsets COSMOS holds at start (mm; the drive is there too), e.g. those a
+  // previous actuator run left: within the hard limits.
+  double x_start_mm = 0.0, z_start_mm = 0.0;
   double el_start_deg = 45.0, el_rate_deg_s = 0.0, el_min_deg = 5.0, el_max_deg = 85.0;
   double wind_m_s = 2.5, temperature_c = 4.0;
   std::uint64_t drop_after = 0;     // 0: off

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   app.add_option("--port", o.port, "TCP port; 0 picks a free one (printed on stdout)")->capture_default_str();
   app.add_option("--tau-x", o.tau_x_s, "first-order time constant of X, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
   app.add_option("--tau-z", o.tau_z_s, "first-order time constant of Z, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
+  app.add_option("--x-start", o.x_start_mm, "offset X COSMOS holds at start, mm (e.g. left by a previous actuator run)")->capture_default_str();
+  app.add_option("--z-start", o.z_start_mm, "offset Z COSMOS holds at start, mm")->capture_default_str();
   app.add_option("--el-start", o.el_start_deg, "elevation at start, deg")->capture_default_str();
   app.add_option("--el-rate", o.el_rate_deg_s, "elevation rate, deg/s")->capture_default_str();
   app.add_option("--el-min", o.el_min_deg, "lowest elevation, deg")->capture_default_str();
