@@ -7,7 +7,12 @@
 // The test profile is nobeyama45m-2024 (mm, axes Z then X; steps
 // 0.05 .. 0.300 mm Z, 0.05 .. 0.375 mm X) with the travel limits tightened
 // to |Z| <= 0.5 mm and |X| <= 0.6 mm (u_bar likewise), so that both travel and step limits act
-// within two commands. Expected values are worked out by hand in the
+// within two commands, and the slew limit raised to 1000 mm/s so that
+// commands a few ms apart are limited per command only. The restart,
+// confirm-offsets and slew tests use nobeyama45m-2024 itself (slew 0.6 / 0.75
+// mm/s) or with only the slew raised. Every actuator keeps COSMOS's offsets
+// in a state file in the test's log directory; a fresh emulator (at 0, 0) is
+// started with --cosmos-assume-zero unless the test says otherwise. Expected values are worked out by hand in the
 // comments; offsets travel with 4 decimals, so the wire text compares exactly
 // and confirmed values within 1e-12 m (rounding of mm -> m only).
 
@@ -21,6 +26,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -30,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_layer/clock.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/service_shell.hpp"
@@ -69,7 +76,25 @@ fs::path tight_profile(const fs::path& dir) {
   replace("travel_limit = 48.0", "travel_limit = 0.6");
   replace("saturation_limit = 19.0", "saturation_limit = 0.5");  // u_bar <= travel (the loader's rule)
   replace("saturation_limit = 38.0", "saturation_limit = 0.6");
+  replace("slew_limit_per_s = 0.600", "slew_limit_per_s = 1000");
+  replace("slew_limit_per_s = 0.750", "slew_limit_per_s = 1000");
   const fs::path p = dir / "tight-travel.toml";
+  std::ofstream(p) << t;
+  return p;
+}
+
+// The 2024 profile with the slew limit raised to 1000 mm/s (per-command steps only).
+fs::path fast_profile(const fs::path& dir) {
+  std::ifstream in(fs::path(MAO_SOURCE_DIR) / "deploy/profiles/nobeyama45m-2024.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  for (const char* from : {"slew_limit_per_s = 0.600", "slew_limit_per_s = 0.750"}) {
+    const auto at = t.find(from);
+    if (at == std::string::npos) throw std::runtime_error(std::string("profile template lacks: ") + from);
+    t.replace(at, std::strlen(from), "slew_limit_per_s = 1000");
+  }
+  const fs::path p = dir / "fast-slew.toml";
   std::ofstream(p) << t;
   return p;
 }
@@ -105,6 +130,7 @@ struct Bus {
   void command(double z_m, double x_m) {
     mao_msg_SubreflectorCommand c{};
     service::copy_name(c.telescope_id, std::string("nobeyama45m"));
+    c.writer_incarnation = dds_layer::process_incarnation();
     c.sequence_number = ++sequence;
     c.source_time_ns = service::now_ns();
     c.epl_sequence = sequence;
@@ -121,6 +147,13 @@ struct Bus {
           return done();
         },
         timeout_s);
+  }
+  // Readers the command writer has matched so far (cumulative): a restarted
+  // actuator's reader shows as an increase.
+  std::uint32_t command_matches() const {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(command_writer.get(), &st);
+    return st.total_count;
   }
   const mao_msg_ComponentStatus* actuator() const { return bus.latest_status("actuator"); }
   std::string detail() const {
@@ -150,16 +183,25 @@ struct Bus {
   std::uint64_t sequence = 0;
 };
 
-// mao-actuator --backend cosmos, enabled, at most 90 s.
+bool has(const std::vector<std::string>& args, const std::string& option) {
+  return std::find(args.begin(), args.end(), option) != args.end();
+}
+
+// mao-actuator --backend cosmos, enabled, at most 90 s. Unless `extra` says:
+// the tight profile, the state file dir/cosmos-offsets and --cosmos-assume-zero.
 std::unique_ptr<ServiceProcess> start_actuator(const fs::path& dir, std::uint16_t port,
                                                std::vector<std::string> extra = {}) {
   std::vector<std::string> a{"--domain",        std::to_string(kDomain),
-                             "--profile",       tight_profile(dir).string(),
                              "--backend",       "cosmos",
                              "--cosmos-port",   std::to_string(port),
                              "--weather-interval", "0.2",
                              "--heartbeat",     "0.2",
                              "--enable"};
+  if (!has(extra, "--profile")) a.insert(a.end(), {"--profile", tight_profile(dir).string()});
+  if (!has(extra, "--cosmos-state-file")) {
+    fs::remove(dir / "cosmos-offsets");
+    a.insert(a.end(), {"--cosmos-state-file", (dir / "cosmos-offsets").string(), "--cosmos-assume-zero"});
+  }
   // No command lateness unless a test asks for it (30 s; the writer offers 10 s).
   if (std::find(extra.begin(), extra.end(), "--command-deadline") == extra.end()) {
     a.insert(a.end(), {"--command-deadline", "30"});
@@ -504,6 +546,257 @@ TEST_F(ActuatorCosmos, CosmosGoneIsReportedAndItsReturnIsFoundWithoutHelp) {
   EXPECT_EQ(sut->stop(), 0);
 }
 
+// ---- restart: COSMOS's offsets are never assumed ----
+
+// The emulator's "emu status" fields target_x / target_z (mm, 4 decimals).
+std::pair<std::string, std::string> emulator_targets(const CosmosEmulatorProcess& emu) {
+  const std::string st = emu.control("emu status");
+  std::smatch m;
+  if (!std::regex_search(st, m, std::regex(R"(target_x (\S+) target_z (\S+))"))) return {"?", "?"};
+  return {m[1], m[2]};
+}
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The exact case of issue 9: a previous actuator run left COSMOS at
+// x 12.75, z -10.2; the actuator restarts (and so does the controller, whose
+// first commands are near zero). Before: it assumed zero offsets and sent
+// "pushsub x 0.3750" right after "x 12.7500" (a 12.4 mm step). Now it
+// restores the offsets from its state file and steps from there.
+TEST_F(ActuatorCosmos, RestartedActuatorContinuesFromTheOffsetsCosmosHolds) {
+  const fs::path dir = log_dir("restart");
+  Emulator emu(dir);
+  Bus bus;
+  const fs::path state = dir / "cosmos-offsets";
+  fs::remove(state);
+  // Run 1: from a fresh emulator (assumed 0, 0) to x 12.75 = 34 x 0.375,
+  // z -10.2 = 34 x -0.3, one step per command (slew raised: commands 20 ms apart).
+  {
+    auto run1 = start_actuator(dir, emu.port,
+                               {"--profile", fast_profile(dir).string(), "--cosmos-state-file", state.string(),
+                                "--cosmos-assume-zero"});
+    ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected") && !bus.actuator()->input_late; },
+                               20.0))
+        << bus.detail() << " / " << bus.reason();
+    const auto reached = [&] { return emulator_targets(emu) == std::make_pair(std::string("12.7500"), std::string("-10.2000")); };
+    for (const auto end = Clock::now() + 30s; !reached() && Clock::now() < end;) {
+      bus.command(-10.2e-3, 12.75e-3);
+      bus.poll_until([] { return false; }, 0.02);
+    }
+    ASSERT_TRUE(reached()) << emu.control("emu status");
+    bus.poll_until([] { return false; }, 0.3);  // the last confirmation is saved
+    EXPECT_EQ(run1->stop(), 0);
+  }
+  EXPECT_NE(file_text(state).find("\nx_mm = 12.7500\nz_mm = -10.2000\n"), std::string::npos) << file_text(state);
+  const std::size_t sent_by_run1 = emu.received_pushsub().size();
+  EXPECT_EQ(sent_by_run1, 68u);  // 34 per axis
+
+  // Run 2: the shipped profile, no --cosmos-assume-zero: restored from the file.
+  const std::uint32_t matches = bus.command_matches();
+  auto run2 = start_actuator(dir, emu.port,
+                             {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  const std::size_t from = bus.bus.statuses.size();
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        return find_status(bus, from, [](const mao_msg_ComponentStatus& st) {
+                 const std::string d = text(st.detail, sizeof st.detail);
+                 return !st.input_late && d.find("cosmos=connected offsets=known") != std::string::npos;
+               }) >= 0;
+      },
+      20.0))
+      << bus.detail() << " / " << bus.reason();
+  ASSERT_TRUE(bus.poll_until([&] { return bus.command_matches() > matches; }, 10.0)) << "run 2 never read commands";
+  // The restarted controller asks for Z -0.3, X 0.375 mm (what was sent before).
+  bus.command(-0.3e-3, 0.375e-3);
+  const std::uint64_t seq = bus.sequence;
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* st = bus.state_for(seq);
+        return st && std::abs(st->target_m[1] - 12.375e-3) < 1e-12 && std::abs(st->target_m[0] + 9.9e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  const auto sent = emu.received_pushsub();
+  ASSERT_EQ(sent.size(), sent_by_run1 + 2) << emu.log;
+  // One step_max from 12.75 and from -10.2, not 12.4 / 9.9 mm.
+  EXPECT_EQ(sent[sent_by_run1], "pushsub x 12.3750");
+  EXPECT_EQ(sent[sent_by_run1 + 1], "pushsub z -9.9000");
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+  EXPECT_EQ(run2->stop(), 0);
+}
+
+// No state file: the actuator refuses to move (and says how to go on) until
+// the operator confirms the offsets COSMOS holds; then it moves from them
+// within the limits.
+TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheOffsets) {
+  const fs::path dir = log_dir("confirm");
+  Emulator emu(dir, {"--x-start", "12.75", "--z-start", "-10.2"});
+  Bus bus;
+  const fs::path state = dir / "cosmos-offsets";
+  fs::remove(state);
+  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  const std::string unknown =
+      "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z,X` (m)";
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return bus.detail_has("cosmos=connected") && bus.actuator()->input_late && bus.reason() == unknown; },
+      20.0))
+      << bus.detail() << " / " << bus.reason();
+  EXPECT_TRUE(bus.detail_has("offsets=UNKNOWN")) << bus.detail();
+  EXPECT_TRUE(bus.detail_has("no state file " + state.string())) << bus.detail();
+  // Commands meanwhile: nothing reaches COSMOS; the state says the offsets are not known (NaN).
+  for (int k = 0; k < 5; ++k) {
+    bus.command(-0.3e-3, 0.375e-3);
+    bus.poll_until([] { return false; }, 0.1);
+  }
+  ASSERT_TRUE(bus.poll_until([&] { return bus.state_for(5) != nullptr; }, 5.0));
+  EXPECT_TRUE(std::isnan(bus.state_for(5)->target_m[1]));
+  EXPECT_TRUE(emu.received_pushsub().empty());
+  EXPECT_TRUE(bus.detail_has("held_unknown=")) << bus.detail();
+
+  // Malformed confirmations are refused with the reason (values: m, axes Z, X).
+  struct Bad {
+    std::vector<double> values;
+    const char* reason;
+  };
+  const Bad bad[] = {
+      {{0.01275}, "expected 2 values (the offsets in m, axes Z, X), got 1"},
+      {{-0.0102, 0.05}, "axis X offset 0.05 m: beyond the travel limit 0.048 m"},
+      {{std::nan(""), 0.01275}, "axis Z offset nan m: not finite"},
+  };
+  for (const Bad& b : bad) {
+    const auto id = bus.bus.send("actuator", mao_msg_CMD_CONFIRM_OFFSETS, b.values);
+    const auto* ack = bus.bus.final_ack(id);
+    ASSERT_NE(ack, nullptr) << b.reason;
+    EXPECT_EQ(ack->result, mao_msg_ACK_REJECTED) << b.reason;
+    EXPECT_NE(text(ack->reason, sizeof ack->reason).find(b.reason), std::string::npos)
+        << text(ack->reason, sizeof ack->reason);
+  }
+  EXPECT_FALSE(fs::exists(state));
+  // The operator confirms: Z -10.2 mm, X 12.75 mm.
+  const auto id = bus.bus.send("actuator", mao_msg_CMD_CONFIRM_OFFSETS, {-10.2e-3, 12.75e-3});
+  const auto* ack = bus.bus.final_ack(id);
+  ASSERT_NE(ack, nullptr);
+  EXPECT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  EXPECT_NE(file_text(state).find("\nx_mm = 12.7500\nz_mm = -10.2000\n"), std::string::npos) << file_text(state);
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.actuator()->input_late && bus.detail_has("offsets=known"); }, 5.0))
+      << bus.detail() << " / " << bus.reason();
+  EXPECT_TRUE(emu.received_pushsub().empty());  // confirming moves nothing
+  // The slew allowance counts from the last change of the limited target
+  // (the refused commands above): wait 0.6 s > step_max / slew = 0.5 s.
+  bus.poll_until([] { return false; }, 0.6);
+  bus.command(-0.3e-3, 0.375e-3);
+  const std::uint64_t seq = bus.sequence;
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* st = bus.state_for(seq);
+        return st && std::abs(st->target_m[1] - 12.375e-3) < 1e-12 && std::abs(st->target_m[0] + 9.9e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000"}));
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// A corrupt state file is refused naming the file and what is wrong, never read as zero.
+TEST_F(ActuatorCosmos, ACorruptStateFileIsRefusedNamingTheFile) {
+  const fs::path dir = log_dir("corrupt");
+  Emulator emu(dir, {"--x-start", "12.75"});
+  Bus bus;
+  const fs::path state = dir / "cosmos-offsets";
+  std::ofstream(state, std::ios::trunc) << "telescope = nobeyama45m\nx_mm = 12.7.5\nz_mm = 0\n";
+  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  const std::string why = "last_error=\"state file " + state.string() + " is corrupt: line 2";
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        return bus.detail_has("cosmos=connected") && bus.actuator()->input_late &&
+               bus.reason().rfind("COSMOS offsets unknown", 0) == 0 && bus.detail_has(why);
+      },
+      20.0))
+      << bus.detail() << " / " << bus.reason();
+  bus.command(0.0, 12.5e-3);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.state_for(1) != nullptr; }, 5.0));
+  bus.poll_until([] { return false; }, 0.3);
+  EXPECT_TRUE(emu.received_pushsub().empty());
+  bool logged = false;
+  for (const auto& l : read_lines(dir / "actuator.log")) {
+    logged |= l.find(state.string() + " is corrupt: line 2: x_mm \"12.7.5\" is not a finite number") != std::string::npos;
+  }
+  EXPECT_TRUE(logged) << "see " << dir / "actuator.log";
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// ---- the slew limit in time (issue 9: 300 commands at 100 Hz moved X 0 -> 48 mm in 1.33 s) ----
+
+// 300 commands at 100 Hz asking X 48 mm, Z -24 mm. Every state's target
+// (and every offset COSMOS received) is within step_max + slew x (time since
+// the first command) of 0: X 0.375 + 0.75 t, Z 0.300 + 0.6 t mm, with t
+// measured from just before the first command was written (so at least the
+// actuator's own interval); tolerance 1e-9 m. And the limit does not stop the
+// drive: after 3 s of commands the target is past the first step.
+void expect_flood_bounded(Bus& bus, const std::function<void(std::int64_t, double, double)>& check_wire) {
+  const std::int64_t start_ns = service::now_ns();
+  for (int k = 0; k < 300; ++k) {
+    bus.command(-24.0e-3, 48.0e-3);
+    bus.poll_until([] { return false; }, 0.01);
+  }
+  ASSERT_TRUE(bus.poll_until([&] { return bus.state_for(bus.sequence) != nullptr; }, 5.0));
+  std::size_t checked = 0;
+  double last_x = 0.0, last_z = 0.0;
+  for (const auto& st : bus.bus.states) {
+    if (st.command_sequence == 0 || st.source_time_ns < start_ns) continue;
+    const double t = static_cast<double>(st.source_time_ns - start_ns) * 1e-9;
+    EXPECT_LE(st.target_m[1], (0.375 + 0.75 * t) * 1e-3 + 1e-9) << "X at t = " << t << " s";
+    EXPECT_GE(st.target_m[0], -(0.300 + 0.6 * t) * 1e-3 - 1e-9) << "Z at t = " << t << " s";
+    last_x = st.target_m[1];
+    last_z = st.target_m[0];
+    ++checked;
+  }
+  EXPECT_GT(checked, 100u);
+  EXPECT_GT(last_x, 0.375e-3 + 1e-9) << "X did not move past the first step";
+  EXPECT_LT(last_z, -0.300e-3 - 1e-9) << "Z did not move past the first step";
+  check_wire(start_ns, last_x, last_z);
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.detail_has("slew_clamped=0"); }, 5.0)) << bus.detail();
+}
+
+TEST_F(ActuatorCosmos, AFloodOfCommandsMovesTheSimulatedDriveNoFasterThanTheSlewLimit) {
+  const fs::path dir = log_dir("slew-simulated");
+  Bus bus;
+  ServiceProcess sut("mao-actuator",
+                     {"--domain", std::to_string(kDomain), "--profile", "nobeyama45m-2024", "--heartbeat", "0.2",
+                      "--command-deadline", "30", "--enable"},
+                     dir / "actuator.log", 90);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.actuator() != nullptr && bus.actuator()->state == mao_msg_STATE_ENABLED; },
+                             20.0));
+  expect_flood_bounded(bus, [](std::int64_t, double, double) {});
+  EXPECT_EQ(sut.stop(), 0);
+}
+
+TEST_F(ActuatorCosmos, AFloodOfCommandsMovesCosmosNoFasterThanTheSlewLimit) {
+  const fs::path dir = log_dir("slew-cosmos");
+  Emulator emu(dir);
+  Bus bus;
+  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file",
+                                            (dir / "offsets").string(), "--cosmos-assume-zero"});
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected") && !bus.actuator()->input_late; }, 20.0))
+      << bus.detail();
+  expect_flood_bounded(bus, [&](std::int64_t, double, double) {
+    // On the wire: every step within COSMOS's limits, and the last offsets
+    // sent within the bound at the end (3 s of commands + 5 s to settle:
+    // X 0.375 + 0.75 x 8 = 6.375 mm, far from the 48 mm seen before).
+    EXPECT_FALSE(emu.log_contains("limit-violation"));
+    const auto [x, z] = emulator_targets(emu);
+    EXPECT_LT(std::stod(x), 6.375) << x;
+    EXPECT_GT(std::stod(z), -5.1) << z;
+  });
+  EXPECT_EQ(sut->stop(), 0);
+}
+
 // Bad options end the process at once (exit 2) with a message naming what was wrong.
 TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
   const fs::path dir = log_dir("bad-options");
@@ -517,6 +810,11 @@ TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
       {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--cosmos-timeout", "0"}, "--cosmos-timeout 0"},
       {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--weather-interval", "-1"}, "weather interval"},
       {{"--backend", "cosmos", "--publish-elevation", "--no-publish-elevation"}, "excludes"},
+      {{"--cosmos-assume-zero"}, "--cosmos-assume-zero: only with --backend cosmos"},
+      {{"--cosmos-state-file", "x"}, "--cosmos-state-file: only with --backend cosmos"},
+      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--cosmos-assume-zero", "--cosmos-state-file",
+        "/nonexistent-mao-dir/offsets"},
+       "--cosmos-assume-zero: state file not written: cannot create /nonexistent-mao-dir/offsets.tmp"},
   };
   int k = 0;
   for (const Case& c : cases) {

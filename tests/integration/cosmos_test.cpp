@@ -30,6 +30,7 @@
 #include "cosmos_emulator_process.hpp"
 #include "service_process.hpp"
 #include "services/mao_actuator/cosmos_backend.hpp"
+#include "services/mao_actuator/cosmos_offsets_file.hpp"
 
 namespace mao::testing {
 namespace {
@@ -320,13 +321,28 @@ TEST(CosmosEmulator, UnknownCommandsAnsweredWithAnErrorLine) {
 
 // ---- the drive ----
 
+// A fresh directory for a drive's state file.
+fs::path state_dir(const std::string& name) {
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / "cosmos" / ("state-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 struct DriveFixture {
-  explicit DriveFixture(std::uint16_t port, bool dry_run = false, double weather_s = 0.0)
-      : profile(config::load_profile("nobeyama45m-2024")) {
+  // assume_zero: the emulator starts at 0, 0 (default); else the offsets
+  // come from the state file in state_dir(name) as the test left it.
+  explicit DriveFixture(std::uint16_t port, bool dry_run = false, double weather_s = 0.0, bool assume_zero = true,
+                        const std::string& name = "drive")
+      : profile(config::load_profile("nobeyama45m-2024")), state_file(fs::path(MAO_BINARY_DIR) / "test-logs" /
+                                                                      "cosmos" / ("state-" + name) / "offsets") {
+    if (assume_zero) state_dir(name);
     services::CosmosDriveOptions o;
     o.client = client_options(port);
     o.dry_run = dry_run;
     o.weather_interval_s = weather_s;
+    o.state_file = state_file.string();
+    o.assume_zero = assume_zero;
     sut = std::make_unique<services::CosmosDrive>(io, profile, config::metres_per_unit(profile.length_unit), o);
   }
   // The profile orders the axes Z, X.
@@ -343,6 +359,7 @@ struct DriveFixture {
   }
   boost::asio::io_context io;
   control::TelescopeProfile profile;
+  fs::path state_file;
   std::unique_ptr<services::CosmosDrive> sut;
 };
 
@@ -466,6 +483,91 @@ TEST(CosmosDrive, PositionIsTheFirstOrderModelOfTheConfirmedOffsets) {
   EXPECT_DOUBLE_EQ(f.sut->hold_point()(0), 0.3);
   EXPECT_DOUBLE_EQ(f.sut->hold_point()(1), -0.2);
   EXPECT_EQ(f.sut->trouble(), "");
+}
+
+// A restart: COSMOS holds x 12.75, z -10.2 from a previous run, whose
+// confirmations are in the state file. The first target (the restarted
+// controller's, near zero) moves from there by one step per axis.
+TEST(CosmosDrive, RestoresTheStateFileAndMovesFromThereWithinTheStepLimits) {
+  Emulator emu("drive-restore", {"--x-start", "12.75", "--z-start", "-10.2"});
+  const fs::path dir = state_dir("restore");
+  ASSERT_EQ(services::write_cosmos_offsets((dir / "offsets").string(), "nobeyama45m", {12.75, -10.2}), "");
+  DriveFixture f(emu.port, false, 0.0, false, "restore");
+  EXPECT_TRUE(f.sut->offsets_known());
+  EXPECT_DOUBLE_EQ(f.sut->target()(1), 12.75);   // X, mm
+  EXPECT_DOUBLE_EQ(f.sut->target()(0), -10.2);   // Z
+  EXPECT_DOUBLE_EQ(f.sut->position()(1), 12.75);  // the model starts there too
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  EXPECT_EQ(f.sut->trouble(), "");
+  f.target(-0.3, 0.375);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; })) << f.sut->detail();
+  // 12.75 - 0.375 and -10.2 + 0.3.
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000"}));
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+  // The confirmation is in the file.
+  const auto r = services::read_cosmos_offsets(f.state_file.string(), "nobeyama45m");
+  ASSERT_TRUE(r.offsets.has_value()) << r.problem;
+  EXPECT_DOUBLE_EQ(r.offsets->x_mm, 12.375);
+  EXPECT_DOUBLE_EQ(r.offsets->z_mm, -9.9);
+}
+
+// No state file: the offsets are unknown, nothing is sent (not even in
+// steps from an assumed zero) until confirm_offsets.
+TEST(CosmosDrive, UnknownOffsetsSendNothingUntilConfirmed) {
+  Emulator emu("drive-unknown", {"--x-start", "12.75", "--z-start", "-10.2"});
+  state_dir("unknown");
+  DriveFixture f(emu.port, false, 0.0, false, "unknown");
+  EXPECT_FALSE(f.sut->offsets_known());
+  EXPECT_TRUE(std::isnan(f.sut->target()(0)) && std::isnan(f.sut->position()(1)));
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  EXPECT_EQ(f.sut->trouble(), "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z,X` (m)");
+  EXPECT_NE(f.sut->detail().find("offsets=UNKNOWN"), std::string::npos) << f.sut->detail();
+  EXPECT_NE(f.sut->detail().find("no state file " + f.state_file.string()), std::string::npos) << f.sut->detail();
+  for (int k = 0; k < 3; ++k) f.target(-0.3, 0.375);
+  run_for(f.io, 300ms);
+  EXPECT_EQ(f.sut->status().held_unknown, 3u);
+  EXPECT_EQ(f.sut->status().commands_sent, 0u);
+  // Refused: beyond COSMOS's travel (X 48 mm); nothing changes.
+  EXPECT_NE(f.sut->confirm_offsets((Eigen::VectorXd(2) << -10.2, 50.0).finished()).find("beyond"), std::string::npos);
+  EXPECT_FALSE(f.sut->offsets_known());
+  // Confirmed: written to the file, and the next target moves from there.
+  EXPECT_EQ(f.sut->confirm_offsets((Eigen::VectorXd(2) << -10.2, 12.75).finished()), "");
+  EXPECT_TRUE(f.sut->offsets_known());
+  EXPECT_EQ(f.sut->trouble(), "");
+  EXPECT_DOUBLE_EQ(f.sut->hold_point()(1), 12.75);
+  const auto r = services::read_cosmos_offsets(f.state_file.string(), "nobeyama45m");
+  ASSERT_TRUE(r.offsets.has_value()) << r.problem;
+  EXPECT_DOUBLE_EQ(r.offsets->x_mm, 12.75);
+  f.target(-0.3, 0.375);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; })) << f.sut->detail();
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000"}));
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+}
+
+// A confirmation that cannot be saved stops the drive: the file would lag COSMOS.
+TEST(CosmosDrive, AConfirmationThatCannotBeSavedStopsSending) {
+  Emulator emu("drive-unsaved");
+  DriveFixture f(emu.port, false, 0.0, true, "unsaved");
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  // The state file's place becomes a directory: the rename fails.
+  fs::remove(f.state_file);
+  fs::create_directories(f.state_file / "blocker");
+  f.target(0.3, 0.0);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; })) << f.sut->detail();
+  EXPECT_EQ(f.sut->status().state_write_errors, 1u);
+  EXPECT_EQ(f.sut->trouble().rfind("COSMOS offsets not saved: state file not written: rename", 0), 0u)
+      << f.sut->trouble();
+  f.target(0.6, 0.0);  // not sent (the retry within 1 s is not due yet)
+  run_for(f.io, 200ms);
+  EXPECT_EQ(f.sut->status().commands_sent, 1u);
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub z 0.3000"}));
+  // Writable again: after the 1 s retry interval the next target saves first, then goes out.
+  fs::remove_all(f.state_file);
+  run_for(f.io, 1100ms);
+  f.target(0.6, 0.0);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 2; })) << f.sut->detail();
+  EXPECT_EQ(f.sut->trouble(), "");
+  EXPECT_DOUBLE_EQ(services::read_cosmos_offsets(f.state_file.string(), "nobeyama45m").offsets->z_mm, 0.6);
 }
 
 TEST(CosmosDrive, RefusesAProfileWithoutXAndZ) {
