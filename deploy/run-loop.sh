@@ -60,7 +60,8 @@ if [ "$instruments" = emulated ]; then
   done
   [ -n "$cosmos_port" ] || { echo "run-loop.sh: the COSMOS emulator did not start" >&2; exit 1; }
   echo "          instruments emulated: COSMOS emulator on 127.0.0.1:$cosmos_port, VDIF on 127.0.0.1:$vdif_port"
-  actuator_args=(--backend cosmos --cosmos-port "$cosmos_port")
+  # A fresh emulator holds 0, 0: assumed (logged), and kept in this run's state file.
+  actuator_args=(--backend cosmos --cosmos-port "$cosmos_port" --cosmos-assume-zero --cosmos-state-file "$out/cosmos-offsets")
   bridge_args=(--source correlator --vdif-listen "127.0.0.1:$vdif_port")
   # The emulator sends only once it hears the player, and the bridge's first
   # period of spectra is the EPL zero: the lead-in holds w(0) = 0 for 3 s so

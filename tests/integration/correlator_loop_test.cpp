@@ -86,8 +86,11 @@ Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs, int co
   l.homology = std::make_unique<ServiceProcess>("mao-homology", args, logs / "homology.log", 90);
   auto actuator_args = plus(args, {"--drive-rate", "500", "--state-rate", "500"});
   if (cosmos_port > 0) {
+    // A fresh emulator holds 0, 0: assumed, and kept in a state file of this run.
+    fs::remove(logs / "cosmos-offsets");
     actuator_args = plus(actuator_args, {"--backend", "cosmos", "--cosmos-port", std::to_string(cosmos_port),
-                                         "--weather-interval", "0.5"});
+                                         "--weather-interval", "0.5", "--cosmos-assume-zero", "--cosmos-state-file",
+                                         (logs / "cosmos-offsets").string()});
   }
   l.actuator = std::make_unique<ServiceProcess>("mao-actuator", actuator_args, logs / "actuator.log", 90);
   l.controller = std::make_unique<ServiceProcess>("mao-controller", args, logs / "controller.log", 90);
