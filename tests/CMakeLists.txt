@@ -35,6 +35,7 @@ if(MAO_BUILD_TESTS)
   target_compile_definitions(control_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(control_no_malloc_test PRIVATE -UNDEBUG)
 
+  mao_add_test(sample_gate_test LABEL unit SOURCES unit/sample_gate_test.cpp LIBS mao_safety)
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
   mao_add_test(simulation_test LABEL unit

@@ -164,6 +164,9 @@ AwpiController::AwpiController(const AwpiConfig& config)
   xi_prev_ = Eigen::VectorXd::Zero(n_);
   u_tilde_prev_ = Eigen::VectorXd::Zero(n_);
   u_prev_ = Eigen::VectorXd::Zero(n_);
+  residual_ = Eigen::VectorXd::Zero(m_);
+  q_corrected_ = Eigen::VectorXd::Zero(m_);
+  track_u_ = Eigen::VectorXd::Zero(n_);
 }
 
 bool AwpiController::use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>& used) {
@@ -176,6 +179,7 @@ bool AwpiController::use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>&
   if (used.all()) {
     pinv_row_major_ = pinv_.pinv;
     used_ = used;
+    used_all_ = true;
     return true;
   }
   Eigen::MatrixXd restricted = measurement_matrix_;
@@ -189,6 +193,7 @@ bool AwpiController::use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>&
     if (!used(j)) pinv_row_major_.col(j).setZero();  // exactly: no trace of an unused radiator
   }
   used_ = used;
+  used_all_ = false;
   return true;
 }
 
@@ -233,14 +238,32 @@ const AwpiStepResult& AwpiController::step(const Eigen::Ref<const Eigen::VectorX
   double* ut_prev = u_tilde_prev_.data();
   double* u_prev = u_prev_.data();
 
-  const bool integrate = !holding_ && have_previous_ && interval_s > 0.0;
+  // Degraded mode, bumpless: with every radiator, remember the part of q_hat
+  // that no drive position explains, r = (I - Pi) q_hat = q_hat - M xi_hat;
+  // with a subset S, estimate from q_hat - r instead of q_hat, so that r does
+  // not leak into xi_hat through M_S^+ (for the same w, M_S^+ (Pi q_hat)_S =
+  // xi_hat of the full set exactly, since M_S has full column rank).
+  const bool all_used = used_all_;
+  const double* q_est = q;
+  if (!all_used) {
+    double* qc = q_corrected_.data();
+    const double* r = residual_.data();
+    for (Eigen::Index j = 0; j < m_; ++j) qc[j] = q[j] - r[j];
+    q_est = qc;
+  }
+  const bool tracking = track_pending_ && !holding_;
+  const bool integrate = !holding_ && have_previous_ && interval_s > 0.0 && !tracking;
   const bool euler = discretisation_ == Discretisation::kForwardEuler;
   for (Eigen::Index i = 0; i < n_; ++i) {
     const double* row = pinv + i * m_;
     double xi_i = 0.0;
-    for (Eigen::Index j = 0; j < m_; ++j) xi_i += row[j] * q[j];
+    for (Eigen::Index j = 0; j < m_; ++j) xi_i += row[j] * q_est[j];
     xi[i] = xi_i;
-    if (integrate) {
+    if (tracking) {
+      // Bumpless start: the integrator that makes u_tilde equal the drive's
+      // position now, v = -K_i^-1 (u_now + K_p xi_hat).
+      v[i] = -(track_u_(i) + kp[i] * xi_i) / ki[i];
+    } else if (integrate) {
       if (euler) {
         v[i] += interval_s * (xi_prev[i] + ka[i] * (ut_prev[i] - u_prev[i]));
       } else {
@@ -268,8 +291,18 @@ const AwpiStepResult& AwpiController::step(const Eigen::Ref<const Eigen::VectorX
     ut_prev[i] = ut[i];
     u_prev[i] = u[i];
   }
+  if (all_used) {
+    const double* mm = measurement_matrix_.data();  // column-major m x n
+    double* r = residual_.data();
+    for (Eigen::Index j = 0; j < m_; ++j) {
+      double fitted = 0.0;
+      for (Eigen::Index i = 0; i < n_; ++i) fitted += mm[j + i * m_] * xi[i];
+      r[j] = q[j] - fitted;
+    }
+  }
+  if (tracking) track_pending_ = false;
   result_.v = v_;
-  result_.interval_s = holding_ ? interval_s : (have_previous_ ? interval_s : 0.0);
+  result_.interval_s = holding_ ? interval_s : (have_previous_ && !tracking ? interval_s : 0.0);
   result_.status = holding_ ? StepStatus::kHeld : StepStatus::kOk;
   if (!holding_) have_previous_ = true;
   return result_;
@@ -290,6 +323,8 @@ void AwpiController::reset() noexcept {
   result_.interval_s = 0.0;
   have_previous_ = false;
   holding_ = false;
+  track_pending_ = false;
+  residual_.setZero();
 }
 
 void AwpiController::hold() noexcept {
@@ -310,6 +345,17 @@ void AwpiController::set_gains(const AwpiGains& gains) {
   phi_interval_s_ = -1.0;  // phi depends on k_i k_a
   result_.v = v_;
   // The forward-Euler term uses the previous u_tilde, unchanged by design.
+}
+
+void AwpiController::track(const Eigen::Ref<const Eigen::VectorXd>& u_now) {
+  if (u_now.size() != n_ || !u_now.allFinite()) {
+    std::ostringstream s;
+    s << "drive position to start from has " << u_now.size() << " entries (expected " << n_
+      << ") or a non-finite value";
+    fail(s.str());
+  }
+  track_u_ = u_now;
+  track_pending_ = true;
 }
 
 void AwpiController::set_integrator(const Eigen::Ref<const Eigen::VectorXd>& v) {

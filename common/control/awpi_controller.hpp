@@ -95,7 +95,8 @@ class AwpiController {
                              const Eigen::Ref<const Eigen::VectorXd>& g,
                              double interval_s) noexcept;
 
-  // Back to v = 0, u = 0, no previous sample, hold released.
+  // Back to v = 0, u = 0, no previous sample, hold released, no remembered
+  // residual r, no pending track().
   void reset() noexcept;
 
   // Hold: later steps compute q_hat and xi_hat but freeze v and repeat the
@@ -110,14 +111,33 @@ class AwpiController {
   // the last xi_hat is unchanged, v' = K_i'^-1 (K_i v + (K_p - K_p') xi_hat).
   void set_gains(const AwpiGains& gains);
 
-  // Estimates xi_hat from the radiators marked true only: xi_hat = M_S^+ q_hat
-  // with M_S = M with the other rows zeroed (their y and g are ignored; pass
-  // finite values). Returns false and keeps the current set when M_S is not of
+  // Estimates xi_hat from the radiators marked true only, bumplessly:
+  //   xi_hat = M_S^+ (q_hat - r),   r = (I - Pi) q_hat of the last step that
+  // used every radiator (0 before one), with M_S = M with the other rows
+  // zeroed (their y and g are ignored; pass finite values). Subtracting r
+  // keeps the insuppressible part of the disturbance out of the subset's
+  // estimate: for the same w, xi_hat does not move when the set changes
+  // (without it, by M_S^+ (I - Pi) w: millimetres in u for the paper's w1).
+  // The price: a radiator that was wrong while still used leaves its mark in
+  // r until every radiator is used again or reset() clears r; the current
+  // value of an unused radiator never enters. Returns false and keeps the current set when M_S is not of
   // full column rank n (too few radiators, or the wrong ones). Computes the
   // pseudo-inverse (allocating) only when the set changes; all true restores
   // the full M^+. Throws std::invalid_argument if used.size() != m.
   bool use_radiators(const Eigen::Matrix<bool, Eigen::Dynamic, 1>& used);
   const Eigen::Matrix<bool, Eigen::Dynamic, 1>& radiators_used() const noexcept { return used_; }
+
+  // Bumpless start: the next step that is not held sets the integrator so
+  // that its u_tilde equals u_now (n, the drive's position or target now),
+  //   v = -K_i^-1 (u_now + K_p xi_hat),
+  // instead of integrating; later steps integrate from there (the same rule
+  // as set_gains: u_tilde continuous). For a controller that starts, is
+  // enabled or takes over while the subreflector is away from zero. Throws
+  // std::invalid_argument for a wrong size or a non-finite value.
+  void track(const Eigen::Ref<const Eigen::VectorXd>& u_now);
+  bool tracking() const noexcept { return track_pending_; }
+  // The insuppressible residual r remembered for degraded mode (m).
+  const Eigen::VectorXd& insuppressible_residual() const noexcept { return residual_; }
 
   // Sets the integrator state directly (e.g. to restore a saved state).
   void set_integrator(const Eigen::Ref<const Eigen::VectorXd>& v);
@@ -155,6 +175,11 @@ class AwpiController {
   Eigen::VectorXd u_prev_;
   bool have_previous_ = false;  // a sample was integrated-from (not after hold/reset)
   bool holding_ = false;
+  bool used_all_ = true;           // used_.all(), kept for the hot path
+  Eigen::VectorXd residual_;       // r = (I - Pi) q_hat of the last full-set step (m)
+  Eigen::VectorXd q_corrected_;    // q_hat - r, subset steps (m)
+  Eigen::VectorXd track_u_;        // track(): the drive's position to start from (n)
+  bool track_pending_ = false;
 };
 
 // Advances one axis' integrator exactly over h for held xi (kExactZoh).

@@ -1,6 +1,7 @@
 #include "safety/sample_gate.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -9,6 +10,21 @@ namespace mao::safety {
 namespace {
 void require(bool ok, const char* name, double value, const char* rule) {
   if (!ok) throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) + ": " + rule);
+}
+// a - b in ns, saturated instead of overflowing (a forged time may be
+// anything); the rules compare whole nanoseconds, so a bound is exact.
+std::int64_t ns_between(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t d = 0;
+  if (__builtin_sub_overflow(a, b, &d)) {
+    return a > b ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  }
+  return d;
+}
+
+// A bound in s as whole ns (infinity and anything beyond 292 years: no bound).
+std::int64_t bound_ns(double s) noexcept {
+  if (!(s < 9.2e9)) return std::numeric_limits<std::int64_t>::max();
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
 }
 }  // namespace
 
@@ -24,7 +40,11 @@ const char* to_string(Verdict v) noexcept {
   return "?";
 }
 
-SampleGate::SampleGate(GateLimits limits) : limits_(limits) {
+SampleGate::SampleGate(GateLimits limits)
+    : limits_(limits),
+      max_future_ns_(bound_ns(limits.max_future_s)),
+      max_age_ns_(bound_ns(limits.max_age_s)),
+      silence_ns_(bound_ns(limits.writer_silence_s)) {
   require(limits_.max_future_s >= 0.0 && !std::isnan(limits_.max_future_s), "max_future_s", limits_.max_future_s,
           "must be >= 0");
   require(limits_.max_age_s > 0.0, "max_age_s", limits_.max_age_s, "must be > 0");
@@ -38,20 +58,17 @@ Verdict SampleGate::admit(std::uint64_t incarnation, std::uint64_t sequence, std
     ++counts_[static_cast<std::size_t>(v)];
     return v;
   };
-  // Differences in double seconds: exact enough (ns resolution over years is
-  // not needed), and no signed overflow for any pair of int64 times.
-  const double offset_s = (static_cast<double>(source_time_ns) - static_cast<double>(now_ns)) * 1e-9;
-  if (offset_s > limits_.max_future_s) {
-    last_offset_s_ = offset_s;
+  const std::int64_t ahead_ns = ns_between(source_time_ns, now_ns);
+  if (ahead_ns > max_future_ns_) {
+    last_offset_s_ = static_cast<double>(ahead_ns) * 1e-9;
     return verdict(Verdict::kFromFuture);
   }
-  if (-offset_s > limits_.max_age_s) {
-    last_offset_s_ = offset_s;
+  if (ns_between(now_ns, source_time_ns) > max_age_ns_) {
+    last_offset_s_ = static_cast<double>(ahead_ns) * 1e-9;
     return verdict(Verdict::kTooOld);
   }
   if (have_writer_ && incarnation != incarnation_) {
-    const double silence_s = (static_cast<double>(now_ns) - static_cast<double>(last_accept_now_ns_)) * 1e-9;
-    if (silence_s <= limits_.writer_silence_s) {
+    if (ns_between(now_ns, last_accept_now_ns_) <= silence_ns_) {
       second_seen_ = true;
       second_writer_ = incarnation;
       second_writer_now_ns_ = now_ns;
@@ -74,7 +91,7 @@ Verdict SampleGate::admit(std::uint64_t incarnation, std::uint64_t sequence, std
 
 bool SampleGate::second_writer_seen_within(double window_s, std::int64_t now_ns) const noexcept {
   if (!second_seen_) return false;
-  return (static_cast<double>(now_ns) - static_cast<double>(second_writer_now_ns_)) * 1e-9 <= window_s;
+  return ns_between(now_ns, second_writer_now_ns_) <= bound_ns(window_s);
 }
 
 std::uint64_t SampleGate::refused() const noexcept {

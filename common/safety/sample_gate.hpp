@@ -86,6 +86,7 @@ class SampleGate {
 
  private:
   GateLimits limits_;
+  std::int64_t max_future_ns_, max_age_ns_, silence_ns_;
   bool have_writer_ = false;
   std::uint64_t incarnation_ = 0;
   std::uint64_t sequence_ = 0;

@@ -6,6 +6,7 @@
 
 #include "config/loader.hpp"
 #include "stats/latency.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -134,6 +135,7 @@ void ActuatorService::on_weather(const cosmos::Weather& w) {
   mao_msg_Weather s{};
   service::copy_name(s.telescope_id, shell_.options().telescope_id);
   s.sequence_number = ++weather_sequence_;
+  s.writer_incarnation = dds_layer::process_incarnation();
   s.source_time_ns = w.time_utc_ns;
   s.wind_m_s = w.wind_m_s;
   s.temperature_c = w.temperature_c;
@@ -148,6 +150,7 @@ void ActuatorService::on_weather(const cosmos::Weather& w) {
   mao_msg_Elevation e{};
   service::copy_name(e.telescope_id, shell_.options().telescope_id);
   e.sequence_number = ++elevation_sequence_;
+  e.writer_incarnation = dds_layer::process_incarnation();
   e.source_time_ns = w.time_utc_ns;
   e.elevation_deg = w.elevation_deg;
   if (elevation_writer_->write(e) < 0) {
@@ -232,6 +235,7 @@ void ActuatorService::publish_state(std::int64_t now) {
   mao_msg_SubreflectorState s{};
   service::copy_name(s.telescope_id, shell_.options().telescope_id);
   s.sequence_number = ++state_sequence_;
+  s.writer_incarnation = dds_layer::process_incarnation();
   s.source_time_ns = now;
   s.command_sequence = last_command_sequence_;
   s.epl_sequence = last_epl_sequence_;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "config/loader.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -265,6 +266,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
     mao_msg_SubreflectorCommand c{};
     std::memcpy(c.telescope_id, epl.telescope_id, sizeof c.telescope_id);
     c.sequence_number = ++command_sequence_;
+    c.writer_incarnation = dds_layer::process_incarnation();
     c.source_time_ns = epl.source_time_ns;
     c.epl_sequence = epl.sequence_number;
     c.axis_count = static_cast<std::uint16_t>(n);
@@ -283,6 +285,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
   mao_msg_ControllerTelemetry t{};
   std::memcpy(t.telescope_id, epl.telescope_id, sizeof t.telescope_id);
   t.sequence_number = ++telemetry_sequence_;
+  t.writer_incarnation = dds_layer::process_incarnation();
   t.source_time_ns = epl.source_time_ns;
   t.epl_sequence = epl.sequence_number;
   t.mode = mode;

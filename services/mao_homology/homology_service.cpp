@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "config/loader.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -47,6 +48,7 @@ void HomologyService::on_elevation() {
     mao_msg_HomologyCorrection h{};
     std::memcpy(h.telescope_id, e.telescope_id, sizeof h.telescope_id);
     h.sequence_number = ++sequence_;
+    h.writer_incarnation = dds_layer::process_incarnation();
     h.source_time_ns = e.source_time_ns;
     h.elevation_sequence = e.sequence_number;
     h.elevation_deg = e.elevation_deg;

@@ -5,6 +5,7 @@
 
 #include "config/loader.hpp"
 #include "control/homology.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -82,6 +83,7 @@ void ScenarioPlayerService::tick() {
     mao_msg_Disturbance d{};
     service::copy_name(d.telescope_id, shell_.options().telescope_id);
     d.sequence_number = sequence_;
+    d.writer_incarnation = dds_layer::process_incarnation();
     d.source_time_ns = stamp;
     d.scenario_time_s = t;
     d.radiator_count = static_cast<std::uint16_t>(w_.size());
@@ -89,6 +91,7 @@ void ScenarioPlayerService::tick() {
     mao_msg_Elevation e{};
     service::copy_name(e.telescope_id, shell_.options().telescope_id);
     e.sequence_number = sequence_;
+    e.writer_incarnation = dds_layer::process_incarnation();
     e.source_time_ns = stamp;
     e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t));
     const bool ok = disturbance_writer_.write(d) >= 0 && (!elevation_writer_ || elevation_writer_->write(e) >= 0);

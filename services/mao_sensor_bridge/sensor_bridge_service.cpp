@@ -6,6 +6,7 @@
 #include "config/loader.hpp"
 #include "control/homology.hpp"
 #include "correlator/utc_time.hpp"
+#include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 
 namespace mao::services {
@@ -178,6 +179,7 @@ void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_
   mao_msg_EplMeasurement e{};
   service::copy_name(e.telescope_id, shell_.options().telescope_id);
   e.sequence_number = ++sequence_;
+  e.writer_incarnation = dds_layer::process_incarnation();
   e.source_time_ns = end_ns;  // the end of the integration (IDL)
   e.integration_s = integration_s;
   previous_ns_ = e.source_time_ns;

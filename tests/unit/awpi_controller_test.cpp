@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/awpi_controller.hpp"
+#include "control/first_order_plant.hpp"
 #include "test_profiles.hpp"
 
 namespace mao::control {
@@ -405,6 +406,130 @@ TEST(PseudoInverse, MatchesNormalEquationsAndProjects) {
   EXPECT_LT((sut.pinv * m - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-12);
   EXPECT_LT((sut.projection * sut.projection - sut.projection).norm(), 1e-12);
   EXPECT_EQ(sut.rank, 2);
+}
+
+
+// ---- Degraded mode and bumpless start (issue 9) ----------------------------
+
+namespace degraded {
+
+using Mask = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
+
+struct Loop {
+  AwpiController controller{paper_awpi_config()};
+  FirstOrderPlant plant{Eigen::VectorXd::Constant(2, 0.2)};
+  // One 1 ms step of the closed loop with y = M p + w; returns the command.
+  Eigen::VectorXd step(const Eigen::VectorXd& w) {
+    const Eigen::VectorXd y = paper_measurement_matrix() * plant.position() + w;
+    const auto& r = controller.step(y, Eigen::VectorXd::Zero(5), 1e-3);
+    plant.step(r.u, 1e-3);
+    return r.u;
+  }
+};
+
+// The least-squares fit of q on the rows in `used` (Householder QR on the
+// sub-matrix): the subset estimate as it was before the residual was kept.
+Eigen::VectorXd naive_subset_estimate(const Eigen::VectorXd& q, const Mask& used) {
+  const Eigen::MatrixXd m = paper_measurement_matrix();
+  Eigen::MatrixXd sub(used.count(), 2);
+  Eigen::VectorXd qs(used.count());
+  for (Eigen::Index j = 0, k = 0; j < 5; ++j) {
+    if (!used(j)) continue;
+    sub.row(k) = m.row(j);
+    qs(k++) = q(j);
+  }
+  return sub.householderQr().solve(qs);
+}
+
+}  // namespace degraded
+
+TEST(AwpiController, DroppingAnyOneOrTwoFeedsAtConstantDisturbanceMovesNothing) {
+  // The paper's 10 w1, which has an insuppressible part (I - Pi) 10 w1 of norm
+  // 3.27. Converge with every feed (30 s), then, for each set of one or two
+  // feeds dropped that still determines both axes, run 1 s more: xi_hat and u
+  // must not move (bound 1e-6). Without the remembered residual they moved by
+  // M_S^+ (I - Pi) w and k_p of it (the naive estimate below), up to 4.9 in u.
+  degraded::Loop converged;
+  const Eigen::VectorXd w = 10.0 * testing::paper_w1();
+  for (int k = 0; k < 30'000; ++k) converged.step(w);
+  const Eigen::VectorXd u0 = converged.controller.last_result().u;
+  const Eigen::VectorXd xi0 = converged.controller.last_result().xi_hat;
+  ASSERT_LT(xi0.norm(), 1e-6);  // converged: xi_hat -> 0 (the paper's claim)
+  const Eigen::VectorXd q0 = converged.controller.last_result().q_hat;
+  int subsets = 0;
+  double largest_naive_shift = 0.0;
+  for (int a = 0; a < 5; ++a) {
+    for (int b = a; b < 5; ++b) {
+      degraded::Mask used = degraded::Mask::Constant(5, true);
+      used(a) = false;
+      used(b) = false;
+      degraded::Loop sut = converged;
+      if (!sut.controller.use_radiators(used)) continue;  // (a set without rank 2 would be refused)
+      ++subsets;
+      largest_naive_shift = std::max(largest_naive_shift, degraded::naive_subset_estimate(q0, used).norm());
+      double du = 0.0, dxi = 0.0;
+      for (int k = 0; k < 1000; ++k) {
+        du = std::max(du, (sut.step(w) - u0).cwiseAbs().maxCoeff());
+        dxi = std::max(dxi, (sut.controller.last_result().xi_hat - xi0).cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(du, 1e-6) << "feeds " << a << "," << b << " dropped";
+      EXPECT_LT(dxi, 1e-6) << "feeds " << a << "," << b << " dropped";
+    }
+  }
+  EXPECT_EQ(subsets, 15);  // all 5 single drops and 10 pairs: every pair of rows here has rank 2
+  EXPECT_GT(largest_naive_shift, 1.0);  // what the test would have caught
+}
+
+TEST(AwpiController, AnUnusedFeedsValueHasNoInfluence) {
+  // After the set changes, radiator 1 may read anything: xi_hat is the same.
+  AwpiController sut(paper_awpi_config());
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(5);
+  Eigen::VectorXd y = paper_measurement_matrix() * vec2(0.5, -0.25) + testing::paper_w1();
+  sut.step(y, g, 0.0);
+  degraded::Mask used = degraded::Mask::Constant(5, true);
+  used(1) = false;
+  ASSERT_TRUE(sut.use_radiators(used));
+  const Eigen::VectorXd xi = sut.step(y, g, 0.01).xi_hat;
+  y(1) = 1e6;
+  EXPECT_NEAR((sut.step(y, g, 0.01).xi_hat - xi).norm(), 0.0, kTight);
+}
+
+TEST(AwpiController, TrackStartsTheCommandFromTheDrivesPosition) {
+  // A controller that starts while the drive is at u_now = [-2.5264, -0.6]:
+  // the first command equals u_now; v = -(u_now + k_p xi_hat) / k_i (hand).
+  AwpiController sut(paper_awpi_config());
+  const Eigen::VectorXd u_now = vec2(-2.5264, -0.6);
+  const Eigen::VectorXd y = paper_measurement_matrix() * vec2(0.1, 0.2);  // xi_hat = [0.1, 0.2] exactly
+  sut.track(u_now);
+  EXPECT_TRUE(sut.tracking());
+  const auto& r = sut.step(y, Eigen::VectorXd::Zero(5), 0.01);
+  EXPECT_NEAR(r.xi_hat(0), 0.1, kTight);
+  EXPECT_NEAR(r.u(0), -2.5264, kTight);
+  EXPECT_NEAR(r.u(1), -0.6, kTight);
+  EXPECT_NEAR(r.v(0), -(-2.5264 + 0.316 * 0.1) / 1.57, kTight);  // 1.58903
+  EXPECT_NEAR(r.v(1), -(-0.6 + 0.316 * 0.2) / 1.57, kTight);     // 0.34191
+  EXPECT_EQ(r.interval_s, 0.0);  // nothing integrated on the tracking step
+  EXPECT_FALSE(sut.tracking());
+  // The next step integrates from there: v' = v + h xi (unsaturated).
+  const double v0 = r.v(0);
+  const auto& r2 = sut.step(y, Eigen::VectorXd::Zero(5), 0.01);
+  EXPECT_NEAR(r2.v(0), v0 + 0.01 * 0.1, kTight);
+  EXPECT_NEAR(r2.u(0), -1.57 * (v0 + 0.001) - 0.316 * 0.1, kTight);
+}
+
+TEST(AwpiController, TrackWaitsForAStepThatIsNotHeld) {
+  AwpiController sut(paper_awpi_config());
+  sut.hold();
+  sut.track(vec2(1.0, -1.0));
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(5);
+  sut.step(y, y, 0.01);
+  EXPECT_TRUE(sut.tracking());
+  sut.release();
+  const auto& r = sut.step(y, y, 0.01);
+  EXPECT_NEAR(r.u(0), 1.0, kTight);
+  EXPECT_NEAR(r.u(1), -1.0, kTight);
+  EXPECT_THROW(sut.track(vec2(std::nan(""), 0.0)), std::invalid_argument);
+  EXPECT_THROW(sut.track(Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
 }  // namespace
