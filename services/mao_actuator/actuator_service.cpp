@@ -144,6 +144,10 @@ void ActuatorService::refresh_input() {
 
 std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_msg_OperatorCommand& c) {
   if (c.kind == mao_msg_CMD_CONFIRM_OFFSETS) {
+    // A re-sent confirmation (same issuer and id) is done once: applied again
+    // after the drive moved, it would re-base the steps on stale offsets.
+    const std::string key = std::string(c.issuer, strnlen(c.issuer, sizeof c.issuer)) + "#" + std::to_string(c.command_id);
+    if (key == last_confirm_key_) return service::CommandOutcome{true, "already done: " + last_confirm_reason_};
     Eigen::VectorXd offsets;
     std::string why = offsets_from(c, profile_, metres_per_unit_, offsets);
     if (why.empty()) why = drive_->confirm_offsets(offsets);
@@ -158,6 +162,8 @@ std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_ms
     what << "offsets confirmed by the operator: [" << (offsets * metres_per_unit_).transpose() << "] m";
     shell_.log().warn("{}", what.str());
     shell_.publish_status();
+    last_confirm_key_ = key;
+    last_confirm_reason_ = what.str();
     return service::CommandOutcome{true, what.str()};
   }
   if (c.kind != mao_msg_CMD_SET_DRY_RUN) return std::nullopt;

@@ -85,6 +85,7 @@ class ActuatorService {
   std::uint64_t weather_sequence_ = 0, elevation_sequence_ = 0;
   std::string command_trouble_;  // commands late ("" = none)
   std::string drive_trouble_;    // the drive's link ("" = none)
+  std::string last_confirm_key_, last_confirm_reason_;  // the last CONFIRM_OFFSETS done (issuer#id)
 
   dds_layer::Topic command_topic_, state_topic_, weather_topic_;
   std::optional<dds_layer::Topic> elevation_topic_;

@@ -30,6 +30,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -148,6 +149,25 @@ struct Bus {
         },
         timeout_s);
   }
+  // An operator command with the given id (TestBus::send numbers its own):
+  // for re-sending one, as maoctl's retries do.
+  void operator_command(std::uint64_t id, mao_msg_OperatorCommandKind kind, const std::vector<double>& values) {
+    if (!operator_writer) {
+      operator_topic.emplace(bus.participant(), mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand);
+      operator_writer.emplace(bus.participant(), *operator_topic,
+                              dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get());
+      bus.poll_for(1.0);  // discovery
+    }
+    mao_msg_OperatorCommand c{};
+    service::copy_name(c.telescope_id, std::string("nobeyama45m"));
+    service::copy_name(c.component, std::string("actuator"));
+    service::copy_name(c.issuer, std::string("test"));
+    c.command_id = id;
+    c.kind = kind;
+    c.value_count = static_cast<std::uint16_t>(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) c.values[i] = values[i];
+    ASSERT_GE(operator_writer->write(c), 0);
+  }
   // Readers the command writer has matched so far (cumulative): a restarted
   // actuator's reader shows as an increase.
   std::uint32_t command_matches() const {
@@ -181,6 +201,8 @@ struct Bus {
   std::vector<mao_msg_Elevation> elevations;
   std::vector<mao_msg_Weather> weathers;
   std::uint64_t sequence = 0;
+  std::optional<dds_layer::Topic> operator_topic;
+  std::optional<dds_layer::Writer<mao_msg_OperatorCommand>> operator_writer;
 };
 
 bool has(const std::vector<std::string>& args, const std::string& option) {
@@ -699,6 +721,30 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
       5.0))
       << bus.detail();
   EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000"}));
+  // The confirmation re-sent (same issuer and id, as a retry would be) is
+  // done once: the steps still count from 12.375 / -9.9, where COSMOS is.
+  bus.operator_command(id, mao_msg_CMD_CONFIRM_OFFSETS, {-10.2e-3, 12.75e-3});
+  ASSERT_TRUE(bus.bus.poll_until(
+      [&] {
+        int completed = 0;
+        for (const auto& a : bus.bus.acks) completed += a.command_id == id && a.result == mao_msg_ACK_COMPLETED;
+        return completed >= 2;
+      },
+      5.0));
+  EXPECT_NE(text(bus.bus.acks.back().reason, sizeof bus.bus.acks.back().reason).find("already done"),
+            std::string::npos);
+  bus.poll_until([] { return false; }, 0.6);
+  bus.command(-0.3e-3, 0.375e-3);
+  const std::uint64_t seq2 = bus.sequence;
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* st = bus.state_for(seq2);
+        return st && std::abs(st->target_m[1] - 12.0e-3) < 1e-12 && std::abs(st->target_m[0] + 9.6e-3) < 1e-12;
+      },
+      5.0))
+      << bus.detail();
+  EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000",
+                                                              "pushsub x 12.0000", "pushsub z -9.6000"}));
   EXPECT_FALSE(emu.log_contains("limit-violation"));
   EXPECT_EQ(sut->stop(), 0);
 }
