@@ -60,6 +60,11 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # Safety under faults: future samples, second writers, a restarted controller (processes, loopback DDS).
+  mao_add_test(safety_test LABEL integration SERIAL
+    SOURCES integration/safety_test.cpp
+    LIBS mao_dds mao_service)
+  add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
   # mao-actuator --backend cosmos against the emulator process, on loopback DDS (domain 41).
   mao_add_test(actuator_cosmos_test LABEL integration SERIAL
     SOURCES integration/actuator_cosmos_test.cpp

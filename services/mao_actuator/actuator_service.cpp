@@ -40,6 +40,11 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       drive_(std::move(drive)),
       limiter_(profile.travel_limit, profile.step_min, profile.step_max),
       requested_(Eigen::VectorXd::Zero(profile.axis_count())),
+      command_gate_("command", "command",
+                    {.max_future_s = shell.options().max_clock_skew_s,
+                     .max_age_s = settings_.command_deadline_s + shell.options().max_clock_skew_s,
+                     .writer_silence_s = settings_.command_deadline_s},
+                    shell.log()),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
       weather_topic_(shell.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
@@ -88,13 +93,17 @@ std::string ActuatorService::detail() const {
   // The status detail holds 511 characters: the drive's link state first
   // (holding is in the state topic too).
   const std::string drive = drive_->detail();
+  const std::string gate = command_gate_.detail();
+  const bool second = command_gate_.second_writer_live(1.0, service::now_ns());
   if (!drive.empty()) {
     s << drive << " holding=" << holding_;
-    return s.str();
+  } else {
+    const auto& c = limiter_.counts();
+    s << "holding=" << holding_ << " travel_clamped=" << c.travel_clamped << " step_clamped=" << c.step_clamped
+      << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
   }
-  const auto& c = limiter_.counts();
-  s << "holding=" << holding_ << " travel_clamped=" << c.travel_clamped << " step_clamped=" << c.step_clamped
-    << " below_step_min=" << c.below_step_min << " backend=\"" << drive_->kind() << "\"";
+  if (!gate.empty()) s << " " << gate;
+  if (second) s << " second_controller=live";
   return s.str();
 }
 
@@ -172,12 +181,16 @@ void ActuatorService::on_commands() {
     auto& counters = shell_.counters();
     ++counters.samples_in;
     const Eigen::Index n = profile_.axis_count();
-    bool ok = c.axis_count == n && c.sequence_number > last_command_sequence_;
+    bool ok = c.axis_count == n;
     for (Eigen::Index i = 0; ok && i < n; ++i) ok = std::isfinite(c.u_m[i]);
     if (!ok) {
       ++counters.rejected;
-      shell_.log().warn("command {} refused: {} axes (expected {}), not newer than {}, or not finite",
-                        c.sequence_number, c.axis_count, n, last_command_sequence_);
+      shell_.log().warn("command {} refused: {} axes (expected {}) or a value not finite", c.sequence_number,
+                        c.axis_count, n);
+      return;
+    }
+    if (!safety::accepted(command_gate_.admit(c, service::now_ns()))) {
+      ++counters.rejected;
       return;
     }
     if (shell_.lifecycle().state() != service::State::kEnabled) return;  // STANDBY / FAULT: ignored

@@ -25,6 +25,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "stats/latency.hpp"
 #include "services/mao_actuator/command_limiter.hpp"
@@ -71,6 +72,10 @@ class ActuatorService {
   // loop's own figure, logged at shutdown.
   stats::LatencyRecorder latency_;
   Eigen::VectorXd requested_;
+  // Every command passes it: fresh (its EPL time within the command deadline
+  // of this host's clock), newer within one controller incarnation, from the
+  // one live controller (README, "Safety").
+  service::InputGate command_gate_;
   bool holding_ = true;
   std::uint64_t last_command_sequence_ = 0;
   std::uint64_t last_epl_sequence_ = 0;

@@ -1,6 +1,7 @@
 #include "services/mao_controller/controller_service.hpp"
 
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <sstream>
 
@@ -27,6 +28,15 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
     throw std::invalid_argument("--homology-max-age " + std::to_string(s.homology_max_age_s) +
                                 ": must be > 0");
   }
+  service::require_positive(s.actuator_state_max_age_s, "--actuator-state-max-age");
+  const auto m = static_cast<int>(p.radiator_count());
+  const auto n = static_cast<int>(p.axis_count());
+  if (s.min_radiators == 0) s.min_radiators = m > n ? n + 1 : n;
+  if (s.min_radiators < n || s.min_radiators > m) {
+    throw std::invalid_argument("--min-radiators " + std::to_string(s.min_radiators) + ": must be " +
+                                std::to_string(n) + ".." + std::to_string(m) +
+                                " (at least the axis count, at most the radiator count of profile " + p.name + ")");
+  }
   return s;
 }
 
@@ -43,10 +53,28 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       g_plus_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       epl_offset_(Eigen::VectorXd::Zero(profile_.radiator_count())),
       offset_in_effect_(Eigen::VectorXd::Zero(profile_.radiator_count())),
+      min_radiators_(settings_.min_radiators),
+      epl_gate_("EPL sample", "epl",
+                {.max_future_s = shell.options().max_clock_skew_s,
+                 .max_age_s = settings_.epl_deadline_s + shell.options().max_clock_skew_s,
+                 .writer_silence_s = settings_.epl_deadline_s},
+                shell.log()),
+      homology_gate_("homology correction", "homology",
+                     {.max_future_s = shell.options().max_clock_skew_s,
+                      .max_age_s = std::numeric_limits<double>::infinity(),
+                      .writer_silence_s = std::min(settings_.homology_max_age_s, 2.0)},
+                     shell.log()),
+      state_gate_("actuator state", "state",
+                  {.max_future_s = shell.options().max_clock_skew_s,
+                   .max_age_s = settings_.actuator_state_max_age_s + shell.options().max_clock_skew_s,
+                   .writer_silence_s = settings_.actuator_state_max_age_s},
+                  shell.log()),
+      actuator_target_(Eigen::VectorXd::Zero(profile_.axis_count())),
       epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
       homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       telemetry_topic_(shell.participant(), mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
+      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
       epl_events_(shell.dispatcher(),
                   {.on_data = [this] { on_epl(); },
                    .on_deadline_missed =
@@ -70,6 +98,15 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                             },
                         .on_matched = {},
                         .on_liveliness = {}}),
+      state_events_(shell.dispatcher(),
+                    {.on_data = [this] { on_state(); },
+                     .on_deadline_missed = {},
+                     .on_incompatible_qos =
+                         [this](std::uint32_t policy) {
+                           shell_.log().error("actuator state reader: incompatible QoS (policy id {})", policy);
+                         },
+                     .on_matched = {},
+                     .on_liveliness = {}}),
       command_events_(shell.dispatcher(),
                       {.on_deadline_missed = {},
                        .on_incompatible_qos =
@@ -82,6 +119,8 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                   epl_events_.listener()),
       homology_reader_(shell.participant(), homology_topic_,
                        dds_layer::make_qos(QosProfile::kSensorStream).get(), homology_events_.listener()),
+      state_reader_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
+                    state_events_.listener()),
       command_writer_(shell.participant(), command_topic_,
                       dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.epl_deadline_s)).get(),
                       command_events_.listener()),
@@ -93,6 +132,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
   shell_.set_state_hook([this](service::State, service::State to) {
     if (to == service::State::kEnabled) {
       last_epl_arrival_ = std::chrono::steady_clock::now();
+      align_pending_ = true;
       core_.release();
     } else {
       core_.hold();
@@ -101,9 +141,10 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
   shell_.set_detail([this] { return detail(); });
   shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s, "
-                    "{} scheduled EPL offsets{}",
+                    "at least {} valid radiators, clock skew bound {} s, {} scheduled EPL offsets{}",
                     profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),
-                    settings_.epl_deadline_s, settings_.homology_max_age_s, settings_.offset_schedule.size(),
+                    settings_.epl_deadline_s, settings_.homology_max_age_s, min_radiators_,
+                    shell.options().max_clock_skew_s, settings_.offset_schedule.size(),
                     settings_.dry_run ? ", DRY RUN" : "");
   watchdog();
 }
@@ -116,7 +157,16 @@ std::string ControllerService::detail() const {
     s << " radiators_used=";
     for (Eigen::Index i = 0; i < core_.radiators_used().size(); ++i) s << (core_.radiators_used()(i) ? '1' : '0');
   }
-  s << " k_i=" << core_.gains().integral.transpose() << " k_p=" << core_.gains().proportional.transpose();
+  s << " k_i=" << core_.gains().integral.transpose() << " k_p=" << core_.gains().proportional.transpose()
+    << " k_a=" << core_.gains().anti_windup.transpose();
+  for (const auto* gate : {&epl_gate_, &homology_gate_, &state_gate_}) {
+    if (const auto d = gate->detail(); !d.empty()) s << " " << d;
+  }
+  const auto now = service::now_ns();
+  if (epl_gate_.second_writer_live(1.0, now)) {
+    s << " second_epl_writer=\"" << epl_gate_.last_refusal() << "\"";
+  }
+  if (state_gate_.second_writer_live(1.0, now)) s << " second_actuator=live";
   return s.str();
 }
 
@@ -140,9 +190,12 @@ void ControllerService::watchdog() {
   if (watching && now - last_epl_arrival_ > deadline) {
     core_.hold();
     std::ostringstream why;
-    why << "EPL samples late: none for "
+    why << "EPL samples late: none accepted for "
         << std::lround(std::chrono::duration<double>(now - last_epl_arrival_).count() * 1e3) << " ms (deadline "
         << std::lround(settings_.epl_deadline_s * 1e3) << " ms), integrator frozen, command held";
+    if (!epl_gate_.last_refusal().empty() && epl_gate_.gate().refused() != refused_at_last_accept_) {
+      why << "; last " << epl_gate_.last_refusal();
+    }
     shell_.set_input_late(true, why.str());
   }
   // Wakes when the latest sample's deadline runs out (plus 0.1 ms), so a
@@ -164,6 +217,10 @@ void ControllerService::watchdog() {
 void ControllerService::on_homology() {
   homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
     if (!shell_.ours(h.telescope_id)) return;
+    if (!safety::accepted(homology_gate_.admit(h, service::now_ns()))) {
+      ++shell_.counters().rejected;
+      return;
+    }
     if (h.radiator_count != profile_.radiator_count()) {
       ++shell_.counters().rejected;
       shell_.log().warn("homology correction with {} radiators refused (profile has {})", h.radiator_count,
@@ -183,6 +240,56 @@ void ControllerService::on_homology() {
   });
 }
 
+void ControllerService::on_state() {
+  state_reader_.take_each([this](const mao_msg_SubreflectorState& st) {
+    if (!shell_.ours(st.telescope_id)) return;
+    const auto now = service::now_ns();
+    const bool had = state_gate_.gate().have_writer();
+    const auto verdict = state_gate_.admit(st, now);
+    if (!safety::accepted(verdict)) return;  // counted in the gate's detail
+    if (st.axis_count != profile_.axis_count()) {
+      shell_.log().warn("actuator state with {} axes ignored (profile has {})", st.axis_count, profile_.axis_count());
+      return;
+    }
+    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) {
+      if (!std::isfinite(st.target_m[i])) return;
+    }
+    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_(i) = st.target_m[i] / metres_per_unit_;
+    actuator_state_ns_ = now;
+    if (verdict == safety::Verdict::kNewWriter && had) {
+      shell_.log().warn("a new actuator incarnation: the next command starts from its target");
+      align_pending_ = true;
+    }
+  });
+}
+
+std::string ControllerService::invalid_radiators() const {
+  std::string invalid;
+  for (Eigen::Index i = 0; i < used_.size(); ++i) {
+    if (!used_(i)) invalid += (invalid.empty() ? "" : ",") + profile_.radiator_names[static_cast<std::size_t>(i)];
+  }
+  return invalid;
+}
+
+bool ControllerService::align_to_actuator() {
+  if (!align_pending_) return true;
+  const double age_s = static_cast<double>(service::now_ns() - actuator_state_ns_) * 1e-9;
+  if (actuator_state_ns_ == 0) {
+    hold_for("no actuator state yet: the first command must start from the drive's target");
+    return false;
+  }
+  if (age_s > settings_.actuator_state_max_age_s) {
+    hold_for("actuator state stale (" + std::to_string(age_s) + " s): the first command must start from the drive's target");
+    return false;
+  }
+  core_.track(actuator_target_);
+  align_pending_ = false;
+  std::ostringstream s;
+  s << "starting from the actuator's target [" << (actuator_target_ * metres_per_unit_).transpose() << "] m";
+  shell_.log().info("{}", s.str());
+  return true;
+}
+
 void ControllerService::on_epl() {
   epl_reader_.take_each([this](const mao_msg_EplMeasurement& epl) { handle(epl); });
 }
@@ -199,11 +306,15 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
                       epl.radiator_count, m);
     return;
   }
-  if (previous_epl_time_ns_ != 0 && epl.source_time_ns <= previous_epl_time_ns_) {
+  // Freshness against this host's clock, order within one writer
+  // incarnation, one writer: a refused sample changes nothing (README, "Safety").
+  const auto verdict = epl_gate_.admit(epl, service::now_ns());
+  if (!safety::accepted(verdict)) {
     ++counters.rejected;
-    shell_.log().warn("EPL sample {} is not newer than the previous one: refused", epl.sequence_number);
     return;
   }
+  if (verdict == safety::Verdict::kNewWriter) previous_epl_time_ns_ = 0;  // no interval across writers
+  refused_at_last_accept_ = epl_gate_.gate().refused();
   last_epl_arrival_ = std::chrono::steady_clock::now();
   if (counters.input_late) shell_.set_input_late(false, "");
 
@@ -215,11 +326,10 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
     y_(i) = used_(i) ? epl.epl_m[i] / metres_per_unit_ : 0.0;
   }
   if (!core_.use_radiators(used_)) {
-    std::string invalid;
-    for (Eigen::Index i = 0; i < m; ++i) {
-      if (!used_(i)) invalid += (invalid.empty() ? "" : ",") + profile_.radiator_names[static_cast<std::size_t>(i)];
-    }
-    hold_for("invalid radiators " + invalid + " leave an axis undetermined");
+    hold_for("invalid radiators " + invalid_radiators() + " leave an axis undetermined");
+  } else if (used_.count() < min_radiators_) {
+    hold_for(std::to_string(used_.count()) + " valid radiators, fewer than --min-radiators " +
+             std::to_string(min_radiators_) + " (invalid: " + invalid_radiators() + ")");
   }
   if (!have_homology_) {
     hold_for("no homology correction yet");
@@ -228,6 +338,9 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
     hold_for("homology correction stale");
   }
   const bool enabled = shell_.lifecycle().state() == service::State::kEnabled;
+  // Closed loop starts bumplessly from where the drive is (dry run sends no
+  // command, so it waits until dry run ends).
+  if (enabled && hold_reason_.empty() && !settings_.dry_run) align_to_actuator();
   if (enabled && hold_reason_.empty()) {
     core_.release();
   } else {
@@ -311,14 +424,19 @@ std::optional<service::CommandOutcome> ControllerService::on_command(const mao_m
   const Eigen::Index n = profile_.axis_count();
   switch (cmd.kind) {
     case mao_msg_CMD_SET_GAINS: {
-      if (cmd.value_count != 2 * n) {
+      if (cmd.value_count != 2 * n && cmd.value_count != 3 * n) {
         return service::CommandOutcome{false, "set gains needs " + std::to_string(2 * n) +
-                                                  " values (k_i per axis, then k_p per axis), got " +
+                                                  " values (k_i per axis, then k_p per axis; k_a kept) or " +
+                                                  std::to_string(3 * n) + " (then k_a per axis), got " +
                                                   std::to_string(cmd.value_count)};
       }
       control::AwpiGains gains;
       gains.integral = Eigen::Map<const Eigen::VectorXd>(cmd.values, n);
       gains.proportional = Eigen::Map<const Eigen::VectorXd>(cmd.values + n, n);
+      // k_a is kept unless given: a profile's anti_windup_gain is not undone
+      // by a change of k_i or k_p.
+      gains.anti_windup = cmd.value_count == 3 * n ? Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(cmd.values + 2 * n, n))
+                                                   : core_.gains().anti_windup;
       try {
         core_.set_gains(gains);
       } catch (const std::invalid_argument& e) {
@@ -326,7 +444,7 @@ std::optional<service::CommandOutcome> ControllerService::on_command(const mao_m
       }
       std::ostringstream s;
       s << "gains set (bumpless): k_i = [" << gains.integral.transpose() << "], k_p = ["
-        << gains.proportional.transpose() << "], k_a = 1/k_p";
+        << gains.proportional.transpose() << "], k_a = [" << core_.gains().anti_windup.transpose() << "]";
       return service::CommandOutcome{true, s.str()};
     }
     case mao_msg_CMD_SET_EPL_OFFSET: {
@@ -347,6 +465,7 @@ std::optional<service::CommandOutcome> ControllerService::on_command(const mao_m
       if (cmd.value_count != 1 || (cmd.values[0] != 0.0 && cmd.values[0] != 1.0)) {
         return service::CommandOutcome{false, "dry run needs one value, 1 (on) or 0 (off)"};
       }
+      if (settings_.dry_run && cmd.values[0] == 0.0) align_pending_ = true;  // commands resume from the drive
       settings_.dry_run = cmd.values[0] == 1.0;
       shell_.publish_status();
       return service::CommandOutcome{true, settings_.dry_run ? "dry run on: no commands sent" : "dry run off: closed loop"};

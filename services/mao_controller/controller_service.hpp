@@ -11,6 +11,13 @@
 // the loop resumes on the next good sample without integrating the gap.
 // Modes: STANDBY (telemetry only), ENABLED closed loop, ENABLED dry run
 // (telemetry only, no command), FAULT.
+//
+// Safety (README, "Safety"): every EPL sample, homology correction and
+// actuator state passes an InputGate (freshness against this host's clock,
+// order within one writer incarnation, one writer per stream); the first
+// command after start, enable, dry run off or a new actuator starts from the
+// actuator's reported target (AwpiController::track), so a restarted
+// controller does not jump; fewer valid radiators than min_radiators hold.
 
 #include <Eigen/Dense>
 #include <boost/asio/steady_timer.hpp>
@@ -23,6 +30,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "stats/latency.hpp"
 
@@ -32,6 +40,12 @@ struct ControllerSettings {
   double epl_deadline_s = 0.0;       // EPL must arrive within this; 0: 1.5 x the profile's interval
   double homology_max_age_s = 5.0;   // |t_EPL - t_homology| bound
   bool dry_run = false;
+  // Fewer valid radiators than this hold the loop; 0: n + 1 when m > n (one
+  // radiator to spare, so one bad feed is not the estimate), else n.
+  int min_radiators = 0;
+  // The actuator's state (mao_state) the controller starts from bumplessly:
+  // no older than this, s.
+  double actuator_state_max_age_s = 1.0;
   // The scheduled EPL offsets (--epl-offset-schedule), added to the
   // operator's offset (SET_EPL_OFFSET) at each sample's source time.
   control::OffsetSchedule offset_schedule;
@@ -54,6 +68,11 @@ class ControllerService {
  private:
   void on_epl();
   void on_homology();
+  void on_state();
+  // Whether the first command can start from the actuator's target now;
+  // holds with the reason if not.
+  bool align_to_actuator();
+  std::string invalid_radiators() const;  // names of the radiators not used, "a,b"
   void handle(const mao_msg_EplMeasurement& epl);
   void watchdog();
   void hold_for(const std::string& why);
@@ -82,12 +101,20 @@ class ControllerService {
   std::string hold_reason_;
   std::uint64_t command_sequence_ = 0;
   std::uint64_t telemetry_sequence_ = 0;
+  Eigen::Index min_radiators_;
+  service::InputGate epl_gate_, homology_gate_, state_gate_;
+  // The actuator as last reported (mao_state): its target, profile units.
+  Eigen::VectorXd actuator_target_;
+  std::int64_t actuator_state_ns_ = 0;   // this host's clock when it arrived (0: never)
+  bool align_pending_ = true;            // the next command starts from actuator_target_
+  std::uint64_t refused_at_last_accept_ = 0;  // epl_gate_'s refusals when the last sample was accepted
 
-  dds_layer::Topic epl_topic_, homology_topic_, command_topic_, telemetry_topic_;
-  dds_layer::ReaderEvents epl_events_, homology_events_;
+  dds_layer::Topic epl_topic_, homology_topic_, command_topic_, telemetry_topic_, state_topic_;
+  dds_layer::ReaderEvents epl_events_, homology_events_, state_events_;
   dds_layer::WriterEvents command_events_;
   dds_layer::Reader<mao_msg_EplMeasurement> epl_reader_;
   dds_layer::Reader<mao_msg_HomologyCorrection> homology_reader_;
+  dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;
   dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer_;
   dds_layer::Writer<mao_msg_ControllerTelemetry> telemetry_writer_;
   boost::asio::steady_timer watchdog_timer_;

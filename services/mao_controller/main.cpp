@@ -20,6 +20,12 @@ int main(int argc, char** argv) {
   app.add_option("--homology-max-age", settings.homology_max_age_s,
                  "largest |t_EPL - t_homology| accepted, s")->capture_default_str();
   app.add_flag("--dry-run", settings.dry_run, "compute and publish telemetry, send no command");
+  app.add_option("--min-radiators", settings.min_radiators,
+                 "fewer valid radiators than this hold the loop (default: axes + 1 when there are more radiators "
+                 "than axes, else the axis count)");
+  app.add_option("--actuator-state-max-age", settings.actuator_state_max_age_s,
+                 "the actuator state the first command starts from may be this old, s")
+      ->capture_default_str();
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");

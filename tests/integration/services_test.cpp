@@ -21,6 +21,7 @@
 #include "../unit/tool_run.hpp"
 #include "loop_helpers.hpp"
 #include "service_process.hpp"
+#include "loop_writers.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
 
@@ -250,55 +251,6 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
       << bus.latest_status("actuator")->reason;
 }
 
-// The test as the sensor bridge and the homology model of a controller:
-// publishes g = 0 (elevation 45 deg) and EPL samples stamped now, about 100 Hz.
-class EplFeeder {
- public:
-  explicit EplFeeder(TestBus& bus)
-      : bus_(bus),
-        epl_topic_(bus.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-        homology_topic_(bus.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-        epl_writer_(bus.participant(), epl_topic_,
-                    dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get()),
-        homology_writer_(bus.participant(), homology_topic_,
-                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
-    bus_.poll_for(0.5);  // discovery
-  }
-  // `samples` samples of y (metres), radiators with valid[i] false sent as NaN.
-  void publish(const Eigen::VectorXd& y, const std::vector<bool>& valid, int samples) {
-    for (int k = 0; k < samples; ++k) {
-      const auto now = dds_layer::now_ns();
-      mao_msg_HomologyCorrection h{};
-      std::strncpy(h.telescope_id, "nobeyama45m", sizeof h.telescope_id - 1);
-      h.sequence_number = ++sequence_;
-      h.source_time_ns = now;
-      h.elevation_deg = 45.0;
-      h.radiator_count = static_cast<std::uint16_t>(y.size());
-      h.in_range = true;
-      homology_writer_.write(h);
-      mao_msg_EplMeasurement e{};
-      std::strncpy(e.telescope_id, "nobeyama45m", sizeof e.telescope_id - 1);
-      e.sequence_number = sequence_;
-      e.source_time_ns = now;
-      e.integration_s = 0.01;
-      e.radiator_count = static_cast<std::uint16_t>(y.size());
-      for (Eigen::Index i = 0; i < y.size(); ++i) {
-        e.valid[i] = valid[static_cast<std::size_t>(i)];
-        e.epl_m[i] = e.valid[i] ? y(i) : std::numeric_limits<double>::quiet_NaN();
-      }
-      epl_writer_.write(e);
-      bus_.poll_for(0.01);
-    }
-  }
-
- private:
-  TestBus& bus_;
-  dds_layer::Topic epl_topic_, homology_topic_;
-  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
-  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
-  std::uint64_t sequence_ = 0;
-};
-
 TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) {
   // y = M xi (metres) for xi = [1, 2] mm; then radiator r2 invalid (its value
   // NaN); then only r3 and r5 valid (both [1.607, 0]: rank 1). Expected:
@@ -309,7 +261,10 @@ TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) 
   const auto logs = log_dir("invalid-radiator");
   TestBus bus(domain);
   ServiceProcess controller("mao-controller", common_args(domain, "nobeyama45m-paper", 0.01), logs / "controller.log");
-  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
+  // The controller's first command starts from the actuator's target, so an actuator must report.
+  ServiceProcess actuator("mao-actuator", common_args(domain, "nobeyama45m-paper", 0.01), logs / "actuator.log");
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return bus.latest_status("controller") != nullptr && bus.latest_status("actuator") != nullptr; }, 20.0));
   EplFeeder feed(bus);
   const Eigen::VectorXd y = paper_measurement_matrix() * v2(1e-3, 2e-3);
 

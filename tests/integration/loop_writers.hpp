@@ -1,0 +1,115 @@
+#pragma once
+// The test as a writer on the loop's topics: EplFeeder plays the sensor
+// bridge and the homology model of a controller (g = 0 at elevation 45 deg,
+// EPL samples stamped now, about 100 Hz); CommandWriter plays a controller
+// for an actuator. Each has its own writer incarnation, and can stamp its
+// samples off this host's clock, to play a restarted, second or skewed
+// writer.
+
+#include <Eigen/Core>
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "dds_layer/clock.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/topics.hpp"
+#include "mao.h"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+
+class EplFeeder {
+ public:
+  explicit EplFeeder(TestBus& bus, std::uint64_t incarnation = 0x1111)
+      : bus_(bus),
+        incarnation_(incarnation),
+        epl_topic_(bus.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
+        homology_topic_(bus.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
+        epl_writer_(bus.participant(), epl_topic_,
+                    dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get()),
+        homology_writer_(bus.participant(), homology_topic_,
+                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
+    bus_.poll_for(0.5);  // discovery
+  }
+  // `samples` samples of y (metres), radiators with valid[i] false sent as
+  // NaN, one every 10 ms.
+  void publish(const Eigen::VectorXd& y, const std::vector<bool>& valid, int samples) {
+    for (int k = 0; k < samples; ++k) {
+      write_one(y, valid, 0);
+      bus_.poll_for(0.01);
+    }
+  }
+  // One homology correction (stamped now) and one EPL sample stamped now +
+  // epl_time_offset_ns; returns the EPL sample's sequence number.
+  std::uint64_t write_one(const Eigen::VectorXd& y, const std::vector<bool>& valid, std::int64_t epl_time_offset_ns) {
+    const auto now = dds_layer::now_ns();
+    mao_msg_HomologyCorrection h{};
+    std::strncpy(h.telescope_id, "nobeyama45m", sizeof h.telescope_id - 1);
+    h.sequence_number = ++sequence_;
+    h.writer_incarnation = incarnation_;
+    h.source_time_ns = now;
+    h.elevation_deg = 45.0;
+    h.radiator_count = static_cast<std::uint16_t>(y.size());
+    h.in_range = true;
+    if (homology_) homology_writer_.write(h);
+    mao_msg_EplMeasurement e{};
+    std::strncpy(e.telescope_id, "nobeyama45m", sizeof e.telescope_id - 1);
+    e.sequence_number = sequence_;
+    e.writer_incarnation = incarnation_;
+    e.source_time_ns = now + epl_time_offset_ns;
+    e.integration_s = 0.01;
+    e.radiator_count = static_cast<std::uint16_t>(y.size());
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      e.valid[i] = valid[static_cast<std::size_t>(i)];
+      e.epl_m[i] = e.valid[i] ? y(i) : std::numeric_limits<double>::quiet_NaN();
+    }
+    epl_writer_.write(e);
+    return sequence_;
+  }
+  // A second feeder beside the first writes EPL only (one homology model).
+  void without_homology() { homology_ = false; }
+
+ private:
+  TestBus& bus_;
+  std::uint64_t incarnation_;
+  dds_layer::Topic epl_topic_, homology_topic_;
+  dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
+  dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
+  std::uint64_t sequence_ = 0;
+  bool homology_ = true;
+};
+
+// Commands for an actuator, as a controller writes them (reliable, the
+// actuator's deadline offered).
+class CommandWriter {
+ public:
+  CommandWriter(TestBus& bus, std::uint64_t incarnation, std::chrono::nanoseconds deadline)
+      : incarnation_(incarnation),
+        topic_(bus.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
+        writer_(bus.participant(), topic_, dds_layer::make_qos(dds_layer::QosProfile::kCommand, deadline).get()) {}
+  // u per axis, metres; stamped now + time_offset_ns.
+  void write(const std::vector<double>& u_m, std::int64_t time_offset_ns = 0) {
+    mao_msg_SubreflectorCommand c{};
+    std::strncpy(c.telescope_id, "nobeyama45m", sizeof c.telescope_id - 1);
+    c.sequence_number = ++sequence_;
+    c.writer_incarnation = incarnation_;
+    c.source_time_ns = dds_layer::now_ns() + time_offset_ns;
+    c.epl_sequence = sequence_;
+    c.axis_count = static_cast<std::uint16_t>(u_m.size());
+    for (std::size_t i = 0; i < u_m.size(); ++i) c.u_m[i] = c.u_tilde_m[i] = u_m[i];
+    writer_.write(c);
+  }
+  std::uint64_t sequence() const noexcept { return sequence_; }
+
+ private:
+  std::uint64_t incarnation_;
+  dds_layer::Topic topic_;
+  dds_layer::Writer<mao_msg_SubreflectorCommand> writer_;
+  std::uint64_t sequence_ = 0;
+};
+
+}  // namespace mao::testing
