@@ -17,6 +17,14 @@
 
 namespace mao::service {
 
+// Limits for a stream a service follows without a deadline of its own
+// (elevation, disturbance, the drive's state): refused beyond the clock skew
+// bound ahead or max_age_s behind this host's clock; another writer takes
+// over after silence_s without an accepted sample.
+inline safety::GateLimits follow_limits(double max_clock_skew_s, double max_age_s = 10.0, double silence_s = 2.0) {
+  return {.max_future_s = max_clock_skew_s, .max_age_s = max_age_s, .writer_silence_s = silence_s};
+}
+
 class InputGate {
  public:
   // `what` names the samples in messages ("EPL sample", "command", ...);

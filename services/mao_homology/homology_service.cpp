@@ -14,6 +14,7 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
       profile_(profile),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       g_(Eigen::VectorXd::Zero(profile.radiator_count())),
+      elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
       elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
       homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
       elevation_events_(shell.dispatcher(), {.on_data = [this] { on_elevation(); },
@@ -28,7 +29,11 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get(), elevation_events_.listener()),
       homology_writer_(shell.participant(), homology_topic_,
                        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
-  shell_.set_detail([this] { return "model=" + profile_.homology_id + " kind=" + profile_.homology->kind(); });
+  shell_.set_detail([this] {
+    std::string d = "model=" + profile_.homology_id + " kind=" + profile_.homology->kind();
+    if (const auto g = elevation_gate_.detail(); !g.empty()) d += " " + g;
+    return d;
+  });
   shell_.log().info("homology model {} ({}) for {} radiators", profile_.homology_id, profile_.homology->kind(),
                     profile_.radiator_count());
 }
@@ -37,6 +42,10 @@ void HomologyService::on_elevation() {
   elevation_reader_.take_each([this](const mao_msg_Elevation& e) {
     if (!shell_.ours(e.telescope_id)) return;
     ++shell_.counters().samples_in;
+    if (!safety::accepted(elevation_gate_.admit(e, service::now_ns()))) {
+      ++shell_.counters().rejected;
+      return;
+    }
     if (!std::isfinite(e.elevation_deg) || e.elevation_deg < -5.0 || e.elevation_deg > 95.0) {
       ++shell_.counters().rejected;
       shell_.log().warn("elevation {} deg (sample {}) refused: not a telescope elevation", e.elevation_deg,

@@ -7,6 +7,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 
 namespace mao::services {
@@ -22,6 +23,7 @@ class HomologyService {
   control::TelescopeProfile profile_;
   double metres_per_unit_;
   Eigen::VectorXd g_;
+  service::InputGate elevation_gate_;  // freshness, order, one writer (README, "Safety")
   std::uint64_t sequence_ = 0;
   dds_layer::Topic elevation_topic_, homology_topic_;
   dds_layer::ReaderEvents elevation_events_;

@@ -41,6 +41,11 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
       profile_(profile),
       settings_(validated(settings, profile)),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+      state_gate_("actuator state", "state", service::follow_limits(shell.options().max_clock_skew_s, 1.0, 1.0),
+                  shell.log()),
+      elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
+      disturbance_gate_("disturbance", "disturbance", service::follow_limits(shell.options().max_clock_skew_s),
+                        shell.log()),
       epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
       elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
@@ -127,6 +132,14 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
 }
 
 std::string SensorBridgeService::detail() const {
+  std::string gates;
+  for (const auto* g : {&state_gate_, &elevation_gate_, &disturbance_gate_}) {
+    if (const auto d = g->detail(); !d.empty()) gates += " " + d;
+  }
+  return source_detail() + gates;
+}
+
+std::string SensorBridgeService::source_detail() const {
   if (correlator_) {
     const char* vdif = vdif_silent_ ? "silent" : (correlator_->counters().spectra == 0 ? "waiting" : "ok");
     return std::string("source=correlator vdif=") + vdif + " " + correlator_->counters_text();
@@ -198,21 +211,24 @@ void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_
 }
 
 void SensorBridgeService::on_inputs() {
+  const auto now = service::now_ns();
   state_reader_.take_each([&](const mao_msg_SubreflectorState& s) {
     if (!shell_.ours(s.telescope_id) || s.axis_count != profile_.axis_count()) return;
+    if (!safety::accepted(state_gate_.admit(s, now))) return;
     for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
       if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
     }
     world_.have_p = true;
   });
   elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
-    if (shell_.ours(e.telescope_id) && std::isfinite(e.elevation_deg)) {
+    if (shell_.ours(e.telescope_id) && std::isfinite(e.elevation_deg) && safety::accepted(elevation_gate_.admit(e, now))) {
       world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
       world_.have_elevation = true;
     }
   });
   disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
-    if (!shell_.ours(d.telescope_id) || d.radiator_count != profile_.radiator_count()) {
+    if (!shell_.ours(d.telescope_id) || d.radiator_count != profile_.radiator_count() ||
+        !safety::accepted(disturbance_gate_.admit(d, now))) {
       ++shell_.counters().rejected;
       return;
     }

@@ -19,6 +19,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "services/mao_sensor_bridge/correlator_epl_source.hpp"
 #include "services/mao_sensor_bridge/epl_source.hpp"
@@ -56,12 +57,15 @@ class SensorBridgeService {
   void watch_vdif();  // correlator: watchdog and counters, every period
   void on_inputs();
   std::string detail() const;
+  std::string source_detail() const;  // the source's own part of detail()
 
   service::ServiceShell& shell_;
   control::TelescopeProfile profile_;
   SensorBridgeSettings settings_;
   double metres_per_unit_;
   WorldState world_;
+  // The world's inputs pass the same rule as the loop's (README, "Safety").
+  service::InputGate state_gate_, elevation_gate_, disturbance_gate_;
   std::unique_ptr<EplSource> source_;               // simulated
   std::unique_ptr<CorrelatorEplSource> correlator_;  // correlator
   std::string vdif_endpoint_;
