@@ -1,13 +1,30 @@
 #!/usr/bin/env bash
-# The test job: install what is missing, then build and run the whole suite
-# three times - under AddressSanitizer + UndefinedBehaviorSanitizer with
-# -Werror (build-asan/, Debug), optimised (build/, Release, as shipped; plus
-# valgrind on the DDS layer and the control core), and under ThreadSanitizer
-# (build-tsan/, Debug); then the network parsers are fuzzed (deploy/fuzz.sh).
+# The test job: install what is missing, then build and run the tests.
+#   deploy/test.sh          the whole suite once, on the Release tree (build/):
+#                           the developers' command, about 10 minutes
+#   deploy/test.sh --full   what CI runs (.ci/run): the whole suite three times -
+#                           under AddressSanitizer + UndefinedBehaviorSanitizer
+#                           with -Werror (build-asan/, Debug), optimised (build/,
+#                           Release, as shipped; plus valgrind on the DDS layer
+#                           and the control core), and under ThreadSanitizer
+#                           (build-tsan/, Debug); then the network parsers are
+#                           fuzzed (deploy/fuzz.sh)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
 cd "$root"
+
+case "${1:-}" in
+  "") full=0 ;;
+  --full) full=1 ;;
+  *) echo "usage: deploy/test.sh [--full]" >&2; exit 2 ;;
+esac
+
+if [[ $full == 0 ]]; then
+  echo "== build: Release"
+  deploy/setup.sh build > build.log 2>&1 || { tail -80 build.log; exit 1; }
+  exec ctest --test-dir build -j "$jobs" --output-on-failure --timeout 600
+fi
 
 echo "== build-asan: Debug, -fsanitize=address,undefined, -Werror"
 deploy/setup.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=address,undefined \

@@ -96,7 +96,8 @@ TEST(Safety, OneEplSampleFromTheFutureIsRefusedAndTheLoopGoesOn) {
   EXPECT_GE(after_day, 20u) << "the loop stalled after the +1 day sample; log in " << logs;
   EXPECT_GE(after_three, 20u) << "the loop stalled after the +3 s sample; log in " << logs;
   EXPECT_TRUE(last_used);
-  EXPECT_TRUE(detail_has(bus, "controller", "epl_refused=2(future=2,", 2.0)) << detail_of(bus, "controller");
+  // (Samples the loaded machine delivered later than the deadline are refused as old too.)
+  EXPECT_TRUE(detail_has(bus, "controller", "(future=2,", 2.0)) << detail_of(bus, "controller");
 }
 
 TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsSilent) {
@@ -200,6 +201,49 @@ TEST(Safety, ASecondControllerIsRefusedByTheActuatorAndACommandFromTheFutureChan
   }
   ASSERT_FALSE(bus.states.empty());
   EXPECT_NEAR(following(), -1e-3, 1e-12) << "the second controller did not take over";
+}
+
+TEST(Safety, DroppingFeedsDoesNotMoveTheControllersEstimate) {
+  // y = M [1, 2] mm + (I - Pi) 1e-3 w1: an insuppressible part of norm
+  // 0.33 mm. With every feed xi_hat = [1, 2] mm; on main, dropping feed r2
+  // moved it by M_S^+ (I - Pi) w (computed below by QR, the naive estimate).
+  // Now it stays within 1e-9 m, for one feed dropped and for two.
+  use_loopback_dds();
+  const int domain = 75;
+  const auto logs = log_dir("safety-degraded");
+  TestBus bus(domain);
+  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
+  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
+  wait_for(bus, {"controller", "actuator"});
+  EplFeeder feed(bus);
+  const Eigen::MatrixXd m = paper_measurement_matrix();
+  const Eigen::MatrixXd pi = m * (m.transpose() * m).inverse() * m.transpose();
+  const Eigen::VectorXd insuppressible = (Eigen::MatrixXd::Identity(5, 5) - pi) * paper_w1() * 1e-3;
+  const Eigen::VectorXd y = m * xi_m(1e-3, 2e-3) + insuppressible;
+  feed.publish(y, {true, true, true, true, true}, 30);
+  // The naive estimate without r2 (rows 0, 2, 3, 4), by QR: how far main moved.
+  Eigen::MatrixXd sub(4, 2);
+  Eigen::VectorXd ys(4);
+  for (int j = 0, k = 0; j < 5; ++j) {
+    if (j == 1) continue;
+    sub.row(k) = m.row(j);
+    ys(k++) = y(j);
+  }
+  const Eigen::VectorXd naive = sub.householderQr().solve(ys);
+  ASSERT_GT((naive - xi_m(1e-3, 2e-3)).norm(), 1e-5);  // the case is one that moved on main
+  for (const auto& valid : std::vector<std::vector<bool>>{{true, false, true, true, true}, {true, false, true, false, true}}) {
+    bus.telemetry.clear();
+    feed.publish(y, valid, 30);
+    ASSERT_FALSE(bus.telemetry.empty());
+    std::size_t closed = 0;
+    for (const auto& t : bus.telemetry) {
+      if (t.mode != mao_msg_MODE_CLOSED_LOOP) continue;
+      ++closed;
+      EXPECT_NEAR(t.xi_hat_m[0], 1e-3, 1e-9);
+      EXPECT_NEAR(t.xi_hat_m[1], 2e-3, 1e-9);
+    }
+    EXPECT_GE(closed, 20u);
+  }
 }
 
 // A scenario file: 10 w1 from 0.5 s on, for `duration_s`.

@@ -490,6 +490,10 @@ TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
       {"controller", mao_msg_CMD_ENABLE, {}, true, "done"},
       {"controller", mao_msg_CMD_ENABLE, {}, false, "already ENABLED"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "gains set (bumpless)"},
+      // k_a is kept (the profile's 1/0.316 = 3.16456), not reset to 1/k_p' = 2.
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "k_a = [3.16456 3.16456]"},
+      // k_p = 0 is allowed with k_a given (3n values).
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.0, 0.0, 5.0, 5.0}, true, "k_p = [0 0], k_a = [5 5]"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0, -1.0, 0.5, 0.5}, false, "integral gain k_i[1] = -1"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0}, false, "needs 4 values"},
       {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3, 0.0, 0.0, 0.0, -1e-3}, true, "EPL offset set"},
@@ -518,7 +522,7 @@ TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
   bus.poll_for(0.5);
   EXPECT_EQ(bus.latest_status("controller")->state, mao_msg_STATE_STANDBY);
   EXPECT_EQ(bus.latest_status("actuator")->state, mao_msg_STATE_ENABLED);
-  EXPECT_NE(std::string(bus.latest_status("controller")->detail).find("k_i=2 2"), std::string::npos)
+  EXPECT_NE(std::string(bus.latest_status("controller")->detail).find("k_i=2 2 k_p=0 0 k_a=5 5"), std::string::npos)
       << bus.latest_status("controller")->detail;
 }
 
