@@ -60,17 +60,28 @@ void wait_for(TestBus& bus, std::initializer_list<const char*> components) {
       20.0));
 }
 
+// A controller and an actuator (simulated drive) on `domain`, the test's bus
+// beside them, both reporting: the controller's first command needs the
+// actuator's state.
+struct ControllerAndActuator {
+  ControllerAndActuator(int domain, const fs::path& logs)
+      : bus(domain),
+        controller("mao-controller", args(domain), logs / "controller.log"),
+        actuator("mao-actuator", args(domain), logs / "actuator.log") {
+    wait_for(bus, {"controller", "actuator"});
+  }
+  TestBus bus;
+  ServiceProcess controller, actuator;
+};
+
 TEST(Safety, OneEplSampleFromTheFutureIsRefusedAndTheLoopGoesOn) {
   // On main: one sample stamped +1 day made every later sample "not newer"
   // until a restart; +3 s held the loop 3 s. Now each is refused, counted,
   // and the next real sample is used.
   use_loopback_dds();
-  const int domain = 71;
   const auto logs = log_dir("safety-future-epl");
-  TestBus bus(domain);
-  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
-  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
-  wait_for(bus, {"controller", "actuator"});
+  ControllerAndActuator rig(71, logs);
+  auto& bus = rig.bus;
   EplFeeder feed(bus);
   const Eigen::VectorXd y = paper_measurement_matrix() * xi_m(1e-3, 2e-3);
   const std::vector<bool> all(5, true);
@@ -106,12 +117,9 @@ TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsS
   // the stream, the second is refused and reported, and it takes over only
   // once the first has been silent for the EPL deadline (hot standby).
   use_loopback_dds();
-  const int domain = 72;
   const auto logs = log_dir("safety-second-epl-writer");
-  TestBus bus(domain);
-  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
-  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
-  wait_for(bus, {"controller", "actuator"});
+  ControllerAndActuator rig(72, logs);
+  auto& bus = rig.bus;
   EplFeeder first(bus, 0xaaaa), second(bus, 0xbbbb);
   second.without_homology();
   const Eigen::VectorXd y1 = paper_measurement_matrix() * xi_m(1e-3, 2e-3);
@@ -209,12 +217,9 @@ TEST(Safety, DroppingFeedsDoesNotMoveTheControllersEstimate) {
   // moved it by M_S^+ (I - Pi) w (computed below by QR, the naive estimate).
   // Now it stays within 1e-9 m, for one feed dropped and for two.
   use_loopback_dds();
-  const int domain = 75;
   const auto logs = log_dir("safety-degraded");
-  TestBus bus(domain);
-  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
-  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
-  wait_for(bus, {"controller", "actuator"});
+  ControllerAndActuator rig(75, logs);
+  auto& bus = rig.bus;
   EplFeeder feed(bus);
   const Eigen::MatrixXd m = paper_measurement_matrix();
   const Eigen::MatrixXd pi = m * (m.transpose() * m).inverse() * m.transpose();
