@@ -36,6 +36,7 @@ if(MAO_BUILD_TESTS)
   target_compile_options(control_no_malloc_test PRIVATE -UNDEBUG)
 
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
+  mao_add_test(stats_test LABEL unit SOURCES unit/latency_recorder_test.cpp LIBS mao_stats)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp

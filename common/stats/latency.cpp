@@ -1,6 +1,7 @@
 #include "stats/latency.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -32,17 +33,113 @@ LatencySummary summarize_latencies(const std::vector<double>& latencies_s) {
 }
 
 std::string latency_text(const LatencySummary& s, const char* what) {
-  char text[160];
-  std::snprintf(text, sizeof text, "over %zu %s: p50 %.3f ms p99 %.3f ms p99.9 %.3f ms max %.3f ms", s.count, what,
-                s.p50_s * 1e3, s.p99_s * 1e3, s.p999_s * 1e3, s.max_s * 1e3);
+  char text[240];
+  int used = std::snprintf(text, sizeof text, "over %zu %s: p50 %.3f ms p99 %.3f ms p99.9 %.3f ms max %.3f ms",
+                           s.count, what, s.p50_s * 1e3, s.p99_s * 1e3, s.p999_s * 1e3, s.max_s * 1e3);
+  if ((s.below_range > 0 || s.above_range > 0) && used > 0 && static_cast<std::size_t>(used) < sizeof text) {
+    const double range_s = static_cast<double>(LatencyRecorder::kMaxRangeNs) * 1e-9;
+    if (s.below_range > 0 && s.above_range > 0) {
+      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu negative, %zu >= %.3f s)",
+                    s.below_range, s.above_range, range_s);
+    } else if (s.below_range > 0) {
+      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu negative)", s.below_range);
+    } else {
+      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu >= %.3f s)", s.above_range,
+                    range_s);
+    }
+  }
   return text;
 }
 
+// ------------------------------------------------------------ LatencyRecorder
+
+std::size_t LatencyRecorder::bucket_of(std::int64_t ns) noexcept {
+  const auto v = static_cast<std::uint64_t>(ns);
+  if (v < static_cast<std::uint64_t>(kSubBuckets)) return static_cast<std::size_t>(v);
+  // v in [2^e, 2^(e+1)): its top kSubBucketBits + 1 bits (64..127) pick the
+  // bucket within the octave, `shift` numbers the octave.
+  const int e = static_cast<int>(std::bit_width(v)) - 1;
+  const int shift = e - kSubBucketBits;
+  return static_cast<std::size_t>(shift) * static_cast<std::size_t>(kSubBuckets) +
+         static_cast<std::size_t>(v >> shift);
+}
+
+std::int64_t LatencyRecorder::bucket_lower_ns(std::size_t bucket) noexcept {
+  const auto sub = static_cast<std::size_t>(kSubBuckets);
+  if (bucket < 2 * sub) return static_cast<std::int64_t>(bucket);
+  const std::size_t shift = bucket / sub - 1;
+  const std::size_t mantissa = bucket - shift * sub;  // 64..127
+  return static_cast<std::int64_t>(mantissa) << shift;
+}
+
+std::int64_t LatencyRecorder::bucket_upper_ns(std::size_t bucket) noexcept {
+  const auto sub = static_cast<std::size_t>(kSubBuckets);
+  if (bucket < 2 * sub) return static_cast<std::int64_t>(bucket) + 1;
+  const std::size_t shift = bucket / sub - 1;
+  const std::size_t mantissa = bucket - shift * sub;
+  return static_cast<std::int64_t>(mantissa + 1) << shift;
+}
+
+void LatencyRecorder::record(std::int64_t latency_ns) noexcept {
+  if (count_ == 0) {
+    min_ns_ = latency_ns;
+    max_ns_ = latency_ns;
+  } else {
+    min_ns_ = std::min(min_ns_, latency_ns);
+    max_ns_ = std::max(max_ns_, latency_ns);
+  }
+  ++count_;
+  if (latency_ns < 0) {
+    ++below_range_;
+  } else if (latency_ns >= kMaxRangeNs) {
+    ++above_range_;
+  } else {
+    ++buckets_[bucket_of(latency_ns)];
+  }
+}
+
+void LatencyRecorder::reset() noexcept {
+  buckets_.fill(0);
+  count_ = 0;
+  below_range_ = 0;
+  above_range_ = 0;
+  min_ns_ = 0;
+  max_ns_ = 0;
+}
+
+// The value of the rank-th smallest (0-based) as the histogram knows it.
+double LatencyRecorder::value_at_rank_ns(std::size_t rank) const noexcept {
+  if (rank < below_range_) return static_cast<double>(min_ns_);
+  std::size_t seen = below_range_;
+  for (std::size_t b = 0; b < kBucketCount; ++b) {
+    seen += buckets_[b];
+    if (rank < seen) {
+      const std::int64_t lower = bucket_lower_ns(b);
+      const std::int64_t width = bucket_upper_ns(b) - lower;
+      // The middle of the integers lower .. upper - 1; exact for width 1.
+      const double middle = static_cast<double>(lower) + 0.5 * static_cast<double>(width - 1);
+      return std::clamp(middle, static_cast<double>(min_ns_), static_cast<double>(max_ns_));
+    }
+  }
+  return static_cast<double>(max_ns_);  // among the values above the range
+}
+
 LatencySummary LatencyRecorder::summary() const {
-  std::vector<double> s;
-  s.reserve(ns_.size());
-  for (const auto ns : ns_) s.push_back(static_cast<double>(ns) * 1e-9);
-  return summarize_latencies(s);
+  LatencySummary s{count_, kNaN, kNaN, kNaN, kNaN, below_range_, above_range_};
+  if (count_ == 0) return s;
+  auto at = [this](double p) {
+    const double rank = p / 100.0 * static_cast<double>(count_ - 1);
+    const auto i = static_cast<std::size_t>(std::floor(rank));
+    const double low = value_at_rank_ns(i);
+    if (i + 1 >= count_) return low * 1e-9;
+    const double f = rank - static_cast<double>(i);
+    return (low + f * (value_at_rank_ns(i + 1) - low)) * 1e-9;
+  };
+  s.p50_s = at(50.0);
+  s.p99_s = at(99.0);
+  s.p999_s = at(99.9);
+  s.max_s = static_cast<double>(max_ns_) * 1e-9;
+  return s;
 }
 
 }  // namespace mao::stats

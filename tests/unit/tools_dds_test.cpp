@@ -676,20 +676,6 @@ TEST(MonitorCore, PercentilesInterpolateLikeNumpy) {
   EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(5, 0.0), 0.0);
 }
 
-TEST(LatencyRecorder, KeepsTheFirstCapacityCountsAllAndSummarisesInMilliseconds) {
-  mao::stats::LatencyRecorder r(4);
-  EXPECT_TRUE(r.empty());
-  for (std::int64_t ns : {4'000'000, 1'000'000, 3'000'000, 2'000'000, 9'000'000}) r.record(ns);
-  EXPECT_EQ(r.count(), 5u);
-  const auto s = r.summary();  // of 1, 2, 3, 4 ms: the fifth (9 ms) is past the capacity
-  EXPECT_EQ(s.count, 4u);
-  EXPECT_NEAR(s.p50_s, 0.0025, 1e-15);
-  EXPECT_NEAR(s.max_s, 0.004, 1e-15);
-  // p99: rank 0.99 x 3 = 2.97 -> 3.97 ms; p99.9: 2.997 -> 3.997 ms
-  EXPECT_EQ(mao::stats::latency_text(s, "commands"),
-            "over 4 commands: p50 2.500 ms p99 3.970 ms p99.9 3.997 ms max 4.000 ms");
-}
-
 TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
   mao::monitor::MonitorState sut(kTelescope, true);
   const std::int64_t t0 = 1'700'000'000'000'000'000;
@@ -725,10 +711,11 @@ TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
   const auto& state = r.topics[static_cast<std::size_t>(mao::monitor::TopicId::kState)];
   EXPECT_EQ(state.samples, 201u);
   EXPECT_DOUBLE_EQ(state.rate_hz, 100.5);
-  // Latencies 1..100 ms, each once.
+  // Latencies 1..100 ms, each once; percentiles from the recorder's
+  // histogram, within its stated relative error 1/128; the max exact.
   EXPECT_EQ(r.epl_to_drive.count, 100u);
-  EXPECT_NEAR(r.epl_to_drive.p50_s, 0.0505, 1e-12);
-  EXPECT_NEAR(r.epl_to_drive.p99_s, 0.09901, 1e-12);
+  EXPECT_NEAR(r.epl_to_drive.p50_s, 0.0505, 0.0505 / 128);
+  EXPECT_NEAR(r.epl_to_drive.p99_s, 0.09901, 0.09901 / 128);
   EXPECT_NEAR(r.epl_to_drive.max_s, 0.100, 1e-12);
   EXPECT_EQ(r.unmatched_states, 1u);
   EXPECT_EQ(r.epl_to_telemetry.count, 100u);

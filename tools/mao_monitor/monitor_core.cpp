@@ -185,7 +185,7 @@ void MonitorState::on_state(const mao_msg_SubreflectorState& s, std::int64_t) {
   if (last_state_epl_sequence_ == s.epl_sequence) return;  // the same command again
   last_state_epl_sequence_ = s.epl_sequence;
   if (const auto epl_time = epl_times_.find(s.epl_sequence)) {
-    drive_latency_s_.push_back(static_cast<double>(s.command_applied_time_ns - *epl_time) * 1e-9);
+    drive_latency_.record(s.command_applied_time_ns - *epl_time);
   } else {
     ++unmatched_states_;
   }
@@ -194,7 +194,7 @@ void MonitorState::on_telemetry(const mao_msg_ControllerTelemetry& s, std::int64
   if (!mine(s.telescope_id)) return;
   count(TopicId::kTelemetry);
   telemetry_ = s;
-  telemetry_latency_s_.push_back(static_cast<double>(receive_ns - s.source_time_ns) * 1e-9);
+  telemetry_latency_.record(receive_ns - s.source_time_ns);
 }
 void MonitorState::on_status(const mao_msg_ComponentStatus& s, std::int64_t) {
   if (!mine(s.telescope_id)) return;
@@ -246,11 +246,11 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
     c.deadline_reported = c.deadline_total;
     c.interval = 0;
   }
-  r.epl_to_drive = summarize_latencies(drive_latency_s_);
-  r.epl_to_telemetry = summarize_latencies(telemetry_latency_s_);
+  r.epl_to_drive = drive_latency_.summary();
+  r.epl_to_telemetry = telemetry_latency_.summary();
   r.unmatched_states = unmatched_states_;
-  drive_latency_s_.clear();
-  telemetry_latency_s_.clear();
+  drive_latency_.reset();
+  telemetry_latency_.reset();
   unmatched_states_ = 0;
   for (const auto& [name, s] : components_) {
     r.components.push_back({name, state_name(s.state), text(s.reason), s.input_late,

@@ -11,7 +11,9 @@
 //  - sensor -> telemetry received: receive time minus
 //    ControllerTelemetry.source_time_ns (= the EPL sample time).
 // Percentiles interpolate linearly between order statistics (numpy's default):
-// p-th of sorted x[0..N-1] is x[i] + f (x[i+1] - x[i]) at rank p/100 (N-1) = i + f.
+// p-th of sorted x[0..N-1] is x[i] + f (x[i+1] - x[i]) at rank p/100 (N-1) = i + f,
+// each x[i] from a stats::LatencyRecorder histogram (fixed memory, whatever the
+// interval and rate): within 1/128 (0.78 %) of the exact value; the max exact.
 
 #include <array>
 #include <cstddef>
@@ -133,8 +135,8 @@ class MonitorState {
   std::array<Counter, kTopicCount> counters_{};
   EplTimeRing epl_times_;
   std::optional<std::uint64_t> last_state_epl_sequence_;
-  std::vector<double> drive_latency_s_;
-  std::vector<double> telemetry_latency_s_;
+  stats::LatencyRecorder drive_latency_;  // bounded memory, whatever the interval
+  stats::LatencyRecorder telemetry_latency_;
   std::uint64_t unmatched_states_ = 0;
   std::map<std::string, mao_msg_ComponentStatus> components_;
   // The latest sample per topic, formatted only when a report is taken.
