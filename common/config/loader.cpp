@@ -3,6 +3,7 @@
 #include <cmath>
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -43,6 +44,30 @@ struct Text {
   std::string source;
 };
 
+// The text of the file at `path`, which must be a regular file: a directory
+// (or a device, a fifo, a socket) is refused as such, not read as an empty
+// profile that then lacks its first key.
+std::string read_regular_file(const std::string& path, const char* kind) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found) {
+    throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file: no such file");
+  }
+  if (ec) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file (" + ec.message() + ")");
+  const std::string a_kind = std::string(std::string_view("AEIOU").find(kind[0]) != std::string_view::npos ? "an " : "a ") +
+                             kind + " file";
+  if (std::filesystem::is_directory(status)) throw ConfigError(path, "", "", "is a directory, not " + a_kind);
+  if (!std::filesystem::is_regular_file(status)) {
+    throw ConfigError(path, "", "", "is not a regular file (a device, fifo or socket), not " + a_kind);
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "", "", std::string("cannot read ") + kind + " file");
+  return buffer.str();
+}
+
 Text read_named(const std::string& name_or_path, const std::vector<detail::EmbeddedFile>& embedded,
                 const char* kind) {
   if (is_name(name_or_path)) {
@@ -55,11 +80,7 @@ Text read_named(const std::string& name_or_path, const std::vector<detail::Embed
                       std::string("no ") + kind + " of that name (known: " + known +
                           "); give a path to a .toml file for others");
   }
-  std::ifstream in(name_or_path, std::ios::binary);
-  if (!in) throw ConfigError(name_or_path, "", "", std::string("cannot open ") + kind + " file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return {buffer.str(), name_or_path};
+  return {read_regular_file(name_or_path, kind), name_or_path};
 }
 
 toml::table parse_toml(const std::string& text, const std::string& source) {
@@ -114,7 +135,7 @@ AxisRead read_axis(TableReader& a) {
   }
   out.saturation = a.number("saturation_limit");
   detail::require_positive(a, "saturation_limit", out.saturation);
-  out.travel = a.optional_number("travel_limit").value_or(kInf);
+  out.travel = a.optional_number_or_infinity("travel_limit").value_or(kInf);
   detail::require_positive(a, "travel_limit", out.travel);
   if (out.saturation > out.travel) {
     a.fail("saturation_limit", a.raw().get("saturation_limit"),
@@ -123,7 +144,7 @@ AxisRead read_axis(TableReader& a) {
   out.step_min = a.optional_number("step_min").value_or(0.0);
   detail::require_finite(a, "step_min", out.step_min);
   detail::require_non_negative(a, "step_min", out.step_min);
-  out.step_max = a.optional_number("step_max").value_or(kInf);
+  out.step_max = a.optional_number_or_infinity("step_max").value_or(kInf);
   if (!(out.step_max > out.step_min)) {
     a.fail("step_max", a.raw().get("step_max"), "must exceed step_min");
   }
@@ -305,17 +326,15 @@ std::string default_label(const scenario::DisturbanceComponent& c, const TableRe
 scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioContext& ctx) {
   scenario::DisturbanceComponent c;
   const std::string kind = d.choice("kind", {"constant", "step", "ramp", "sine", "von-karman"});
+  // Times are finite, except an end_s of inf: the component never ends.
   auto read_time = [&d](std::string_view key, double fallback) {
-    const double t = d.optional_number(key).value_or(fallback);
-    if (std::isnan(t) || (key == "start_s" && !std::isfinite(t))) {
-      d.fail(key, d.raw().get(key), "must be finite");
-    }
-    return t;
+    if (!d.has(key)) return fallback;
+    return key == "end_s" ? d.number_or_infinity(key) : d.number(key);
   };
   if (kind == "constant") {
     c.kind = scenario::ComponentKind::kConstant;
     c.start_s = read_time("start_s", 0.0);
-    c.end_s = d.number("end_s");
+    c.end_s = d.number_or_infinity("end_s");
     c.amplitude = d.number("amplitude") * ctx.length_scale;
     c.direction = read_direction(d, ctx, true);
   } else if (kind == "step") {
@@ -327,7 +346,7 @@ scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioCont
   } else if (kind == "ramp") {
     c.kind = scenario::ComponentKind::kRamp;
     c.start_s = d.number("start_s");
-    c.end_s = d.number("end_s");
+    c.end_s = d.number_or_infinity("end_s");
     c.rate_per_s = d.number("rate_per_s") * ctx.length_scale;
     c.hold_after_end = d.boolean("hold_after_end", true);
     c.direction = read_direction(d, ctx, true);
@@ -354,10 +373,20 @@ scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioCont
     detail::require_positive(d, "corner_frequency_hz", vk.corner_frequency_hz);
     vk.sample_interval_s = d.optional_number("sample_interval_s").value_or(0.01);
     detail::require_positive(d, "sample_interval_s", vk.sample_interval_s);
-    vk.components = static_cast<int>(d.unsigned_integer("components", 256));
+    const std::uint64_t components = d.unsigned_integer("components", 256);
+    if (components > kMaxSeriesComponents) {
+      d.fail("components", d.raw().get("components"), "must be at most 100000 sinusoids");
+    }
+    vk.components = static_cast<int>(components);
     const std::uint64_t seed = d.unsigned_integer("seed", 1);
     vk.duration_s = std::min(c.end_s, ctx.duration_s) - c.start_s;
     if (!(vk.duration_s > 0.0)) d.fail("start_s", d.raw().get("start_s"), "must be before the scenario ends");
+    if (vk.duration_s / vk.sample_interval_s > kMaxSeriesSamples) {
+      std::ostringstream reason;
+      reason << "gives a series of " << vk.duration_s / vk.sample_interval_s << " samples over " << vk.duration_s
+             << " s (duration / sample_interval_s): at most 1e7";
+      d.fail("sample_interval_s", d.raw().get("sample_interval_s"), reason.str());
+    }
     Eigen::VectorXd direction = read_direction(d, ctx, false);
     try {
       if (direction.size() == 0) {
@@ -378,6 +407,24 @@ scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioCont
   }
   if (!(c.end_s > c.start_s)) d.fail("end_s", d.raw().get("end_s"), "must be after start_s");
   if (!c.direction.allFinite()) d.fail("direction", d.raw().get("direction"), "must be finite");
+  // The largest entry of w this component adds, in the profile's unit.
+  const double direction_peak = c.direction.cwiseAbs().maxCoeff();
+  switch (c.kind) {
+    case scenario::ComponentKind::kConstant:
+    case scenario::ComponentKind::kSine:
+      detail::require_magnitude(d, "amplitude", std::abs(c.amplitude) * direction_peak,
+                                "its largest entry of w (amplitude x direction, in the profile's unit)");
+      break;
+    case scenario::ComponentKind::kRamp:
+      detail::require_magnitude(
+          d, "rate_per_s",
+          std::abs(c.rate_per_s) * std::max(0.0, std::min(c.end_s, ctx.duration_s) - c.start_s) * direction_peak,
+          "its largest entry of w (rate_per_s x time ramped x direction, in the profile's unit)");
+      break;
+    case scenario::ComponentKind::kVonKarman:
+      detail::require_magnitude(d, "rms", direction_peak, "its largest rms entry of w (rms x direction, in the profile's unit)");
+      break;
+  }
   c.label = d.optional_string("label").value_or(default_label(c, d));
   d.finish();
   return c;
@@ -462,6 +509,7 @@ scenario::Scenario parse_scenario(const std::string& text, const std::string& so
       if (!std::isfinite(sigma(i)) || sigma(i) < 0.0) noise->fail("sigma", &s, "must be finite and >= 0");
     }
     sigma *= ctx.length_scale;
+    detail::require_magnitude(*noise, "sigma", sigma.maxCoeff(), "in the profile's unit it");
     noise_seed = noise->unsigned_integer("seed", 1);
     noise->finish();
   }
@@ -527,7 +575,7 @@ control::OffsetSchedule parse_offset_schedule(const std::string& text, const std
         epl.fail(name, &value, "no radiator of that name in profile '" + profile.name + "' (known: " + known + ")");
       }
       const double v = epl.number(name);
-      detail::require_finite(epl, name, v);
+      detail::require_magnitude(epl, name, v * scale, "in the profile's unit it");
       e.offset(it - profile.radiator_names.begin()) = v * scale;
     }
     epl.finish();
@@ -543,11 +591,7 @@ control::OffsetSchedule parse_offset_schedule(const std::string& text, const std
 }
 
 control::OffsetSchedule load_offset_schedule(const std::string& path, const control::TelescopeProfile& profile) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "", "cannot open EPL offset schedule file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_offset_schedule(buffer.str(), path, profile);
+  return parse_offset_schedule(read_regular_file(path, "EPL offset schedule"), path, profile);
 }
 
 double metres_per_unit(const std::string& length_unit) {

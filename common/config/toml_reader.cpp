@@ -5,6 +5,8 @@
 #include <vector>
 #include <sstream>
 
+#include "config/loader.hpp"
+
 namespace mao::config::detail {
 
 namespace {
@@ -29,6 +31,20 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     }
   }
   return row[b.size()];
+}
+
+// Why a number read from a file is refused, or nullptr: NaN, infinities
+// (but +inf where it means no limit) and magnitudes beyond kMaxMagnitude.
+const char* number_problem(double v, bool infinity_allowed) {
+  if (std::isnan(v)) return "must be a number, not NaN";
+  if (std::isinf(v)) {
+    if (infinity_allowed && v > 0.0) return nullptr;
+    return infinity_allowed ? "must be finite or inf (no limit), not -inf" : "must be finite";
+  }
+  if (std::abs(v) > kMaxMagnitude) {
+    return "must be within +-1e9 (a larger number is a mistake and could overflow the loop's arithmetic)";
+  }
+  return nullptr;
 }
 
 }  // namespace
@@ -145,7 +161,7 @@ bool TableReader::boolean(std::string_view key, bool fallback) {
   return n->as_boolean()->get();
 }
 
-double TableReader::number_from(const toml::node& n, std::string_view key) const {
+double TableReader::number_from(const toml::node& n, std::string_view key, bool infinity_allowed) const {
   double v = 0.0;
   if (const auto* i = n.as_integer()) {
     v = static_cast<double>(i->get());
@@ -154,7 +170,7 @@ double TableReader::number_from(const toml::node& n, std::string_view key) const
   } else {
     fail(key, &n, "must be a number");
   }
-  if (std::isnan(v)) fail(key, &n, "must be a number, not NaN");
+  if (const char* problem = number_problem(v, infinity_allowed)) fail(key, &n, problem);
   return v;
 }
 
@@ -163,6 +179,15 @@ double TableReader::number(std::string_view key) { return number_from(required_n
 std::optional<double> TableReader::optional_number(std::string_view key) {
   if (!has(key)) return std::nullopt;
   return number(key);
+}
+
+double TableReader::number_or_infinity(std::string_view key) {
+  return number_from(required_node(key), key, true);
+}
+
+std::optional<double> TableReader::optional_number_or_infinity(std::string_view key) {
+  if (!has(key)) return std::nullopt;
+  return number_or_infinity(key);
 }
 
 std::uint64_t TableReader::unsigned_integer(std::string_view key, std::uint64_t fallback) {
@@ -188,9 +213,10 @@ Eigen::VectorXd TableReader::vector_from(const toml::node& n, std::string_view k
   for (Eigen::Index k = 0; k < size; ++k) {
     const toml::node& element = *a->get(static_cast<std::size_t>(k));
     if (!element.is_number()) fail(key, &n, "entry " + std::to_string(k) + " is not a number");
-    out(k) = number_from(element, key);
-    if (!std::isfinite(out(k))) {
-      fail(key, &n, "entry " + std::to_string(k) + " must be finite");
+    out(k) = element.is_integer() ? static_cast<double>(element.as_integer()->get())
+                                  : element.as_floating_point()->get();
+    if (const char* problem = number_problem(out(k), false)) {
+      fail(key, &n, "entry " + std::to_string(k) + " " + problem);
     }
   }
   return out;
@@ -249,6 +275,13 @@ void require_non_negative(TableReader& reader, std::string_view key, double valu
 
 void require_finite(TableReader& reader, std::string_view key, double value) {
   if (!std::isfinite(value)) reader.fail(key, reader.raw().get(key), "must be finite");
+}
+
+void require_magnitude(TableReader& reader, std::string_view key, double value, const std::string& what) {
+  if (std::isfinite(value) && std::abs(value) <= kMaxMagnitude) return;
+  std::ostringstream s;
+  s << what << " is " << value << ", beyond +-1e9 (a larger number is a mistake and could overflow the loop's arithmetic)";
+  reader.fail(key, reader.raw().get(key), s.str());
 }
 
 }  // namespace mao::config::detail

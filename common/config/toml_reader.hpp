@@ -33,8 +33,14 @@ class TableReader {
   std::string choice(std::string_view key, const std::vector<std::string>& allowed);
   bool boolean(std::string_view key, bool fallback);
 
-  double number(std::string_view key);  // any finite or infinite number, not NaN
+  // A finite number within +-kMaxMagnitude (loader.hpp): NaN, +-inf and
+  // larger numbers are refused with the reason.
+  double number(std::string_view key);
   std::optional<double> optional_number(std::string_view key);
+  // The same, or +inf where it means "no limit" / "never ends" (e.g.
+  // travel_limit, end_s); -inf and NaN are refused.
+  double number_or_infinity(std::string_view key);
+  std::optional<double> optional_number_or_infinity(std::string_view key);
   std::uint64_t unsigned_integer(std::string_view key, std::uint64_t fallback);
 
   // Array of numbers; expected_size < 0 accepts any non-empty length.
@@ -57,7 +63,7 @@ class TableReader {
   const toml::table& raw() const noexcept { return table_; }
 
  private:
-  double number_from(const toml::node& node, std::string_view key) const;
+  double number_from(const toml::node& node, std::string_view key, bool infinity_allowed = false) const;
 
   const toml::table& table_;
   std::string file_;
@@ -70,5 +76,9 @@ class TableReader {
 void require_positive(TableReader& reader, std::string_view key, double value);
 void require_non_negative(TableReader& reader, std::string_view key, double value);
 void require_finite(TableReader& reader, std::string_view key, double value);
+// |value| <= kMaxMagnitude, for a number derived from the key's (a length
+// converted to the profile's unit, a ramp's reach); `what` says how it was
+// derived, for the message.
+void require_magnitude(TableReader& reader, std::string_view key, double value, const std::string& what);
 
 }  // namespace mao::config::detail

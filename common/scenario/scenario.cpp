@@ -52,6 +52,15 @@ Scenario::Scenario(std::string name, std::string description, double duration_s,
       s << where.str() << ": needs start_s < end_s (got " << c.start_s << ", " << c.end_s << ")";
       fail(s.str());
     }
+    // A non-finite number here would make w(t) inf or NaN (sin(inf) is NaN).
+    if (!std::isfinite(c.amplitude) || !std::isfinite(c.rate_per_s) || !std::isfinite(c.frequency_hz) ||
+        !std::isfinite(c.phase_rad) || !c.direction.allFinite()) {
+      std::ostringstream s;
+      s << where.str() << ": amplitude, rate, frequency, phase and direction must be finite (got amplitude "
+        << c.amplitude << ", rate " << c.rate_per_s << "/s, frequency " << c.frequency_hz << " Hz, phase "
+        << c.phase_rad << " rad)";
+      fail(s.str());
+    }
     if (c.kind == ComponentKind::kVonKarman && c.series.size() != 1 &&
         c.series.size() != static_cast<std::size_t>(m_)) {
       fail(where.str() + ": needs one series, or one per radiator");
@@ -67,6 +76,7 @@ Scenario::Scenario(std::string name, std::string description, double duration_s,
     }
   }
   if (noise_sigma_.size() != m_) fail("noise sigma needs one entry per radiator");
+  if (!noise_sigma_.allFinite() || (noise_sigma_.array() < 0.0).any()) fail("noise sigma must be finite and >= 0");
 }
 
 void Scenario::disturbance(double t_s, Eigen::Ref<Eigen::VectorXd> w) const noexcept {

@@ -50,7 +50,9 @@ struct ElevationPoint {
 class Scenario {
  public:
   Scenario() = default;
-  // Validates sizes and times; throws std::invalid_argument.
+  // Validates sizes, times (finite; an end may be +inf) and that every
+  // amplitude, rate, frequency, phase, direction and noise sigma is finite;
+  // throws std::invalid_argument. (The loader also bounds their magnitude.)
   Scenario(std::string name, std::string description, double duration_s, Eigen::Index radiators,
            std::vector<DisturbanceComponent> components, std::vector<ElevationPoint> elevation,
            Eigen::VectorXd noise_sigma, std::uint64_t noise_seed);

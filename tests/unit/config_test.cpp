@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -240,6 +241,192 @@ TEST(ScenarioErrors, EachIsNamed) {
                   "disturbance[0].colour = \"red\": unknown key");
 }
 
+// ------------------------------------------- numbers that are not finite or absurd
+
+std::string steps_text() {
+  return read_file(std::string(MAO_SOURCE_DIR) + "/deploy/scenarios/steps-ramps-sines.toml");
+}
+std::string wind_text() { return read_file(std::string(MAO_SOURCE_DIR) + "/deploy/scenarios/wind-2024.toml"); }
+
+// "<line>:<column>" of the value in the first "<key> = <value>" line of `text`
+// (1-based, as toml++ reports a value's position), counted here by hand.
+std::string value_position(const std::string& text, const std::string& assignment) {
+  const auto at = text.find(assignment);
+  EXPECT_NE(at, std::string::npos) << assignment;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  const auto line_start = text.rfind('\n', at) + 1;  // npos + 1 == 0 on the first line
+  const auto column = at - line_start + assignment.find('=') + 3;
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+// Issue 9, as seen: a scenario with amplitude = inf or 1e308 was accepted (mao-sim
+// exited 0 and called the inf segment "converged to 0").
+TEST(ScenarioErrors, InfiniteOrHugeAmplitudeIsRefusedWithItsPosition) {
+  const std::string text = paper_scenario_text();
+  const std::string where = "bad-scenario.toml:" + value_position(text, "amplitude = 10.0") + ": ";
+  EXPECT_EQ(scenario_error(replaced(text, "amplitude = 10.0", "amplitude = inf")),
+            where + "disturbance[0].amplitude = inf: must be finite");
+  EXPECT_EQ(scenario_error(replaced(text, "amplitude = 10.0", "amplitude = -inf")),
+            where + "disturbance[0].amplitude = -inf: must be finite");
+  EXPECT_EQ(scenario_error(replaced(text, "amplitude = 10.0", "amplitude = 1e308")),
+            where + "disturbance[0].amplitude = 1e+308: must be within +-1e9 (a larger number is a mistake and "
+                    "could overflow the loop's arithmetic)");
+  // The bound itself is accepted: 1e9 x the largest entry of w1 (0.698) = 6.98e8.
+  EXPECT_EQ(scenario_error(replaced(text, "amplitude = 10.0", "amplitude = 1e9")), "");
+  EXPECT_NE(scenario_error(replaced(text, "amplitude = 10.0", "amplitude = 1.000001e9")), "");
+}
+
+struct BadNumberCase {
+  const char* file;     // "steps" or "wind"
+  const char* from;     // text replaced
+  const char* to_head;  // what precedes the bad value in the replacement
+  const char* to_tail;  // what follows it
+  const char* key;      // the key path the message names
+};
+
+TEST(ScenarioErrors, EveryNumericKeyRefusesNanInfinitiesAndHugeValues) {
+  const BadNumberCase cases[] = {
+      {"steps", "duration_s = 120.0", "duration_s = ", "", "duration_s = "},
+      {"steps", "start_s = 5.0", "start_s = ", "", "disturbance[0].start_s = "},
+      {"steps", "amplitude = 1.0", "amplitude = ", "", "disturbance[0].amplitude = "},
+      {"steps", "rate_per_s = 0.05", "rate_per_s = ", "", "disturbance[1].rate_per_s = "},
+      {"steps", "frequency_hz = 0.02", "frequency_hz = ", "", "disturbance[2].frequency_hz = "},
+      {"steps", "phase_deg = 90.0", "phase_deg = ", "", "disturbance[3].phase_deg = "},
+      {"steps", "constant_deg = 45.0", "constant_deg = ", "", "elevation.constant_deg = "},
+      {"steps", "sigma = 0.005", "sigma = ", "", "noise.sigma = "},
+      {"steps", "focus = [1.960,", "focus = [", ",", "directions.focus = ["},
+      {"wind", "rms = 0.2 ", "rms = ", " ", "disturbance[0].rms = "},
+      {"wind", "corner_frequency_hz = 0.05", "corner_frequency_hz = ", "", "disturbance[0].corner_frequency_hz = "},
+      {"wind", "track = [[0.0, 30.0]", "track = [[0.0, ", "]", "elevation.track[0] = [0, "},
+  };
+  for (const auto& c : cases) {
+    const bool steps = std::string(c.file) == "steps";
+    const std::string text = steps ? steps_text() : wind_text();
+    const std::string profile = steps ? "nobeyama45m-paper" : "nobeyama45m-2024";
+    const bool in_array = std::string(c.to_tail) == "," || std::string(c.to_tail) == "]";
+    for (const std::string bad : {"inf", "-inf", "nan", "1e308"}) {
+      const std::string message =
+          scenario_error(replaced(text, c.from, std::string(c.to_head) + bad + c.to_tail), profile);
+      expect_contains(message, std::string("bad-scenario.toml:"));
+      expect_contains(message, c.key);
+      const std::string reason = bad == "nan"     ? "must be a number, not NaN"
+                                 : bad == "1e308" ? "must be within +-1e9"
+                                                  : "must be finite";
+      expect_contains(message, in_array ? ": entry " : std::string(c.key) + (bad == "1e308" ? "1e+308" : bad));
+      expect_contains(message, reason);
+    }
+  }
+}
+
+TEST(Scenarios, AnInfiniteEndIsAComponentThatNeverEnds) {
+  // The paper's first segment, 10 w1 on [10, 20) s, with end_s = inf: still on at 45 s.
+  const auto sut = parse_scenario(replaced(paper_scenario_text(), "end_s = 20.0", "end_s = inf"), "step.toml",
+                                  load_profile("nobeyama45m-paper"));
+  Eigen::VectorXd w(5);
+  sut.disturbance(45.0, w);
+  EXPECT_DOUBLE_EQ(w(4), 6.98);  // 10 x 0.698
+  expect_contains(scenario_error(replaced(paper_scenario_text(), "end_s = 20.0", "end_s = -inf")),
+                  "disturbance[0].end_s = -inf: must be finite or inf (no limit), not -inf");
+  expect_contains(scenario_error(replaced(paper_scenario_text(), "end_s = 20.0", "end_s = 1e308")),
+                  "disturbance[0].end_s = 1e+308: must be within +-1e9");
+}
+
+TEST(ScenarioErrors, LengthsInTheProfilesUnitAreBoundedToo) {
+  // wind-2024 in metres on the 2024 profile (mm): its thermal ramp at 1e4 m/s
+  // over 600 s along focus (largest entry 1.8) reaches, by hand,
+  // 1e4 x 1e3 mm/m x 600 s x 1.8 = 1.08e10 mm: beyond 1e9.
+  std::string text = replaced(wind_text(), "length_unit = \"mm\"", "length_unit = \"m\"");
+  expect_contains(scenario_error(replaced(text, "rate_per_s = 0.0005", "rate_per_s = 1e4"), "nobeyama45m-2024"),
+                  "disturbance[2].rate_per_s = 10000: its largest entry of w (rate_per_s x time ramped x direction, "
+                  "in the profile's unit) is 1.08e+10, beyond +-1e9");
+  // 100 m/s reaches 1.08e8 mm: accepted.
+  EXPECT_EQ(scenario_error(replaced(text, "rate_per_s = 0.0005", "rate_per_s = 100"), "nobeyama45m-2024"), "");
+  // rms 1e7 m along focus: 1e7 x 1e3 x 1.8 = 1.8e10 mm.
+  expect_contains(scenario_error(replaced(text, "rms = 0.2 ", "rms = 1e7 "), "nobeyama45m-2024"),
+                  "disturbance[0].rms = 1e+07: its largest rms entry of w (rms x direction, in the profile's unit) "
+                  "is 1.8e+10, beyond +-1e9");
+  // noise sigma 1e7 m = 1e10 mm.
+  expect_contains(scenario_error(replaced(text, "sigma = 0.008", "sigma = 1e7"), "nobeyama45m-2024"),
+                  "noise.sigma = 1e+07: in the profile's unit it is 1e+10, beyond +-1e9");
+}
+
+TEST(ScenarioErrors, VonKarmanSeriesAreBoundedInSamplesAndSinusoids) {
+  // 600 s at 1e-5 s: 6e7 samples (480 MB a series), over the 1e7 bound.
+  expect_contains(scenario_error(replaced(wind_text(), "corner_frequency_hz = 0.05",
+                                          "corner_frequency_hz = 0.05\nsample_interval_s = 1e-5"),
+                                 "nobeyama45m-2024"),
+                  "disturbance[0].sample_interval_s = 1e-05: gives a series of 6e+07 samples over 600 s "
+                  "(duration / sample_interval_s): at most 1e7");
+  // 2^40 sinusoids would have been cast to int.
+  expect_contains(scenario_error(replaced(wind_text(), "seed = 11", "seed = 11\ncomponents = 1099511627776"),
+                                 "nobeyama45m-2024"),
+                  "disturbance[0].components = 1099511627776: must be at most 100000 sinusoids");
+}
+
+TEST(ProfileErrors, EveryNumericKeyRefusesInfinitiesAndHugeValues) {
+  const std::string paper = paper_profile_text();
+  const std::string p2024 = read_file(std::string(MAO_SOURCE_DIR) + "/deploy/profiles/nobeyama45m-2024.toml");
+  struct Case {
+    const std::string* text;
+    const char* from;
+    const char* key;
+  };
+  const Case cases[] = {
+      {&paper, "sample_interval_s = 0.001", "controller.sample_interval_s"},
+      {&paper, "time_constant_s = 0.2", "axis[0].time_constant_s"},
+      {&paper, "integral_gain_per_s = 1.57", "axis[0].integral_gain_per_s"},
+      {&paper, "proportional_gain = 0.316", "axis[0].proportional_gain"},
+      {&paper, "saturation_limit = 4.0", "axis[0].saturation_limit"},
+      {&p2024, "step_min = 0.05", "axis[0].step_min"},
+      {&p2024, "homology_amplitude = 52.957", "radiator[0].homology_amplitude"},
+      {&p2024, "homology_offset = -11.955", "radiator[0].homology_offset"},
+  };
+  for (const auto& c : cases) {
+    const std::string key = std::string(c.from).substr(0, std::string(c.from).find(" ="));
+    for (const std::string bad : {"inf", "-inf"}) {
+      expect_contains(profile_error(replaced(*c.text, c.from, key + " = " + bad)),
+                      std::string(c.key) + " = " + bad + ": must be finite");
+    }
+    expect_contains(profile_error(replaced(*c.text, c.from, key + " = 1e308")),
+                    std::string(c.key) + " = 1e+308: must be within +-1e9");
+  }
+  expect_contains(profile_error(replaced(paper, "[1.960, -0.259]", "[1.960, inf]")),
+                  "radiator[0].measurement_row = [1.96, inf]: entry 1 must be finite");
+  expect_contains(profile_error(replaced(paper, "[1.960, -0.259]", "[1e308, -0.259]")),
+                  "radiator[0].measurement_row = [1e+308, -0.259]: entry 0 must be within +-1e9");
+  // travel_limit and step_max: +inf is "no limit" (their default); -inf and 1e308 are not.
+  EXPECT_EQ(profile_error(replaced(p2024, "travel_limit = 24.0", "travel_limit = inf")), "");
+  EXPECT_EQ(profile_error(replaced(p2024, "step_max = 0.300", "step_max = inf")), "");
+  expect_contains(profile_error(replaced(p2024, "travel_limit = 24.0", "travel_limit = -inf")),
+                  "axis[0].travel_limit = -inf: must be finite or inf (no limit), not -inf");
+  expect_contains(profile_error(replaced(p2024, "step_max = 0.300", "step_max = 1e308")),
+                  "axis[0].step_max = 1e+308: must be within +-1e9");
+}
+
+// Issue 9, as seen: a directory given as a profile said "name: missing required key".
+TEST(Profiles, ADirectoryOrADeviceIsRefusedAsSuchNotReadAsAnEmptyProfile) {
+  const std::string dir = std::string(MAO_SOURCE_DIR) + "/deploy/profiles";
+  auto error_of = [](auto load) -> std::string {
+    try {
+      load();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error_of([&] { load_profile(dir); }), dir + ": is a directory, not a profile file");
+  EXPECT_EQ(error_of([&] { load_profile(dir + "/"); }), dir + "/: is a directory, not a profile file");
+  EXPECT_EQ(error_of([] { load_profile("/dev/null"); }),
+            "/dev/null: is not a regular file (a device, fifo or socket), not a profile file");
+  const auto profile = load_profile("nobeyama45m-paper");
+  const std::string scenarios = std::string(MAO_SOURCE_DIR) + "/deploy/scenarios";
+  EXPECT_EQ(error_of([&] { load_scenario(scenarios, profile); }), scenarios + ": is a directory, not a scenario file");
+  EXPECT_EQ(error_of([&] { load_offset_schedule(dir, profile); }),
+            dir + ": is a directory, not an EPL offset schedule file");
+  EXPECT_EQ(error_of([] { load_profile("/nonexistent/x.toml"); }),
+            "/nonexistent/x.toml: cannot open profile file: no such file");
+}
+
 }  // namespace
 }  // namespace mao::config
 
@@ -312,6 +499,14 @@ TEST(OffsetSchedule, EachMistakeIsNamed) {
   expect_contains(schedule_error("length_unit = \"mm\"\n"), "offset");
   expect_contains(schedule_error("length_unit = \"furlong\"\n[[offset]]\nfrom = 2026-12-13T10:00:00Z\nepl = {}\n"),
                   "length_unit");
+}
+
+TEST(OffsetSchedule, InfiniteOrHugeOffsetsAreRefused) {
+  const std::string head = "length_unit = \"m\"\n[[offset]]\nfrom = 2026-12-13T10:00:00Z\n";
+  expect_contains(schedule_error(head + "epl = { c = inf }\n"), "offset[0].epl.c = inf: must be finite");
+  // 1e7 m is 1e10 mm in the 2024 profile's unit.
+  expect_contains(schedule_error(head + "epl = { c = 1e7 }\n"),
+                  "offset[0].epl.c = 1e+07: in the profile's unit it is 1e+10, beyond +-1e9");
 }
 
 }  // namespace

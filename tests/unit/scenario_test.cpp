@@ -130,6 +130,54 @@ TEST(Scenario, RejectsWrongDirectionSizeAndBadTimes) {
   EXPECT_THROW(make({}, {{1.0, 0.1}, {1.0, 0.2}}), std::invalid_argument);
 }
 
+// Issue 9: amplitude = inf reached w(t) (and mao-sim called the segment
+// "converged to 0"); sin(2 pi inf t) is NaN. Every number that enters w(t)
+// is refused when not finite, naming the component; an infinite end is not
+// (a step that never ends).
+TEST(Scenario, RejectsNonFiniteAmplitudeRateFrequencyPhaseDirectionAndNoise) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  DisturbanceComponent good;
+  good.kind = ComponentKind::kSine;
+  good.start_s = 0.0;
+  good.end_s = kInf;
+  good.amplitude = 1.0;
+  good.frequency_hz = 0.5;
+  good.direction = dir(1.0, 0.0);
+  EXPECT_NO_THROW(make({good}));
+  auto message = [](const DisturbanceComponent& c) -> std::string {
+    try {
+      make({c});
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  for (const double bad : {kInf, -kInf, nan}) {
+    DisturbanceComponent c = good;
+    c.amplitude = bad;
+    EXPECT_NE(message(c).find("disturbance[0] (sine): amplitude, rate, frequency, phase and direction must be finite"),
+              std::string::npos)
+        << bad << ": " << message(c);
+    c = good;
+    c.rate_per_s = bad;
+    EXPECT_NE(message(c).find("must be finite"), std::string::npos) << bad;
+    c = good;
+    c.frequency_hz = bad;
+    EXPECT_NE(message(c).find("must be finite"), std::string::npos) << bad;
+    c = good;
+    c.phase_rad = bad;
+    EXPECT_NE(message(c).find("must be finite"), std::string::npos) << bad;
+    c = good;
+    c.direction = dir(1.0, bad);
+    EXPECT_NE(message(c).find("must be finite"), std::string::npos) << bad;
+    Eigen::VectorXd sigma = Eigen::VectorXd::Zero(2);
+    sigma(1) = bad;
+    EXPECT_THROW(Scenario("test", "", 100.0, 2, {good}, {{0.0, 0.5}}, sigma, 1), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(Scenario("test", "", 100.0, 2, {good}, {{0.0, 0.5}}, Eigen::VectorXd::Constant(2, -1.0), 1),
+               std::invalid_argument);
+}
+
 TEST(VonKarman, SeriesHasTheRequestedRmsAndIsReproducible) {
   VonKarmanParameters p;
   p.rms = 0.3;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +103,40 @@ TEST(MaoSim, BadProfileFileExitsNonZeroNamingFileKeyAndValue) {
   EXPECT_NE(r.output.find("axis[0].proportional_gain = -0.316: must be >= 0"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "o"));  // nothing written for a refused configuration
+  fs::remove_all(dir);
+}
+
+// Issue 9, as seen: amplitude = inf or 1e308 ran (exit 0, the inf segment
+// "converged to 0"); a directory as the profile said "name: missing required key".
+TEST(MaoSim, InfiniteOrHugeAmplitudeAndADirectoryAsProfileExitTwoNamingThem) {
+  const fs::path dir = fresh_dir("inf");
+  const std::string paper = slurp(std::string(MAO_SOURCE_DIR) + "/deploy/scenarios/paper.toml");
+  const std::string from = "amplitude = 10.0";
+  // Line and column of the first amplitude's value, counted here.
+  const auto at = paper.find(from);
+  const auto line = 1 + std::count(paper.begin(), paper.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  const auto column = at - paper.rfind('\n', at) + std::string("amplitude = ").size();
+  for (const auto& [value, reason] : {std::pair<std::string, std::string>{"inf", "inf: must be finite"},
+                                      {"1e308", "1e+308: must be within +-1e9"}}) {
+    std::string text = paper;
+    text.replace(at, from.size(), "amplitude = " + value);
+    const fs::path bad = dir / ("amplitude-" + value + ".toml");
+    std::ofstream(bad) << text;
+    const auto r = run_tool("mao-sim", "--scenario '" + bad.string() + "' --no-plot --out '" + (dir / "o").string() + "'",
+                            dir);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(bad.string() + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                            ": disturbance[0].amplitude = " + reason),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("converged"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o"));
+  }
+  const std::string profiles = std::string(MAO_SOURCE_DIR) + "/deploy/profiles";
+  const auto r = run_tool("mao-sim", "--profile '" + profiles + "' --no-plot --out '" + (dir / "o").string() + "'", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(profiles + ": is a directory, not a profile file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("missing required key"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 
