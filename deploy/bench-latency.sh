@@ -26,13 +26,8 @@ if [ -n "$cpus" ]; then pin=(taskset -c "$cpus"); loop_pin=(--cpus "$cpus"); fi
 out="$root/out/bench"
 mkdir -p "$out"
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-loopback.xml"
-
-pids=()
-cleanup() {
-  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  pids=()
-}
+source "$root/deploy/loop-services.sh"
+cleanup() { mao_loop_stop; }
 trap cleanup EXIT
 
 echo "scheduling: $([ "$rt" -gt 0 ] && echo "SCHED_FIFO priority $rt" || echo "normal (SCHED_OTHER)")$([ -n "$cpus" ] && echo ", loop path and ddsperf on CPUs $cpus")"
@@ -57,14 +52,7 @@ for rate in 100 1000; do
   "$root/deploy/platform-jitter.sh" "$rate" "$seconds" "$cpus" "$rt" || true
   common=(--domain "$domain" --profile nobeyama45m-paper --sample-interval "$interval" --enable --heartbeat 1
           --realtime-priority "$rt")
-  "$bin/mao-homology" "${common[@]}" > "$out/homology-$rate.log" 2>&1 &
-  pids+=($!)
-  for service in actuator controller sensor-bridge; do
-    "$bin/mao-$service" "${common[@]}" "${loop_pin[@]}" > "$out/$service-$rate.log" 2>&1 &
-    pids+=($!)
-  done
-  "$bin/mao-scenario-player" "${common[@]}" --scenario paper --loop > "$out/scenario-player-$rate.log" 2>&1 &
-  pids+=($!)
+  mao_loop_start "$out" "-$rate" "${common[@]}" -- "${loop_pin[@]}"
   sleep 3
   start_ticks=$(awk '{print $14+$15}' /proc/"${pids[2]}"/stat)
   if [ "${MAO_BENCH_MONITOR:-1}" != 0 ]; then

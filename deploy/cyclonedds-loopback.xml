@@ -12,6 +12,16 @@
       <AllowMulticast>false</AllowMulticast>
       <EnableMulticastLoopback>false</EnableMulticastLoopback>
     </General>
+    <!-- Each receive thread (two per process) fills a receive buffer of
+         ReceiveBufferSize before it takes a fresh one and frees the old:
+         the default 1 MiB made every process's RSS climb by up to 2 MiB
+         over ~12 minutes at 1 kHz before dropping back (bounded, but it
+         hid real growth in deploy/soak.sh). 256 KiB bounds that to 0.5 MiB;
+         it must stay above ReceiveBufferChunkSize (128 KiB, the largest
+         message held while it is received). -->
+    <Sizing>
+      <ReceiveBufferSize>256KiB</ReceiveBufferSize>
+    </Sizing>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
