@@ -151,7 +151,7 @@ AxisRead read_axis(TableReader& a, double sample_interval_s) {
   }
   // Default: the per-command step limit at the nominal period, so a flood of
   // commands moves the drive no faster than the controller at its own rate.
-  if (auto slew = a.optional_number("slew_limit_per_s")) {
+  if (auto slew = a.optional_number_or_infinity("slew_limit_per_s")) {  // inf: no slew limit
     detail::require_positive(a, "slew_limit_per_s", *slew);
     out.slew = *slew;
   } else {

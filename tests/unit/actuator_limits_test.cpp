@@ -177,23 +177,32 @@ TEST(ProfileSlewLimit, ShippedProfilesAndTheDefault) {
   const auto d = config::parse_profile(t, "no-slew.toml");
   EXPECT_DOUBLE_EQ(d.slew_limit_per_s(0), 0.6);
   EXPECT_DOUBLE_EQ(d.slew_limit_per_s(1), 0.75);
+  // inf: no slew limit, as for travel_limit and step_max.
+  std::string inf = profile_2024_text();
+  inf.replace(inf.find("slew_limit_per_s = 0.600"), 24, "slew_limit_per_s = inf");
+  EXPECT_TRUE(std::isinf(config::parse_profile(inf, "inf.toml").slew_limit_per_s(0)));
   // The paper's drive has no step_max: no slew limit either.
   const auto paper = config::load_profile("nobeyama45m-paper");
   EXPECT_TRUE(std::isinf(paper.slew_limit_per_s(0)));
   EXPECT_TRUE(std::isinf(paper.slew_limit_per_s(1)));
 }
 
-TEST(ProfileSlewLimit, ANonPositiveSlewIsRefusedNamingTheKey) {
-  std::string t = profile_2024_text();
-  t.replace(t.find("slew_limit_per_s = 0.600"), 24, "slew_limit_per_s = 0.0");
-  try {
-    config::parse_profile(t, "bad.toml");
-    ADD_FAILURE() << "accepted slew_limit_per_s = 0";
-  } catch (const config::ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("bad.toml"), std::string::npos) << m;
-    EXPECT_NE(m.find("slew_limit_per_s"), std::string::npos) << m;
-    EXPECT_NE(m.find("must be > 0"), std::string::npos) << m;
+TEST(ProfileSlewLimit, ANonPositiveOrNotANumberSlewIsRefusedNamingTheKey) {
+  for (const auto& [value, why] : {std::pair<std::string, std::string>{"0.0", "must be > 0"},
+                                   {"-0.5", "must be > 0"},
+                                   {"nan", "slew_limit_per_s"},
+                                   {"1e10", "within +-1e9"}}) {
+    std::string t = profile_2024_text();
+    t.replace(t.find("slew_limit_per_s = 0.600"), 24, "slew_limit_per_s = " + value);
+    try {
+      config::parse_profile(t, "bad.toml");
+      ADD_FAILURE() << "accepted slew_limit_per_s = " << value;
+    } catch (const config::ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("bad.toml"), std::string::npos) << m;
+      EXPECT_NE(m.find("slew_limit_per_s"), std::string::npos) << m;
+      EXPECT_NE(m.find(why), std::string::npos) << value << ": " << m;
+    }
   }
 }
 
