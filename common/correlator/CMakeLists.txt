@@ -6,6 +6,7 @@ add_library(mao_correlator
   feed_pattern.cpp
   record_file.cpp
   spectrum_assembler.cpp
+  stream_time_gate.cpp
   synthesizer.cpp
   utc_time.cpp
   vdif.cpp

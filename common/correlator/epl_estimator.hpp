@@ -19,15 +19,34 @@
 // Without it, each retake moves the reference (the group's tool's behaviour)
 // and reference_ns changes.
 //
+// Partial spectra (SpectrumView::blocks not all set, e.g. datagrams lost):
+// each bin is summed over the spectra that hold all of its channels, and the
+// fit uses the bins that have data in both this period and the calibration.
+// Their share of the band's bins is FeedEpl::coverage; below min_coverage
+// the feed is invalid (kLowCoverage) and a first calibration is not taken.
+// The phase of a bin's sum does not depend on how many spectra it holds, so
+// a bin missing from one spectrum costs that bin some SNR, not a bias.
+//
 // A feed's result is valid=false, with the reason, when it had fewer than
 // min_spectra spectra, when it had no calibration before this period (its
-// spectra then became the calibration), or when the fit residual exceeds
-// max_residual_m. `quality` for the bridge is FeedEpl::residual_m.
+// spectra then became the calibration), when its coverage is below
+// min_coverage, or when the fit residual exceeds max_residual_m. `quality`
+// for the bridge is FeedEpl::residual_m.
 //
-// Use: add() every complete spectrum (SpectrumAssembler's output) in time
-// order; when add() returns true, result() holds the period that just ended.
-// flush() ends the current period explicitly (e.g. when data stop). add()
-// and accumulation do not allocate; estimation does not allocate either.
+// Use: add() every spectrum (SpectrumAssembler's output, complete or
+// partial); when add() returns true, result() holds a period that ended.
+// Spectra may come out of time order by the assembler's window (a partial
+// spectrum is delivered only when it falls out of it): given the assembler,
+// add() keeps a period that has ended open ("pending") while the assembler
+// still holds a spectrum of it in flight, and settle() closes it once none
+// is left - so without loss a period closes on the next period's first
+// spectrum, as before. A spectrum of a period already closed is counted late
+// (late_total()) and ignored. flush() ends the pending period, or else the
+// current one (call it until it returns false, e.g. when data stop);
+// restart_time() then forgets the stream's time (after a real jump of it).
+// EplPeriod::whole says whether spectra reached the period's end (a period
+// the stream stopped part way through is not whole). add() and
+// accumulation do not allocate; estimation does not allocate either.
 
 #include <complex>
 #include <cstddef>
@@ -53,6 +72,7 @@ struct EplEstimatorConfig {
   bool chain_calibrations = true;
   int min_spectra = 3;             // per feed per period
   double max_residual_m = 1.0e-3;  // rms phase residual as path length at the band centre
+  double min_coverage = 0.5;       // share of the band's bins with data, (0, 1]
 };
 
 enum class EplStatus : std::uint8_t {
@@ -60,6 +80,7 @@ enum class EplStatus : std::uint8_t {
   kTooFewSpectra,
   kNoCalibration,     // no calibration before this period (this period's spectra became it)
   kResidualTooHigh,
+  kLowCoverage,       // too few of the band's bins had data (partial spectra)
 };
 const char* to_string(EplStatus s) noexcept;
 
@@ -68,6 +89,8 @@ struct FeedEpl {
   double residual_m = 0.0;  // rms phase residual x c / (2 pi f_centre)
   double sigma_m = 0.0;     // standard error of epl_m from the residual (this period's fit only)
   int spectra = 0;
+  int partial_spectra = 0;  // of `spectra`, incomplete ones
+  double coverage = 0.0;    // share of the bins fitted (data in this period and the calibration)
   bool valid = false;
   EplStatus status = EplStatus::kTooFewSpectra;
   std::int64_t reference_ns = 0;  // calibration instant epl_m is relative to (0 = none yet)
@@ -79,7 +102,8 @@ struct EplPeriod {
   std::int64_t end_ns = 0;
   std::vector<FeedEpl> feeds;  // in feed_names order
   int skipped_spectra = 0;     // on an 'x' step of the pattern
-  int late_spectra = 0;        // older than the period being accumulated (ignored)
+  int late_spectra = 0;        // of closed periods, since the previous result (ignored)
+  bool whole = false;          // spectra reached the end of the period
 };
 
 // The phase fit of one feed on n bins of uniformly spaced, increasing f:
@@ -99,22 +123,37 @@ struct PhaseFit {
   double residual_m = 0.0;
   double sigma_m = 0.0;
 };
-PhaseFit fit_epl(const std::complex<double>* z, const double* f_hz, std::size_t n) noexcept;
+// f_hz increasing; bins may be missing (gaps): step a uses only neighbours
+// closer than 1.5 df_hz (df_hz = 0: the mean spacing, for a gapless band).
+PhaseFit fit_epl(const std::complex<double>* z, const double* f_hz, std::size_t n, double df_hz = 0.0) noexcept;
 
 class EplEstimator {
  public:
   // Throws std::invalid_argument naming the bad setting.
   explicit EplEstimator(EplEstimatorConfig config);
 
-  // Folds one complete spectrum in. True: the spectrum began a new period and
-  // result() now holds the period before it.
-  bool add(const SpectrumView& spectrum) noexcept;
-  // Ends the period being accumulated, if it has any spectra; true if result() was produced.
+  // Folds one spectrum in. True: a period ended and result() holds it. With
+  // `in_flight` (the assembler the spectrum came from), a period that ends
+  // while it still holds spectra of that period stays pending; call
+  // settle(*in_flight) after each add() then.
+  bool add(const SpectrumView& spectrum, const SpectrumAssembler* in_flight = nullptr) noexcept;
+  // Closes the pending period if `in_flight` holds no spectrum of it; true if result() was produced.
+  bool settle(const SpectrumAssembler& in_flight) noexcept;
+  // Ends the pending period, or else the one being accumulated, if it has
+  // any spectra; true if result() was produced (call until false).
   bool flush() noexcept;
+  // After flush(): forgets the periods seen, so the next spectrum starts a
+  // period whatever its time (the stream's time jumped, e.g. backwards).
+  void restart_time() noexcept;
   const EplPeriod& result() const noexcept { return result_; }
+  // The period being accumulated: whether it has spectra up to its end, and no pending one before it.
+  bool current_whole() const noexcept;
+  bool has_pending() const noexcept { return pending_.active; }
+  std::uint64_t late_total() const noexcept { return late_total_; }
+  std::uint64_t partial_total() const noexcept { return partial_total_; }
 
   // Lower-level: the feed of a spectrum (or FeedPattern::kSkip), accumulate
-  // one spectrum for one feed, and estimate from what was accumulated (then reset).
+  // one spectrum for one feed into the current period, and estimate from what was accumulated (then reset).
   int feed_of(const SpectrumView& spectrum) const noexcept;
   void accumulate(int feed, const SpectrumView& spectrum) noexcept;
   const EplPeriod& estimate(std::int64_t start_ns, std::int64_t end_ns) noexcept;
@@ -126,23 +165,43 @@ class EplEstimator {
   const FeedPattern& pattern() const noexcept { return pattern_; }
 
  private:
+  // What one period has gathered.
+  struct Accumulator {
+    std::vector<std::complex<double>> sums;  // feeds x bins
+    std::vector<int> bin_counts;             // feeds x bins: spectra holding the bin
+    std::vector<int> counts;                 // feeds
+    std::vector<int> partial;                // feeds
+    std::int64_t period = 0;
+    std::int64_t newest_end_ns = 0;          // latest end of a spectrum in it
+    int skipped = 0;
+    bool have_data = false;
+    bool active = false;
+  };
+  void reset(Accumulator& a) noexcept;
+  void fold(Accumulator& a, const SpectrumView& s) noexcept;
+  const EplPeriod& estimate(Accumulator& a) noexcept;  // then reset
+  std::int64_t start_of(std::int64_t period) const noexcept { return config_.period_origin_ns + period * config_.period_ns; }
+
   EplEstimatorConfig config_;
   FeedPattern pattern_;
   int first_channel_ = 0;
+  double bin_spacing_hz_ = 0.0;
   std::vector<double> bin_frequency_hz_;
-  std::vector<std::complex<double>> sums_;         // feeds x bins
-  std::vector<int> counts_;                        // feeds
+  std::vector<std::uint64_t> bin_blocks_;          // bins: the channel blocks a bin needs
+  Accumulator current_, pending_;
   std::vector<std::complex<double>> calibration_;  // feeds x bins
+  std::vector<std::uint8_t> calibration_has_;      // feeds x bins: the calibration had data there
   std::vector<bool> has_calibration_;
   std::vector<std::int64_t> bandpass_end_ns_;      // end of the period the bandpass came from
   std::vector<std::int64_t> reference_ns_;
   std::vector<double> offset_m_;
   std::vector<std::complex<double>> work_;         // bins
-  std::int64_t period_ = 0;
-  bool have_period_ = false;
-  bool have_data_ = false;
-  int skipped_ = 0;
+  std::vector<double> work_f_;                     // bins
+  std::int64_t closed_ = 0;                        // newest period closed (valid with have_closed_)
+  bool have_closed_ = false;
   int late_ = 0;
+  std::uint64_t late_total_ = 0;
+  std::uint64_t partial_total_ = 0;
   EplPeriod result_;
 };
 

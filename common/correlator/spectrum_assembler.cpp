@@ -36,7 +36,9 @@ SpectrumAssembler::SpectrumAssembler(AssemblerConfig config) : config_(config) {
   }
   integration_ms_ = config_.integration_ms.value_or(0);
   slots_.resize(config_.slots);
-  data_.assign(config_.slots * 2 * kSpectrumChannels, 0);
+  for (std::size_t i = 0; i < slots_.size(); ++i) slots_[i].buffer = i;
+  spare_ = config_.slots;
+  data_.assign((config_.slots + 1) * 2 * kSpectrumChannels, 0);
   retired_.resize(4 * config_.slots);
 }
 
@@ -54,14 +56,33 @@ const SpectrumAssembler::Retired* SpectrumAssembler::find_retired(std::int64_t t
   return nullptr;
 }
 
-void SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
+const SpectrumView* SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
   Slot& s = slots_[slot];
   retired_[retired_next_] = {s.time_ns, s.thread_id, completed, true};
   retired_next_ = (retired_next_ + 1) % retired_.size();
-  if (!completed) {
+  if (completed) return nullptr;
+  counters_.frames_lost += static_cast<std::uint64_t>(kBlocksPerSpectrum - std::popcount(s.blocks));
+  s.used = false;
+  if (!config_.deliver_partial) {
     ++counters_.spectra_dropped;
-    counters_.frames_lost += static_cast<std::uint64_t>(kBlocksPerSpectrum - std::popcount(s.blocks));
-    s.used = false;
+    return nullptr;
+  }
+  ++counters_.spectra_partial;
+  // The data go out in this slot's buffer; the slot takes the spare one, so a
+  // frame that reuses the slot now does not overwrite them.
+  partial_view_.time_ns = s.time_ns;
+  partial_view_.thread_id = s.thread_id;
+  partial_view_.integration_ms = integration_ms_;
+  partial_view_.blocks = s.blocks;
+  partial_view_.iq = data_.data() + s.buffer * 2 * kSpectrumChannels;
+  std::swap(s.buffer, spare_);
+  return &partial_view_;
+}
+
+void SpectrumAssembler::release_delivered() noexcept {
+  if (delivered_) {
+    slots_[*delivered_].used = false;
+    delivered_.reset();
   }
 }
 
@@ -71,7 +92,9 @@ std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thr
   const std::uint64_t seq = ++opened_;
   std::size_t chosen = slots_.size();
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    if (slots_[i].used && seq - slots_[i].opened >= slots_.size()) retire(i, false);
+    if (slots_[i].used && seq - slots_[i].opened >= slots_.size()) {
+      if (const SpectrumView* p = retire(i, false)) evicted_ = p;
+    }
   }
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     if (!slots_[i].used) {
@@ -80,7 +103,9 @@ std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thr
     }
     if (chosen == slots_.size() || slots_[i].opened < slots_[chosen].opened) chosen = i;
   }
-  if (slots_[chosen].used) retire(chosen, false);  // fell out of the window: lost
+  if (slots_[chosen].used) {  // fell out of the window: lost (cannot happen after the loop above; kept as a guard)
+    if (const SpectrumView* p = retire(chosen, false)) evicted_ = p;
+  }
   Slot& s = slots_[chosen];
   s.time_ns = time_ns;
   s.thread_id = thread_id;
@@ -91,10 +116,8 @@ std::size_t SpectrumAssembler::open_slot(std::int64_t time_ns, std::uint32_t thr
 }
 
 PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) noexcept {
-  if (delivered_) {
-    slots_[*delivered_].used = false;
-    delivered_.reset();
-  }
+  release_delivered();
+  evicted_ = nullptr;
   ++counters_.datagrams;
   if (size < kFrameBytes) {
     ++counters_.truncated;
@@ -146,44 +169,78 @@ PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) n
   last_slot_ = slot;
   Slot& s = slots_[slot];
   const std::uint64_t bit = std::uint64_t{1} << (h.channel_block - 1);
-  if (s.blocks & bit) {
+  if (s.blocks & bit) {  // (a new slot has no blocks: nothing was evicted here)
     ++counters_.duplicates;
     return {PushStatus::kDuplicate};
   }
   s.blocks |= bit;
+  const std::int64_t window_ns = static_cast<std::int64_t>(slots_.size()) * h.integration_ms * 1'000'000;
   if (counters_.frames_accepted > 0 &&
-      (t < newest_time_ns_ || (t == newest_time_ns_ && h.channel_block < newest_block_))) {
+      (t < newest_time_ns_ || (t == newest_time_ns_ && h.channel_block < newest_block_)) &&
+      newest_time_ns_ - t <= window_ns) {
     ++counters_.reordered;
   } else {
     newest_time_ns_ = t;
     newest_block_ = h.channel_block;
   }
-  std::int16_t* dst = data_.data() + slot * 2 * kSpectrumChannels + (h.channel_block - 1) * 2 * kChannelsPerFrame;
+  std::int16_t* dst = data_.data() + s.buffer * 2 * kSpectrumChannels + (h.channel_block - 1) * 2 * kChannelsPerFrame;
   if constexpr (std::endian::native == std::endian::little) {
     std::memcpy(dst, data + kDataOffset, kDataBytes);
   } else {
     for (std::size_t i = 0; i < kChannelsPerFrame; ++i) read_frame_value(data, i, dst[2 * i], dst[2 * i + 1]);
   }
   ++counters_.frames_accepted;
-  if (s.blocks != kAllBlocks) return {PushStatus::kAccepted};
+  if (s.blocks != kAllBlocks) return {PushStatus::kAccepted, DecodeError::kNone, nullptr, evicted_};
   ++counters_.spectra_completed;
   retire(slot, true);
   delivered_ = slot;
   view_.time_ns = s.time_ns;
   view_.thread_id = s.thread_id;
   view_.integration_ms = integration_ms_;
-  view_.iq = data_.data() + slot * 2 * kSpectrumChannels;
+  view_.blocks = kAllBlocks;
+  view_.iq = data_.data() + s.buffer * 2 * kSpectrumChannels;
   return {PushStatus::kCompleted, DecodeError::kNone, &view_};
 }
 
 void SpectrumAssembler::flush() noexcept {
-  if (delivered_) {
-    slots_[*delivered_].used = false;
-    delivered_.reset();
-  }
+  release_delivered();
+  const bool deliver = config_.deliver_partial;
+  config_.deliver_partial = false;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     if (slots_[i].used) retire(i, false);
   }
+  config_.deliver_partial = deliver;
+}
+
+const SpectrumView* SpectrumAssembler::deliver_oldest() noexcept {
+  release_delivered();
+  std::size_t oldest = slots_.size();
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i].used && (oldest == slots_.size() || slots_[i].time_ns < slots_[oldest].time_ns)) oldest = i;
+  }
+  if (oldest == slots_.size()) return nullptr;
+  return retire(oldest, false);
+}
+
+bool SpectrumAssembler::in_flight_between(std::int64_t from_ns, std::int64_t to_ns) const noexcept {
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& s = slots_[i];
+    if (s.used && delivered_ != i && s.time_ns >= from_ns && s.time_ns < to_ns) return true;
+  }
+  return false;
+}
+
+std::int64_t SpectrumAssembler::newest_in_flight_ns() const noexcept {
+  std::int64_t newest = 0;
+  bool any = false;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& s = slots_[i];
+    if (s.used && delivered_ != i && (!any || s.time_ns > newest)) {
+      newest = s.time_ns;
+      any = true;
+    }
+  }
+  return newest;
 }
 
 }  // namespace mao::correlator

@@ -9,18 +9,28 @@
 // - reordered within the window: fine, blocks land in their slot;
 // - duplicated block of an in-flight or already delivered spectrum: counted
 //   (`duplicates`), ignored;
-// - lost: a spectrum that cannot complete is dropped when it falls out of the
-//   window, i.e. when `slots` newer spectra have been opened since it was
-//   (the oldest in flight is evicted to make room): counted
-//   (`spectra_dropped`), never delivered; its late blocks count as `late`;
+// - lost: a spectrum that cannot complete falls out of the window when
+//   `slots` newer spectra have been opened since it was (the oldest in flight
+//   is evicted to make room). It is dropped (`spectra_dropped`), or, with
+//   deliver_partial, delivered incomplete with its block mask
+//   (`spectra_partial`, PushResult::partial); either way its missing blocks
+//   count as `frames_lost` and its late blocks as `late`;
 // - truncated / oversized (size != 1312): `truncated` / `oversized`;
 // - undecodable header (invalid flag, bad block, ...): `undecodable`, with the
 //   last reason kept in `last_decode_error`;
 // - foreign: wrong thread id (if one is configured): `foreign_thread`; wrong
 //   integration length (the configured one, or the first one seen): `wrong_integration`.
 //
+// - reordered: a stored frame older than the newest stored before it, by at
+//   most the window (slots integrations); a frame older by more re-anchors
+//   the reference instead (the newest was a corrupt time or the stream went
+//   back), so one frame with a far-future time does not make every later
+//   frame count as reordered.
+//
 // A completed spectrum is returned by push() as a SpectrumView into the ring;
-// it stays valid until the next push() or flush().
+// it stays valid until the next push(), deliver_oldest() or flush(). A
+// partial one (deliver_partial) likewise; the ring has one spare buffer so an
+// evicted spectrum's data survive the frame that evicted it.
 
 #include <complex>
 #include <cstddef>
@@ -32,12 +42,19 @@
 
 namespace mao::correlator {
 
-// One complete spectrum: 16384 channels as int16 (re, im) interleaved, host order.
+// One spectrum: 16384 channels as int16 (re, im) interleaved, host order.
+// Only the channel blocks whose bit is set in `blocks` hold data (all of
+// them for a complete spectrum); block b (1..64) is bit b-1 and holds
+// channels (b-1) x 256 .. b x 256 - 1.
 struct SpectrumView {
+  static constexpr std::uint64_t kAllBlocks = ~std::uint64_t{0};
   std::int64_t time_ns = 0;  // sample time, UTC ns (start of the integration)
   std::uint32_t thread_id = 0;
   std::uint32_t integration_ms = 0;
   const std::int16_t* iq = nullptr;  // 2 x kSpectrumChannels values
+  std::uint64_t blocks = kAllBlocks;
+
+  bool complete() const noexcept { return blocks == kAllBlocks; }
 
   std::complex<float> channel(int k) const noexcept {
     return {static_cast<float>(iq[2 * k]), static_cast<float>(iq[2 * k + 1])};
@@ -49,13 +66,15 @@ struct AssemblerConfig {
   std::optional<std::uint32_t> thread_id = std::nullopt;       // accept only this thread; nullopt = any
   std::optional<std::uint32_t> integration_ms = std::nullopt;  // 5 or 10; nullopt = lock to the first frame seen
   std::size_t slots = 8;                        // spectra in flight (>= 2)
+  bool deliver_partial = false;                 // deliver spectra that fall out of the window incomplete
 };
 
 struct AssemblerCounters {
   std::uint64_t datagrams = 0;          // every push()
   std::uint64_t frames_accepted = 0;    // blocks stored into a spectrum
   std::uint64_t spectra_completed = 0;  // delivered
-  std::uint64_t spectra_dropped = 0;    // incomplete, fell out of the window (or flushed)
+  std::uint64_t spectra_dropped = 0;    // incomplete, fell out of the window (or flushed), not delivered
+  std::uint64_t spectra_partial = 0;    // incomplete, delivered so (deliver_partial)
   std::uint64_t duplicates = 0;
   std::uint64_t late = 0;               // block of a spectrum already dropped
   std::uint64_t frames_lost = 0;        // blocks missing from the dropped spectra
@@ -85,6 +104,9 @@ struct PushResult {
   PushStatus status = PushStatus::kAccepted;
   DecodeError error = DecodeError::kNone;  // for kUndecodable
   const SpectrumView* spectrum = nullptr;  // for kCompleted
+  // With deliver_partial: an older spectrum that this datagram pushed out of
+  // the window incomplete (never together with `spectrum`).
+  const SpectrumView* partial = nullptr;
 };
 
 class SpectrumAssembler {
@@ -96,6 +118,15 @@ class SpectrumAssembler {
 
   // Drops every spectrum in flight (counted as dropped), e.g. at end of stream.
   void flush() noexcept;
+  // Ends the oldest (by time) spectrum in flight now and, with
+  // deliver_partial, returns it incomplete (valid until the next push(),
+  // deliver_oldest() or flush()); nullptr when none is in flight. Without
+  // deliver_partial it is dropped and nullptr returned.
+  const SpectrumView* deliver_oldest() noexcept;
+  // Whether a spectrum with from_ns <= time < to_ns is in flight (not delivered).
+  bool in_flight_between(std::int64_t from_ns, std::int64_t to_ns) const noexcept;
+  // The newest time in flight (0 when none).
+  std::int64_t newest_in_flight_ns() const noexcept;
 
   const AssemblerCounters& counters() const noexcept { return counters_; }
   std::size_t in_flight() const noexcept;
@@ -104,6 +135,7 @@ class SpectrumAssembler {
 
  private:
   struct Slot {
+    std::size_t buffer = 0;    // which of the slots + 1 buffers holds its data
     std::int64_t time_ns = 0;
     std::uint32_t thread_id = 0;
     std::uint64_t blocks = 0;  // bit b-1 set when block b stored
@@ -116,16 +148,21 @@ class SpectrumAssembler {
     bool completed = false;
     bool used = false;
   };
-  static constexpr std::uint64_t kAllBlocks = ~std::uint64_t{0};
+  static constexpr std::uint64_t kAllBlocks = SpectrumView::kAllBlocks;
 
   std::size_t open_slot(std::int64_t time_ns, std::uint32_t thread_id) noexcept;
-  void retire(std::size_t slot, bool completed) noexcept;
+  // Retires a slot: completed, or incomplete (dropped, or with deliver_partial
+  // handed out through partial_view_ and its buffer swapped with the spare).
+  // Returns the partial view, or nullptr.
+  const SpectrumView* retire(std::size_t slot, bool completed) noexcept;
+  void release_delivered() noexcept;
   const Retired* find_retired(std::int64_t time_ns, std::uint32_t thread_id) const noexcept;
 
   AssemblerConfig config_;
   std::uint32_t integration_ms_ = 0;
   std::vector<Slot> slots_;
-  std::vector<std::int16_t> data_;  // slots x 2 x kSpectrumChannels
+  std::vector<std::int16_t> data_;  // (slots + 1) x 2 x kSpectrumChannels
+  std::size_t spare_ = 0;           // the buffer no slot owns
   std::vector<Retired> retired_;    // ring of recently finished keys
   std::size_t retired_next_ = 0;
   std::size_t last_slot_ = 0;
@@ -134,6 +171,8 @@ class SpectrumAssembler {
   std::int64_t newest_time_ns_ = 0;     // (time, block) of the newest stored frame
   std::uint32_t newest_block_ = 0;
   SpectrumView view_;
+  SpectrumView partial_view_;
+  const SpectrumView* evicted_ = nullptr;  // set by open_slot for push()
   AssemblerCounters counters_;
 };
 

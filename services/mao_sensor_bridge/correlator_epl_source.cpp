@@ -155,6 +155,27 @@ CorrelatorSourceConfig make_correlator_config(const CorrelatorSourceSettings& s,
     refuse("--max-residual", number(s.max_residual_m), "must be > 0 m");
   }
   e.max_residual_m = s.max_residual_m;
+  if (!std::isfinite(s.min_coverage) || s.min_coverage <= 0.0 || s.min_coverage > 1.0) {
+    refuse("--min-coverage", number(s.min_coverage), "must be in (0, 1]: the share of the band's bins a feed needs");
+  }
+  e.min_coverage = s.min_coverage;
+  // Loss: spectra that cannot complete are used for the bins that arrived.
+  c.receiver.assembler.deliver_partial = true;
+
+  // Time: the skew allowed between the VDIF time and the receiver's clock,
+  // ahead (a spectrum is refused) and behind (a period is stale).
+  if (!std::isfinite(s.max_skew_s) || s.max_skew_s < 0.0) {
+    refuse("--vdif-max-skew", number(s.max_skew_s), "must be >= 0 s (0: max(2 EPL periods, 0.2 s))");
+  }
+  c.max_skew_s = s.max_skew_s == 0.0 ? std::max(2.0 * c.period_s, 0.2) : s.max_skew_s;
+  if (c.max_skew_s < 0.02 || c.max_skew_s > 10.0) {
+    refuse("--vdif-max-skew", number(s.max_skew_s),
+           "must be 0.02..10 s: a spectrum is stamped at the start of an integration of up to 10 ms and arrives "
+           "after it ends, and EPL older than 10 s must not reach the controller");
+  }
+  c.time_gate.max_ahead_of_clock_ns = std::llround(c.max_skew_s * 1e9);
+  c.time_gate.max_jump_ns = c.time_gate.max_ahead_of_clock_ns;
+  c.end_of_stream_quiet_s = std::max(0.01, std::min(c.period_s / 2.0, c.max_skew_s / 2.0));
   // The estimator checks the whole again; its message names its setting.
   try {
     correlator::EplEstimator check(e);
@@ -166,12 +187,14 @@ CorrelatorSourceConfig make_correlator_config(const CorrelatorSourceSettings& s,
 
 CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const CorrelatorSourceConfig& config,
                                          const control::TelescopeProfile& profile, Sink sink,
-                                         std::recursive_mutex* lock)
+                                         std::recursive_mutex* lock, UtcClock clock)
     : sink_(std::move(sink)),
       lock_(lock),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       period_s_(config.period_s),
-      stale_after_ns_(std::max<std::int64_t>(2 * config.estimator.period_ns, 200'000'000)),
+      stale_after_ns_(config.time_gate.max_ahead_of_clock_ns),
+      max_skew_s_(config.max_skew_s),
+      clock_(std::move(clock)),
       names_(profile.radiator_names),
       last_status_(profile.radiator_names.size(), correlator::EplStatus::kTooFewSpectra),
       homology_(profile.homology),
@@ -179,12 +202,84 @@ CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const Corr
       el_cal_rad_(Eigen::VectorXd::Constant(profile.radiator_count(), std::numeric_limits<double>::quiet_NaN())),
       g_cal_(Eigen::VectorXd::Zero(profile.radiator_count())),
       g_work_(Eigen::VectorXd::Zero(profile.radiator_count())),
-      pipeline_(io, config.receiver, config.estimator,
-                [this](const correlator::EplPeriod& p) { on_period(p); }) {
+      assembler_(config.receiver.assembler),
+      gate_(config.time_gate),
+      estimator_(config.estimator),
+      quiet_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(config.end_of_stream_quiet_s))),
+      quiet_timer_(io),
+      listener_(io, config.receiver.listen, [this](const std::uint8_t* data, std::size_t size) { on_datagram(data, size); }) {
   const auto m = static_cast<Eigen::Index>(names_.size());
   reading_.epl = Eigen::VectorXd::Zero(m);
   reading_.valid.setConstant(m, false);
   reading_.quality = Eigen::VectorXd::Zero(m);
+}
+
+std::int64_t CorrelatorEplSource::now_ns() const {
+  if (clock_) return clock_();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void CorrelatorEplSource::start() {
+  running_ = true;
+  listener_.start();
+  arm_quiet_timer();
+}
+
+void CorrelatorEplSource::stop() {
+  running_ = false;
+  quiet_timer_.cancel();
+  listener_.stop();
+}
+
+void CorrelatorEplSource::arm_quiet_timer() {
+  quiet_timer_.expires_after(quiet_ / 2);
+  quiet_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || !running_) return;  // cancelled (or destroyed: `this` is not touched then)
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t frames = assembler_.counters().frames_accepted;
+    if (frames != datagrams_at_tick_) {
+      datagrams_at_tick_ = frames;
+      last_datagram_ = now;
+      quiet_handled_ = false;
+    } else if (!quiet_handled_ && now - last_datagram_ >= quiet_) {
+      quiet_handled_ = true;
+      end_of_stream();
+    }
+    arm_quiet_timer();
+  });
+}
+
+void CorrelatorEplSource::on_datagram(const std::uint8_t* data, std::size_t size) {
+  const correlator::PushResult r = assembler_.push(data, size);
+  if (r.partial) on_spectrum(*r.partial);
+  if (r.spectrum) on_spectrum(*r.spectrum);
+}
+
+void CorrelatorEplSource::on_spectrum(const correlator::SpectrumView& spectrum) {
+  const correlator::TimeCheck check = gate_.check(spectrum.time_ns, now_ns());
+  if (!check.accepted()) return;  // counted by the gate; it is not the stream's time
+  if (check.verdict == correlator::TimeVerdict::kResynchronised) {
+    // The stream's time jumped: end what was gathered at the old time (the
+    // publishing rules below judge it) and start afresh.
+    while (estimator_.flush()) on_period(estimator_.result());
+    estimator_.restart_time();
+  }
+  if (estimator_.add(spectrum, &assembler_)) on_period(estimator_.result());
+  if (estimator_.settle(assembler_)) on_period(estimator_.result());
+}
+
+void CorrelatorEplSource::end_of_stream() {
+  std::unique_lock<std::recursive_mutex> guard;
+  if (lock_) guard = std::unique_lock<std::recursive_mutex>(*lock_);
+  ++ends_;
+  // The spectra still in flight will not complete: use what arrived of them.
+  while (const correlator::SpectrumView* s = assembler_.deliver_oldest()) on_spectrum(*s);
+  while (estimator_.has_pending() && estimator_.flush()) on_period(estimator_.result());
+  // The period being gathered is published only if the stream reached its
+  // end; otherwise it stays open (the stream may resume within it).
+  if (estimator_.current_whole() && estimator_.flush()) on_period(estimator_.result());
+  refresh();
 }
 
 void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
@@ -223,13 +318,13 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
     if (!reading_.valid(k)) ++invalid_;
   }
   if (!new_reference.empty() && reference_observer_) reference_observer_(new_reference, new_reference_ns);
-  const std::int64_t now_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-  const std::int64_t age = now_ns - period.end_ns;
+  const std::int64_t age = now_ns() - period.end_ns;
   const bool after_gap = last_period_end_ns_ != 0 && period.start_ns != last_period_end_ns_;
   last_period_end_ns_ = period.end_ns;
   if (age > stale_after_ns_) {
     ++stale_;
+  } else if (!period.whole) {
+    ++cut_;
   } else if (after_gap) {
     ++after_gap_;
   } else if (sink_) {
@@ -240,7 +335,7 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
 }
 
 void CorrelatorEplSource::refresh() noexcept {
-  const auto& a = pipeline_.counters();
+  const auto& a = assembler_.counters();
   snapshot_.datagrams = a.datagrams;
   snapshot_.frames = a.frames_accepted;
   snapshot_.lost = a.frames_lost;
@@ -257,16 +352,45 @@ void CorrelatorEplSource::refresh() noexcept {
   snapshot_.stale_periods = stale_;
   snapshot_.after_gap = after_gap_;
   snapshot_.invalid_feeds = invalid_;
+  snapshot_.cut_periods = cut_;
+  snapshot_.partial_spectra = estimator_.partial_total();
+  snapshot_.late_spectra = estimator_.late_total();
+  snapshot_.future = gate_.counters().ahead_of_clock;
+  snapshot_.off_stream = gate_.counters().off_stream;
+  snapshot_.resyncs = gate_.counters().resyncs;
+  snapshot_.ends_of_stream = ends_;
+  snapshot_.receive_errors = listener_.receive_errors();
 }
 
 std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
   const auto now = std::chrono::steady_clock::now();
-  const std::uint64_t spectra = pipeline_.counters().spectra_completed;
+  const auto& a = assembler_.counters();
+  const std::uint64_t spectra = a.spectra_completed + a.spectra_partial;
   if (spectra != spectra_seen_) {
     spectra_seen_ = spectra;
     last_spectrum_ = now;
   }
   refresh();
+  const auto& g = gate_.counters();
+  if (g.refused() != refused_at_poll_) {
+    const correlator::TimeCheck& last = gate_.last_refusal();
+    const double off_s = static_cast<double>(last.off_ns) * 1e-9;
+    std::ostringstream out;
+    out.setf(std::ios::fixed);
+    out.precision(3);
+    out << "VDIF spectra refused for their time: " << (g.refused() - refused_at_poll_) << " since the last check ("
+        << g.refused() << " in all); the last, at " << correlator::format_utc_ms(gate_.last_refused_time_ns()) << ", "
+        << std::abs(off_s) << " s " << correlator::to_string(last.verdict) << " (bound --vdif-max-skew " << max_skew_s_
+        << " s";
+    if (last.verdict != correlator::TimeVerdict::kAheadOfClock) {
+      out << "; " << gate_.config().resync_spectra << " consistent spectra resynchronise";
+    }
+    out << ")";
+    refusal_text_ = out.str();
+    refused_at_poll_ = g.refused();
+  } else {
+    refusal_text_.clear();
+  }
   if (spectra_seen_ == 0) return std::nullopt;
   return now - last_spectrum_;
 }
@@ -276,8 +400,11 @@ std::string CorrelatorEplSource::counters_text() const {
   return "frames=" + std::to_string(c.frames) + " lost=" + std::to_string(c.lost) +
          " dup=" + std::to_string(c.duplicated) + " reord=" + std::to_string(c.reordered) +
          " trunc=" + std::to_string(c.truncated) + " foreign=" + std::to_string(c.foreign + c.undecodable) +
-         " incomplete=" + std::to_string(c.incomplete_spectra) + " invalid=" + std::to_string(c.invalid_feeds) +
-         " stale=" + std::to_string(c.stale_periods) + " after_gap=" + std::to_string(c.after_gap);
+         " incomplete=" + std::to_string(c.incomplete_spectra) + " partial=" + std::to_string(c.partial_spectra) +
+         " late=" + std::to_string(c.late_spectra) + " future=" + std::to_string(c.future) +
+         " off_stream=" + std::to_string(c.off_stream) + " resync=" + std::to_string(c.resyncs) +
+         " invalid=" + std::to_string(c.invalid_feeds) + " stale=" + std::to_string(c.stale_periods) +
+         " after_gap=" + std::to_string(c.after_gap) + " cut=" + std::to_string(c.cut_periods);
 }
 
 std::string CorrelatorEplSource::last_period_text() const {

@@ -3,8 +3,8 @@
 // correlator's VDIF stream (FACTS.md section 2), push-based - each completed
 // EPL period is handed to the bridge's sink, which publishes it.
 //
-//   UDP datagrams -> SpectrumAssembler -> EplEstimator -> EplReading
-//   (correlator_net::CorrelatorEplPipeline)
+//   UDP datagrams -> SpectrumAssembler -> StreamTimeGate -> EplEstimator -> EplReading
+//   (correlator_net::DatagramListener and the correlator library's parts)
 //
 // Feeds are the profile's radiators, matched by name: the feed pattern's
 // tokens must be radiator names (or 'x'); reading(i) is radiator i of the
@@ -17,9 +17,25 @@
 // for that feed (enough spectra, calibrated, residual <= --max-residual);
 // quality = the fit's rms phase residual as a path length (profile unit).
 //
-// A period that ends more than max(2 periods, 0.2 s) before it is completed
-// (the stream stopped mid-period and resumed later) is not published but
-// counted as stale, so no EPL from before a gap reaches the controller.
+// Time by principle (--vdif-max-skew, default max(2 periods, 0.2 s)): a
+// spectrum stamped more than the skew ahead of the receiver's clock, or
+// implausible against the stream's established time, is refused and counted
+// (correlator::StreamTimeGate) and never becomes the reference; 4
+// consecutive spectra agreeing at a new time resynchronise (a real jump).
+// While spectra are refused, refusal_text() says so (the service shows
+// vdif=refusing and input_late with it). A period that ends more than the
+// skew before it is completed (the stream stopped mid-period and resumed
+// later) is not published but counted as stale, so no EPL from before a gap
+// reaches the controller.
+//
+// Loss: spectra that never complete are used partially (the bins whose
+// channel blocks arrived; a feed needs --min-coverage of the band's bins),
+// counted `partial`. A spectrum of a period already closed is counted
+// `late`. A period the stream did not reach the end of is not published
+// (`cut`). When the stream falls quiet (no datagram for
+// end_of_stream_quiet_s), the spectra still in flight are used as they are
+// and the period being accumulated is published if it is whole, so the last
+// period of a stream is not lost.
 // The first period after a gap (one that does not follow the previous period
 // estimated) is not published either, but counted as after_gap: the stream
 // may have resumed part way through it, and a period with only the feeds the
@@ -33,6 +49,7 @@
 // called from any thread that holds the lock.
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -42,6 +59,9 @@
 #include <vector>
 
 #include "control/telescope_profile.hpp"
+#include "correlator/epl_estimator.hpp"
+#include "correlator/spectrum_assembler.hpp"
+#include "correlator/stream_time_gate.hpp"
 #include "correlator_net/udp.hpp"
 #include "services/mao_sensor_bridge/epl_source.hpp"
 
@@ -61,13 +81,19 @@ struct CorrelatorSourceSettings {
   double calibration_interval_s = 10.0;       // --calibration-interval
   double max_residual_m = 1.0e-3;             // --max-residual
   int thread_id = -1;                         // --thread-id; -1: any
+  double max_skew_s = 0.0;                    // --vdif-max-skew; 0: max(2 periods, 0.2 s)
+  double min_coverage = 0.5;                  // --min-coverage, share of the band's bins
 };
 
 // The settings validated and turned into the pipeline's configuration.
 struct CorrelatorSourceConfig {
   correlator_net::ReceiverConfig receiver;
   correlator::EplEstimatorConfig estimator;
+  correlator::TimeGateConfig time_gate;  // max_ahead_of_clock_ns = the skew, max_jump_ns = the skew
   double period_s = 0.0;
+  double max_skew_s = 0.0;              // resolved: also the stale bound
+  // No datagram for this long ends the stream (see above): max(10 ms, min(T / 2, skew / 2)).
+  double end_of_stream_quiet_s = 0.0;
   std::vector<std::string> warnings;  // for the log (e.g. a radiator the pattern never visits)
 };
 
@@ -91,8 +117,15 @@ struct CorrelatorCounters {
   std::uint64_t incomplete_spectra = 0;   // dropped
   std::uint64_t periods = 0;              // EPL periods estimated
   std::uint64_t published = 0;            // readings handed to the sink
-  std::uint64_t stale_periods = 0;        // not published (ended before a gap)
+  std::uint64_t stale_periods = 0;        // not published (ended more than the skew before it completed)
   std::uint64_t after_gap = 0;            // not published (the first period after a gap, maybe partial)
+  std::uint64_t cut_periods = 0;          // not published (the stream did not reach the period's end)
+  std::uint64_t partial_spectra = 0;      // incomplete spectra used (their bins that arrived)
+  std::uint64_t late_spectra = 0;         // spectra of a period already closed (ignored)
+  std::uint64_t future = 0;               // spectra refused: ahead of the receiver's clock by more than the skew
+  std::uint64_t off_stream = 0;           // spectra refused: implausible against the stream's time
+  std::uint64_t resyncs = 0;              // the stream's time re-established at a new time
+  std::uint64_t ends_of_stream = 0;       // the stream fell quiet (the period in progress was then settled)
   std::uint64_t invalid_feeds = 0;        // feed-periods with valid = false
   std::uint64_t receive_errors = 0;
 };
@@ -102,10 +135,14 @@ class CorrelatorEplSource {
   // reading: the EPL, and the period it covers [start_ns, end_ns) (VDIF UTC ns).
   using Sink = std::function<void(const EplReading& reading, std::int64_t start_ns, std::int64_t end_ns)>;
 
+  // The receiver's UTC clock, ns since 1970 (tests inject one).
+  using UtcClock = std::function<std::int64_t()>;
+
   // Binds the socket (throws std::runtime_error / std::invalid_argument naming
   // --vdif-listen / --vdif-group). Does not receive until start().
   CorrelatorEplSource(boost::asio::io_context& io, const CorrelatorSourceConfig& config,
-                      const control::TelescopeProfile& profile, Sink sink, std::recursive_mutex* lock = nullptr);
+                      const control::TelescopeProfile& profile, Sink sink, std::recursive_mutex* lock = nullptr,
+                      UtcClock clock = {});
 
   // The correlator's EPL is relative to its bandpass calibration (FACTS:
   // q = EPL - EPL_cal - G(el) + G(el_cal)). So that the controller, which
@@ -129,37 +166,53 @@ class CorrelatorEplSource {
   // The elevation (rad) each feed's calibration reference was taken at; NaN: not known yet.
   const Eigen::VectorXd& calibration_elevation_rad() const noexcept { return el_cal_rad_; }
 
-  void start() { pipeline_.start(); }
-  void stop() { pipeline_.stop(); }
+  void start();
+  void stop();
   const char* kind() const noexcept { return "correlator"; }
 
   // Call periodically on the io_context's thread (under the lock): refreshes
-  // the counters snapshot. Returns the time since the last spectrum (nullopt
-  // before the first).
+  // the counters snapshot and the refusal text. Returns the time since the
+  // last spectrum (nullopt before the first).
   std::optional<std::chrono::steady_clock::duration> poll();
+  // Non-empty while spectra are being refused for their time (some since the
+  // previous poll()): how many and why, e.g. "VDIF spectra refused for their
+  // time: 1 since the last check (1 in all); the last, at 2026-...Z, 1000.000 s
+  // ahead of the receiver's clock (bound --vdif-max-skew 0.2 s)".
+  const std::string& refusal_text() const noexcept { return refusal_text_; }
+  // The stream's end, as when it falls quiet (the quiet timer calls it).
+  void end_of_stream();
 
   const CorrelatorCounters& counters() const noexcept { return snapshot_; }
-  // Short key=value text for the status detail, e.g.
-  // "frames=12800 lost=0 dup=0 reord=0 trunc=0 foreign=0 incomplete=0 invalid=5 stale=0".
+  // Short key=value text for the status detail, e.g. "frames=12800 lost=0
+  // dup=0 reord=0 trunc=0 foreign=0 incomplete=0 partial=0 late=0 future=0
+  // off_stream=0 resync=0 invalid=5 stale=0 after_gap=0 cut=0".
   std::string counters_text() const;
   // Per feed, the last period's verdict: "c:ok t:ok r:residual too high ...".
   std::string last_period_text() const;
-  boost::asio::ip::udp::endpoint local_endpoint() const { return pipeline_.local_endpoint(); }
+  boost::asio::ip::udp::endpoint local_endpoint() const { return listener_.local_endpoint(); }
   double period_s() const noexcept { return period_s_; }
 
  private:
+  void on_datagram(const std::uint8_t* data, std::size_t size);
+  void on_spectrum(const correlator::SpectrumView& spectrum);
   void on_period(const correlator::EplPeriod& period);
   void refresh() noexcept;
+  void arm_quiet_timer();
+  std::int64_t now_ns() const;
 
   Sink sink_;
   std::recursive_mutex* lock_;
   double metres_per_unit_;
   double period_s_;
   std::int64_t stale_after_ns_;
+  double max_skew_s_;
+  UtcClock clock_;
   std::vector<std::string> names_;
   EplReading reading_;
   CorrelatorCounters snapshot_;
-  std::uint64_t periods_ = 0, published_ = 0, stale_ = 0, after_gap_ = 0, invalid_ = 0;
+  std::uint64_t periods_ = 0, published_ = 0, stale_ = 0, after_gap_ = 0, cut_ = 0, invalid_ = 0, ends_ = 0;
+  std::uint64_t refused_at_poll_ = 0;
+  std::string refusal_text_;
   std::int64_t last_period_end_ns_ = 0;  // of the previous period estimated (0: none yet)
   std::uint64_t spectra_seen_ = 0;
   std::chrono::steady_clock::time_point last_spectrum_{};
@@ -172,7 +225,16 @@ class CorrelatorEplSource {
   Eigen::VectorXd g_cal_;                   // per feed G(el_cal), profile unit
   Eigen::VectorXd g_work_;
   std::uint64_t no_cal_elevation_ = 0;      // feed-periods invalid for want of it
-  correlator_net::CorrelatorEplPipeline pipeline_;
+  correlator::SpectrumAssembler assembler_;
+  correlator::StreamTimeGate gate_;
+  correlator::EplEstimator estimator_;
+  std::chrono::steady_clock::duration quiet_;
+  std::uint64_t datagrams_at_tick_ = 0;
+  std::chrono::steady_clock::time_point last_datagram_{};
+  bool quiet_handled_ = true;               // the current quiet spell was handled (or none began)
+  boost::asio::steady_timer quiet_timer_;
+  bool running_ = false;
+  correlator_net::DatagramListener listener_;  // last: its handler uses the members above
 };
 
 }  // namespace mao::services

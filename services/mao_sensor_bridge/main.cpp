@@ -46,6 +46,12 @@ int main(int argc, char** argv) {
   corr->add_option("--max-residual", c.max_residual_m, "a feed is invalid above this fit residual, m")
       ->capture_default_str();
   corr->add_option("--thread-id", c.thread_id, "VDIF thread id to accept (-1: any)")->capture_default_str();
+  corr->add_option("--vdif-max-skew", c.max_skew_s,
+                   "VDIF time vs this host's clock, s: spectra further ahead are refused, periods further behind are "
+                   "stale (0: max(2 EPL periods, 0.2 s))")
+      ->capture_default_str();
+  corr->add_option("--min-coverage", c.min_coverage, "share of the band's bins a feed needs in a period (partial spectra)")
+      ->capture_default_str();
   corr->add_option("--counters-log-interval", settings.counters_log_interval_s, "log the VDIF counters every, s")
       ->capture_default_str();
   mao::service::add_shell_options(app, shell_options);

@@ -141,7 +141,11 @@ std::string SensorBridgeService::detail() const {
 
 std::string SensorBridgeService::source_detail() const {
   if (correlator_) {
-    const char* vdif = vdif_silent_ ? "silent" : (correlator_->counters().spectra == 0 ? "waiting" : "ok");
+    const char* vdif = vdif_silent_                              ? "silent"
+                       : !correlator_->refusal_text().empty()     ? "refusing"
+                       : correlator_->counters().spectra == 0 &&
+                               correlator_->counters().partial_spectra == 0 ? "waiting"
+                                                                            : "ok";
     return std::string("source=correlator vdif=") + vdif + " " + correlator_->counters_text();
   }
   return std::string("source=") + source_->kind() + (world_.complete() ? "" : " waiting-for=") +
@@ -169,6 +173,13 @@ void SensorBridgeService::watch_vdif() {
       shell_.set_input_late(false, "");
     }
   }
+  // Spectra refused for their time (since the last check): input trouble too, with the reason.
+  const std::string& refused = correlator_->refusal_text();
+  if (!vdif_silent_ && !refused.empty() != vdif_refusing_) {  // logged when it begins (set_input_late logs it)
+    shell_.set_input_late(!refused.empty(), refused.empty() ? "" : refused + " on " + vdif_endpoint_);
+    if (refused.empty()) shell_.log().info("VDIF spectra accepted again on {}: {}", vdif_endpoint_, correlator_->counters_text());
+  }
+  vdif_refusing_ = !refused.empty();
   if (now >= next_counters_log_) {
     next_counters_log_ = now + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.counters_log_interval_s));
     if (correlator_->counters().datagrams > 0) {

@@ -8,6 +8,8 @@
 //   stream (CorrelatorEplSource). A watchdog every period notices a silent
 //   stream: the bridge then publishes nothing (the controller's deadline
 //   handling holds) and reports input_late with "no VDIF ..." in its status;
+//   spectra refused for their time are reported the same way (vdif=refusing,
+//   input_late with "VDIF spectra refused for their time: ...");
 //   the assembler / estimator counters are in the status detail and logged
 //   every --counters-log-interval.
 
@@ -70,6 +72,7 @@ class SensorBridgeService {
   std::unique_ptr<CorrelatorEplSource> correlator_;  // correlator
   std::string vdif_endpoint_;
   bool vdif_silent_ = false;
+  bool vdif_refusing_ = false;  // spectra refused for their time at the last check
   std::chrono::steady_clock::time_point started_, next_counters_log_;
   EplReading reading_;
   std::uint64_t sequence_ = 0;

@@ -126,19 +126,32 @@ TEST(CorrelatorSourceOptions, UtcTextIsIso8601OrNanoseconds) {
 }
 
 // Sends synthesized spectra to a source in-process and collects its readings.
+// The source's UTC clock is the harness's: `utc_ns` (0: the system clock);
+// follow(t) sets it to just after the integration at t ends, as for a
+// correlator sending in real time. The end-of-stream quiet is 30 s unless
+// given, so that a test that is itself slow never ends its stream early.
 class SourceHarness {
  public:
-  explicit SourceHarness(CorrelatorSourceSettings settings, const control::TelescopeProfile& profile)
+  explicit SourceHarness(CorrelatorSourceSettings settings, const control::TelescopeProfile& profile,
+                         double end_of_stream_quiet_s = 30.0)
       : profile_(profile),
-        config_(make_correlator_config(settings, profile)),
-        sut(io_, config_, profile_,
+        config_(config_for(settings, profile, end_of_stream_quiet_s)),
+        sut(
+            io_, config_, profile_,
             [this](const EplReading& r, std::int64_t start, std::int64_t end) {
               readings.push_back(r);
               periods.emplace_back(start, end);
-            }),
+            },
+            nullptr, [this] { return utc_ns != 0 ? utc_ns : system_utc_ns(); }),
         sender_(io_, "127.0.0.1", sut.local_endpoint().port()) {
     sut.start();
   }
+
+  static std::int64_t system_utc_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+  void follow(std::int64_t t_ns, std::int64_t integration_ns) { utc_ns = t_ns + integration_ns + 1'000'000; }
 
   // Sends one datagram and lets the source take it.
   void send(const std::uint8_t* data, std::size_t size) {
@@ -154,11 +167,24 @@ class SourceHarness {
     sut.poll();
     return sut.counters().datagrams;
   }
+  // Runs the source's io_context (its timers) for `d`, or until `done`.
+  void run_for(std::chrono::milliseconds d, const std::function<bool()>& done = {}) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end && !(done && done())) io_.run_one_for(std::chrono::milliseconds(2));
+    sut.poll();
+  }
 
   std::vector<EplReading> readings;
   std::vector<std::pair<std::int64_t, std::int64_t>> periods;
+  std::int64_t utc_ns = 0;
 
  private:
+  static CorrelatorSourceConfig config_for(const CorrelatorSourceSettings& settings,
+                                           const control::TelescopeProfile& profile, double quiet_s) {
+    CorrelatorSourceConfig c = make_correlator_config(settings, profile);
+    c.end_of_stream_quiet_s = quiet_s;
+    return c;
+  }
   boost::asio::io_context io_;
   control::TelescopeProfile profile_;
   CorrelatorSourceConfig config_;
@@ -199,11 +225,12 @@ TEST(CorrelatorSource, FeedsAreMappedToRadiatorsByNameInTheProfilesUnit) {
   // radiator i at (i + 1) mm: c 1, t 2, r 3, b 4, l 5 mm; one spectrum of a
   // sixth period closes the fifth.
   const std::int64_t T = 100'000'000, dt = 5'000'000;
-  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  const std::int64_t t0 = now_period_start(T);
   std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
   for (std::int64_t t = t0; t <= t0 + 5 * T; t += dt) {
     std::vector<double> epl(5, 0.0);
     if (t >= t0 + 2 * T) epl = {1e-3, 2e-3, 3e-3, 4e-3, 5e-3};
+    h.follow(t, dt);  // the receiver's clock follows the stream: never stale, never ahead
     ASSERT_TRUE(synth.spectrum_frames(t, epl, frames.data()));
     h.send_frames(frames, all_blocks());
   }
@@ -233,7 +260,9 @@ TEST(CorrelatorSource, FeedsAreMappedToRadiatorsByNameInTheProfilesUnit) {
   EXPECT_EQ(c.periods, 5U);
   EXPECT_EQ(c.published, 5U);
   EXPECT_EQ(c.invalid_feeds, 5U);  // the calibration period's five
-  EXPECT_EQ(c.lost + c.duplicated + c.reordered + c.truncated + c.foreign + c.incomplete_spectra + c.stale_periods, 0U);
+  EXPECT_EQ(c.lost + c.duplicated + c.reordered + c.truncated + c.foreign + c.incomplete_spectra + c.stale_periods +
+                c.partial_spectra + c.late_spectra + c.future + c.off_stream + c.cut_periods,
+            0U);
 }
 
 TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
@@ -246,7 +275,8 @@ TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
   sc.integration_ms = 5;
   corr::Synthesizer synth(sc);
   const std::int64_t T = 100'000'000, dt = 5'000'000;
-  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  const std::int64_t t0 = now_period_start(T);
+  h.follow(t0 + 10 * dt, dt);  // the receiver's clock: after the last spectrum sent
   std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
   const std::vector<double> epl(5, 0.0);
 
@@ -256,7 +286,9 @@ TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
   std::reverse(reverse.begin(), reverse.end());
   h.send_frames(frames, {7});
   h.send_frames(frames, reverse);
-  // Spectrum 1: block 10 missing; it never completes.
+  // Spectrum 1: block 10 missing; it never completes, and is used partially
+  // once it falls out of the window (block 10 holds channels 2304..2559,
+  // outside the band used, so every bin of it is still there).
   ASSERT_TRUE(synth.spectrum_frames(t0 + dt, epl, frames.data()));
   std::vector<int> without_10;
   for (int b : all_blocks()) if (b != 9) without_10.push_back(b);
@@ -283,12 +315,13 @@ TEST(CorrelatorSource, CountsEveryKindOfBadDatagram) {
   // stored before them. Stored order: 8, 64, 63, ..., 9, (8 again: the
   // duplicate, not stored), 7, ..., 1 -> 63..9 (55) and 7..1 (7) are older: 62.
   EXPECT_EQ(c.reordered, 62U);
-  EXPECT_EQ(c.incomplete_spectra, 1U);
+  EXPECT_EQ(c.incomplete_spectra, 0U);
+  EXPECT_EQ(c.partial_spectra, 1U);
   EXPECT_EQ(c.lost, 1U);  // block 10 of spectrum 1
   EXPECT_EQ(c.truncated, 1U);
   EXPECT_EQ(c.foreign, 2U);
   const std::string text = h.sut.counters_text();
-  EXPECT_NE(text.find("dup=1 reord=62 trunc=1 foreign=2 incomplete=1"), std::string::npos) << text;
+  EXPECT_NE(text.find("dup=1 reord=62 trunc=1 foreign=2 incomplete=0 partial=1"), std::string::npos) << text;
   EXPECT_NE(text.find("lost=1"), std::string::npos) << text;
 }
 
@@ -306,12 +339,14 @@ struct ZeroEplStream {
   }
   void send(SourceHarness& h, std::int64_t from, std::int64_t to) {
     for (std::int64_t t = from; t < to; t += kDt) {
+      if (follow) h.follow(t, kDt);
       ASSERT_TRUE(synth.spectrum_frames(t, std::vector<double>(5, 0.0), frames.data()));
       h.send_frames(frames, all_blocks());
     }
   }
   corr::Synthesizer synth;
   std::vector<std::uint8_t> frames = std::vector<std::uint8_t>(corr::kSpectrumFrameBytes);
+  bool follow = true;  // the harness's clock follows the stream
 };
 
 TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
@@ -321,6 +356,7 @@ TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
   const std::int64_t T = ZeroEplStream::kT;
   // A stream 10 s in the past: every period is older than max(2 T, 0.2 s) when it completes.
   const std::int64_t t0 = now_period_start(T) - 100 * T;
+  stream.follow = false;  // the system clock
   stream.send(h, t0, t0 + 2 * T + ZeroEplStream::kDt);
   EXPECT_TRUE(h.readings.empty());
   EXPECT_EQ(h.sut.counters().periods, 2U);
@@ -331,18 +367,20 @@ TEST(CorrelatorSource, PeriodsThatEndedBeforeAGapAreNotPublished) {
 TEST(CorrelatorSource, TheFirstPeriodAfterAGapIsNotPublished) {
   // Periods 0, 1, 2 whole; the stream stops; it resumes 3.5 periods later, in
   // the middle of period 5 (the switch's last feeds, b and l, only); periods 6
-  // and 7 whole, one spectrum of 8 closes 7. Period 2 is closed only by the
-  // first spectrum after the gap: in this test it is not older than the stale
-  // bound, so it is published (as a period that ended before a gap and came
-  // in late would not be: the test above). Period 5 follows no period: not
-  // published, counted after_gap. Published: 0 (the calibration, invalid), 1,
-  // 2, 6, 7 - and 6 with every feed valid.
+  // and 7 whole, one spectrum of 8 closes 7. Period 2 is published when the
+  // stream falls quiet (the end of a stream: its spectra are all in). Period 5
+  // follows no period: not published, counted after_gap. Published: 0 (the
+  // calibration, invalid), 1, 2, 6, 7 - and 6 with every feed valid.
   const auto profile = profile_mm();
-  SourceHarness h(loopback_settings(), profile);
+  SourceHarness h(loopback_settings(), profile, 0.05);  // the stream ends after 50 ms quiet
   ZeroEplStream stream(profile);
   const std::int64_t T = ZeroEplStream::kT, dt = ZeroEplStream::kDt;
-  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  const std::int64_t t0 = now_period_start(T);
   stream.send(h, t0, t0 + 3 * T);
+  h.run_for(std::chrono::milliseconds(2000), [&] { return h.readings.size() == 3; });
+  ASSERT_EQ(h.readings.size(), 3U) << "period 2, the last before the gap, is published at the end of the stream; "
+                                   << h.sut.counters_text();
+  EXPECT_GE(h.sut.counters().ends_of_stream, 1U);
   stream.send(h, t0 + 5 * T + T / 2 + dt, t0 + 8 * T + dt);  // 0.55 T into period 5: feed pattern c t r b l, 20 ms each
   const auto& c = h.sut.counters();
   EXPECT_EQ(c.periods, 6U) << h.sut.counters_text();  // 0, 1, 2, 5, 6, 7
@@ -373,11 +411,12 @@ void send_zero_epl_periods(SourceHarness& h, const control::TelescopeProfile& pr
   sc.snr = 100.0;
   corr::Synthesizer synth(sc);
   const std::int64_t T = 500'000'000, dt = 10'000'000;
-  const std::int64_t t0 = now_period_start(T) + 10 * T;  // ahead of the clock: never stale
+  const std::int64_t t0 = now_period_start(T);
   std::vector<std::uint8_t> frames(corr::kSpectrumFrameBytes);
   const std::vector<double> epl(5, 0.0);
   for (std::int64_t t = t0; t <= t0 + periods * T; t += dt) {
     if ((t - t0) % T == 0) before_each_period(static_cast<int>((t - t0) / T));
+    h.follow(t, dt);
     ASSERT_TRUE(synth.spectrum_frames(t, epl, frames.data()));
     h.send_frames(frames, all_blocks());
   }
