@@ -174,7 +174,9 @@ CorrelatorSourceConfig make_correlator_config(const CorrelatorSourceSettings& s,
            "after it ends, and EPL older than 10 s must not reach the controller");
   }
   c.time_gate.max_ahead_of_clock_ns = std::llround(c.max_skew_s * 1e9);
-  c.time_gate.max_jump_ns = c.time_gate.max_ahead_of_clock_ns;
+  // The stream's own time must move with the clock however large the skew
+  // allowed: a jump of more than max(2 periods, 0.2 s) is refused.
+  c.time_gate.max_jump_ns = std::llround(std::max(2.0 * c.period_s, 0.2) * 1e9);
   c.end_of_stream_quiet_s = std::max(0.01, std::min(c.period_s / 2.0, c.max_skew_s / 2.0));
   // The estimator checks the whole again; its message names its setting.
   try {
@@ -380,12 +382,13 @@ std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
     out.precision(3);
     out << "VDIF spectra refused for their time: " << (g.refused() - refused_at_poll_) << " since the last check ("
         << g.refused() << " in all); the last, at " << correlator::format_utc_ms(gate_.last_refused_time_ns()) << ", "
-        << std::abs(off_s) << " s " << correlator::to_string(last.verdict) << " (bound --vdif-max-skew " << max_skew_s_
-        << " s";
-    if (last.verdict != correlator::TimeVerdict::kAheadOfClock) {
-      out << "; " << gate_.config().resync_spectra << " consistent spectra resynchronise";
+        << std::abs(off_s) << " s " << correlator::to_string(last.verdict);
+    if (last.verdict == correlator::TimeVerdict::kAheadOfClock) {
+      out << " (bound --vdif-max-skew " << max_skew_s_ << " s)";
+    } else {
+      out << " (bound " << static_cast<double>(gate_.config().max_jump_ns) * 1e-9 << " s; "
+          << gate_.config().resync_spectra << " consistent spectra resynchronise)";
     }
-    out << ")";
     refusal_text_ = out.str();
     refused_at_poll_ = g.refused();
   } else {

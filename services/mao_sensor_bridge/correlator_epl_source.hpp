@@ -18,8 +18,8 @@
 // quality = the fit's rms phase residual as a path length (profile unit).
 //
 // Time by principle (--vdif-max-skew, default max(2 periods, 0.2 s)): a
-// spectrum stamped more than the skew ahead of the receiver's clock, or
-// implausible against the stream's established time, is refused and counted
+// spectrum stamped more than the skew ahead of the receiver's clock, or more
+// than max(2 periods, 0.2 s) off the stream's established time, is refused and counted
 // (correlator::StreamTimeGate) and never becomes the reference; 4
 // consecutive spectra agreeing at a new time resynchronise (a real jump).
 // While spectra are refused, refusal_text() says so (the service shows
@@ -89,7 +89,7 @@ struct CorrelatorSourceSettings {
 struct CorrelatorSourceConfig {
   correlator_net::ReceiverConfig receiver;
   correlator::EplEstimatorConfig estimator;
-  correlator::TimeGateConfig time_gate;  // max_ahead_of_clock_ns = the skew, max_jump_ns = the skew
+  correlator::TimeGateConfig time_gate;  // max_ahead_of_clock_ns = the skew; max_jump_ns = max(2 periods, 0.2 s)
   double period_s = 0.0;
   double max_skew_s = 0.0;              // resolved: also the stale bound
   // No datagram for this long ends the stream (see above): max(10 ms, min(T / 2, skew / 2)).

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <random>
 
 #include "config/loader.hpp"
 #include "correlator/synthesizer.hpp"
@@ -465,6 +466,274 @@ TEST(CorrelatorSource, AFeedIsInvalidUntilItsCalibrationElevationIsKnown) {
   ASSERT_TRUE(h.readings[2].valid.all());
   const double expected[5] = {-0.500226, -0.196565, -0.044625, 0.010599, -0.057338};
   for (Eigen::Index i = 0; i < 5; ++i) EXPECT_NEAR(h.readings[2].epl(i), expected[i], 0.005);
+}
+
+}  // namespace
+}  // namespace mao::services
+
+// Safety of the correlator path (issue 9): time by principle, loss, late
+// spectra and the end of a stream. The paper-mm profile (T = 0.1 s, feeds
+// c t r b l, 5 ms integrations: 4 spectra per feed per period).
+namespace mao::services {
+namespace {
+
+// Spectra through a harness one at a time. `timeline` is when the spectrum
+// was integrated (the receiver's clock follows it); `stamp` is the time the
+// correlator put on it (normally the same).
+struct PaperStream {
+  static constexpr std::int64_t kT = 100'000'000, kDt = 5'000'000;
+  explicit PaperStream(const control::TelescopeProfile& profile, double snr = 100.0) : synth(config(profile, snr)) {}
+  static corr::SynthesizerConfig config(const control::TelescopeProfile& profile, double snr) {
+    corr::SynthesizerConfig sc;
+    sc.feed_names = profile.radiator_names;
+    sc.integration_ms = 5;
+    sc.snr = snr;
+    return sc;
+  }
+  // Sends the spectrum stamped `stamp`, the clock at `timeline`; `keep(block)` false: that datagram is lost.
+  void send(SourceHarness& h, std::int64_t timeline, std::int64_t stamp, const std::vector<double>& epl_m,
+            const std::function<bool()>& keep = {}) {
+    h.follow(timeline, kDt);
+    ASSERT_TRUE(synth.spectrum_frames(stamp, epl_m, frames.data()));
+    for (int b = 0; b < corr::kBlocksPerSpectrum; ++b) {
+      if (keep && !keep()) continue;
+      h.send(frames.data() + static_cast<std::size_t>(b) * corr::kFrameBytes, corr::kFrameBytes);
+    }
+  }
+  corr::Synthesizer synth;
+  std::vector<std::uint8_t> frames = std::vector<std::uint8_t>(corr::kSpectrumFrameBytes);
+};
+
+const std::vector<double> kZeroEpl(5, 0.0);
+
+// (a), (b): one spectrum with a wrong time in the middle of a good stream.
+// On main, +1000 s stopped all publishing for the rest of the stream (every
+// later spectrum was "late" against the glitch) while the status said
+// vdif=ok; +2 s blinded it for 2 s. Periods 0..5 whole, the glitch after the
+// middle of period 3, one spectrum of period 6 closes 5: all six periods must
+// be published, the glitch refused and counted, never the reference.
+struct GlitchCase {
+  double skew_s;         // --vdif-max-skew (0: default 0.2 s)
+  std::int64_t ahead_ns; // the glitch's stamp minus its timeline
+  bool by_clock;         // refused as ahead of the receiver's clock (else: of the stream's time)
+  const char* says;
+};
+
+void run_glitch(const GlitchCase& g) {
+  SCOPED_TRACE(g.says);
+  const auto profile = profile_mm();
+  auto settings = loopback_settings();
+  settings.max_skew_s = g.skew_s;
+  SourceHarness h(settings, profile);
+  PaperStream stream(profile);
+  const std::int64_t T = PaperStream::kT, dt = PaperStream::kDt;
+  const std::int64_t t0 = now_period_start(T);
+  const std::int64_t glitch_after = t0 + 3 * T + T / 2;
+  for (std::int64_t t = t0; t <= t0 + 6 * T; t += dt) {
+    stream.send(h, t, t, kZeroEpl);
+    if (t == glitch_after) {
+      // A copy of the integration 4 spectra back, stamped ahead: 1000 s and 2 s
+      // are whole pattern cycles (20 integrations), so it is the same feed's.
+      const std::int64_t earlier = t - 4 * dt;
+      stream.send(h, t, earlier + g.ahead_ns, kZeroEpl);
+      EXPECT_EQ(h.sut.counters().future + h.sut.counters().off_stream, 1U) << h.sut.counters_text();
+      EXPECT_NE(h.sut.refusal_text().find(g.says), std::string::npos) << "[" << h.sut.refusal_text() << "]";
+    }
+  }
+  const auto& c = h.sut.counters();
+  EXPECT_EQ(c.future, g.by_clock ? 1U : 0U) << h.sut.counters_text();
+  EXPECT_EQ(c.off_stream, g.by_clock ? 0U : 1U) << h.sut.counters_text();
+  EXPECT_EQ(c.late_spectra + c.stale_periods + c.after_gap + c.cut_periods + c.resyncs, 0U) << h.sut.counters_text();
+  ASSERT_EQ(h.readings.size(), 6U) << h.sut.counters_text();
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(h.periods[k].first, t0 + static_cast<std::int64_t>(k) * T) << "period " << k;
+    if (k == 0) continue;  // the calibration
+    EXPECT_TRUE(h.readings[k].valid.all()) << "period " << k;
+    EXPECT_LT(h.readings[k].epl.cwiseAbs().maxCoeff(), 0.005) << "period " << k;  // mm: EPL 0, fit noise < 1 um
+  }
+  EXPECT_TRUE(h.sut.refusal_text().empty()) << "the refusal is shown while it lasts: " << h.sut.refusal_text();
+  EXPECT_NE(h.sut.counters_text().find(g.by_clock ? "future=1" : "off_stream=1"), std::string::npos)
+      << h.sut.counters_text();
+}
+
+TEST(CorrelatorSourceTime, ASpectrumStamped1000SecondsAheadIsRefusedAndPublishingContinues) {
+  // The copy is of the integration 4 back (20 ms), the clock 6 ms past the
+  // spectrum just sent (its end + 1 ms): 1000 s - 26 ms ahead of it.
+  run_glitch({0.0, 1000'000'000'000, true, "999.974 s ahead of the receiver's clock (bound --vdif-max-skew 0.200 s)"});
+}
+
+TEST(CorrelatorSourceTime, ATwoSecondGlitchIsRefusedWithoutBlindingTheStream) {
+  // By the receiver's clock (default skew 0.2 s), and, with the skew allowed
+  // 5 s (a correlator clock known to be off), by the stream's own time
+  // (bound max(2 T, 0.2 s) = 0.2 s).
+  // The clock as above: 2 s - 26 ms ahead of it.
+  run_glitch({0.0, 2'000'000'000, true, "1.974 s ahead of the receiver's clock (bound --vdif-max-skew 0.200 s)"});
+  // Against the stream: the copy of the integration 4 back is 2 s - 4 x 5 ms
+  // ahead of the newest spectrum, and the clock has not moved since it came.
+  run_glitch({5.0, 2'000'000'000, false,
+              "1.980 s ahead of the stream's time (bound 0.200 s; 4 consistent spectra resynchronise)"});
+}
+
+TEST(CorrelatorSourceTime, AGenuineJumpOfTheStreamsTimeResynchronisesAfterFourSpectra) {
+  // The correlator's time jumps by J (forward and backward, within the skew
+  // allowed, 10 s) in the middle of period 3 and every later spectrum is at
+  // the new time. Expected: the first 3 spectra at the new time refused
+  // (off_stream = 3), the 4th resynchronises (resync = 1). Period 3, which
+  // the stream left part way, is not published (cut = 1); the first period
+  // at the new time began before the resynchronisation (after_gap = 1); the
+  // next two, timeline periods 4 and 5 = stamps t0 + 4T + J and t0 + 5T + J,
+  // are published whole and valid. Published: 0, 1, 2, and those two.
+  for (const std::int64_t jump : {5'000'000'000LL, -5'000'000'000LL}) {
+    SCOPED_TRACE(jump);
+    const auto profile = profile_mm();
+    auto settings = loopback_settings();
+    settings.max_skew_s = 10.0;
+    SourceHarness h(settings, profile);
+    PaperStream stream(profile);
+    const std::int64_t T = PaperStream::kT, dt = PaperStream::kDt;
+    const std::int64_t t0 = now_period_start(T);
+    const std::int64_t jump_at = t0 + 3 * T + T / 2;
+    for (std::int64_t t = t0; t <= t0 + 6 * T; t += dt) {
+      stream.send(h, t, t < jump_at ? t : t + jump, kZeroEpl);
+      const auto& c = h.sut.counters();
+      if (t == jump_at + 2 * dt) {
+        EXPECT_EQ(c.off_stream, 3U) << h.sut.counters_text();
+        EXPECT_EQ(c.resyncs, 0U) << h.sut.counters_text();
+        EXPECT_NE(h.sut.refusal_text().find(jump > 0 ? "ahead of the stream's time" : "behind the stream's time"),
+                  std::string::npos)
+            << h.sut.refusal_text();
+      }
+      if (t == jump_at + 3 * dt) {
+        EXPECT_EQ(c.resyncs, 1U) << h.sut.counters_text();
+      }
+    }
+    const auto& c = h.sut.counters();
+    EXPECT_EQ(c.off_stream, 3U) << h.sut.counters_text();
+    EXPECT_EQ(c.resyncs, 1U) << h.sut.counters_text();
+    EXPECT_EQ(c.cut_periods, 1U) << h.sut.counters_text();
+    EXPECT_EQ(c.after_gap, 1U) << h.sut.counters_text();
+    EXPECT_EQ(c.future + c.stale_periods, 0U) << h.sut.counters_text();
+    ASSERT_EQ(h.readings.size(), 5U) << h.sut.counters_text();
+    const std::int64_t starts[] = {t0, t0 + T, t0 + 2 * T, t0 + 4 * T + jump, t0 + 5 * T + jump};
+    for (std::size_t k = 0; k < 5; ++k) {
+      EXPECT_EQ(h.periods[k].first, starts[k]) << "reading " << k;
+      if (k == 0) continue;
+      EXPECT_TRUE(h.readings[k].valid.all()) << "reading " << k;
+      EXPECT_LT(h.readings[k].epl.cwiseAbs().maxCoeff(), 0.005) << "reading " << k;
+    }
+  }
+}
+
+// (d) 20 % of datagrams lost at random (seeded). On main no spectrum
+// completed (0.8^64 = 6e-7 of them do), so nothing was published. The same
+// stream (same synthesizer seed, snr 30 as the emulator's default) is sent
+// loss-free and lossy; every feed of every period after the calibration
+// must be valid in both, and the lossy EPL within 5 um of the loss-free one
+// (the fit's standard error at snr 30 is ~0.7 um with every bin, a little
+// more with 80 % of the data per bin). EPL: 0 for the calibration period,
+// then radiator i at (i + 1) mm plus 0.1 mm per period.
+struct LossRun {
+  std::vector<EplReading> readings;
+  std::vector<std::pair<std::int64_t, std::int64_t>> periods;
+  CorrelatorCounters counters;
+};
+
+LossRun run_with_loss(double loss, std::int64_t t0, int periods, double quiet_s = 30.0) {
+  const auto profile = profile_mm();
+  SourceHarness h(loopback_settings(), profile, quiet_s);
+  PaperStream stream(profile, 30.0);
+  std::mt19937_64 rng(20261215);
+  std::bernoulli_distribution lost(loss);
+  const auto keep = [&] { return !lost(rng); };
+  const std::int64_t T = PaperStream::kT, dt = PaperStream::kDt;
+  for (std::int64_t t = t0; t < t0 + periods * T; t += dt) {
+    std::vector<double> epl(5, 0.0);
+    const auto k = (t - t0) / T;
+    if (k >= 1) {
+      for (std::size_t i = 0; i < 5; ++i) epl[i] = (static_cast<double>(i + 1) + 0.1 * static_cast<double>(k)) * 1e-3;
+    }
+    stream.send(h, t, t, epl, keep);
+  }
+  if (quiet_s >= 30.0) {
+    h.sut.end_of_stream();  // as when the stream falls quiet
+  } else {
+    h.run_for(std::chrono::milliseconds(3000), [&] { return h.readings.size() == static_cast<std::size_t>(periods); });
+  }
+  h.sut.poll();
+  return {h.readings, h.periods, h.sut.counters()};
+}
+
+TEST(CorrelatorSourceLoss, TwentyPercentDatagramLossKeepsEveryFeedValidWithinFiveMicrometres) {
+  const std::int64_t t0 = now_period_start(PaperStream::kT);
+  constexpr int kPeriods = 10;
+  const LossRun clean = run_with_loss(0.0, t0, kPeriods);
+  const LossRun lossy = run_with_loss(0.2, t0, kPeriods);
+  ASSERT_EQ(clean.readings.size(), static_cast<std::size_t>(kPeriods));
+  ASSERT_EQ(lossy.readings.size(), static_cast<std::size_t>(kPeriods))
+      << "partial spectra: " << lossy.counters.partial_spectra << ", periods " << lossy.counters.periods;
+  for (std::size_t k = 1; k < kPeriods; ++k) {
+    EXPECT_EQ(lossy.periods[k], clean.periods[k]);
+    ASSERT_TRUE(clean.readings[k].valid.all()) << "period " << k;
+    ASSERT_TRUE(lossy.readings[k].valid.all()) << "period " << k;
+    for (Eigen::Index i = 0; i < 5; ++i) {
+      const double truth = static_cast<double>(i + 1) + 0.1 * static_cast<double>(k);  // mm
+      EXPECT_NEAR(lossy.readings[k].epl(i), clean.readings[k].epl(i), 0.005) << "period " << k << " radiator " << i;
+      EXPECT_NEAR(clean.readings[k].epl(i), truth, 0.005) << "period " << k << " radiator " << i;
+    }
+  }
+  // 200 spectra; each loses 64 x 0.2 = 12.8 datagrams on average: all are partial.
+  EXPECT_EQ(clean.counters.partial_spectra, 0U);
+  EXPECT_GE(lossy.counters.partial_spectra, 198U);
+  EXPECT_EQ(lossy.counters.late_spectra + lossy.counters.cut_periods + lossy.counters.after_gap, 0U);
+  // 20 % of 200 x 64 datagrams: 2560 expected, binomial sigma 45.
+  EXPECT_NEAR(static_cast<double>(lossy.counters.lost), 2560.0, 5 * 45.0);
+}
+
+// (e) A spectrum that arrives after its period was closed: counted late.
+TEST(CorrelatorSourceLoss, ASpectrumArrivingAfterItsPeriodClosedIsCountedLate) {
+  // Periods 0..3 and one spectrum of 4; the first spectrum of period 1
+  // (feed c) is held back and sent after period 2's third spectrum, when
+  // period 1 has been closed. Period 1 still has 3 spectra of c (>= 3): valid.
+  const auto profile = profile_mm();
+  SourceHarness h(loopback_settings(), profile);
+  PaperStream stream(profile);
+  const std::int64_t T = PaperStream::kT, dt = PaperStream::kDt;
+  const std::int64_t t0 = now_period_start(T);
+  for (std::int64_t t = t0; t <= t0 + 4 * T; t += dt) {
+    if (t == t0 + T) continue;
+    stream.send(h, t, t, kZeroEpl);
+    if (t == t0 + 2 * T + 2 * dt) stream.send(h, t, t0 + T, kZeroEpl);  // 0.11 s late: within the stream's bound
+  }
+  const auto& c = h.sut.counters();
+  EXPECT_EQ(c.late_spectra, 1U) << h.sut.counters_text();
+  EXPECT_NE(h.sut.counters_text().find(" late=1 "), std::string::npos) << h.sut.counters_text();
+  EXPECT_EQ(c.off_stream + c.future, 0U) << h.sut.counters_text();
+  ASSERT_EQ(h.readings.size(), 4U) << h.sut.counters_text();
+  EXPECT_TRUE(h.readings[1].valid.all());
+}
+
+// (f) The last period of a stream is published when the stream falls quiet
+// (on main it never was: a period was only closed by the next one's first
+// spectrum), loss-free and at 20 % loss; a stream that stops part way
+// through a period does not publish that period.
+TEST(CorrelatorSourceLoss, TheLastPeriodIsPublishedWhenTheStreamEnds) {
+  const std::int64_t T = PaperStream::kT;
+  const std::int64_t t0 = now_period_start(T);
+  for (const double loss : {0.0, 0.2}) {
+    SCOPED_TRACE(loss);
+    const LossRun run = run_with_loss(loss, t0, 4, 0.05);  // periods 0..3 exactly, 50 ms quiet ends the stream
+    ASSERT_EQ(run.readings.size(), 4U) << "periods " << run.counters.periods;
+    EXPECT_EQ(run.periods[3].first, t0 + 3 * T);
+    EXPECT_TRUE(run.readings[3].valid.all());
+    EXPECT_GE(run.counters.ends_of_stream, 1U);
+  }
+  const auto profile = profile_mm();
+  SourceHarness h(loopback_settings(), profile, 0.05);
+  PaperStream stream(profile);
+  for (std::int64_t t = t0; t < t0 + 3 * T + T / 2; t += PaperStream::kDt) stream.send(h, t, t, kZeroEpl);
+  h.run_for(std::chrono::milliseconds(300));
+  EXPECT_GE(h.sut.counters().ends_of_stream, 1U);
+  EXPECT_EQ(h.readings.size(), 3U) << "period 3 was left part way: not published; " << h.sut.counters_text();
 }
 
 }  // namespace
