@@ -19,6 +19,7 @@
 #include "correlator/feed_pattern.hpp"
 #include "correlator/record_file.hpp"
 #include "correlator/spectrum_assembler.hpp"
+#include "correlator/stream_time_gate.hpp"
 #include "correlator/synthesizer.hpp"
 #include "correlator/utc_time.hpp"
 #include "correlator/vdif.hpp"
@@ -354,6 +355,90 @@ TEST(SpectrumAssembler, LostFrameDropsItsSpectrumWhenItLeavesTheWindow) {
   EXPECT_EQ(sut.counters().late, 1u);
 }
 
+TEST(SpectrumAssembler, WithDeliverPartialALostFrameGivesAPartialSpectrumThatSurvivesItsEviction) {
+  // As above, but the spectrum with block 17 lost comes out incomplete when
+  // the 4th newer spectrum opens, i.e. on the first frame of spectrum 6,
+  // with its mask missing bit 16 and its data intact (that frame went into
+  // the slot spectrum 2 left: the spare buffer holds spectrum 2's data).
+  const TestStream stream;
+  SpectrumAssembler sut(AssemblerConfig{.slots = 4, .deliver_partial = true});
+  int partials = 0;
+  for (int s = 0; s < 10; ++s) {
+    for (int b = 1; b <= 64; ++b) {
+      if (s == 2 && b == 17) continue;  // lost
+      const auto f = stream.frame(s, b, static_cast<std::int16_t>(s));
+      const PushResult r = sut.push(f.data(), f.size());
+      if (r.partial) {
+        ++partials;
+        EXPECT_EQ(s, 6);
+        EXPECT_EQ(b, 1);
+        EXPECT_EQ(r.spectrum, nullptr);
+        EXPECT_FALSE(r.partial->complete());
+        EXPECT_EQ(r.partial->blocks, ~(std::uint64_t{1} << 16));
+        expect_spectrum(*r.partial, stream.time(2), 2);  // channels 0, 1, 255, 256, ...: none in block 17
+      }
+      if (r.spectrum) {
+        EXPECT_TRUE(r.spectrum->complete());
+      }
+    }
+  }
+  EXPECT_EQ(partials, 1);
+  EXPECT_EQ(sut.counters().spectra_partial, 1u);
+  EXPECT_EQ(sut.counters().spectra_dropped, 0u);
+  EXPECT_EQ(sut.counters().frames_lost, 1u);
+  EXPECT_EQ(sut.counters().spectra_completed, 9u);
+  const auto late = stream.frame(2, 17);
+  EXPECT_EQ(sut.push(late.data(), late.size()).status, PushStatus::kLate);
+  // deliver_oldest() hands out what is in flight, oldest first: spectra 10 and 11, half sent.
+  for (int s : {11, 10}) {
+    for (int b = 1; b <= 32; ++b) {
+      const auto f = stream.frame(s, b);
+      sut.push(f.data(), f.size());
+    }
+  }
+  EXPECT_TRUE(sut.in_flight_between(stream.time(10), stream.time(11)));
+  EXPECT_FALSE(sut.in_flight_between(stream.time(0), stream.time(10)));
+  EXPECT_EQ(sut.newest_in_flight_ns(), stream.time(11));
+  const SpectrumView* first = sut.deliver_oldest();
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(first->time_ns, stream.time(10));
+  EXPECT_EQ(first->blocks, (std::uint64_t{1} << 32) - 1);
+  const SpectrumView* second = sut.deliver_oldest();
+  ASSERT_NE(second, nullptr);
+  EXPECT_EQ(second->time_ns, stream.time(11));
+  EXPECT_EQ(sut.deliver_oldest(), nullptr);
+  EXPECT_EQ(sut.counters().spectra_partial, 3u);
+}
+
+TEST(SpectrumAssembler, OneFrameFromTheFarFutureDoesNotMakeEveryLaterFrameReordered) {
+  // A frame 1000 s ahead, then the stream goes on in order: the reorder
+  // reference re-anchors on the next frame (1000 s older: beyond the window
+  // of 8 x 10 ms), so nothing is counted reordered; a frame older by less
+  // than the window still is.
+  const TestStream stream;
+  SpectrumAssembler sut;
+  TestStream future = stream;
+  future.t0 += 1000 * kS;
+  for (int b = 1; b <= 64; ++b) {
+    const auto f = stream.frame(0, b);
+    sut.push(f.data(), f.size());
+  }
+  const auto glitch = future.frame(0, 1);
+  sut.push(glitch.data(), glitch.size());
+  for (int b = 1; b <= 64; ++b) {
+    const auto f = stream.frame(1, b);
+    sut.push(f.data(), f.size());
+  }
+  EXPECT_EQ(sut.counters().reordered, 0u);
+  const auto old = stream.frame(0, 5, 1);  // a duplicate: not stored, not counted reordered
+  sut.push(old.data(), old.size());
+  const auto f = stream.frame(2, 9);
+  sut.push(f.data(), f.size());
+  const auto g = stream.frame(2, 3);  // older than block 9 of the same spectrum: reordered
+  sut.push(g.data(), g.size());
+  EXPECT_EQ(sut.counters().reordered, 1u);
+}
+
 TEST(SpectrumAssembler, TruncatedOversizedGarbageAndForeignAreCountedAndSurvived) {
   const TestStream stream;
   SpectrumAssembler sut(AssemblerConfig{.thread_id = 3, .integration_ms = 10});
@@ -669,6 +754,171 @@ TEST(EplEstimator, RejectsBadConfiguration) {
   EXPECT_EQ(sut.first_channel(), 3116);  // 19.5 GHz - 16.384 GHz = 3116 MHz
   EXPECT_EQ(sut.bins(), 375u);           // 3000 channels / 8
   EXPECT_DOUBLE_EQ(sut.bin_frequency_hz()[0], 19.5035e9);
+}
+
+TEST(EplEstimator, PartialSpectraAreFittedOnTheBinsThatArrivedWithACoverageThreshold) {
+  // Period 0 whole (the calibration); in periods 1 and 2 every spectrum of
+  // feed r lacks channel block 18 (channels 4352..4607, inside the band's
+  // 3116..6115 at 1 MHz per channel from 16384 MHz), and in period 2 every
+  // spectrum of feed b lacks blocks 14..23 (channels 3328..5887: most of the band). Expected: r valid in both, within 2.5 um
+  // of its EPL (the whole-spectrum tolerance of the test above: the missing
+  // block costs 8.5 % of the bins), its coverage the share of bins clear of
+  // block 31, computed here from the bin layout; b invalid in period 2 for
+  // coverage, valid in period 1.
+  const std::array<double, 5> d{0.001, -0.002, 0.012, 0.025, -0.0075};
+  Synthesizer synth(SynthesizerConfig{.snr = 30.0, .seed = 11});
+  EplEstimator sut(EplEstimatorConfig{});
+  const auto channels_of_block = [](int block) { return std::pair{(block - 1) * 256, block * 256}; };
+  const auto bins_clear_of = [&](int from_block, int to_block) {
+    const int lo = channels_of_block(from_block).first, hi = channels_of_block(to_block).second;
+    int clear = 0;
+    for (std::size_t b = 0; b < sut.bins(); ++b) {
+      const int first = sut.first_channel() + static_cast<int>(b) * 8, last = first + 7;
+      clear += (last < lo || first >= hi) ? 1 : 0;
+    }
+    return clear;
+  };
+  const auto mask_without = [](int from_block, int to_block) {
+    std::uint64_t m = ~std::uint64_t{0};
+    for (int b = from_block; b <= to_block; ++b) m &= ~(std::uint64_t{1} << (b - 1));
+    return m;
+  };
+  std::vector<std::int16_t> iq(2 * kSpectrumChannels);
+  std::vector<EplPeriod> periods;
+  for (std::int64_t j = 0; j < 150; ++j) {  // 3 periods of 0.5 s at 10 ms
+    const std::int64_t t = kT0 + j * 10 * kMs;
+    std::array<double, 5> e{};
+    if (j >= 50) e = d;
+    synth.spectrum_iq(t, e, iq.data());
+    SpectrumView view{t, 0, 10, iq.data()};
+    const int feed = sut.feed_of(view);
+    if (j >= 50 && feed == 2) view.blocks = mask_without(18, 18);
+    if (j >= 100 && feed == 3) view.blocks = mask_without(14, 23);
+    if (sut.add(view)) periods.push_back(sut.result());
+  }
+  ASSERT_TRUE(sut.flush());
+  periods.push_back(sut.result());
+  ASSERT_EQ(periods.size(), 3u);
+  const double r_coverage = static_cast<double>(bins_clear_of(18, 18)) / static_cast<double>(sut.bins());
+  EXPECT_LT(r_coverage, 0.95);  // the block is in the band
+  for (std::size_t p = 1; p < 3; ++p) {
+    const FeedEpl& r = periods[p].feeds[2];
+    EXPECT_TRUE(r.valid) << "period " << p << ": " << to_string(r.status);
+    EXPECT_NEAR(r.epl_m, d[2], 2.5e-6) << "period " << p;
+    EXPECT_DOUBLE_EQ(r.coverage, r_coverage) << "period " << p;
+    EXPECT_EQ(r.spectra, 10);
+    EXPECT_EQ(r.partial_spectra, 10);
+    EXPECT_DOUBLE_EQ(periods[p].feeds[0].coverage, 1.0);
+  }
+  EXPECT_TRUE(periods[1].feeds[3].valid);
+  const FeedEpl& b = periods[2].feeds[3];
+  EXPECT_FALSE(b.valid);
+  EXPECT_EQ(b.status, EplStatus::kLowCoverage);
+  EXPECT_DOUBLE_EQ(b.coverage, static_cast<double>(bins_clear_of(14, 23)) / static_cast<double>(sut.bins()));
+  EXPECT_LT(b.coverage, 0.5);
+  EXPECT_EQ(sut.partial_total(), 20u + 10u);
+}
+
+TEST(EplEstimator, APeriodIsHeldWhileTheAssemblerHoldsSpectraOfIt) {
+  // With the assembler given, a period that ends while one of its spectra
+  // is in flight (incomplete) stays pending; its partial spectrum, delivered
+  // when it falls out of the window, is still counted in it, and settle()
+  // closes it. Spectrum 49 (the last of period 0, feed l) lacks block 64
+  // (outside the band); 8 slots, so it comes out on spectrum 57's first frame.
+  Synthesizer synth(SynthesizerConfig{.snr = 30.0, .seed = 5});
+  SpectrumAssembler assembler(AssemblerConfig{.deliver_partial = true});
+  EplEstimator sut(EplEstimatorConfig{});
+  std::vector<std::uint8_t> frames(kSpectrumFrameBytes);
+  std::vector<EplPeriod> periods;
+  const auto take = [&](const SpectrumView* s) {
+    if (!s) return;
+    if (sut.add(*s, &assembler)) periods.push_back(sut.result());
+    if (sut.settle(assembler)) periods.push_back(sut.result());
+  };
+  for (int j = 0; j < 60; ++j) {
+    const std::int64_t t = kT0 + j * 10 * kMs;
+    ASSERT_TRUE(synth.spectrum_frames(t, std::array<double, 5>{}, frames.data()));
+    for (int b = 0; b < 64; ++b) {
+      if (j == 49 && b == 63) continue;
+      const PushResult r = assembler.push(frames.data() + b * kFrameBytes, kFrameBytes);
+      take(r.partial);
+      take(r.spectrum);
+      if (j < 57) {
+        EXPECT_TRUE(periods.empty()) << "spectrum " << j;
+      }
+    }
+  }
+  ASSERT_EQ(periods.size(), 1u);
+  EXPECT_EQ(periods[0].start_ns, kT0);
+  EXPECT_TRUE(periods[0].whole);
+  EXPECT_EQ(periods[0].feeds[4].spectra, 10);
+  EXPECT_EQ(periods[0].feeds[4].partial_spectra, 1);
+  EXPECT_EQ(sut.late_total(), 0u);
+  EXPECT_FALSE(sut.current_whole());  // period 1 has spectra 50..59 of 50..99
+}
+
+// ------------------------------------------------------------ stream time gate
+
+TEST(StreamTimeGate, RefusesTimesAheadOfTheClockAndNeverTakesThemAsTheReference) {
+  // The stream's bound wide (10 s) so that only the clock's is tested.
+  StreamTimeGate sut(TimeGateConfig{.max_ahead_of_clock_ns = 200 * kMs, .max_jump_ns = 10 * kS, .resync_spectra = 4});
+  const std::int64_t t0 = kT0;
+  EXPECT_EQ(sut.check(t0, t0 + 10 * kMs).verdict, TimeVerdict::kAccepted);  // establishes the stream's time
+  for (int k = 0; k < 10; ++k) {  // the clock is the authority: no run of these resynchronises
+    const TimeCheck c = sut.check(t0 + 1000 * kS + k * 5 * kMs, t0 + 10 * kMs + k * kMs);
+    EXPECT_EQ(c.verdict, TimeVerdict::kAheadOfClock);
+    EXPECT_EQ(c.off_ns, 1000 * kS + k * 4 * kMs - 10 * kMs);
+  }
+  EXPECT_EQ(sut.check(t0 + 5 * kMs, t0 + 20 * kMs).verdict, TimeVerdict::kAccepted);
+  EXPECT_EQ(sut.stream_time_ns(), t0 + 5 * kMs);
+  // 200 ms ahead is allowed, 201 ms not.
+  EXPECT_EQ(sut.check(t0 + 220 * kMs, t0 + 20 * kMs).verdict, TimeVerdict::kAccepted);
+  EXPECT_EQ(sut.check(t0 + 221 * kMs + 1, t0 + 20 * kMs).verdict, TimeVerdict::kAheadOfClock);
+  EXPECT_EQ(sut.counters().ahead_of_clock, 11u);
+  EXPECT_EQ(sut.counters().resyncs, 0u);
+  EXPECT_THROW(StreamTimeGate(TimeGateConfig{.max_ahead_of_clock_ns = 0}), std::invalid_argument);
+  EXPECT_THROW(StreamTimeGate(TimeGateConfig{.resync_spectra = 0}), std::invalid_argument);
+}
+
+TEST(StreamTimeGate, JudgesTheStreamByItsOwnTimeAdvancedByTheClock) {
+  StreamTimeGate sut(TimeGateConfig{.max_ahead_of_clock_ns = 10 * kS, .max_jump_ns = 200 * kMs, .resync_spectra = 4});
+  const std::int64_t t0 = kT0;
+  EXPECT_TRUE(sut.check(t0, t0).accepted());
+  // 2 s ahead of the stream, 5 ms of clock later: refused, by 2 s - 5 ms.
+  const TimeCheck glitch = sut.check(t0 + 2 * kS, t0 + 5 * kMs);
+  EXPECT_EQ(glitch.verdict, TimeVerdict::kAheadOfStream);
+  EXPECT_EQ(glitch.off_ns, 2 * kS - 5 * kMs);
+  EXPECT_EQ(sut.check(t0 + 5 * kMs, t0 + 5 * kMs).verdict, TimeVerdict::kAccepted);
+  // A pause of 10 s, resuming in step with the clock: accepted at once.
+  EXPECT_EQ(sut.check(t0 + 10 * kS, t0 + 10 * kS).verdict, TimeVerdict::kAccepted);
+  // Reordered by 150 ms: within the bound; by 250 ms: behind the stream.
+  EXPECT_EQ(sut.check(t0 + 10 * kS - 150 * kMs, t0 + 10 * kS).verdict, TimeVerdict::kAccepted);
+  EXPECT_EQ(sut.stream_time_ns(), t0 + 10 * kS);  // an older spectrum does not move it back
+  const TimeCheck behind = sut.check(t0 + 10 * kS - 250 * kMs, t0 + 10 * kS);
+  EXPECT_EQ(behind.verdict, TimeVerdict::kBehindStream);
+  EXPECT_EQ(behind.off_ns, -250 * kMs);
+  EXPECT_EQ(sut.counters().off_stream, 2u);
+}
+
+TEST(StreamTimeGate, ResynchronisesOnTheFourthConsistentSpectrum) {
+  StreamTimeGate sut(TimeGateConfig{.max_ahead_of_clock_ns = 10 * kS, .max_jump_ns = 200 * kMs, .resync_spectra = 4});
+  const std::int64_t t0 = kT0, jump = 5 * kS, dt = 10 * kMs;
+  EXPECT_TRUE(sut.check(t0, t0).accepted());
+  // Two at the new time, then one at the old (a straggler) breaks the run.
+  EXPECT_FALSE(sut.check(t0 + jump + dt, t0 + dt).accepted());
+  EXPECT_FALSE(sut.check(t0 + jump + 2 * dt, t0 + 2 * dt).accepted());
+  EXPECT_EQ(sut.check(t0 + 2 * dt, t0 + 2 * dt).verdict, TimeVerdict::kAccepted);
+  // The same time over and over is not a stream: no resync.
+  for (int k = 0; k < 6; ++k) EXPECT_FALSE(sut.check(t0 + jump + 3 * dt, t0 + 3 * dt).accepted());
+  // Then the new time advancing: the 4th consecutive (counting the one above) resynchronises.
+  EXPECT_FALSE(sut.check(t0 + jump + 4 * dt, t0 + 4 * dt).accepted());
+  EXPECT_FALSE(sut.check(t0 + jump + 5 * dt, t0 + 5 * dt).accepted());
+  EXPECT_EQ(sut.check(t0 + jump + 6 * dt, t0 + 6 * dt).verdict, TimeVerdict::kResynchronised);
+  EXPECT_EQ(sut.stream_time_ns(), t0 + jump + 6 * dt);
+  EXPECT_TRUE(sut.check(t0 + jump + 7 * dt, t0 + 7 * dt).accepted());
+  EXPECT_EQ(sut.check(t0 + 8 * dt, t0 + 8 * dt).verdict, TimeVerdict::kBehindStream);  // the old time is off now
+  EXPECT_EQ(sut.counters().resyncs, 1u);
+  EXPECT_EQ(sut.counters().off_stream, 2u + 6u + 2u + 1u);
 }
 
 // ---------------------------------------------------------- recording format
