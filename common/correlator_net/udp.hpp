@@ -16,7 +16,9 @@
 //   multicast destinations unless allow_remote is set, so a test or a tool
 //   run by mistake cannot spray a real network.
 // - CorrelatorEplPipeline: VdifReceiver + correlator::EplEstimator, a
-//   handler per EPL period: what the sensor bridge constructs.
+//   handler per EPL period (complete spectra only; the sensor bridge's
+//   correlator source adds the time gate, partial spectra and the stream's
+//   end on a DatagramListener itself).
 //
 // Construction failures (bad address, port in use, join failure) throw
 // std::runtime_error with the address and the system's message.

@@ -1,8 +1,12 @@
 // The sensor bridge's correlator source in-process (no DDS): option
 // validation with messages naming the option, feeds mapped to the profile's
-// radiators by name, units, the counters, and stale periods. Datagrams go
-// over UDP on 127.0.0.1 to an ephemeral port; the test runs the io_context
-// itself, one spectrum at a time, so nothing depends on timing.
+// radiators by name, units, the counters, stale periods, and the safety
+// cases of issue 9 (spectra with implausible times, a real jump of the
+// stream's time, datagram loss, late spectra, the end of a stream).
+// Datagrams go over UDP on 127.0.0.1 to an ephemeral port; the test runs the
+// io_context itself, one spectrum at a time, and the source's UTC clock is
+// the test's (it follows the stream), so nothing depends on timing except
+// the end-of-stream tests, which wait for the stream's quiet.
 
 #include <gtest/gtest.h>
 
