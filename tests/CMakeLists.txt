@@ -80,6 +80,10 @@ if(MAO_BUILD_TESTS)
   # The sensor bridge's correlator source in-process (UDP on 127.0.0.1, no DDS).
   mao_add_test(correlator_source_test LABEL integration
     SOURCES integration/correlator_source_test.cpp LIBS mao_correlator_source mao_config)
+  # The correlator source's time rules through the real bridge and mao-vdif (DDS domain 93).
+  mao_add_test(correlator_safety_test LABEL integration SERIAL
+    SOURCES integration/correlator_safety_test.cpp LIBS mao_dds mao_config)
+  add_dependencies(correlator_safety_test mao_sensor_bridge mao_vdif)
   # The loop closed through the correlator path: emulator -> VDIF -> bridge -> controller.
   mao_add_test(correlator_loop_test LABEL integration SERIAL
     SOURCES integration/correlator_loop_test.cpp

@@ -377,17 +377,17 @@ std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
   if (g.refused() != refused_at_poll_) {
     const correlator::TimeCheck& last = gate_.last_refusal();
     const double off_s = static_cast<double>(last.off_ns) * 1e-9;
+    // Short: it is the status's reason too (127 characters with the endpoint).
     std::ostringstream out;
     out.setf(std::ios::fixed);
     out.precision(3);
-    out << "VDIF spectra refused for their time: " << (g.refused() - refused_at_poll_) << " since the last check ("
-        << g.refused() << " in all); the last, at " << correlator::format_utc_ms(gate_.last_refused_time_ns()) << ", "
-        << std::abs(off_s) << " s " << correlator::to_string(last.verdict);
+    out << "VDIF time refused (" << (g.refused() - refused_at_poll_) << "): " << std::abs(off_s) << " s "
+        << correlator::to_string(last.verdict);
     if (last.verdict == correlator::TimeVerdict::kAheadOfClock) {
-      out << " (bound --vdif-max-skew " << max_skew_s_ << " s)";
+      out << ", bound --vdif-max-skew " << max_skew_s_ << " s";
     } else {
-      out << " (bound " << static_cast<double>(gate_.config().max_jump_ns) * 1e-9 << " s; "
-          << gate_.config().resync_spectra << " consistent spectra resynchronise)";
+      out << ", bound " << static_cast<double>(gate_.config().max_jump_ns) * 1e-9 << " s ("
+          << gate_.config().resync_spectra << " in a row resync)";
     }
     refusal_text_ = out.str();
     refused_at_poll_ = g.refused();

@@ -175,9 +175,8 @@ class CorrelatorEplSource {
   // last spectrum (nullopt before the first).
   std::optional<std::chrono::steady_clock::duration> poll();
   // Non-empty while spectra are being refused for their time (some since the
-  // previous poll()): how many and why, e.g. "VDIF spectra refused for their
-  // time: 1 since the last check (1 in all); the last, at 2026-...Z, 1000.000 s
-  // ahead of the receiver's clock (bound --vdif-max-skew 0.2 s)".
+  // previous poll()): how many since then and why, e.g. "VDIF time refused
+  // (1): 999.974 s ahead of the receiver's clock, bound --vdif-max-skew 0.200 s".
   const std::string& refusal_text() const noexcept { return refusal_text_; }
   // The stream's end, as when it falls quiet (the quiet timer calls it).
   void end_of_stream();

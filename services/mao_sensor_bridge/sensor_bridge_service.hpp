@@ -9,7 +9,7 @@
 //   stream: the bridge then publishes nothing (the controller's deadline
 //   handling holds) and reports input_late with "no VDIF ..." in its status;
 //   spectra refused for their time are reported the same way (vdif=refusing,
-//   input_late with "VDIF spectra refused for their time: ...");
+//   input_late with "VDIF time refused (N): ...");
 //   the assembler / estimator counters are in the status detail and logged
 //   every --counters-log-interval.
 

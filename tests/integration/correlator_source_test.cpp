@@ -80,6 +80,13 @@ TEST(CorrelatorSourceOptions, EachBadValueIsRefusedNamingTheOption) {
       {[](auto& s) { s.calibration_interval_s = 0.1; }, "--calibration-interval 0.1", "two EPL periods"},
       {[](auto& s) { s.max_residual_m = 0.0; }, "--max-residual 0", "> 0"},
       {[](auto& s) { s.thread_id = 1024; }, "--thread-id 1024", "0..1023"},
+      {[](auto& s) { s.max_skew_s = -1.0; }, "--vdif-max-skew -1", ">= 0 s"},
+      {[](auto& s) { s.max_skew_s = std::nan(""); }, "--vdif-max-skew nan", ">= 0 s"},
+      // 10 ms: a spectrum stamped at the start of a 10 ms integration is that far behind on arrival.
+      {[](auto& s) { s.max_skew_s = 0.01; }, "--vdif-max-skew 0.01", "0.02..10 s"},
+      {[](auto& s) { s.max_skew_s = 60.0; }, "--vdif-max-skew 60", "0.02..10 s"},
+      {[](auto& s) { s.min_coverage = 0.0; }, "--min-coverage 0", "(0, 1]"},
+      {[](auto& s) { s.min_coverage = 1.5; }, "--min-coverage 1.5", "(0, 1]"},
   };
   for (const auto& c : cases) {
     auto s = loopback_settings();
@@ -104,6 +111,14 @@ TEST(CorrelatorSourceOptions, DefaultsFollowTheProfileAndOddChoicesAreWarned) {
   EXPECT_NE(c.warnings[0].find("with 10 ms integrations"), std::string::npos) << c.warnings[0];
   EXPECT_NE(c.warnings[0].find("feeds c,t,r,b,l get as few as 2 spectra"), std::string::npos) << c.warnings[0];
   EXPECT_FALSE(c.receiver.assembler.thread_id.has_value());
+  // Time and loss: skew max(2 T, 0.2 s) = 0.2 s, the stream's own bound the
+  // same; the stream ends after min(T/2, skew/2) = 50 ms quiet; partial spectra used.
+  EXPECT_DOUBLE_EQ(c.max_skew_s, 0.2);
+  EXPECT_EQ(c.time_gate.max_ahead_of_clock_ns, 200'000'000);
+  EXPECT_EQ(c.time_gate.max_jump_ns, 200'000'000);
+  EXPECT_DOUBLE_EQ(c.end_of_stream_quiet_s, 0.05);
+  EXPECT_TRUE(c.receiver.assembler.deliver_partial);
+  EXPECT_DOUBLE_EQ(c.estimator.min_coverage, 0.5);
 
   s.feed_pattern = "c t r b";  // l never visited
   s.epl_period_s = 0.12;       // <= 1.25 T but not T; 3 spectra per feed at 10 ms
@@ -563,7 +578,7 @@ void run_glitch(const GlitchCase& g) {
 TEST(CorrelatorSourceTime, ASpectrumStamped1000SecondsAheadIsRefusedAndPublishingContinues) {
   // The copy is of the integration 4 back (20 ms), the clock 6 ms past the
   // spectrum just sent (its end + 1 ms): 1000 s - 26 ms ahead of it.
-  run_glitch({0.0, 1000'000'000'000, true, "999.974 s ahead of the receiver's clock (bound --vdif-max-skew 0.200 s)"});
+  run_glitch({0.0, 1000'000'000'000, true, "VDIF time refused (1): 999.974 s ahead of the receiver's clock, bound --vdif-max-skew 0.200 s"});
 }
 
 TEST(CorrelatorSourceTime, ATwoSecondGlitchIsRefusedWithoutBlindingTheStream) {
@@ -571,11 +586,11 @@ TEST(CorrelatorSourceTime, ATwoSecondGlitchIsRefusedWithoutBlindingTheStream) {
   // 5 s (a correlator clock known to be off), by the stream's own time
   // (bound max(2 T, 0.2 s) = 0.2 s).
   // The clock as above: 2 s - 26 ms ahead of it.
-  run_glitch({0.0, 2'000'000'000, true, "1.974 s ahead of the receiver's clock (bound --vdif-max-skew 0.200 s)"});
+  run_glitch({0.0, 2'000'000'000, true, "VDIF time refused (1): 1.974 s ahead of the receiver's clock, bound --vdif-max-skew 0.200 s"});
   // Against the stream: the copy of the integration 4 back is 2 s - 4 x 5 ms
   // ahead of the newest spectrum, and the clock has not moved since it came.
   run_glitch({5.0, 2'000'000'000, false,
-              "1.980 s ahead of the stream's time (bound 0.200 s; 4 consistent spectra resynchronise)"});
+              "VDIF time refused (1): 1.980 s ahead of the stream's time, bound 0.200 s (4 in a row resync)"});
 }
 
 TEST(CorrelatorSourceTime, AGenuineJumpOfTheStreamsTimeResynchronisesAfterFourSpectra) {

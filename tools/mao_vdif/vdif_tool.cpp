@@ -174,6 +174,10 @@ struct EmulateOptions {
   std::uint32_t thread_id = 0;
   std::int64_t feed_origin_ns = 0;
   bool allow_remote = false;
+  // Fault: after the spectrum `glitch_at_s` into the stream, one more spectrum
+  // like it stamped `glitch_ahead_s` later (a corrupt or replayed time).
+  std::optional<double> glitch_at_s;
+  double glitch_ahead_s = 1000.0;
 };
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -206,6 +210,11 @@ int emulate(const EmulateOptions& o, std::ostream& out) {
   boost::asio::io_context io;
   net::DatagramSender sender(io, host, port, o.allow_remote);
   const std::int64_t T = synth->integration_ns();
+  const std::int64_t glitch_ahead = std::llround(o.glitch_ahead_s * 1e9 / static_cast<double>(T)) * T;
+  if (o.glitch_at_s && (glitch_ahead == 0 || !std::isfinite(o.glitch_ahead_s))) {
+    throw InputError("--glitch-ahead " + std::to_string(o.glitch_ahead_s) + ": must be at least one integration");
+  }
+  bool glitched = false;
   // First sample: the integration boundary after now; the wall clock is used as UTC.
   const std::int64_t t0 = (corr::floor_div(now_utc_ns(), T) + 1) * T;
   const auto count = static_cast<std::int64_t>(std::llround(o.duration_s * 1e9 / static_cast<double>(T)));
@@ -229,6 +238,16 @@ int emulate(const EmulateOptions& o, std::ostream& out) {
       }
     }
     ++sent;
+    if (o.glitch_at_s && !glitched && static_cast<double>(t - t0) * 1e-9 >= *o.glitch_at_s) {
+      glitched = true;
+      if (!synth->spectrum_frames(t + glitch_ahead, epl, frames.data())) throw std::runtime_error("glitch time not representable in VDIF");
+      for (int b = 0; b < corr::kBlocksPerSpectrum; ++b) {
+        if (!sender.send(frames.data() + b * corr::kFrameBytes, corr::kFrameBytes)) {
+          throw std::runtime_error("send to " + o.to + " failed: " + sender.error());
+        }
+      }
+      out << "glitch: spectrum " << t << " ns sent again stamped " << t + glitch_ahead << " ns" << std::endl;
+    }
   }
   out << "sent " << sent << " spectra (" << sent * corr::kBlocksPerSpectrum << " datagrams)" << std::endl;
   return 0;
@@ -362,6 +381,8 @@ int run_mao_vdif(int argc, const char* const* argv, std::ostream& out, std::ostr
   emu->add_option("--thread-id", em.thread_id, "VDIF thread id")->check(CLI::Range(0, 1023))->capture_default_str();
   emu->add_option("--feed-origin-ns", em.feed_origin_ns, "UTC ns where the pattern's first step begins")->capture_default_str();
   emu->add_flag("--allow-remote", em.allow_remote, "allow a non-loopback destination");
+  emu->add_option("--glitch-at", em.glitch_at_s, "fault: after the spectrum this many s in, send one like it stamped --glitch-ahead later");
+  emu->add_option("--glitch-ahead", em.glitch_ahead_s, "fault: how far ahead the glitch is stamped, s")->capture_default_str();
 
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-vdif", out, err)) return *code;
   try {

@@ -1,0 +1,101 @@
+// The sensor bridge's correlator source through the real processes (domain
+// 93, loopback DDS): mao-vdif emulate sends a real-time VDIF stream to
+// mao-sensor-bridge --source correlator, with one extra spectrum stamped
+// +1000 s after 2 s (the fault seen on main: from then on nothing was
+// published, while the status said vdif=ok, input_late=no). Expected: the
+// bridge reports the refusal in its status (input_late with the reason,
+// detail vdif=refusing future=1) and keeps publishing EPL for the rest of
+// the stream; its last period is published when the stream ends.
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+#include <memory>
+
+#include "dds_layer/clock.hpp"
+#include "loop_helpers.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+int free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("no free UDP port");
+  }
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues) {
+  const int domain = 93;
+  const auto logs = log_dir("correlator_safety_test");
+  TestBus bus(domain);
+  const int port = free_udp_port();
+  // The 2024 profile: T = 0.5 s, 10 ms integrations, 10 spectra per feed per period.
+  ServiceProcess bridge("mao-sensor-bridge",
+                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
+                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
+                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1"},
+                        logs / "sensor-bridge.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
+      << "no status from the bridge; log in " << logs;
+  ServiceProcess emulator("mao-vdif",
+                          {"emulate", "--to", "127.0.0.1:" + std::to_string(port), "--integration-ms", "10",
+                           "--duration", "5", "--glitch-at", "2", "--glitch-ahead", "1000"},
+                          logs / "vdif.log", 30);
+  // The refusal is shown: a status with input_late, the reason and the detail.
+  bool shown = false;
+  bus.poll_until(
+      [&] {
+        for (const auto& s : bus.statuses) {
+          if (text(s.component, sizeof s.component) != "sensor-bridge" || !s.input_late) continue;
+          const std::string reason = text(s.reason, sizeof s.reason), detail = text(s.detail, sizeof s.detail);
+          if (reason.find("VDIF time refused (1): ") == 0 && reason.find(" s ahead of the receiver's clock") != std::string::npos &&
+              detail.find("vdif=refusing") != std::string::npos && detail.find("future=1") != std::string::npos) {
+            shown = true;
+          }
+        }
+        return shown;
+      },
+      15.0);
+  EXPECT_TRUE(shown) << "latest: " << (bus.latest_status("sensor-bridge") ? text(bus.latest_status("sensor-bridge")->detail, 512) : "none");
+  // The stream goes on for 3 s after the glitch: EPL keeps coming, and the
+  // last period is published at the stream's end. 5 s of stream from an
+  // integration boundary: the periods of 0.5 s it reaches the end of are 10
+  // (the first is the calibration), ending at first, first + 0.5 s, ...; the
+  // glitch came at most 2 s after the first ended, so those ending more than
+  // 3 s after it (>= 3: first + 3.5, 4, 4.5 s) came > 1 s after the glitch.
+  // On main: none after the glitch.
+  bus.poll_until([&] { return !emulator.running(); }, 20.0);
+  bus.poll_for(1.5);
+  std::vector<std::int64_t> times;
+  for (const auto& e : bus.epls) times.push_back(e.source_time_ns);
+  ASSERT_FALSE(times.empty());
+  std::sort(times.begin(), times.end());
+  const std::int64_t first = times.front();
+  const auto after_glitch = std::count_if(times.begin(), times.end(), [&](std::int64_t t) { return t > first + 3'000'000'000; });
+  EXPECT_GE(times.size(), 9U) << "EPL samples published";
+  EXPECT_GE(after_glitch, 3) << "EPL samples more than 1 s after the glitch";
+  const auto* last = bus.latest_status("sensor-bridge");
+  ASSERT_NE(last, nullptr);
+  const std::string detail = text(last->detail, sizeof last->detail);
+  EXPECT_NE(detail.find("future=1 "), std::string::npos) << detail;
+  EXPECT_NE(detail.find("late=0 "), std::string::npos) << detail;
+}
+
+}  // namespace
+}  // namespace mao::testing
