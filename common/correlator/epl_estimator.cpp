@@ -116,8 +116,9 @@ EplEstimator::EplEstimator(EplEstimatorConfig config)
   for (int b = 0; b < bins; ++b) {
     bin_frequency_hz_[static_cast<std::size_t>(b)] =
         channel_frequency_hz(lo + b * c.bin_channels) + 0.5 * (c.bin_channels - 1) * kChannelWidthHz;
-    const int first_block = (lo + b * c.bin_channels) / kChannelsPerFrame;
-    const int last_block = (lo + (b + 1) * c.bin_channels - 1) / kChannelsPerFrame;
+    const int block_channels = static_cast<int>(kChannelsPerFrame);
+    const int first_block = (lo + b * c.bin_channels) / block_channels;
+    const int last_block = (lo + (b + 1) * c.bin_channels - 1) / block_channels;
     std::uint64_t mask = 0;
     for (int k = first_block; k <= last_block; ++k) mask |= std::uint64_t{1} << k;
     bin_blocks_[static_cast<std::size_t>(b)] = mask;

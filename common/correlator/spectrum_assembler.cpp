@@ -230,17 +230,4 @@ bool SpectrumAssembler::in_flight_between(std::int64_t from_ns, std::int64_t to_
   return false;
 }
 
-std::int64_t SpectrumAssembler::newest_in_flight_ns() const noexcept {
-  std::int64_t newest = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < slots_.size(); ++i) {
-    const Slot& s = slots_[i];
-    if (s.used && delivered_ != i && (!any || s.time_ns > newest)) {
-      newest = s.time_ns;
-      any = true;
-    }
-  }
-  return newest;
-}
-
 }  // namespace mao::correlator

@@ -125,8 +125,6 @@ class SpectrumAssembler {
   const SpectrumView* deliver_oldest() noexcept;
   // Whether a spectrum with from_ns <= time < to_ns is in flight (not delivered).
   bool in_flight_between(std::int64_t from_ns, std::int64_t to_ns) const noexcept;
-  // The newest time in flight (0 when none).
-  std::int64_t newest_in_flight_ns() const noexcept;
 
   const AssemblerCounters& counters() const noexcept { return counters_; }
   std::size_t in_flight() const noexcept;

@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <optional>
 #include <random>
 
@@ -690,7 +691,9 @@ TEST(CorrelatorSourceLoss, TwentyPercentDatagramLossKeepsEveryFeedValidWithinFiv
   ASSERT_EQ(clean.readings.size(), static_cast<std::size_t>(kPeriods));
   ASSERT_EQ(lossy.readings.size(), static_cast<std::size_t>(kPeriods))
       << "partial spectra: " << lossy.counters.partial_spectra << ", periods " << lossy.counters.periods;
+  double max_diff_mm = 0.0;
   for (std::size_t k = 1; k < kPeriods; ++k) {
+    max_diff_mm = std::max(max_diff_mm, (lossy.readings[k].epl - clean.readings[k].epl).cwiseAbs().maxCoeff());
     EXPECT_EQ(lossy.periods[k], clean.periods[k]);
     ASSERT_TRUE(clean.readings[k].valid.all()) << "period " << k;
     ASSERT_TRUE(lossy.readings[k].valid.all()) << "period " << k;
@@ -700,6 +703,7 @@ TEST(CorrelatorSourceLoss, TwentyPercentDatagramLossKeepsEveryFeedValidWithinFiv
       EXPECT_NEAR(clean.readings[k].epl(i), truth, 0.005) << "period " << k << " radiator " << i;
     }
   }
+  std::cout << "max |EPL lossy - loss-free| = " << max_diff_mm * 1e3 << " um\n";
   // 200 spectra; each loses 64 x 0.2 = 12.8 datagrams on average: all are partial.
   EXPECT_EQ(clean.counters.partial_spectra, 0U);
   EXPECT_GE(lossy.counters.partial_spectra, 198U);

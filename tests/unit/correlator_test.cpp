@@ -398,7 +398,6 @@ TEST(SpectrumAssembler, WithDeliverPartialALostFrameGivesAPartialSpectrumThatSur
   }
   EXPECT_TRUE(sut.in_flight_between(stream.time(10), stream.time(11)));
   EXPECT_FALSE(sut.in_flight_between(stream.time(0), stream.time(10)));
-  EXPECT_EQ(sut.newest_in_flight_ns(), stream.time(11));
   const SpectrumView* first = sut.deliver_oldest();
   ASSERT_NE(first, nullptr);
   EXPECT_EQ(first->time_ns, stream.time(10));
