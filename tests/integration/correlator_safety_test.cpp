@@ -45,11 +45,14 @@ TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues
   const auto logs = log_dir("correlator_safety_test");
   TestBus bus(domain);
   const int port = free_udp_port();
-  // The 2024 profile: T = 0.5 s, 10 ms integrations, 10 spectra per feed per period.
+  // The 2024 profile: T = 0.5 s, 10 ms integrations, 10 spectra per feed per
+  // period. --vdif-max-skew 10: a busy machine can leave the bridge more than
+  // the default 1 s behind the stream (its periods would then be stale, not
+  // what this test is about); +1000 s is far beyond either bound.
   ServiceProcess bridge("mao-sensor-bridge",
                         {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
                          "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
-                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1"},
+                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1", "--vdif-max-skew", "10"},
                         logs / "sensor-bridge.log", 60);
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
       << "no status from the bridge; log in " << logs;
@@ -64,7 +67,7 @@ TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues
         for (const auto& s : bus.statuses) {
           if (text(s.component, sizeof s.component) != "sensor-bridge" || !s.input_late) continue;
           const std::string reason = text(s.reason, sizeof s.reason), detail = text(s.detail, sizeof s.detail);
-          if (reason.find("VDIF time refused (1): ") == 0 && reason.find(" s ahead of the receiver's clock") != std::string::npos &&
+          if (reason.find("VDIF time refused (1): ") == 0 && reason.find(" s ahead of the receiver's clock, bound --vdif-max-skew 10.000 s") != std::string::npos &&
               detail.find("vdif=refusing") != std::string::npos && detail.find("future=1") != std::string::npos) {
             shown = true;
           }
