@@ -89,7 +89,7 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/correlator_loop_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
-                   mao_scenario_player mao_correlator_emulator)
+                   mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
