@@ -247,19 +247,22 @@ void ControllerService::on_state() {
     const bool had = state_gate_.gate().have_writer();
     const auto verdict = state_gate_.admit(st, now);
     if (!safety::accepted(verdict)) return;  // counted in the gate's detail
-    if (st.axis_count != profile_.axis_count()) {
-      shell_.log().warn("actuator state with {} axes ignored (profile has {})", st.axis_count, profile_.axis_count());
-      return;
-    }
-    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) {
-      if (!std::isfinite(st.target_m[i])) return;
-    }
-    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_(i) = st.target_m[i] / metres_per_unit_;
-    actuator_state_ns_ = now;
     if (verdict == safety::Verdict::kNewWriter && had) {
       shell_.log().warn("a new actuator incarnation: the next command starts from its target");
       align_pending_ = true;
     }
+    if (st.axis_count != profile_.axis_count()) {
+      shell_.log().warn("actuator state with {} axes ignored (profile has {})", st.axis_count, profile_.axis_count());
+      return;
+    }
+    // A target that is not finite: the drive does not know where it is (COSMOS
+    // offsets unknown); nothing to start from until it does.
+    actuator_target_known_ = true;
+    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_known_ &= std::isfinite(st.target_m[i]) != 0;
+    if (actuator_target_known_) {
+      for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_(i) = st.target_m[i] / metres_per_unit_;
+    }
+    actuator_state_ns_ = now;
   });
 }
 
@@ -280,6 +283,10 @@ bool ControllerService::align_to_actuator() {
   }
   if (age_s > settings_.actuator_state_max_age_s) {
     hold_for("actuator state stale (" + std::to_string(age_s) + " s): the first command must start from the drive's target");
+    return false;
+  }
+  if (!actuator_target_known_) {
+    hold_for("the actuator does not know its target (e.g. COSMOS offsets unknown): nothing to start from");
     return false;
   }
   core_.track(actuator_target_);

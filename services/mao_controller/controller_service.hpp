@@ -106,6 +106,7 @@ class ControllerService {
   // The actuator as last reported (mao_state): its target, profile units.
   Eigen::VectorXd actuator_target_;
   std::int64_t actuator_state_ns_ = 0;   // this host's clock when it arrived (0: never)
+  bool actuator_target_known_ = false;   // its target was finite
   bool align_pending_ = true;            // the next command starts from actuator_target_
   std::uint64_t refused_at_last_accept_ = 0;  // epl_gate_'s refusals when the last sample was accepted
 
