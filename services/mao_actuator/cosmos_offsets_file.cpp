@@ -155,8 +155,8 @@ std::string write_cosmos_offsets(const std::string& path, const std::string& tel
     return why;
   }
   // The rename is durable once the directory is.
-  std::string dir = std::filesystem::path(path).parent_path().string();
-  if (dir.empty()) dir = ".";
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string dir = parent.empty() ? std::filesystem::path(".").string() : parent.string();
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd < 0) return errno_text("state file written but its directory not synced: open", dir);
   const bool synced = ::fsync(dfd) == 0;

@@ -269,7 +269,9 @@ void ControllerService::on_state() {
 std::string ControllerService::invalid_radiators() const {
   std::string invalid;
   for (Eigen::Index i = 0; i < used_.size(); ++i) {
-    if (!used_(i)) invalid += (invalid.empty() ? "" : ",") + profile_.radiator_names[static_cast<std::size_t>(i)];
+    if (used_(i)) continue;
+    if (!invalid.empty()) invalid += ',';
+    invalid += profile_.radiator_names[static_cast<std::size_t>(i)];
   }
   return invalid;
 }
