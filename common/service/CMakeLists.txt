@@ -3,5 +3,11 @@
 add_library(mao_lifecycle lifecycle.cpp)
 target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
+# mao_roster (pure): who is on the bus - LOST and one-live-instance rules,
+# the shell's status-detail keys, the operator endpoints' USER_DATA tag.
+# Shared by the shell, maoctl and mao-monitor.
+add_library(mao_roster roster.cpp)
+target_include_directories(mao_roster PUBLIC ${PROJECT_SOURCE_DIR}/common)
+
 add_library(mao_service service_shell.cpp cpu_affinity.cpp)
-target_link_libraries(mao_service PUBLIC mao_lifecycle mao_dds mao_config spdlog::spdlog CLI11::CLI11 mao_cli)
+target_link_libraries(mao_service PUBLIC mao_lifecycle mao_roster mao_dds mao_config spdlog::spdlog CLI11::CLI11 mao_cli)

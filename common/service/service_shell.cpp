@@ -17,6 +17,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/topics.hpp"
+#include "service/endpoint_tag.hpp"
 
 namespace mao::service {
 
@@ -59,6 +60,19 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
   logger->set_level(level);
   logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ [%n] %v");
   return logger;
+}
+
+// The operator-command QoS with this shell's endpoint tag in USER_DATA.
+dds_layer::QosPtr tagged_operator_qos(const ShellOptions& o) {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand);
+  const std::string tag = endpoint_tag(o.telescope_id, o.component);
+  dds_qset_userdata(qos.get(), tag.data(), tag.size());
+  return qos;
+}
+
+template <std::size_t N>
+std::string field(const char (&f)[N]) {
+  return std::string(f, strnlen(f, N));
 }
 
 }  // namespace
@@ -140,17 +154,15 @@ int run_service_main(const char* program, const std::function<int()>& body) {
 void add_profile_options(CLI::App& app, ProfileOptions& o) {
   app.add_option("--profile", o.profile, "telescope profile: embedded name or .toml path")->capture_default_str();
   app.add_option("--sample-interval", o.sample_interval_s,
-                 "loop period T, s: the EPL interval all deadlines follow (default: the profile's)");
+                 "loop period T, s, > 0: the EPL interval all deadlines follow (default: the profile's)");
 }
 
 control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
+  // Checked before the profile is read: an explicit 0 is refused by name
+  // (leaving the option out is how to keep the profile's).
+  if (o.sample_interval_s) require_positive(*o.sample_interval_s, "--sample-interval");
   auto profile = config::load_profile(o.profile);
-  if (o.sample_interval_s != 0.0) {
-    if (!std::isfinite(o.sample_interval_s) || o.sample_interval_s <= 0.0) {
-      throw std::invalid_argument("--sample-interval " + std::to_string(o.sample_interval_s) + ": must be > 0");
-    }
-    profile.sample_interval_s = o.sample_interval_s;
-  }
+  if (o.sample_interval_s) profile.sample_interval_s = *o.sample_interval_s;
   // The topics' arrays have fixed capacities (idl/mao.idl); a larger profile
   // would not fit its samples.
   if (profile.radiator_count() > mao_msg_kMaxRadiators || profile.axis_count() > mao_msg_kMaxAxes) {
@@ -174,8 +186,7 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
       status_writer_(participant_, status_topic_,
                      dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get()),
-      ack_writer_(participant_, ack_topic_,
-                  dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()),
+      ack_writer_(participant_, ack_topic_, tagged_operator_qos(options_).get()),
       command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
                             .on_deadline_missed = {},
                             .on_incompatible_qos =
@@ -184,31 +195,50 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
                                 },
                             .on_matched = {},
                             .on_liveliness = {}}),
-      command_reader_(participant_, command_topic_,
-                      dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get(),
+      command_reader_(participant_, command_topic_, tagged_operator_qos(options_).get(),
                       command_events_.listener()),
+      status_events_(dispatcher_, {.on_data = [this] { on_status(); },
+                           .on_deadline_missed = {},
+                           .on_incompatible_qos = {},
+                           .on_matched = {},
+                           .on_liveliness = {}}),
+      status_reader_(participant_, status_topic_,
+                     dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get(), status_events_.listener()),
       heartbeat_timer_(io_),
+      listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
+  started_ns_ = now_ns();
   signals_.async_wait(guarded([this](const boost::system::error_code& ec, int signal) {
     if (ec) return;
     log_->info("signal {}: stopping", signal);
     stop();
   }));
-  if (options_.start_enabled) lifecycle_.enable();
-  log_->info("{} for telescope {} in {}", options_.component, options_.telescope_id,
-             to_string(lifecycle_.state()));
+  const auto listen = std::max<std::chrono::nanoseconds>(seconds_ns(kListenHeartbeats * options_.heartbeat_s),
+                                                         kMinListen);
+  log_->info("{} for telescope {} in {}; listening {:.2f} s for another live {} before enabling",
+             options_.component, options_.telescope_id, to_string(lifecycle_.state()),
+             std::chrono::duration<double>(listen).count(), options_.component);
+  listen_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(listen));
+  listen_timer_.async_wait(guarded([this](const boost::system::error_code& ec) {
+    if (!ec) end_listening();
+  }));
   boost::asio::post(io_, guarded([this] { heartbeat(); }));
 }
 
 ServiceShell::~ServiceShell() = default;
 
 void ServiceShell::stop() {
+  if (lifecycle_.state() == State::kFault) {
+    exit_code_ = kExitFault;
+    log_->error("stopping in FAULT ({}): exit code {}", lifecycle_.reason(), kExitFault);
+  }
   if (lifecycle_.state() != State::kShutdown) {
     const State from = lifecycle_.state();
     lifecycle_.shutdown();
     transition(from);
   }
   heartbeat_timer_.cancel();
+  listen_timer_.cancel();
   signals_.cancel();
   io_.stop();
 }
@@ -221,6 +251,7 @@ int ServiceShell::run() {
 }
 
 void ServiceShell::heartbeat() {
+  check_roster();
   publish_status();
   heartbeat_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.heartbeat_s)));
@@ -245,7 +276,12 @@ void ServiceShell::publish_status() {
   s.samples_in = counters_.samples_in;
   s.samples_out = counters_.samples_out;
   s.rejected = counters_.rejected;
-  if (detail_) copy_name(s.detail, detail_());
+  ShellKeys keys;
+  keys.heartbeat_s = options_.heartbeat_s;
+  keys.started_ns = started_ns_;
+  keys.lost = lost_text_;
+  keys.other_instance = other_text_;
+  copy_name(s.detail, join_detail(detail_ ? detail_() : std::string(), format_shell_keys(keys), sizeof s.detail - 1));
   if (status_writer_.write(s) < 0) log_->warn("status write failed");
 }
 
@@ -289,32 +325,170 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
 
 void ServiceShell::on_operator_commands() {
   command_reader_.take_each([this](const mao_msg_OperatorCommand& cmd) {
-    const std::string target(cmd.component, strnlen(cmd.component, sizeof cmd.component));
-    const std::string telescope(cmd.telescope_id, strnlen(cmd.telescope_id, sizeof cmd.telescope_id));
-    if (telescope != options_.telescope_id || (target != options_.component && target != "*")) return;
-    log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind),
-               std::string(cmd.issuer, strnlen(cmd.issuer, sizeof cmd.issuer)));
-    acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
-    std::optional<CommandOutcome> outcome;
-    if (handler_) outcome = handler_(cmd);
-    if (!outcome) {
-      const State from = lifecycle_.state();
-      std::string refused;
-      switch (cmd.kind) {
-        case mao_msg_CMD_ENABLE: refused = lifecycle_.enable(); break;
-        case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
-        case mao_msg_CMD_RECOVER: refused = lifecycle_.recover(); break;
-        case mao_msg_CMD_STATUS: break;
-        default: refused = "not a command for the " + options_.component; break;
-      }
-      outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
-      if (refused.empty() && cmd.kind != mao_msg_CMD_STATUS) transition(from);
-      if (cmd.kind == mao_msg_CMD_STATUS) publish_status();
-    }
-    if (!outcome->ok) ++counters_.rejected;
-    acknowledge(cmd, outcome->ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED, outcome->reason);
-    log_->info("command {}: {} ({})", cmd.command_id, outcome->ok ? "completed" : "rejected", outcome->reason);
+    const std::string target = field(cmd.component);
+    if (field(cmd.telescope_id) != options_.telescope_id || (target != options_.component && target != "*")) return;
+    handle_command(cmd);
   });
+}
+
+void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
+  const std::string issuer = field(cmd.issuer);
+  for (const auto& r : remembered_) {
+    if (r.command_id == cmd.command_id && r.issuer == issuer) {
+      // Re-sent (maoctl retries until acknowledged): the same answers, not done again.
+      log_->info("operator command {} from {} again: answered as before, not done again", cmd.command_id, issuer);
+      for (const auto& [result, reason] : r.acks) acknowledge(cmd, result, reason);
+      return;
+    }
+  }
+  if (remembered_.size() >= kRememberedCommands) remembered_.pop_front();
+  remembered_.push_back(Remembered{issuer, cmd.command_id, {{mao_msg_ACK_ACCEPTED, "received"}}});
+  log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind), issuer);
+  acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
+  if (cmd.kind == mao_msg_CMD_ENABLE && listening_ && lifecycle_.state() == State::kStandby) {
+    if (deferred_enable_) {  // a newer ENABLE replaces the earlier one, which is answered now
+      finish_command(*deferred_enable_, {false, "superseded by ENABLE " + std::to_string(cmd.command_id)});
+    }
+    deferred_enable_ = cmd;
+    log_->info("command {}: ENABLE when done listening for another live {}", cmd.command_id, options_.component);
+    return;
+  }
+  std::optional<CommandOutcome> outcome;
+  if (handler_) outcome = handler_(cmd);
+  if (!outcome) {
+    const std::string refused = lifecycle_command(cmd.kind);
+    outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
+  }
+  finish_command(cmd, *outcome);
+}
+
+std::string ServiceShell::lifecycle_command(mao_msg_OperatorCommandKind kind) {
+  const State from = lifecycle_.state();
+  std::string refused;
+  switch (kind) {
+    case mao_msg_CMD_ENABLE:
+    case mao_msg_CMD_RECOVER:
+      refused = refusal_for_other();
+      if (refused.empty()) refused = kind == mao_msg_CMD_ENABLE ? lifecycle_.enable() : lifecycle_.recover();
+      break;
+    case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
+    case mao_msg_CMD_STATUS: publish_status(); return {};
+    default: return "not a command for the " + options_.component;
+  }
+  if (refused.empty()) transition(from);
+  return refused;
+}
+
+void ServiceShell::finish_command(const mao_msg_OperatorCommand& cmd, const CommandOutcome& outcome) {
+  if (!outcome.ok) ++counters_.rejected;
+  const auto result = outcome.ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED;
+  const std::string issuer = field(cmd.issuer);
+  for (auto& r : remembered_) {
+    if (r.command_id == cmd.command_id && r.issuer == issuer) {
+      r.acks = {{mao_msg_ACK_ACCEPTED, "received"}, {result, outcome.reason}};
+    }
+  }
+  acknowledge(cmd, result, outcome.reason);
+  log_->info("command {}: {} ({})", cmd.command_id, outcome.ok ? "completed" : "rejected", outcome.reason);
+}
+
+void ServiceShell::end_listening() {
+  listening_ = false;
+  check_roster();
+  if (options_.start_enabled && lifecycle_.state() == State::kStandby) {
+    const State from = lifecycle_.state();
+    std::string refused = refusal_for_other();
+    if (refused.empty()) refused = lifecycle_.enable();
+    if (refused.empty()) {
+      transition(from);
+    } else {
+      log_->error("--enable: not enabled: {}", refused);
+    }
+  }
+  if (deferred_enable_) {
+    const auto cmd = *deferred_enable_;
+    deferred_enable_.reset();
+    const std::string refused = lifecycle_command(mao_msg_CMD_ENABLE);
+    finish_command(cmd, {refused.empty(), refused.empty() ? std::string("done") : refused});
+  }
+}
+
+Instance ServiceShell::self() const {
+  Instance me;
+  me.component = options_.component;
+  me.incarnation = dds_layer::process_incarnation();
+  me.host = host_name();
+  me.pid = static_cast<std::int64_t>(getpid());
+  me.started_ns = started_ns_;
+  me.heartbeat_s = options_.heartbeat_s;
+  return me;
+}
+
+std::optional<Instance> ServiceShell::other_instance() const {
+  const Instance me = self();
+  auto others = roster_.others(me.component, me.incarnation, now_ns());
+  if (others.empty()) return std::nullopt;
+  return others.front();  // the roster keeps a component's instances senior first
+}
+
+std::string ServiceShell::refusal_for_other() const {
+  const auto other = other_instance();
+  if (!other || !senior(*other, self())) return {};
+  return "another " + options_.component + " of " + options_.telescope_id + " is live: " + describe(*other) +
+         " started earlier; this one (" + describe(self()) + ") does not act until it is gone";
+}
+
+bool ServiceShell::may_act() const {
+  return lifecycle_.state() == State::kEnabled && !listening_ && refusal_for_other().empty();
+}
+
+void ServiceShell::on_status() {
+  bool any = false;
+  status_reader_.take_each([&](const mao_msg_ComponentStatus& s) {
+    if (field(s.telescope_id) != options_.telescope_id) return;
+    const std::string component = field(s.component);
+    if (component == options_.component && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
+    const ShellKeys keys = parse_shell_keys(field(s.detail));
+    Instance i;
+    i.component = component;
+    i.incarnation = s.writer_incarnation;
+    i.host = field(s.host);
+    i.pid = s.pid;
+    i.started_ns = keys.started_ns;
+    i.heartbeat_s = keys.heartbeat_s;
+    i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
+    i.heard_ns = now_ns();
+    roster_.heard(i);
+    any = true;
+  });
+  if (any) check_roster();
+}
+
+void ServiceShell::check_roster() {
+  const std::int64_t now = now_ns();
+  std::string lost;
+  for (const auto& i : roster_.lost_components(now)) {
+    if (!lost.empty()) lost += ",";
+    lost += i.component + "@" + i.host + ":" + std::to_string(i.pid);
+  }
+  const auto other = other_instance();
+  const std::string other_text = other ? describe(*other) : std::string();
+  bool changed = lost != lost_text_ || other_text != other_text_;
+  if (lost != lost_text_) {
+    if (!lost.empty()) log_->warn("LOST (no status for {} heartbeat periods): {}", kLostAfterHeartbeats, lost);
+  }
+  if (other_text != other_text_ && other) {
+    log_->error("another live {} of {}: {} ({} this one {})", options_.component, options_.telescope_id, other_text,
+                senior(*other, self()) ? "started before" : "started after", describe(self()));
+  }
+  lost_text_ = lost;
+  other_text_ = other_text;
+  const std::string refused = refusal_for_other();
+  if (!refused.empty() && lifecycle_.state() != State::kFault && lifecycle_.state() != State::kShutdown) {
+    fault(refused);  // publishes
+    return;
+  }
+  if (changed) publish_status();
 }
 
 }  // namespace mao::service

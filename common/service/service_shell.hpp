@@ -10,6 +10,30 @@
 //
 // A service's main reads: parse options -> load and validate configuration
 // -> ServiceShell -> create its own readers / writers -> shell.run().
+//
+// Safety rules the shell applies for every service (README, "Safety"):
+//  - One live instance per role. The shell reads mao_status and keeps a
+//    roster (service/roster.hpp). Of two live instances of one component of
+//    one telescope, the one started later goes to FAULT naming the other's
+//    host, pid and incarnation, and refuses ENABLE / RECOVER while the other
+//    is live; the senior one reports the other in its detail
+//    (other_instance=). A shell listens for kListenHeartbeats heartbeat
+//    periods (at least kMinListen) before it enables, whether by --enable or
+//    by an ENABLE that arrives meanwhile (ACCEPTED at once, COMPLETED or
+//    REJECTED when the listening ends). may_act() tells the service whether
+//    it may drive its outputs.
+//  - LOST, never dropped: a component of the telescope not heard for
+//    kLostAfterHeartbeats of its heartbeat periods is named in every
+//    shell's detail (lost=), so maoctl and mao-monitor show it even after
+//    its writer is gone.
+//  - Operator commands are idempotent by (issuer, command_id): the last
+//    kRememberedCommands are kept with their acks; one that comes again is
+//    answered with the same acks and not done again (maoctl re-sends until
+//    acknowledged). The command reader and ack writer carry the endpoint tag
+//    (service/endpoint_tag.hpp) in USER_DATA, so maoctl waits for exactly
+//    the target's endpoints.
+//  - run() returns kExitFault when the lifecycle was in FAULT when the
+//    service stopped.
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -19,18 +43,22 @@
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <cstring>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
 #include "service/lifecycle.hpp"
+#include "service/roster.hpp"
 
 namespace mao::service {
 
@@ -64,7 +92,7 @@ void add_shell_options(CLI::App& app, ShellOptions& options);
 // EPL offered 1.25 T, requested 1.5 T; commands offered 1.5 T, requested 2 T).
 struct ProfileOptions {
   std::string profile = "nobeyama45m-paper";
-  double sample_interval_s = 0.0;  // 0: the profile's
+  std::optional<double> sample_interval_s;  // not given: the profile's; given, it must be finite and > 0
 };
 void add_profile_options(CLI::App& app, ProfileOptions& options);
 // Throws config::ConfigError / std::invalid_argument naming the bad value.
@@ -110,8 +138,19 @@ void copy_name(char (&dst)[N], const std::string& src) {
   dst[n] = '\0';
 }
 
+// Exit codes of a service (README, "Every service has the same shell"):
+// 0 stopped cleanly, 2 refused at start (bad option or configuration), 3
+// its lifecycle was in FAULT when it stopped.
+inline constexpr int kExitFault = 3;
+
 class ServiceShell {
  public:
+  // Listening for other instances before enabling: this many heartbeat
+  // periods, and at least kMinListen.
+  static constexpr double kListenHeartbeats = 2.0;
+  static constexpr std::chrono::milliseconds kMinListen{500};
+  static constexpr std::size_t kRememberedCommands = 256;
+
   using CommandHandler = std::function<std::optional<CommandOutcome>(const mao_msg_OperatorCommand&)>;
   using StateHook = std::function<void(State from, State to)>;
 
@@ -136,6 +175,14 @@ class ServiceShell {
   }
   Lifecycle& lifecycle() noexcept { return lifecycle_; }
   Counters& counters() noexcept { return counters_; }
+  // Whether the service may drive its outputs now: ENABLED, done listening,
+  // and no other live instance of this component that started earlier.
+  bool may_act() const;
+  // Another live instance of this component, if any (the senior one first).
+  std::optional<Instance> other_instance() const;
+  const Roster& roster() const noexcept { return roster_; }
+  // When this shell started (ns since the epoch), as carried in started_ns=.
+  std::int64_t started_ns() const noexcept { return started_ns_; }
 
   // Service-specific commands: return nullopt for kinds the service does not
   // handle (the shell then handles lifecycle kinds or rejects).
@@ -157,9 +204,24 @@ class ServiceShell {
   void stop();
 
  private:
+  struct Remembered {
+    std::string issuer;
+    std::uint64_t command_id = 0;
+    std::vector<std::pair<mao_msg_AckResult, std::string>> acks;
+  };
   void on_operator_commands();
+  void on_status();
+  void handle_command(const mao_msg_OperatorCommand& cmd);
+  // Runs a lifecycle command now; "" when done, else why refused.
+  std::string lifecycle_command(mao_msg_OperatorCommandKind kind);
+  void finish_command(const mao_msg_OperatorCommand& cmd, const CommandOutcome& outcome);
   void acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckResult result, const std::string& reason);
   void heartbeat();
+  void end_listening();
+  // Applies the one-instance rule and refreshes lost=; publishes on change.
+  void check_roster();
+  std::string refusal_for_other() const;
+  Instance self() const;
   void transition(State from);
 
   boost::asio::io_context& io_;
@@ -173,6 +235,13 @@ class ServiceShell {
   std::function<std::string()> detail_;
   std::uint64_t status_sequence_ = 0;
   std::string late_reason_;
+  std::int64_t started_ns_ = 0;
+  bool listening_ = true;
+  std::optional<mao_msg_OperatorCommand> deferred_enable_;  // an ENABLE that came while listening
+  Roster roster_;
+  std::string lost_text_;   // lost= as published
+  std::string other_text_;  // other_instance= as published
+  std::deque<Remembered> remembered_;
 
   dds_layer::Participant participant_;
   dds_layer::Topic status_topic_;
@@ -182,7 +251,10 @@ class ServiceShell {
   dds_layer::Writer<mao_msg_OperatorAck> ack_writer_;
   dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_OperatorCommand> command_reader_;
+  dds_layer::ReaderEvents status_events_;
+  dds_layer::Reader<mao_msg_ComponentStatus> status_reader_;
   boost::asio::steady_timer heartbeat_timer_;
+  boost::asio::steady_timer listen_timer_;
   boost::asio::signal_set signals_;
   int exit_code_ = 0;
 };

@@ -1,6 +1,7 @@
 #include "monitor_core.hpp"
 
 #include "dds_layer/names.hpp"
+#include "service/roster.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -253,8 +254,34 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
   telemetry_latency_s_.clear();
   unmatched_states_ = 0;
   for (const auto& [name, s] : components_) {
-    r.components.push_back({name, state_name(s.state), text(s.reason), s.input_late,
-                            static_cast<double>(now_ns - s.source_time_ns) * 1e-9});
+    const double age_s = static_cast<double>(now_ns - s.source_time_ns) * 1e-9;
+    const auto keys = service::parse_shell_keys(text(s.detail));
+    ComponentReport c{name, state_name(s.state), text(s.reason), s.input_late, age_s, false};
+    if (s.state != mao_msg_STATE_SHUTDOWN && age_s > service::kLostAfterHeartbeats * keys.heartbeat_s) {
+      std::ostringstream why;
+      why << std::fixed << std::setprecision(1) << "no status for " << age_s << " s (heartbeat " << keys.heartbeat_s
+          << " s); was " << c.state << (c.reason.empty() ? "" : ": " + c.reason);
+      c.state = "LOST";
+      c.reason = why.str();
+      c.lost = true;
+    }
+    r.components.push_back(c);
+  }
+  // Components a live one reports lost= that this monitor never heard.
+  const std::size_t heard = r.components.size();
+  for (std::size_t i = 0; i < heard; ++i) {
+    if (r.components[i].lost) continue;
+    const auto& s = components_.at(r.components[i].component);
+    std::stringstream list(service::parse_shell_keys(text(s.detail)).lost);
+    for (std::string entry; std::getline(list, entry, ',');) {
+      const std::string name = entry.substr(0, entry.find('@'));
+      if (name.empty() || components_.count(name) != 0) continue;
+      const bool listed = std::any_of(r.components.begin(), r.components.end(),
+                                      [&](const ComponentReport& x) { return x.component == name; });
+      if (listed) continue;
+      r.components.push_back({name, "LOST", "reported lost by " + r.components[i].component + " (" + entry + ")",
+                              false, std::numeric_limits<double>::quiet_NaN(), true});
+    }
   }
   return r;
 }
@@ -282,7 +309,11 @@ void print_report(std::ostream& out, const Report& r) {
   for (const auto& c : r.components) {
     o << "component " << c.component << ": " << c.state << (c.input_late ? " INPUT-LATE" : "");
     if (!c.reason.empty()) o << " (" << c.reason << ")";
-    o << " age " << std::fixed << std::setprecision(1) << c.age_s << " s\n";
+    if (std::isnan(c.age_s)) {
+      o << " age - s\n";
+    } else {
+      o << " age " << std::fixed << std::setprecision(1) << c.age_s << " s\n";
+    }
   }
   for (const auto& name : r.incompatible_qos) {
     o << "warning: " << name << ": a writer offers QoS incompatible with this reader\n";

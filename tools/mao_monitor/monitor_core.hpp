@@ -76,12 +76,17 @@ struct TopicReport {
   std::string latest;               // compact latest values; empty if none yet
 };
 
+// A component not heard for kLostAfterHeartbeats of its heartbeat periods
+// (heartbeat_s= in its detail), or named lost= by a live one, is LOST: its
+// state reads "LOST" and its reason says why (service/roster.hpp). It is
+// never dropped from the report.
 struct ComponentReport {
   std::string component;
   std::string state;
   std::string reason;
   bool input_late = false;
-  double age_s = 0.0;
+  double age_s = 0.0;  // NaN: known only from a peer's lost=
+  bool lost = false;
 };
 
 struct Report {

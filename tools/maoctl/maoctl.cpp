@@ -7,9 +7,8 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -18,8 +17,10 @@
 #include <memory>
 #include <optional>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "cli/number_check.hpp"
 #include "cli/parse.hpp"
@@ -29,6 +30,8 @@
 #include "dds_layer/events.hpp"
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
+#include "service/endpoint_tag.hpp"
+#include "service/roster.hpp"
 
 namespace mao::maoctl {
 
@@ -107,6 +110,45 @@ std::string format_ack(const mao_msg_OperatorAck& ack) {
   return line;
 }
 
+namespace {
+
+// Whether `qos` carries `telescope`'s endpoint tag for one of `components`;
+// the component named, else "".
+std::string tagged_component(const dds_qos_t* qos, const std::string& telescope,
+                             const std::vector<std::string>& components) {
+  void* value = nullptr;
+  std::size_t size = 0;
+  if (qos == nullptr || !dds_qget_userdata(qos, &value, &size) || value == nullptr) return {};
+  const std::string data(static_cast<const char*>(value), size);
+  dds_free(value);
+  for (const auto& c : components) {
+    if (service::is_endpoint_tag(data, telescope, c)) return c;
+  }
+  return {};
+}
+
+// The components among `components` whose tagged endpoint is matched by
+// `entity`: its matched readers (a writer) or matched writers (a reader).
+std::set<std::string> matched_components(dds_entity_t entity, bool entity_is_writer, const std::string& telescope,
+                                         const std::vector<std::string>& components) {
+  std::set<std::string> found;
+  std::array<dds_instance_handle_t, 256> handles{};
+  const dds_return_t n = entity_is_writer ? dds_get_matched_subscriptions(entity, handles.data(), handles.size())
+                                          : dds_get_matched_publications(entity, handles.data(), handles.size());
+  if (n <= 0) return found;
+  for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(n), handles.size()); ++i) {
+    dds_builtintopic_endpoint_t* ep = entity_is_writer ? dds_get_matched_subscription_data(entity, handles[i])
+                                                       : dds_get_matched_publication_data(entity, handles[i]);
+    if (ep == nullptr) continue;
+    const std::string c = tagged_component(ep->qos, telescope, components);
+    if (!c.empty()) found.insert(c);
+    dds_builtintopic_free_endpoint(ep);
+  }
+  return found;
+}
+
+}  // namespace
+
 CommandResult send_command(const Connection& connection, const CommandRequest& request,
                            const std::function<void(const mao_msg_OperatorAck&)>& on_ack) {
   namespace dl = dds_layer;
@@ -127,63 +169,8 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   CommandResult result;
   result.command_id = command.command_id;
   const bool everyone = request.component == "*";
-
-  boost::asio::io_context io;
-  boost::asio::steady_timer deadline(io, request.timeout);
-  std::uint32_t command_readers = 0;
-  std::uint32_t ack_writers = 0;
-  bool finished = false;
-
-  std::unique_ptr<dl::Writer<mao_msg_OperatorCommand>> writer;
-  std::unique_ptr<dl::Reader<mao_msg_OperatorAck>> ack_reader;
-
-  auto try_send = [&] {
-    if (result.sent || command_readers == 0 || ack_writers == 0 || !writer) return;
-    const dds_return_t rc = writer->write(command);
-    if (rc != DDS_RETCODE_OK) {
-      result.reason = std::string("writing the command failed: ") + dds_strretcode(rc);
-      finished = true;
-      io.stop();
-      return;
-    }
-    result.sent = true;
-  };
-  auto take_acks = [&] {
-    if (!ack_reader || finished) return;
-    ack_reader->take_each([&](const mao_msg_OperatorAck& ack) {
-      if (finished || ack.command_id != command.command_id) return;
-      if (field_string(ack.telescope_id) != connection.telescope_id) return;
-      if (!everyone && field_string(ack.component) != request.component) return;
-      result.acks.push_back(ack);
-      if (on_ack) on_ack(ack);
-      if (everyone) return;  // collect until the timeout
-      if (ack.result == mao_msg_ACK_REJECTED) {
-        result.outcome = CommandOutcome::kRejected;
-        result.reason = field_string(ack.reason);
-        finished = true;
-      } else if (ack.result == mao_msg_ACK_COMPLETED) {
-        result.outcome = CommandOutcome::kCompleted;
-        result.reason = field_string(ack.reason);
-        finished = true;
-      }
-    });
-    if (finished) io.stop();
-  };
-
-  dl::ReaderHandlers reader_handlers;
-  reader_handlers.on_data = take_acks;
-  reader_handlers.on_matched = [&](std::uint32_t writers) {
-    ack_writers = writers;
-    try_send();
-  };
-  dl::WriterHandlers writer_handlers;
-  writer_handlers.on_matched = [&](std::uint32_t readers) {
-    command_readers = readers;
-    try_send();
-  };
-  // Declared before the entities: the listeners outlive them.
-  dl::ReaderEvents reader_events(io, std::move(reader_handlers));
-  dl::WriterEvents writer_events(io, std::move(writer_handlers));
+  const auto start = steady_clock::now();
+  const auto end = start + request.timeout;
 
   dl::Participant participant(connection.domain_id);
   dl::Topic command_topic(participant, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
@@ -191,96 +178,234 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   const auto qos = dl::make_qos(dl::QosProfile::kOperatorCommand);
   // The ack reader first: it is announced no later than the command writer,
   // so a service that sees the command already knows where to send the ack.
-  ack_reader = std::make_unique<dl::Reader<mao_msg_OperatorAck>>(participant, ack_topic, qos.get(),
-                                                                  reader_events.listener());
-  writer = std::make_unique<dl::Writer<mao_msg_OperatorCommand>>(participant, command_topic,
-                                                                  qos.get(), writer_events.listener());
+  dl::Reader<mao_msg_OperatorAck> ack_reader(participant, ack_topic, qos.get());
+  dl::Writer<mao_msg_OperatorCommand> writer(participant, command_topic, qos.get());
 
-  deadline.async_wait([&](const boost::system::error_code& ec) {
-    if (!ec) io.stop();
-  });
-  boost::asio::post(io, [&] {
-    // Matches may have happened before the listeners' first post ran.
-    dds_publication_matched_status_t pm{};
-    if (dds_get_publication_matched_status(writer->get(), &pm) == DDS_RETCODE_OK) {
-      command_readers = std::max(command_readers, pm.current_count);
+  // The targets: the one named, or (for "*") every component of the
+  // telescope in mao_status, collected for kEveryoneWindow first.
+  std::vector<std::string> targets;
+  if (everyone) {
+    const auto window = std::min<milliseconds>(kEveryoneWindow, request.timeout / 2);
+    for (const auto& s : read_status(connection, window)) {
+      if (s.state != mao_msg_STATE_SHUTDOWN) targets.push_back(field_string(s.component));
     }
-    dds_subscription_matched_status_t sm{};
-    if (dds_get_subscription_matched_status(ack_reader->get(), &sm) == DDS_RETCODE_OK) {
-      ack_writers = std::max(ack_writers, sm.current_count);
-    }
-    try_send();
-  });
-  io.run();
-
-  if (!finished) {
-    take_acks();  // anything that arrived with the timeout
+  } else {
+    targets.push_back(request.component);
   }
-  if (everyone && result.outcome == CommandOutcome::kTimeout) {
-    for (const auto& ack : result.acks) {
-      if (ack.result == mao_msg_ACK_REJECTED) {
-        result.outcome = CommandOutcome::kRejected;
-        result.reason = field_string(ack.component) + ": " + field_string(ack.reason);
+  std::set<std::string> finished;       // targets whose COMPLETED / REJECTED arrived
+  std::set<std::string> readers_seen;   // targets whose command reader matched
+  std::set<std::string> writers_seen;   // targets whose ack writer matched
+  auto last_send = steady_clock::time_point{};
+  bool done = false;
+
+  auto take_acks = [&] {
+    ack_reader.take_each([&](const mao_msg_OperatorAck& ack) {
+      if (done || ack.command_id != command.command_id) return;
+      if (field_string(ack.telescope_id) != connection.telescope_id) return;
+      const std::string who = field_string(ack.component);
+      if (std::find(targets.begin(), targets.end(), who) == targets.end()) return;
+      if (finished.count(who) != 0) return;  // answers to a re-sent copy
+      const bool final = ack.result != mao_msg_ACK_ACCEPTED;
+      const bool repeated_accept =
+          !final && std::any_of(result.acks.begin(), result.acks.end(), [&](const mao_msg_OperatorAck& a) {
+            return field_string(a.component) == who && a.result == mao_msg_ACK_ACCEPTED;
+          });
+      if (repeated_accept) return;
+      result.acks.push_back(ack);
+      if (on_ack) on_ack(ack);
+      if (final) finished.insert(who);
+    });
+    done = !targets.empty() && finished.size() == targets.size();
+  };
+
+  while (!done && steady_clock::now() < end) {
+    const auto now = steady_clock::now();
+    if (!targets.empty()) {
+      for (const auto& c : matched_components(writer.get(), true, connection.telescope_id, targets)) {
+        readers_seen.insert(c);
+      }
+      for (const auto& c : matched_components(ack_reader.get(), false, connection.telescope_id, targets)) {
+        writers_seen.insert(c);
+      }
+    }
+    const bool ready = !targets.empty() && readers_seen.size() == targets.size() &&
+                       writers_seen.size() == targets.size();
+    if (ready && (!result.sent || now - last_send >= kResendInterval)) {
+      const dds_return_t rc = writer.write(command);
+      if (rc != DDS_RETCODE_OK) {
+        result.reason = std::string("writing the command failed: ") + dds_strretcode(rc);
         break;
       }
-      if (ack.result == mao_msg_ACK_COMPLETED) result.outcome = CommandOutcome::kCompleted;
+      if (result.sent) ++result.resends;
+      result.sent = true;
+      last_send = now;
+    }
+    take_acks();
+    if (!done) std::this_thread::sleep_for(kPoll);
+  }
+  if (!done) take_acks();  // anything that arrived with the timeout
+
+  bool any_rejected = false, any_completed = false;
+  for (const auto& ack : result.acks) {
+    if (ack.result == mao_msg_ACK_REJECTED && !any_rejected) {
+      any_rejected = true;
+      result.reason = everyone ? field_string(ack.component) + ": " + field_string(ack.reason)
+                               : field_string(ack.reason);
+    }
+    if (ack.result == mao_msg_ACK_COMPLETED) {
+      any_completed = true;
+      if (!everyone) result.reason = field_string(ack.reason);
     }
   }
+  if (any_rejected) {
+    result.outcome = CommandOutcome::kRejected;
+  } else if (any_completed && (done || everyone)) {
+    result.outcome = CommandOutcome::kCompleted;
+  }
   if (result.outcome == CommandOutcome::kTimeout && result.reason.empty()) {
-    if (!result.sent) {
-      result.reason = command_readers == 0
-                          ? "no service is reading " + std::string(dl::kTopicOperatorCommand)
-                          : "no service is writing " + std::string(dl::kTopicOperatorAck);
+    auto missing = [&](const std::set<std::string>& seen) {
+      std::string m;
+      for (const auto& t : targets) {
+        if (seen.count(t) == 0) m += (m.empty() ? "" : ", ") + t;
+      }
+      return m;
+    };
+    if (targets.empty()) {
+      result.reason = "no component of " + connection.telescope_id + " in " + std::string(dl::kTopicStatus);
+    } else if (!result.sent) {
+      const std::string readers = missing(readers_seen);
+      result.reason = !readers.empty()
+                          ? "no " + std::string(dl::kTopicOperatorCommand) + " reader of " + readers + " matched"
+                          : "no " + std::string(dl::kTopicOperatorAck) + " writer of " + missing(writers_seen) +
+                                " matched";
     } else if (result.acks.empty()) {
       result.reason = "no acknowledgement from " + request.component;
     } else {
-      result.reason = "no COMPLETED from " + request.component;
+      result.reason = "no COMPLETED from " + (everyone ? missing(finished) : request.component);
     }
   }
-  // Destruction order: entities (unique_ptrs, then locals declared after the
-  // events) go before the events and the io_context.
-  writer.reset();
-  ack_reader.reset();
   return result;
 }
 
-std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection,
-                                                 std::chrono::milliseconds wait) {
+std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
+                                                 std::set<std::string>* not_alive) {
   namespace dl = dds_layer;
-  boost::asio::io_context io;
-  boost::asio::steady_timer deadline(io, wait);
   std::map<std::string, mao_msg_ComponentStatus> latest;
-  std::unique_ptr<dl::Reader<mao_msg_ComponentStatus>> reader;
-  auto take = [&] {
-    if (!reader) return;
-    reader->take_each([&](const mao_msg_ComponentStatus& s) {
-      if (field_string(s.telescope_id) != connection.telescope_id) return;
-      auto [it, inserted] = latest.try_emplace(field_string(s.component), s);
-      if (!inserted && s.source_time_ns >= it->second.source_time_ns) it->second = s;
-    });
-  };
-  dl::ReaderHandlers handlers;
-  handlers.on_data = take;
-  dl::ReaderEvents events(io, std::move(handlers));
+  std::set<std::string> gone;
   dl::Participant participant(connection.domain_id);
   dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
   const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
-  reader = std::make_unique<dl::Reader<mao_msg_ComponentStatus>>(participant, topic, qos.get(),
-                                                                  events.listener());
-  deadline.async_wait([&](const boost::system::error_code& ec) {
-    if (!ec) io.stop();
-  });
-  io.run();
+  dl::Reader<mao_msg_ComponentStatus> reader(participant, topic, qos.get());
+  constexpr std::size_t kBatch = 16;
+  std::array<mao_msg_ComponentStatus, kBatch> buffer{};
+  std::array<void*, kBatch> pointers{};
+  std::array<dds_sample_info_t, kBatch> infos{};
+  for (std::size_t i = 0; i < kBatch; ++i) pointers[i] = &buffer[i];
+  // Taken with their sample infos: an instance whose writer is gone (kill -9,
+  // liveliness lost) arrives as an invalid sample, NOT_ALIVE.
+  auto take = [&] {
+    for (;;) {
+      const dds_return_t n = dds_take(reader.get(), pointers.data(), infos.data(), kBatch, kBatch);
+      if (n <= 0) return;
+      for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+        const auto& info = infos[i];
+        if (!info.valid_data) {
+          // Only the keys are valid: find the component by its instance handle.
+          mao_msg_ComponentStatus key{};
+          if (dds_instance_get_key(reader.get(), info.instance_handle, &key) == DDS_RETCODE_OK &&
+              field_string(key.telescope_id) == connection.telescope_id &&
+              info.instance_state != DDS_IST_ALIVE) {
+            gone.insert(field_string(key.component));
+          }
+          continue;
+        }
+        const auto& s = buffer[i];
+        if (field_string(s.telescope_id) != connection.telescope_id) continue;
+        const std::string name = field_string(s.component);
+        auto [it, inserted] = latest.try_emplace(name, s);
+        if (!inserted && s.source_time_ns >= it->second.source_time_ns) it->second = s;
+        if (info.instance_state == DDS_IST_ALIVE) gone.erase(name);
+      }
+      if (static_cast<std::size_t>(n) < kBatch) return;
+    }
+  };
+  const auto end = steady_clock::now() + wait;
+  while (steady_clock::now() < end) {
+    take();
+    std::this_thread::sleep_for(kPoll);
+  }
   take();
-  reader.reset();
+  if (not_alive != nullptr) *not_alive = gone;
   std::vector<mao_msg_ComponentStatus> out;
   out.reserve(latest.size());
   for (const auto& [name, status] : latest) out.push_back(status);
   return out;
 }
 
+std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& statuses,
+                                   const std::set<std::string>& not_alive, std::int64_t now) {
+  std::vector<StatusRow> rows;
+  for (const auto& s : statuses) {
+    StatusRow row;
+    row.status = s;
+    const auto keys = service::parse_shell_keys(field_string(s.detail));
+    const double age_s = static_cast<double>(now - s.source_time_ns) * 1e-9;
+    const std::string name = field_string(s.component);
+    std::ostringstream why;
+    if (not_alive.count(name) != 0) {
+      why << "its writer is gone (liveliness lost)";
+    } else if (s.state != mao_msg_STATE_SHUTDOWN && age_s > service::kLostAfterHeartbeats * keys.heartbeat_s) {
+      why << std::fixed << std::setprecision(1) << "no status for " << age_s << " s (heartbeat "
+          << keys.heartbeat_s << " s)";
+    }
+    row.lost_why = why.str();
+    row.lost = !row.lost_why.empty();
+    rows.push_back(row);
+  }
+  // Components a live peer names lost= and that are not here live.
+  std::vector<StatusRow> extra;
+  for (const auto& r : rows) {
+    if (r.lost) continue;
+    const std::string peer = field_string(r.status.component);
+    const auto lost = service::parse_shell_keys(field_string(r.status.detail)).lost;
+    std::stringstream list(lost);
+    for (std::string entry; std::getline(list, entry, ',');) {
+      const std::size_t at = entry.find('@');
+      const std::string name = entry.substr(0, at);
+      if (name.empty() || name.size() >= sizeof(mao_msg_ComponentStatus::component)) continue;
+      const auto present = [&](const StatusRow& x) { return field_string(x.status.component) == name; };
+      if (std::any_of(rows.begin(), rows.end(), present) || std::any_of(extra.begin(), extra.end(), present)) {
+        continue;  // shown from its own status (live or lost)
+      }
+      StatusRow row;
+      copy_name(row.status.telescope_id, field_string(r.status.telescope_id), "telescope id");
+      copy_name(row.status.component, name, "component");
+      const std::string where = at == std::string::npos ? std::string() : entry.substr(at + 1);
+      const std::size_t colon = where.rfind(':');
+      std::string host = where.substr(0, colon);
+      if (host.size() >= sizeof row.status.host) host.resize(sizeof row.status.host - 1);
+      copy_name(row.status.host, host, "host");
+      if (colon != std::string::npos) row.status.pid = std::atoll(where.c_str() + colon + 1);
+      row.status.state = mao_msg_STATE_FAULT;
+      row.lost = true;
+      row.from_peer = true;
+      row.lost_why = "reported lost by " + peer + " (" + where + ")";
+      extra.push_back(row);
+    }
+  }
+  rows.insert(rows.end(), extra.begin(), extra.end());
+  std::sort(rows.begin(), rows.end(), [](const StatusRow& a, const StatusRow& b) {
+    return field_string(a.status.component) < field_string(b.status.component);
+  });
+  return rows;
+}
+
 void print_status_table(std::ostream& out, const std::vector<mao_msg_ComponentStatus>& statuses,
                         std::int64_t now) {
+  print_status_table(out, status_rows(statuses, {}, now), now);
+}
+
+void print_status_table(std::ostream& out, const std::vector<StatusRow>& status_rows, std::int64_t now) {
   struct Row {
     std::vector<std::string> cells;
   };
@@ -288,14 +413,25 @@ void print_status_table(std::ostream& out, const std::vector<mao_msg_ComponentSt
                                            "deadline_misses", "samples_in", "samples_out",
                                            "rejected",  "detail",   "age_s"};
   std::vector<Row> rows;
-  for (const auto& s : statuses) {
+  for (const auto& r : status_rows) {
+    const auto& s = r.status;
     std::ostringstream age;
-    age << std::fixed << std::setprecision(1)
-        << static_cast<double>(now - s.source_time_ns) * 1e-9;
-    rows.push_back({{field_string(s.component), to_string(s.state), field_string(s.reason),
-                     s.input_late ? "yes" : "no", std::to_string(s.deadline_misses),
-                     std::to_string(s.samples_in), std::to_string(s.samples_out),
-                     std::to_string(s.rejected), field_string(s.detail), age.str()}});
+    if (r.from_peer) {
+      age << "-";
+    } else {
+      age << std::fixed << std::setprecision(1) << static_cast<double>(now - s.source_time_ns) * 1e-9;
+    }
+    std::string state = to_string(s.state);
+    std::string reason = field_string(s.reason);
+    if (r.lost) {
+      state = "LOST";
+      reason = r.lost_why + (r.from_peer ? std::string() : "; was " + std::string(to_string(s.state)) + ": " + reason);
+    }
+    std::string where = field_string(s.host);
+    if (!where.empty() || s.pid != 0) where = " host=" + where + " pid=" + std::to_string(s.pid);
+    rows.push_back({{field_string(s.component), state, reason, s.input_late ? "yes" : "no",
+                     std::to_string(s.deadline_misses), std::to_string(s.samples_in), std::to_string(s.samples_out),
+                     std::to_string(s.rejected), field_string(s.detail) + where, age.str()}});
   }
   std::vector<std::size_t> width(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -349,7 +485,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
 
   double timeout_s = 3.0;
   std::string component;
-  std::vector<double> ki, kp, offsets;
+  std::vector<double> ki, kp, offsets, axis_offsets;
   std::string on_off;
   struct Simple {
     const char* name;
@@ -383,6 +519,11 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   auto* dry = command("dry-run", "controller: dry run (compute, do not command); actuator (COSMOS): limit, do not send; on or off",
                       mao_msg_CMD_SET_DRY_RUN);
   dry->add_option("mode", on_off, "on|off")->required()->check(CLI::IsMember({"on", "off"}));
+  auto* confirm = command("confirm-offsets",
+                          "actuator: confirm the offsets the drive holds now, one per axis in metres (when the "
+                          "actuator cannot know them it refuses to move until confirmed)",
+                          mao_msg_CMD_CONFIRM_OFFSETS);
+  confirm->add_option("--offsets", axis_offsets, "x,z,... in metres, one per axis")->required()->delimiter(',');
 
   CommandRequest request;
   const auto parsed = cli::parse_or_exit(app, argc, argv, "maoctl", out, err, [&] {
@@ -409,6 +550,16 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       request.values = offsets;
     }
     if (*dry) request.values = {on_off == "on" ? 1.0 : 0.0};
+    if (*confirm) {
+      if (axis_offsets.size() > mao_msg_kMaxAxes) {
+        throw CLI::ValidationError("--offsets", std::to_string(axis_offsets.size()) + " values, at most " +
+                                                    std::to_string(mao_msg_kMaxAxes) + " (one per axis)");
+      }
+      for (double v : axis_offsets) {
+        if (!std::isfinite(v)) throw CLI::ValidationError("--offsets", "offset must be finite (metres)");
+      }
+      request.values = axis_offsets;
+    }
     if (component.size() > 31) {
       throw CLI::ValidationError("component", "'" + component + "' is longer than 31 characters");
     }
@@ -420,14 +571,25 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   try {
     err << "maoctl: " << dds_layer::configure_domain(connection.domain_id, dds_config) << "\n";
     if (*status) {
-      const auto statuses =
-          read_status(connection, milliseconds(static_cast<std::int64_t>(std::llround(wait_s * 1e3))));
+      std::set<std::string> not_alive;
+      const auto statuses = read_status(
+          connection, milliseconds(static_cast<std::int64_t>(std::llround(wait_s * 1e3))), &not_alive);
       if (statuses.empty()) {
         err << "maoctl: no component of " << telescope << " answered within " << wait_s
             << " s on domain " << domain << "\n";
         return 1;
       }
-      print_status_table(out, statuses, now_ns());
+      const std::int64_t now = now_ns();
+      const auto rows = status_rows(statuses, not_alive, now);
+      print_status_table(out, rows, now);
+      std::string lost;
+      for (const auto& r : rows) {
+        if (r.lost) lost += (lost.empty() ? "" : ", ") + field_string(r.status.component);
+      }
+      if (!lost.empty()) {
+        err << "maoctl: LOST: " << lost << "\n";
+        return kExitLost;
+      }
       return 0;
     }
     for (const auto& [sub, kind] : kinds) {
