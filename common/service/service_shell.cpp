@@ -70,6 +70,17 @@ dds_layer::QosPtr tagged_operator_qos(const ShellOptions& o) {
   return qos;
 }
 
+// mao_status as the roster reads it: the latched-state QoS, ignoring what
+// this process writes. Besides being no news, a status written under the
+// service lock would otherwise be delivered to this reader on the writing
+// thread, whose listener waits for that lock: Cyclone serialises a reader's
+// listener calls, so the write would wait for itself.
+dds_layer::QosPtr roster_qos() {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kLatchedState);
+  dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PROCESS);
+  return qos;
+}
+
 template <std::size_t N>
 std::string field(const char (&f)[N]) {
   return std::string(f, strnlen(f, N));
@@ -202,8 +213,7 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
                            .on_incompatible_qos = {},
                            .on_matched = {},
                            .on_liveliness = {}}),
-      status_reader_(participant_, status_topic_,
-                     dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get(), status_events_.listener()),
+      status_reader_(participant_, status_topic_, roster_qos().get(), status_events_.listener()),
       heartbeat_timer_(io_),
       listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {

@@ -78,10 +78,15 @@ class TestBus {
 
   std::uint64_t send(const std::string& component, mao_msg_OperatorCommandKind kind,
                      const std::vector<double>& values = {}) {
+    return send_as(++command_id_, component, kind, values);
+  }
+  // The same with a chosen command id (a re-sent command reuses its id).
+  std::uint64_t send_as(std::uint64_t command_id, const std::string& component, mao_msg_OperatorCommandKind kind,
+                        const std::vector<double>& values = {}) {
     mao_msg_OperatorCommand c{};
     std::strncpy(c.telescope_id, "nobeyama45m", sizeof c.telescope_id - 1);
     std::strncpy(c.component, component.c_str(), sizeof c.component - 1);
-    c.command_id = ++command_id_;
+    c.command_id = command_id;
     std::strncpy(c.issuer, "test", sizeof c.issuer - 1);
     c.kind = kind;
     c.value_count = static_cast<std::uint16_t>(values.size());

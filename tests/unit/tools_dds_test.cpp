@@ -23,7 +23,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -39,6 +41,7 @@
 #include "recorder.hpp"
 #include "report/csv_writer.hpp"
 #include "report/gnuplot.hpp"
+#include "service/endpoint_tag.hpp"
 
 namespace {
 
@@ -112,6 +115,7 @@ bool wait_matched(dds_entity_t writer, std::chrono::milliseconds limit) {
 
 enum class FakeMode {
   kComplete,        // ACCEPTED, then COMPLETED "done"
+  kDropFirst,       // the first copy of each command is not answered (lost), then as kComplete
   kReject,          // REJECTED "k_i must be > 0"
   kSilent,          // reads commands, never answers
   kOtherComponent,  // answers COMPLETED but names itself "actuator"
@@ -128,7 +132,7 @@ class FakeComponent {
         command_topic_(participant_, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand),
         ack_topic_(participant_, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck),
         status_qos_(dl::make_qos(dl::QosProfile::kLatchedState)),
-        operator_qos_(dl::make_qos(dl::QosProfile::kOperatorCommand)),
+        operator_qos_(tagged(component_)),
         status_writer_(participant_, status_topic_, status_qos_.get()),
         ack_writer_(participant_, ack_topic_, operator_qos_.get()) {
     command_reader_ = std::make_unique<dl::Reader<mao_msg_OperatorCommand>>(
@@ -145,7 +149,9 @@ class FakeComponent {
     status.samples_in = 1200;
     status.samples_out = 1199;
     status.rejected = 2;
-    set_name(status.detail, "mode=closed_loop");
+    // The shell's keys: a 5 s heartbeat, so this one status stays live (not
+    // LOST) for the 15 s of any test here.
+    set_name(status.detail, "mode=closed_loop heartbeat_s=5 started_ns=1");
     EXPECT_EQ(status_writer_.write(status), DDS_RETCODE_OK);
     thread_ = std::thread([this, max_run] { run(max_run); });
   }
@@ -184,7 +190,12 @@ class FakeComponent {
       set_name(a.reason, reason);
       EXPECT_EQ(ack_writer_.write(a), DDS_RETCODE_OK);
     };
+    if (mode_ == FakeMode::kDropFirst) {
+      std::lock_guard lock(mutex_);
+      if (dropped_.insert(c.command_id).second) return;  // lost on the way
+    }
     switch (mode_) {
+      case FakeMode::kDropFirst:
       case FakeMode::kComplete:
         ack(mao_msg_ACK_ACCEPTED, "", component_);
         ack(mao_msg_ACK_COMPLETED, "done", component_);
@@ -195,8 +206,17 @@ class FakeComponent {
     }
   }
 
+  // The operator QoS with the shell's endpoint tag, as a real service has it.
+  static dl::QosPtr tagged(const std::string& component) {
+    auto q = dl::make_qos(dl::QosProfile::kOperatorCommand);
+    const std::string tag = mao::service::endpoint_tag(kTelescope, component);
+    dds_qset_userdata(q.get(), tag.data(), tag.size());
+    return q;
+  }
+
   std::string component_;
   FakeMode mode_;
+  std::set<std::uint64_t> dropped_;
   dl::Participant participant_;
   dl::Topic status_topic_;
   dl::Topic command_topic_;
@@ -280,7 +300,11 @@ TEST(MaoctlDds, SilentServiceTimesOut) {
   EXPECT_EQ(result.reason, "no acknowledgement from controller");
   EXPECT_GE(elapsed, 1500ms);
   EXPECT_LT(elapsed, 4000ms);
-  EXPECT_EQ(fake.received().size(), 1u);
+  // Re-sent every kResendInterval while unanswered, always with the same id.
+  const auto received = fake.received();
+  ASSERT_GE(received.size(), 2u);
+  for (const auto& c : received) EXPECT_EQ(c.command_id, result.command_id);
+  EXPECT_EQ(static_cast<int>(received.size()), result.resends + 1);
 }
 
 TEST(MaoctlDds, NoServiceTimesOutUnsent) {
@@ -293,7 +317,7 @@ TEST(MaoctlDds, NoServiceTimesOutUnsent) {
 
   EXPECT_EQ(result.outcome, CommandOutcome::kTimeout);
   EXPECT_FALSE(result.sent);
-  EXPECT_EQ(result.reason, "no service is reading mao_operator_command");
+  EXPECT_EQ(result.reason, "no mao_operator_command reader of controller matched");
 }
 
 TEST(MaoctlDds, AckFromAnotherComponentDoesNotCount) {
@@ -307,7 +331,7 @@ TEST(MaoctlDds, AckFromAnotherComponentDoesNotCount) {
 
   EXPECT_EQ(result.outcome, CommandOutcome::kTimeout);
   EXPECT_TRUE(result.acks.empty());
-  EXPECT_EQ(fake.received().size(), 1u);
+  EXPECT_GE(fake.received().size(), 1u);
 }
 
 TEST(MaoctlDds, StatusTableFromTheLatchedStatus) {
@@ -348,6 +372,147 @@ TEST(MaoctlDds, CommandLineResetCompletes) {
   EXPECT_EQ(fake.received()[0].kind, mao_msg_CMD_RESET);
 }
 
+// Issue 9 item 6: maoctl wrote as soon as ANY reader of mao_operator_command
+// had matched (mao-record's, mao-monitor's, another service's); a target
+// whose reader matched later never got the command. Here an untagged reader
+// (as mao-record has) is there from the start and the controller only
+// appears 400 ms after maoctl starts: the command must still arrive.
+TEST(MaoctlDds, WaitsForTheTargetsOwnReaderNotAnyReader) {
+  dl::Participant bystander(81);
+  dl::Topic topic(bystander, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
+  dl::Reader<mao_msg_OperatorCommand> recorder_like(bystander, topic,
+                                                    dl::make_qos(dl::QosProfile::kOperatorCommand).get());
+  FakeComponent other(81, "actuator", FakeMode::kComplete);  // another service's tagged reader too
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_SET_DRY_RUN;
+  request.values = {1.0};
+  request.timeout = 6000ms;
+  mao::maoctl::CommandResult result;
+  std::thread maoctl([&] { result = mao::maoctl::send_command(Connection{81, kTelescope}, request); });
+  std::this_thread::sleep_for(400ms);
+  {
+    FakeComponent target(81, "controller", FakeMode::kComplete);
+    maoctl.join();
+    ASSERT_FALSE(target.received().empty()) << result.reason;
+    EXPECT_EQ(target.received()[0].command_id, result.command_id);
+  }
+  EXPECT_EQ(result.outcome, CommandOutcome::kCompleted) << result.reason;
+  EXPECT_TRUE(other.received().empty());  // addressed to the controller only
+}
+
+// A command (or its ack) lost on the way is re-sent with the same id until
+// answered: the fake drops the first copy of every command.
+TEST(MaoctlDds, ResendsALostCommandWithTheSameIdUntilAnswered) {
+  FakeComponent fake(82, "controller", FakeMode::kDropFirst);
+  CommandRequest request;
+  request.component = "controller";
+  request.kind = mao_msg_CMD_RESET;
+  request.timeout = 5000ms;
+  std::vector<std::string> printed;
+
+  const auto result = mao::maoctl::send_command(
+      Connection{82, kTelescope}, request,
+      [&](const mao_msg_OperatorAck& a) { printed.push_back(mao::maoctl::format_ack(a)); });
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kCompleted) << result.reason;
+  EXPECT_GE(result.resends, 1);
+  const auto received = fake.received();
+  ASSERT_GE(received.size(), 2u);
+  for (const auto& c : received) EXPECT_EQ(c.command_id, result.command_id);
+  // Each answer printed once, however often the command was sent.
+  ASSERT_EQ(printed.size(), 2u);
+  EXPECT_EQ(printed[0], "controller: ACCEPTED");
+  EXPECT_EQ(printed[1], "controller: COMPLETED: done");
+}
+
+// "*" waits for every component in mao_status (each its own reader).
+TEST(MaoctlDds, EveryoneWaitsForEachComponentInTheStatus) {
+  FakeComponent controller(83, "controller", FakeMode::kComplete);
+  FakeComponent actuator(83, "actuator", FakeMode::kComplete);
+  CommandRequest request;
+  request.component = "*";
+  request.kind = mao_msg_CMD_STATUS;
+  request.timeout = 5000ms;
+
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = mao::maoctl::send_command(Connection{83, kTelescope}, request);
+
+  EXPECT_EQ(result.outcome, CommandOutcome::kCompleted) << result.reason;
+  std::set<std::string> completed;
+  for (const auto& a : result.acks) {
+    if (a.result == mao_msg_ACK_COMPLETED) completed.insert(a.component);
+  }
+  EXPECT_EQ(completed, (std::set<std::string>{"actuator", "controller"}));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 4500ms);  // done when both answered, not at the timeout
+}
+
+// LOST (pure): a status older than 3 of its heartbeat periods, a writer gone
+// (NOT_ALIVE), and a component only a live peer still names (lost=) are
+// rows with state LOST; none is dropped.
+TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
+  const std::int64_t now = 1'000'000'000'000;
+  auto status = [&](const char* component, double age_s, const char* detail) {
+    mao_msg_ComponentStatus s{};
+    set_name(s.telescope_id, kTelescope);
+    set_name(s.component, component);
+    s.source_time_ns = now - static_cast<std::int64_t>(age_s * 1e9);
+    s.state = mao_msg_STATE_ENABLED;
+    set_name(s.reason, "enabled by operator");
+    set_name(s.detail, detail);
+    set_name(s.host, "obs1");
+    s.pid = 4242;
+    return s;
+  };
+  // heartbeat 0.2 s: LOST after 0.6 s. 0.5 s old: live; 0.7 s: LOST.
+  const std::vector<mao_msg_ComponentStatus> statuses = {
+      status("actuator", 0.5, "holding=0 heartbeat_s=0.2 started_ns=5"),
+      status("controller", 0.7, "mode=closed-loop heartbeat_s=0.2 started_ns=5"),
+      status("homology", 0.1, "model=x heartbeat_s=0.2 started_ns=5 lost=sensor-bridge@obs2:77"),
+      status("scenario-player", 0.1, "heartbeat_s=0.2 started_ns=5"),
+  };
+
+  const auto rows = mao::maoctl::status_rows(statuses, {"scenario-player"}, now);
+
+  ASSERT_EQ(rows.size(), 5u);
+  std::map<std::string, const mao::maoctl::StatusRow*> by_name;
+  for (const auto& r : rows) by_name[r.status.component] = &r;
+  EXPECT_FALSE(by_name.at("actuator")->lost);
+  EXPECT_FALSE(by_name.at("homology")->lost);
+  EXPECT_TRUE(by_name.at("controller")->lost);
+  EXPECT_EQ(by_name.at("controller")->lost_why, "no status for 0.7 s (heartbeat 0.2 s)");
+  EXPECT_TRUE(by_name.at("scenario-player")->lost);
+  EXPECT_EQ(by_name.at("scenario-player")->lost_why, "its writer is gone (liveliness lost)");
+  ASSERT_TRUE(by_name.at("sensor-bridge")->lost);
+  EXPECT_TRUE(by_name.at("sensor-bridge")->from_peer);
+  EXPECT_STREQ(by_name.at("sensor-bridge")->status.host, "obs2");
+  EXPECT_EQ(by_name.at("sensor-bridge")->status.pid, 77);
+  std::ostringstream table;
+  mao::maoctl::print_status_table(table, rows, now);
+  const std::string text = table.str();
+  EXPECT_NE(text.find("controller       LOST"), std::string::npos) << text;
+  EXPECT_NE(text.find("was ENABLED: enabled by operator"), std::string::npos) << text;
+  EXPECT_NE(text.find("reported lost by homology (obs2:77)"), std::string::npos) << text;
+  EXPECT_NE(text.find("host=obs1 pid=4242"), std::string::npos) << text;
+}
+
+TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetres) {
+  FakeComponent fake(84, "actuator", FakeMode::kComplete);
+  const char* argv[] = {"maoctl", "--domain", "84", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003",
+                        "--timeout", "5"};
+  std::ostringstream out, err;
+
+  const int rc = mao::maoctl::run_maoctl(9, argv, out, err);
+
+  EXPECT_EQ(rc, 0) << err.str();
+  const auto received = fake.received();
+  ASSERT_FALSE(received.empty());
+  EXPECT_EQ(received[0].kind, mao_msg_CMD_CONFIRM_OFFSETS);
+  ASSERT_EQ(received[0].value_count, 2);
+  EXPECT_EQ(received[0].values[0], 0.00375);
+  EXPECT_EQ(received[0].values[1], -0.0003);
+}
+
 TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
   struct Case {
     std::vector<const char*> args;
@@ -364,6 +529,9 @@ TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
       {{"maoctl", "--domain", "x", "status"}, "--domain"},
       {{"maoctl", "status", "--wait", "soon"}, "--wait"},
       {{"maoctl", "epl-offset", "controller", "0.001,nan"}, "offsets"},
+      {{"maoctl", "confirm-offsets", "actuator"}, "--offsets"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "0.001,inf"}, "--offsets"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "0.001,x"}, "--offsets"},
   };
   for (const auto& c : cases) {
     std::ostringstream out, err;
@@ -746,6 +914,50 @@ TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
   std::ostringstream printed;
   mao::monitor::print_report(printed, next);
   EXPECT_NE(printed.str().find("mao_epl"), std::string::npos) << printed.str();
+}
+
+// mao-monitor (pure): a component silent for more than 3 of its heartbeat
+// periods is LOST, with how long and what it was; one named lost= by a live
+// component and never heard here is shown too. Issue 9 item 7: a killed
+// controller was shown ENABLED with a growing age.
+TEST(MonitorCore, SilentComponentIsLostAndAPeersLostOneIsShown) {
+  mao::monitor::MonitorState sut(kTelescope, false);
+  const std::int64_t t0 = 1'000'000'000'000;
+  auto status = [&](const char* component, const char* detail) {
+    mao_msg_ComponentStatus s{};
+    set_name(s.telescope_id, kTelescope);
+    set_name(s.component, component);
+    s.source_time_ns = t0;
+    s.state = mao_msg_STATE_ENABLED;
+    set_name(s.reason, "enabled by operator");
+    set_name(s.detail, detail);
+    return s;
+  };
+  sut.on_status(status("controller", "heartbeat_s=0.5 started_ns=1"), t0);
+  auto homology = status("homology", "heartbeat_s=0.5 started_ns=1 lost=sensor-bridge@obs2:77");
+  homology.source_time_ns = t0 + 1'700'000'000;
+  sut.on_status(homology, t0 + 1'700'000'000);
+
+  // 1.4 s after the controller's last status: 1.4 < 3 x 0.5, still ENABLED.
+  auto early = sut.take_report(1.0, t0 + 1'400'000'000);
+  ASSERT_GE(early.components.size(), 2u);
+  EXPECT_EQ(early.components[0].component, "controller");
+  EXPECT_EQ(early.components[0].state, "ENABLED");
+  // 1.8 s: LOST, never dropped.
+  const auto late = sut.take_report(1.0, t0 + 1'800'000'000);
+  ASSERT_EQ(late.components.size(), 3u);
+  EXPECT_EQ(late.components[0].state, "LOST");
+  EXPECT_EQ(late.components[0].reason, "no status for 1.8 s (heartbeat 0.5 s); was ENABLED: enabled by operator");
+  EXPECT_EQ(late.components[1].component, "homology");
+  EXPECT_EQ(late.components[1].state, "ENABLED");
+  EXPECT_EQ(late.components[2].component, "sensor-bridge");
+  EXPECT_EQ(late.components[2].state, "LOST");
+  std::ostringstream printed;
+  mao::monitor::print_report(printed, late);
+  EXPECT_NE(printed.str().find("component controller: LOST (no status for 1.8 s"), std::string::npos) << printed.str();
+  EXPECT_NE(printed.str().find("component sensor-bridge: LOST (reported lost by homology (sensor-bridge@obs2:77)) age - s"),
+            std::string::npos)
+      << printed.str();
 }
 
 TEST(MonitorDds, OneReportShowsTheComponentsStatus) {

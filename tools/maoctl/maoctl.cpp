@@ -187,7 +187,10 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   if (everyone) {
     const auto window = std::min<milliseconds>(kEveryoneWindow, request.timeout / 2);
     for (const auto& s : read_status(connection, window)) {
-      if (s.state != mao_msg_STATE_SHUTDOWN) targets.push_back(field_string(s.component));
+      const std::string name = field_string(s.component);
+      if (s.state != mao_msg_STATE_SHUTDOWN && std::find(targets.begin(), targets.end(), name) == targets.end()) {
+        targets.push_back(name);
+      }
     }
   } else {
     targets.push_back(request.component);
@@ -290,11 +293,15 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
 std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
                                                  std::set<std::string>* not_alive) {
   namespace dl = dds_layer;
-  std::map<std::string, mao_msg_ComponentStatus> latest;
+  // Per (component, incarnation): two live instances of one component are
+  // two rows (both writers' latched samples are kept: a deeper history,
+  // which does not affect matching).
+  std::map<std::pair<std::string, std::uint64_t>, mao_msg_ComponentStatus> latest;
   std::set<std::string> gone;
   dl::Participant participant(connection.domain_id);
   dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
   const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 32);
   dl::Reader<mao_msg_ComponentStatus> reader(participant, topic, qos.get());
   constexpr std::size_t kBatch = 16;
   std::array<mao_msg_ComponentStatus, kBatch> buffer{};
@@ -322,7 +329,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
         const auto& s = buffer[i];
         if (field_string(s.telescope_id) != connection.telescope_id) continue;
         const std::string name = field_string(s.component);
-        auto [it, inserted] = latest.try_emplace(name, s);
+        auto [it, inserted] = latest.try_emplace({name, s.writer_incarnation}, s);
         if (!inserted && s.source_time_ns >= it->second.source_time_ns) it->second = s;
         if (info.instance_state == DDS_IST_ALIVE) gone.erase(name);
       }
@@ -394,7 +401,7 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
     }
   }
   rows.insert(rows.end(), extra.begin(), extra.end());
-  std::sort(rows.begin(), rows.end(), [](const StatusRow& a, const StatusRow& b) {
+  std::stable_sort(rows.begin(), rows.end(), [](const StatusRow& a, const StatusRow& b) {
     return field_string(a.status.component) < field_string(b.status.component);
   });
   return rows;

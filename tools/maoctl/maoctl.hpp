@@ -92,8 +92,9 @@ std::string default_issuer();
 CommandResult send_command(const Connection& connection, const CommandRequest& request,
                            const std::function<void(const mao_msg_OperatorAck&)>& on_ack = {});
 
-// The latest ComponentStatus of every component of `connection.telescope_id`
-// seen within `wait`, sorted by component name; `not_alive` (if given) gets
+// The latest ComponentStatus of every instance (component and writer
+// incarnation: a second live instance is a row of its own) of
+// `connection.telescope_id` seen within `wait`, sorted by component name; `not_alive` (if given) gets
 // the components whose instance is NOT_ALIVE at the end (writer gone).
 std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
                                                  std::set<std::string>* not_alive = nullptr);
