@@ -264,6 +264,7 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
       c.state = "LOST";
       c.reason = why.str();
       c.lost = true;
+      c.input_late = false;  // what it last said, not now
     }
     r.components.push_back(c);
   }

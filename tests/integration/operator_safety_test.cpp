@@ -1,0 +1,360 @@
+// Operator safety through the real services as processes (issue 9 items 4,
+// 6, 7 and part of 10), each scenario the one that showed the defect:
+//  - a second actuator for one telescope: the later one goes to FAULT naming
+//    the first's host, pid and incarnation, never enables (it was started
+//    with --enable), refuses RECOVER while the first is live; the first
+//    reports it; maoctl shows both; once the first is gone it can be
+//    recovered and enabled. A service stopped in FAULT exits 3, else 0.
+//  - commands that arrive: 200 operator commands with every service, the
+//    recorder and the monitor running, none lost (it was 15 of 15 lost).
+//  - a re-sent command id is done once (a re-sent ENABLE after a DISABLE
+//    does not enable again).
+//  - kill -9 of the controller: maoctl status shows it LOST and exits 6;
+//    mao-monitor (running before, and started after) shows it LOST.
+//  - an explicit --sample-interval 0 is refused naming the option.
+//
+// Loopback-only DDS; domains 84-88 (one per test); every process is bounded
+// (ServiceProcess, run_tool_logged) and stopped by the test.
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "../unit/tool_run.hpp"
+#include "maoctl.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+std::vector<std::string> args_for(int domain, std::vector<std::string> more = {}) {
+  std::vector<std::string> a = {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper",
+                                "--sample-interval", "0.01", "--heartbeat", "0.2"};
+  a.insert(a.end(), more.begin(), more.end());
+  return a;
+}
+
+std::string host() {
+  char buffer[256] = {};
+  ::gethostname(buffer, sizeof buffer - 1);
+  return buffer;
+}
+
+// Statuses of `component` written by process `pid`.
+std::vector<mao_msg_ComponentStatus> statuses_of(const TestBus& bus, const std::string& component, pid_t pid) {
+  std::vector<mao_msg_ComponentStatus> out;
+  for (const auto& s : bus.statuses) {
+    if (text(s.component, sizeof s.component) == component && s.pid == pid) out.push_back(s);
+  }
+  return out;
+}
+
+const mao_msg_ComponentStatus* latest_of(const TestBus& bus, const std::string& component, pid_t pid) {
+  for (auto it = bus.statuses.rbegin(); it != bus.statuses.rend(); ++it) {
+    if (text(it->component, sizeof it->component) == component && it->pid == pid) return &*it;
+  }
+  return nullptr;
+}
+
+pid_t wait_pid(const ServiceProcess& p) {
+  for (int i = 0; i < 200 && p.service_pid() == 0; ++i) std::this_thread::sleep_for(10ms);
+  return p.service_pid();
+}
+
+// The final acks (COMPLETED / REJECTED) of command `id`.
+std::vector<mao_msg_OperatorAck> finals(TestBus& bus, std::uint64_t id, std::size_t expected, double timeout_s = 5.0) {
+  std::vector<mao_msg_OperatorAck> out;
+  bus.poll_until(
+      [&] {
+        out.clear();
+        for (const auto& a : bus.acks) {
+          if (a.command_id == id && a.result != mao_msg_ACK_ACCEPTED) out.push_back(a);
+        }
+        return out.size() >= expected;
+      },
+      timeout_s);
+  return out;
+}
+
+// Issue 9 item 4: "a second actuator on the same COSMOS starts without
+// complaint; maoctl shows one actuator line".
+TEST(OneLiveInstancePerRole, ASecondActuatorRefusesToEnableAndBothReportIt) {
+  use_loopback_dds();
+  const int domain = 84;
+  const auto logs = fresh_dir("mao-operator-safety", "instances");
+  TestBus bus(domain);
+  ServiceProcess first("mao-actuator", args_for(domain, {"--enable"}), logs / "actuator-1.log", 90);
+  const pid_t pid1 = wait_pid(first);
+  ASSERT_GT(pid1, 0);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "actuator", pid1);
+        return s != nullptr && s->state == mao_msg_STATE_ENABLED;
+      },
+      20.0))
+      << "the first actuator did not enable; log " << logs;
+  const auto first_status = *latest_of(bus, "actuator", pid1);
+
+  ServiceProcess second("mao-actuator", args_for(domain, {"--enable"}), logs / "actuator-2.log", 90);
+  const pid_t pid2 = wait_pid(second);
+  ASSERT_GT(pid2, 0);
+  char first_incarnation[24];
+  std::snprintf(first_incarnation, sizeof first_incarnation, "%016llx",
+                static_cast<unsigned long long>(first_status.writer_incarnation));
+  const std::string names_first = host() + ":" + std::to_string(pid1) + ":" + first_incarnation;
+  // The later one: FAULT, naming the first's host, pid and incarnation.
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "actuator", pid2);
+        return s != nullptr && s->state == mao_msg_STATE_FAULT &&
+               text(s->reason, sizeof s->reason).find(names_first) != std::string::npos;
+      },
+      10.0))
+      << "the second actuator did not refuse naming " << names_first << "; logs in " << logs;
+  // The first one reports the second (its detail) and stays ENABLED.
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "actuator", pid1);
+        return s != nullptr && text(s->detail, sizeof s->detail)
+                                       .find("other_instance=" + host() + ":" + std::to_string(pid2) + ":") !=
+                                   std::string::npos;
+      },
+      5.0))
+      << text(latest_of(bus, "actuator", pid1)->detail, sizeof first_status.detail);
+  EXPECT_EQ(latest_of(bus, "actuator", pid1)->state, mao_msg_STATE_ENABLED);
+  // Started with --enable, the second never was ENABLED, not for one status.
+  for (const auto& s : statuses_of(bus, "actuator", pid2)) EXPECT_NE(s.state, mao_msg_STATE_ENABLED);
+
+  // maoctl shows two actuator rows.
+  const auto rows = maoctl::read_status(maoctl::Connection{static_cast<dds_domainid_t>(domain), "nobeyama45m"}, 1000ms);
+  std::set<std::int64_t> pids;
+  for (const auto& s : rows) {
+    if (text(s.component, sizeof s.component) == "actuator") pids.insert(s.pid);
+  }
+  EXPECT_EQ(pids, (std::set<std::int64_t>{pid1, pid2}));
+
+  // RECOVER reaches both: the first is not in FAULT; the second refuses
+  // while the first is live.
+  const auto recover = bus.send("actuator", mao_msg_CMD_RECOVER);
+  const auto answers = finals(bus, recover, 2);
+  ASSERT_EQ(answers.size(), 2u);
+  bool refused_for_other = false;
+  for (const auto& a : answers) {
+    EXPECT_EQ(a.result, mao_msg_ACK_REJECTED);
+    refused_for_other |= text(a.reason, sizeof a.reason).find("is live: " + names_first) != std::string::npos;
+  }
+  EXPECT_TRUE(refused_for_other);
+
+  // The first stops cleanly (exit 0); the second stays in FAULT until the
+  // operator recovers it, then enables.
+  EXPECT_EQ(first.stop(), 0);
+  bus.poll_for(1.0);
+  EXPECT_EQ(latest_of(bus, "actuator", pid2)->state, mao_msg_STATE_FAULT);
+  const auto recovered = finals(bus, bus.send("actuator", mao_msg_CMD_RECOVER), 1);
+  ASSERT_EQ(recovered.size(), 1u);
+  EXPECT_EQ(recovered[0].result, mao_msg_ACK_COMPLETED) << text(recovered[0].reason, sizeof recovered[0].reason);
+  const auto enabled = finals(bus, bus.send("actuator", mao_msg_CMD_ENABLE), 1);
+  ASSERT_EQ(enabled.size(), 1u);
+  EXPECT_EQ(enabled[0].result, mao_msg_ACK_COMPLETED) << text(enabled[0].reason, sizeof enabled[0].reason);
+  EXPECT_TRUE(bus.poll_until(
+      [&] { return latest_of(bus, "actuator", pid2)->state == mao_msg_STATE_ENABLED; }, 5.0));
+
+  // A third now is the later one: FAULT; stopped in FAULT it exits 3.
+  ServiceProcess third("mao-actuator", args_for(domain), logs / "actuator-3.log", 90);
+  const pid_t pid3 = wait_pid(third);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "actuator", pid3);
+        return s != nullptr && s->state == mao_msg_STATE_FAULT;
+      },
+      10.0));
+  EXPECT_EQ(third.stop(), 3);
+  EXPECT_EQ(second.stop(), 0);
+}
+
+// Issue 9 item 6: with every service and the recorder running, `maoctl
+// dry-run controller off` failed 15 of 15 times. 200 commands, none lost:
+// 180 through the library (a fresh participant each, as the command line
+// has), 20 through the maoctl binary, 10 of them to "*".
+TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunning) {
+  use_loopback_dds();
+  const int domain = 85;
+  const auto logs = fresh_dir("mao-operator-safety", "full");
+  TestBus bus(domain);
+  const auto args = args_for(domain, {"--enable"});
+  std::vector<std::unique_ptr<ServiceProcess>> procs;
+  for (const char* s : {"mao-homology", "mao-actuator", "mao-controller", "mao-sensor-bridge"}) {
+    procs.push_back(std::make_unique<ServiceProcess>(s, args, logs / (std::string(s) + ".log"), 150));
+  }
+  auto player_args = args;
+  player_args.insert(player_args.end(), {"--scenario", "paper", "--loop"});
+  procs.push_back(std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "player.log", 150));
+  procs.push_back(std::make_unique<ServiceProcess>(
+      "mao-record",
+      std::vector<std::string>{"--domain", std::to_string(domain), "--out", (logs / "record").string(), "--duration",
+                               "140"},
+      logs / "record.log", 150));
+  procs.push_back(std::make_unique<ServiceProcess>(
+      "mao-monitor", std::vector<std::string>{"--domain", std::to_string(domain), "--interval", "5", "--duration", "140"},
+      logs / "monitor.log", 150));
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge", "scenario-player"}) {
+          const auto* s = bus.latest_status(c);
+          if (s == nullptr || s->state != mao_msg_STATE_ENABLED) return false;
+        }
+        return true;
+      },
+      30.0))
+      << "the services did not all enable; logs in " << logs;
+
+  int lost = 0;
+  std::string first_failure;
+  const maoctl::Connection connection{domain, "nobeyama45m"};
+  for (int i = 0; i < 180; ++i) {
+    maoctl::CommandRequest request;
+    request.component = i % 3 == 2 ? "actuator" : "controller";
+    request.kind = i % 3 == 2 ? mao_msg_CMD_STATUS : mao_msg_CMD_SET_DRY_RUN;
+    if (request.kind == mao_msg_CMD_SET_DRY_RUN) request.values = {static_cast<double>(i % 2)};
+    request.timeout = 3000ms;
+    const auto result = maoctl::send_command(connection, request);
+    if (result.outcome != maoctl::CommandOutcome::kCompleted) {
+      ++lost;
+      if (first_failure.empty()) first_failure = "try " + std::to_string(i) + ": " + result.reason;
+    }
+    bus.drain();  // keep the bus's own readers from growing without bound
+    bus.statuses.clear();
+    bus.telemetry.clear();
+    bus.states.clear();
+    bus.epls.clear();
+    bus.disturbances.clear();
+  }
+  for (int i = 0; i < 20; ++i) {
+    const std::string target = i % 2 == 0 ? "'*' " : "controller ";
+    const std::string command = i % 2 == 0 ? "enable " + target : "dry-run " + target + (i % 4 == 1 ? "on" : "off");
+    const auto r = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " " + command + " --timeout 3",
+                                   logs / "maoctl.log", 20);
+    // "enable *": every component is ENABLED already, so each REJECTS
+    // ("already ENABLED", rc 3): an answer from every one, none lost.
+    const int expected = i % 2 == 0 ? 3 : 0;
+    if (r.exit_code != expected) {
+      ++lost;
+      if (first_failure.empty()) first_failure = "maoctl " + command + ": rc " + std::to_string(r.exit_code) + "\n" + r.output;
+    }
+  }
+  EXPECT_EQ(lost, 0) << first_failure << "; logs in " << logs;
+  for (auto& p : procs) p->stop();
+}
+
+// A command re-sent with the same (issuer, id) is answered with the same
+// acks and not done again: after ENABLE (id 5001) and DISABLE (5002), 5001
+// again must not enable.
+TEST(OperatorCommands, ARepeatedCommandIdIsDoneOnce) {
+  use_loopback_dds();
+  const int domain = 86;
+  const auto logs = fresh_dir("mao-operator-safety", "idempotent");
+  TestBus bus(domain);
+  // No --sample-interval: the profile's (leaving the option out keeps it).
+  ServiceProcess homology("mao-homology", {"--domain", std::to_string(domain), "--heartbeat", "0.2"},
+                          logs / "homology.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) << logs;
+
+  const auto first = finals(bus, bus.send_as(5001, "homology", mao_msg_CMD_ENABLE), 1);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].result, mao_msg_ACK_COMPLETED) << text(first[0].reason, sizeof first[0].reason);
+  // Again: the same answer (done again it would be REJECTED "already ENABLED").
+  bus.send_as(5001, "homology", mao_msg_CMD_ENABLE);
+  const auto twice = finals(bus, 5001, 2);
+  ASSERT_EQ(twice.size(), 2u);
+  EXPECT_EQ(twice[1].result, mao_msg_ACK_COMPLETED);
+  EXPECT_EQ(text(twice[1].reason, sizeof twice[1].reason), text(first[0].reason, sizeof first[0].reason));
+
+  const auto disabled = finals(bus, bus.send_as(5002, "homology", mao_msg_CMD_DISABLE), 1);
+  ASSERT_EQ(disabled.size(), 1u);
+  EXPECT_EQ(disabled[0].result, mao_msg_ACK_COMPLETED);
+  bus.send_as(5001, "homology", mao_msg_CMD_ENABLE);  // a late copy of the old ENABLE
+  EXPECT_EQ(finals(bus, 5001, 3).size(), 3u);
+  bus.poll_for(0.5);
+  EXPECT_EQ(bus.latest_status("homology")->state, mao_msg_STATE_STANDBY) << "a re-sent ENABLE was done again";
+  EXPECT_NE(slurp(homology.log()).find("5001 from test again: answered as before, not done again"), std::string::npos);
+  EXPECT_EQ(homology.stop(), 0);
+}
+
+// Issue 9 item 7: after kill -9 of the controller `maoctl status` dropped its
+// line (rc 0) and mao-monitor showed it ENABLED with a growing age.
+TEST(LostComponent, KilledControllerIsLostInMaoctlAndTheMonitorNeverDropped) {
+  use_loopback_dds();
+  const int domain = 87;
+  const auto logs = fresh_dir("mao-operator-safety", "lost");
+  TestBus bus(domain);
+  ServiceProcess homology("mao-homology", args_for(domain, {"--enable"}), logs / "homology.log", 60);
+  ServiceProcess controller("mao-controller", args_for(domain, {"--enable"}), logs / "controller.log", 60);
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return bus.latest_status("homology") != nullptr && bus.latest_status("controller") != nullptr; }, 20.0))
+      << logs;
+  ServiceProcess monitor("mao-monitor", {"--domain", std::to_string(domain), "--interval", "0.5", "--duration", "20"},
+                         logs / "monitor-before.log", 30);
+  const auto before = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " status --wait 1",
+                                      logs / "maoctl-before.log", 20);
+  ASSERT_EQ(before.exit_code, 0) << before.output;
+
+  const pid_t victim = controller.service_pid();
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+
+  // 3 heartbeat periods (0.6 s) after the last status the homology names it
+  // lost=; a fresh maoctl gets the row from there (the dead writer's own
+  // status no longer arrives).
+  Outcome after{};
+  const auto end = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < end) {
+    after = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " status --wait 1",
+                            logs / "maoctl-after.log", 20);
+    if (after.exit_code != 0) break;
+  }
+  EXPECT_EQ(after.exit_code, maoctl::kExitLost) << after.output;
+  EXPECT_NE(after.output.find("controller  LOST"), std::string::npos) << after.output;
+  EXPECT_NE(after.output.find("pid=" + std::to_string(victim)), std::string::npos) << after.output;
+  EXPECT_NE(after.output.find("maoctl: LOST: controller"), std::string::npos) << after.output;
+
+  // The monitor that saw it: LOST, not ENABLED with a growing age.
+  bus.poll_for(1.5);
+  monitor.stop();
+  const std::string seen = slurp(monitor.log());
+  EXPECT_NE(seen.find("component controller: LOST (no status for"), std::string::npos) << seen;
+  // A monitor started now, which never heard it: LOST from the homology's report.
+  const auto fresh = run_tool_logged(
+      "mao-monitor", "--domain " + std::to_string(domain) + " --interval 1 --once --duration 5", logs / "monitor-after.log",
+      20);
+  EXPECT_NE(fresh.output.find("component controller: LOST (reported lost by homology"), std::string::npos)
+      << fresh.output;
+  EXPECT_EQ(homology.stop(), 0);
+}
+
+// Issue 9 item 10: `--sample-interval 0` was accepted silently (it meant "the
+// profile's"). Explicitly given it must be > 0; left out, the profile's
+// (ARepeatedCommandIdIsDoneOnce starts a service without it).
+TEST(ServiceOptions, AnExplicitSampleIntervalOfZeroIsRefusedByName) {
+  use_loopback_dds();
+  const auto logs = fresh_dir("mao-operator-safety", "options");
+  for (const char* value : {"0", "-0.01", "nan"}) {
+    const auto r = run_tool_logged("mao-homology", std::string("--domain 88 --sample-interval ") + value,
+                                   logs / "homology.log", 20);
+    EXPECT_EQ(r.exit_code, 2) << value << ": " << r.output;
+    EXPECT_NE(r.output.find("--sample-interval"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("must be > 0"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace mao::testing
