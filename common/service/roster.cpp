@@ -67,6 +67,39 @@ std::string describe(const Instance& i) {
   return i.host + ":" + std::to_string(i.pid) + ":" + inc;
 }
 
+std::string status_writer_tag(const std::string& telescope_id, const Instance& self) {
+  char inc[24];
+  std::snprintf(inc, sizeof inc, "%016llx", static_cast<unsigned long long>(self.incarnation));
+  return "mao-status telescope=" + telescope_id + " component=" + self.component + " incarnation=" + inc +
+         " started_ns=" + std::to_string(self.started_ns) + " pid=" + std::to_string(self.pid) + " host=" + self.host;
+}
+
+std::optional<Instance> parse_status_writer_tag(std::string_view tag, const std::string& telescope_id) {
+  constexpr std::string_view kPrefix = "mao-status ";
+  if (tag.substr(0, kPrefix.size()) != kPrefix) return std::nullopt;
+  const auto telescope = value_of(tag, "telescope");
+  const auto component = value_of(tag, "component");
+  const auto incarnation = value_of(tag, "incarnation");
+  const auto started = value_of(tag, "started_ns");
+  const auto pid = value_of(tag, "pid");
+  const auto host = value_of(tag, "host");
+  if (!telescope || *telescope != telescope_id || !component || component->empty() || !incarnation || !started ||
+      !pid || !host) {
+    return std::nullopt;
+  }
+  Instance i;
+  i.component = std::string(*component);
+  i.host = std::string(*host);
+  const auto number = [](std::string_view v, auto& out, int base) {
+    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), out, base);
+    return ec == std::errc() && ptr == v.data() + v.size();
+  };
+  if (!number(*incarnation, i.incarnation, 16) || !number(*started, i.started_ns, 10) || !number(*pid, i.pid, 10)) {
+    return std::nullopt;
+  }
+  return i;
+}
+
 bool senior(const Instance& a, const Instance& b) noexcept {
   if (a.started_ns != b.started_ns) return a.started_ns < b.started_ns;
   return a.incarnation < b.incarnation;

@@ -70,6 +70,15 @@ std::string describe(const Instance& instance);
 // Whether `a` is senior to `b` (started earlier; tie: smaller incarnation).
 bool senior(const Instance& a, const Instance& b) noexcept;
 
+// The USER_DATA of a shell's status writer: "mao-status telescope=<id>
+// component=<name> incarnation=<hex> started_ns=<ns> pid=<pid> host=<host>".
+// A shell that is still listening (and so publishes nothing yet) is known to
+// another from DDS discovery alone, so two instances started together still
+// find each other before either enables.
+std::string status_writer_tag(const std::string& telescope_id, const Instance& self);
+// The instance a tag names if it is of `telescope_id`, else nullopt.
+std::optional<Instance> parse_status_writer_tag(std::string_view tag, const std::string& telescope_id);
+
 class Roster {
  public:
   // A status of `instance` heard at instance.heard_ns.

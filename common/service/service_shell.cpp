@@ -5,6 +5,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <boost/asio/post.hpp>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -191,12 +193,12 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       dispatcher_(io),
       options_(std::move(options)),
       log_(make_logger(options_)),
+      started_ns_(now_ns()),
       participant_(make_participant(options_, *log_)),
       status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
       command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
       ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
-      status_writer_(participant_, status_topic_,
-                     dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get()),
+      status_writer_(participant_, status_topic_, status_writer_qos().get()),
       ack_writer_(participant_, ack_topic_, tagged_operator_qos(options_).get()),
       command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
                             .on_deadline_missed = {},
@@ -217,7 +219,6 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       heartbeat_timer_(io_),
       listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
-  started_ns_ = now_ns();
   signals_.async_wait(guarded([this](const boost::system::error_code& ec, int signal) {
     if (ec) return;
     log_->info("signal {}: stopping", signal);
@@ -270,7 +271,19 @@ void ServiceShell::heartbeat() {
   }));
 }
 
+dds_layer::QosPtr ServiceShell::status_writer_qos() const {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kLatchedState);
+  const std::string tag = status_writer_tag(options_.telescope_id, self());
+  dds_qset_userdata(qos.get(), tag.data(), tag.size());
+  return qos;
+}
+
 void ServiceShell::publish_status() {
+  // While listening in STANDBY nothing is published: the first status says
+  // what the service is (ENABLED with --enable, or FAULT for a second
+  // instance), so no one acts on a status that is about to change. Others
+  // know this one meanwhile from its status writer's tag.
+  if (listening_ && lifecycle_.state() == State::kStandby) return;
   mao_msg_ComponentStatus s{};
   copy_name(s.telescope_id, options_.telescope_id);
   copy_name(s.component, options_.component);
@@ -404,6 +417,7 @@ void ServiceShell::finish_command(const mao_msg_OperatorCommand& cmd, const Comm
 
 void ServiceShell::end_listening() {
   listening_ = false;
+  hear_listening_instances();
   check_roster();
   if (options_.start_enabled && lifecycle_.state() == State::kStandby) {
     const State from = lifecycle_.state();
@@ -420,6 +434,34 @@ void ServiceShell::end_listening() {
     deferred_enable_.reset();
     const std::string refused = lifecycle_command(mao_msg_CMD_ENABLE);
     finish_command(cmd, {refused.empty(), refused.empty() ? std::string("done") : refused});
+  }
+  publish_status();
+}
+
+void ServiceShell::hear_listening_instances() {
+  std::array<dds_instance_handle_t, 256> handles{};
+  const dds_return_t n = dds_get_matched_publications(status_reader_.get(), handles.data(), handles.size());
+  const Instance me = self();
+  for (std::size_t k = 0; k < std::min<std::size_t>(n > 0 ? static_cast<std::size_t>(n) : 0, handles.size()); ++k) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(status_reader_.get(), handles[k]);
+    if (ep == nullptr) continue;
+    void* value = nullptr;
+    std::size_t size = 0;
+    if (ep->qos != nullptr && dds_qget_userdata(ep->qos, &value, &size) && value != nullptr) {
+      auto other = parse_status_writer_tag(std::string_view(static_cast<const char*>(value), size),
+                                           options_.telescope_id);
+      if (other && other->component == me.component && other->incarnation != me.incarnation) {
+        const bool known = std::any_of(roster_.instances().begin(), roster_.instances().end(), [&](const Instance& i) {
+          return i.component == other->component && i.incarnation == other->incarnation;
+        });
+        if (!known) {  // still listening itself (nothing published yet): live as of now
+          other->heard_ns = now_ns();
+          roster_.heard(*other);
+        }
+      }
+      dds_free(value);
+    }
+    dds_builtintopic_free_endpoint(ep);
   }
 }
 

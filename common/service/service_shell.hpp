@@ -20,8 +20,11 @@
 //    (other_instance=). A shell listens for kListenHeartbeats heartbeat
 //    periods (at least kMinListen) before it enables, whether by --enable or
 //    by an ENABLE that arrives meanwhile (ACCEPTED at once, COMPLETED or
-//    REJECTED when the listening ends). may_act() tells the service whether
-//    it may drive its outputs.
+//    REJECTED when the listening ends); it publishes no status while it
+//    listens in STANDBY (the first one says ENABLED, STANDBY or FAULT), and
+//    two that listen at once know each other from their status writers'
+//    USER_DATA tag (roster.hpp). may_act() tells the service whether it may
+//    drive its outputs.
 //  - LOST, never dropped: a component of the telescope not heard for
 //    kLostAfterHeartbeats of its heartbeat periods is named in every
 //    shell's detail (lost=), so maoctl and mao-monitor show it even after
@@ -218,6 +221,10 @@ class ServiceShell {
   void acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckResult result, const std::string& reason);
   void heartbeat();
   void end_listening();
+  // Instances of this component that are still listening (a status writer
+  // tagged with their start, nothing published yet) into the roster.
+  void hear_listening_instances();
+  dds_layer::QosPtr status_writer_qos() const;
   // Applies the one-instance rule and refreshes lost=; publishes on change.
   void check_roster();
   std::string refusal_for_other() const;

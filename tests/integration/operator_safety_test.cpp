@@ -13,7 +13,7 @@
 //    mao-monitor (running before, and started after) shows it LOST.
 //  - an explicit --sample-interval 0 is refused naming the option.
 //
-// Loopback-only DDS; domains 84-88 (one per test); every process is bounded
+// Loopback-only DDS; domains 84-89 (one per test); every process is bounded
 // (ServiceProcess, run_tool_logged) and stopped by the test.
 
 #include <gtest/gtest.h>
@@ -182,6 +182,38 @@ TEST(OneLiveInstancePerRole, ASecondActuatorRefusesToEnableAndBothReportIt) {
   EXPECT_EQ(second.stop(), 0);
 }
 
+// Two controllers started at the same instant, both with --enable: while
+// listening neither has published a status, yet they know each other from
+// their status writers' tags: exactly one enables, the other is in FAULT.
+TEST(OneLiveInstancePerRole, TwoStartedTogetherEnableOnlyOne) {
+  use_loopback_dds();
+  const int domain = 88;
+  const auto logs = fresh_dir("mao-operator-safety", "together");
+  TestBus bus(domain);
+  ServiceProcess a("mao-controller", args_for(domain, {"--enable"}), logs / "controller-a.log", 60);
+  ServiceProcess b("mao-controller", args_for(domain, {"--enable"}), logs / "controller-b.log", 60);
+  const pid_t pa = wait_pid(a), pb = wait_pid(b);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* sa = latest_of(bus, "controller", pa);
+        const auto* sb = latest_of(bus, "controller", pb);
+        return sa != nullptr && sb != nullptr &&
+               ((sa->state == mao_msg_STATE_ENABLED && sb->state == mao_msg_STATE_FAULT) ||
+                (sa->state == mao_msg_STATE_FAULT && sb->state == mao_msg_STATE_ENABLED));
+      },
+      20.0))
+      << "logs in " << logs;
+  bus.poll_for(1.0);
+  int enabled_statuses_a = 0, enabled_statuses_b = 0;
+  for (const auto& s : statuses_of(bus, "controller", pa)) enabled_statuses_a += s.state == mao_msg_STATE_ENABLED;
+  for (const auto& s : statuses_of(bus, "controller", pb)) enabled_statuses_b += s.state == mao_msg_STATE_ENABLED;
+  // One of them was never ENABLED, not for one status.
+  EXPECT_TRUE(enabled_statuses_a == 0 || enabled_statuses_b == 0) << enabled_statuses_a << " / " << enabled_statuses_b;
+  const bool a_senior = latest_of(bus, "controller", pa)->state == mao_msg_STATE_ENABLED;
+  EXPECT_EQ(a.stop(), a_senior ? 0 : 3);
+  EXPECT_EQ(b.stop(), a_senior ? 3 : 0);
+}
+
 // Issue 9 item 6: with every service and the recorder running, `maoctl
 // dry-run controller off` failed 15 of 15 times. 200 commands, none lost:
 // 180 through the library (a fresh participant each, as the command line
@@ -348,7 +380,7 @@ TEST(ServiceOptions, AnExplicitSampleIntervalOfZeroIsRefusedByName) {
   use_loopback_dds();
   const auto logs = fresh_dir("mao-operator-safety", "options");
   for (const char* value : {"0", "-0.01", "nan"}) {
-    const auto r = run_tool_logged("mao-homology", std::string("--domain 88 --sample-interval ") + value,
+    const auto r = run_tool_logged("mao-homology", std::string("--domain 89 --sample-interval ") + value,
                                    logs / "homology.log", 20);
     EXPECT_EQ(r.exit_code, 2) << value << ": " << r.output;
     EXPECT_NE(r.output.find("--sample-interval"), std::string::npos) << r.output;

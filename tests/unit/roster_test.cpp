@@ -104,6 +104,30 @@ TEST(Roster, TheEarlierStartedInstanceIsSeniorAndOthersListsOnlyLiveOnes) {
   EXPECT_EQ(mao::service::describe(first), "obs1:19:0000000000000009");
 }
 
+TEST(StatusWriterTag, RoundTripsAndIsOnlyTakenForItsTelescope) {
+  auto self = instance("actuator", 0xabcdef0123456789ULL, 0, 0.2, 1765000000000000000);
+  const std::string tag = mao::service::status_writer_tag("nobeyama45m", self);
+  EXPECT_EQ(tag,
+            "mao-status telescope=nobeyama45m component=actuator incarnation=abcdef0123456789 "
+            "started_ns=1765000000000000000 pid=" +
+                std::to_string(self.pid) + " host=obs1");
+  const auto back = mao::service::parse_status_writer_tag(tag, "nobeyama45m");
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->component, "actuator");
+  EXPECT_EQ(back->incarnation, 0xabcdef0123456789ULL);
+  EXPECT_EQ(back->started_ns, 1765000000000000000);
+  EXPECT_EQ(back->pid, self.pid);
+  EXPECT_EQ(back->host, "obs1");
+  EXPECT_FALSE(mao::service::parse_status_writer_tag(tag, "other").has_value());
+  EXPECT_FALSE(mao::service::parse_status_writer_tag("mao-shell telescope=nobeyama45m component=actuator",
+                                                     "nobeyama45m")
+                   .has_value());
+  EXPECT_FALSE(mao::service::parse_status_writer_tag(
+                   "mao-status telescope=nobeyama45m component=actuator incarnation=zz started_ns=1 pid=1 host=h",
+                   "nobeyama45m")
+                   .has_value());
+}
+
 TEST(Roster, BoundedInSize) {
   Roster sut;
   for (std::uint64_t i = 0; i < 3 * mao::service::kMaxRosterInstances; ++i) {
