@@ -447,6 +447,31 @@ TEST(MaoctlDds, EveryoneWaitsForEachComponentInTheStatus) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, 4500ms);  // done when both answered, not at the timeout
 }
 
+// A writer that vanishes without a SHUTDOWN status while maoctl reads (as
+// after kill -9, once its lease ends; here its participant is deleted): the
+// instance turns NOT_ALIVE and the row is LOST, not dropped.
+TEST(MaoctlDds, AWriterGoneWhileReadingIsLost) {
+  std::set<std::string> not_alive;
+  std::vector<mao_msg_ComponentStatus> statuses;
+  {
+    auto fake = std::make_unique<FakeComponent>(80, "controller", FakeMode::kSilent);
+    std::thread reader([&] { statuses = mao::maoctl::read_status(Connection{80, kTelescope}, 2500ms, &not_alive); });
+    std::this_thread::sleep_for(1000ms);
+    fake.reset();
+    reader.join();
+  }
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(not_alive, (std::set<std::string>{"controller"}));
+  const auto rows = mao::maoctl::status_rows(statuses, not_alive, statuses[0].source_time_ns);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(rows[0].lost);
+  EXPECT_EQ(rows[0].lost_why, "its writer is gone (liveliness lost)");
+  // A clean stop (SHUTDOWN) whose writer then goes is not LOST.
+  auto stopped = statuses;
+  stopped[0].state = mao_msg_STATE_SHUTDOWN;
+  EXPECT_FALSE(mao::maoctl::status_rows(stopped, not_alive, stopped[0].source_time_ns)[0].lost);
+}
+
 // LOST (pure): a status older than 3 of its heartbeat periods, a writer gone
 // (NOT_ALIVE), and a component only a live peer still names (lost=) are
 // rows with state LOST; none is dropped.

@@ -359,9 +359,11 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
     const double age_s = static_cast<double>(now - s.source_time_ns) * 1e-9;
     const std::string name = field_string(s.component);
     std::ostringstream why;
-    if (not_alive.count(name) != 0) {
+    if (s.state == mao_msg_STATE_SHUTDOWN) {
+      // stopped cleanly: its writer goes with it, and that is no loss
+    } else if (not_alive.count(name) != 0) {
       why << "its writer is gone (liveliness lost)";
-    } else if (s.state != mao_msg_STATE_SHUTDOWN && age_s > service::kLostAfterHeartbeats * keys.heartbeat_s) {
+    } else if (age_s > service::kLostAfterHeartbeats * keys.heartbeat_s) {
       why << std::fixed << std::setprecision(1) << "no status for " << age_s << " s (heartbeat "
           << keys.heartbeat_s << " s)";
     }
