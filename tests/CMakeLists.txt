@@ -35,6 +35,7 @@ if(MAO_BUILD_TESTS)
   target_compile_definitions(control_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(control_no_malloc_test PRIVATE -UNDEBUG)
 
+  mao_add_test(sample_gate_test LABEL unit SOURCES unit/sample_gate_test.cpp LIBS mao_safety)
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
   mao_add_test(simulation_test LABEL unit
@@ -59,6 +60,11 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # Safety under faults: future samples, second writers, a restarted controller (processes, loopback DDS).
+  mao_add_test(safety_test LABEL integration SERIAL
+    SOURCES integration/safety_test.cpp
+    LIBS mao_dds mao_service)
+  add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
   # mao-actuator --backend cosmos against the emulator process, on loopback DDS (domain 41).
   mao_add_test(actuator_cosmos_test LABEL integration SERIAL
     SOURCES integration/actuator_cosmos_test.cpp
