@@ -42,6 +42,7 @@ ShellKeys parse_shell_keys(std::string_view detail) {
   }
   if (const auto v = value_of(tail, "lost")) keys.lost = std::string(*v);
   if (const auto v = value_of(tail, "other_instance")) keys.other_instance = std::string(*v);
+  if (const auto v = value_of(tail, "standby")) keys.standby = *v == "1";
   return keys;
 }
 
@@ -51,6 +52,7 @@ std::string format_shell_keys(const ShellKeys& keys) {
   std::string s = std::string("heartbeat_s=") + period + " started_ns=" + std::to_string(keys.started_ns);
   if (!keys.lost.empty()) s += " lost=" + keys.lost;
   if (!keys.other_instance.empty()) s += " other_instance=" + keys.other_instance;
+  if (keys.standby) s += " standby=1";
   return s;
 }
 

@@ -17,7 +17,7 @@
 // cannot stand in for them; the last "heartbeat_s=" starts them):
 //
 //   ... heartbeat_s=<period> started_ns=<ns since epoch> [lost=<c>@<host>:<pid>,...]
-//       [other_instance=<host>:<pid>:<incarnation hex>]
+//       [other_instance=<host>:<pid>:<incarnation hex>] [standby=1]
 //
 // A status without them (an old writer) counts with kDefaultHeartbeatS and
 // started_ns 0 (the senior).
@@ -44,6 +44,7 @@ struct ShellKeys {
   std::int64_t started_ns = 0;
   std::string lost;            // as written: "controller@host:pid,..."
   std::string other_instance;  // as written
+  bool standby = false;        // standby=1: a hot standby waiting for other_instance to go
 };
 // Never throws; a malformed value keeps the default.
 ShellKeys parse_shell_keys(std::string_view detail);

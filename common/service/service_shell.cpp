@@ -130,6 +130,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 60.0));
   app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
+  app.add_flag("--standby", o.hot_standby,
+               "hot standby: while another instance of this component is live, wait in STANDBY (not FAULT); "
+               "with --enable, enable once it is gone");
   app.add_option("--realtime-priority", o.realtime_priority,
                  "run under SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling")
       ->capture_default_str();
@@ -304,6 +307,7 @@ void ServiceShell::publish_status() {
   keys.started_ns = started_ns_;
   keys.lost = lost_text_;
   keys.other_instance = other_text_;
+  keys.standby = standing_by_;
   copy_name(s.detail, join_detail(detail_ ? detail_() : std::string(), format_shell_keys(keys), sizeof s.detail - 1));
   if (status_writer_.write(s) < 0) log_->warn("status write failed");
 }
@@ -425,6 +429,8 @@ void ServiceShell::end_listening() {
     if (refused.empty()) refused = lifecycle_.enable();
     if (refused.empty()) {
       transition(from);
+    } else if (standing_by_) {
+      log_->info("--enable --standby: hot standby while {} is live", other_text_);
     } else {
       log_->error("--enable: not enabled: {}", refused);
     }
@@ -537,8 +543,25 @@ void ServiceShell::check_roster() {
   other_text_ = other_text;
   const std::string refused = refusal_for_other();
   if (!refused.empty() && lifecycle_.state() != State::kFault && lifecycle_.state() != State::kShutdown) {
-    fault(refused);  // publishes
-    return;
+    if (!options_.hot_standby) {
+      fault(refused);  // publishes
+      return;
+    }
+    if (lifecycle_.state() == State::kEnabled) {  // cannot be while listening first; a late-heard senior
+      const State from = lifecycle_.state();
+      lifecycle_.disable();
+      transition(from);
+    }
+    standing_by_ = true;
+  } else if (refused.empty() && standing_by_) {
+    standing_by_ = false;
+    log_->warn("hot standby: no other live {} now: taking over", options_.component);
+    if (options_.start_enabled && !listening_ && lifecycle_.state() == State::kStandby) {
+      const State from = lifecycle_.state();
+      if (lifecycle_.enable().empty()) transition(from);
+      return;
+    }
+    changed = true;
   }
   if (changed) publish_status();
 }

@@ -23,8 +23,10 @@
 //    REJECTED when the listening ends); it publishes no status while it
 //    listens in STANDBY (the first one says ENABLED, STANDBY or FAULT), and
 //    two that listen at once know each other from their status writers'
-//    USER_DATA tag (roster.hpp). may_act() tells the service whether it may
-//    drive its outputs.
+//    USER_DATA tag (roster.hpp). With --standby the later one waits in
+//    STANDBY instead (standby_for= in its detail) and enables itself (with
+//    --enable) once the earlier one is LOST or SHUTDOWN. may_act() tells the
+//    service whether it may drive its outputs.
 //  - LOST, never dropped: a component of the telescope not heard for
 //    kLostAfterHeartbeats of its heartbeat periods is named in every
 //    shell's detail (lost=), so maoctl and mao-monitor show it even after
@@ -73,6 +75,10 @@ struct ShellOptions {
   std::string log_level = "info";
   double heartbeat_s = 0.5;
   bool start_enabled = false;        // enable at start-up (simulations, tests)
+  // --standby: hot standby. A later instance of a component that is live
+  // waits in STANDBY instead of FAULT, and enables itself (with --enable)
+  // once the earlier one is gone (LOST or SHUTDOWN).
+  bool hot_standby = false;
   int realtime_priority = 0;         // > 0: SCHED_FIFO at this priority, memory locked
   std::string cpus;                  // --cpus: "" = any; else e.g. "1" or "0,2-3" (service/cpu_affinity.hpp)
   // --max-clock-skew: how far ahead of this host's clock a sample's source
@@ -244,6 +250,7 @@ class ServiceShell {
   std::string late_reason_;
   std::int64_t started_ns_ = 0;
   bool listening_ = true;
+  bool standing_by_ = false;  // --standby and an earlier instance is live
   std::optional<mao_msg_OperatorCommand> deferred_enable_;  // an ENABLE that came while listening
   Roster roster_;
   std::string lost_text_;   // lost= as published

@@ -13,7 +13,7 @@
 //    mao-monitor (running before, and started after) shows it LOST.
 //  - an explicit --sample-interval 0 is refused naming the option.
 //
-// Loopback-only DDS; domains 84-89 (one per test); every process is bounded
+// Loopback-only DDS; domains 84-90 (one per test); every process is bounded
 // (ServiceProcess, run_tool_logged) and stopped by the test.
 
 #include <gtest/gtest.h>
@@ -212,6 +212,53 @@ TEST(OneLiveInstancePerRole, TwoStartedTogetherEnableOnlyOne) {
   const bool a_senior = latest_of(bus, "controller", pa)->state == mao_msg_STATE_ENABLED;
   EXPECT_EQ(a.stop(), a_senior ? 0 : 3);
   EXPECT_EQ(b.stop(), a_senior ? 3 : 0);
+}
+
+// --standby: a second homology waits in STANDBY (not FAULT, never ENABLED)
+// while the first is live, and enables itself once the first is LOST
+// (kill -9).
+TEST(OneLiveInstancePerRole, AHotStandbyTakesOverWhenTheFirstIsKilled) {
+  use_loopback_dds();
+  const int domain = 90;
+  const auto logs = fresh_dir("mao-operator-safety", "standby");
+  TestBus bus(domain);
+  ServiceProcess first("mao-homology", args_for(domain, {"--enable"}), logs / "homology-1.log", 60);
+  const pid_t p1 = wait_pid(first);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "homology", p1);
+        return s != nullptr && s->state == mao_msg_STATE_ENABLED;
+      },
+      20.0));
+  ServiceProcess standby("mao-homology", args_for(domain, {"--enable", "--standby"}), logs / "homology-2.log", 60);
+  const pid_t p2 = wait_pid(standby);
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "homology", p2);
+        return s != nullptr && text(s->detail, sizeof s->detail).find("standby=1") != std::string::npos;
+      },
+      10.0))
+      << logs;
+  bus.poll_for(1.0);
+  for (const auto& s : statuses_of(bus, "homology", p2)) EXPECT_EQ(s.state, mao_msg_STATE_STANDBY);
+  const std::size_t before = bus.statuses.size();
+  ASSERT_EQ(::kill(p1, SIGKILL), 0);
+  // LOST after 3 heartbeat periods (0.6 s), then the next heartbeat enables it.
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* s = latest_of(bus, "homology", p2);
+        return s != nullptr && s->state == mao_msg_STATE_ENABLED;
+      },
+      5.0))
+      << "the hot standby did not take over; logs in " << logs;
+  for (std::size_t k = before; k < bus.statuses.size(); ++k) {
+    if (bus.statuses[k].pid == p2) {
+      EXPECT_NE(bus.statuses[k].state, mao_msg_STATE_FAULT);
+    }
+  }
+  EXPECT_NE(slurp(standby.log()).find("taking over"), std::string::npos);
+  first.stop();
+  EXPECT_EQ(standby.stop(), 0);
 }
 
 // Issue 9 item 6: with every service and the recorder running, `maoctl
