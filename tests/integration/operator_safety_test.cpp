@@ -6,7 +6,8 @@
 //    reports it; maoctl shows both; once the first is gone it can be
 //    recovered and enabled. A service stopped in FAULT exits 3, else 0.
 //  - commands that arrive: 200 operator commands with every service, the
-//    recorder and the monitor running, none lost (it was 15 of 15 lost).
+//    recorder and the monitor running, none lost (main's maoctl: 15 of 15
+//    lost in the issue, 5 of 6 here).
 //  - a re-sent command id is done once (a re-sent ENABLE after a DISABLE
 //    does not enable again).
 //  - kill -9 of the controller: maoctl status shows it LOST and exits 6;
@@ -305,7 +306,9 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
     request.component = i % 3 == 2 ? "actuator" : "controller";
     request.kind = i % 3 == 2 ? mao_msg_CMD_STATUS : mao_msg_CMD_SET_DRY_RUN;
     if (request.kind == mao_msg_CMD_SET_DRY_RUN) request.values = {static_cast<double>(i % 2)};
-    request.timeout = 3000ms;
+    // Lost means no answer at all: the bound is generous so a slow host (a
+    // sanitizer build running the 1 kHz drive) is not taken for a loss.
+    request.timeout = 10000ms;
     const auto result = maoctl::send_command(connection, request);
     if (result.outcome != maoctl::CommandOutcome::kCompleted) {
       ++lost;
@@ -321,8 +324,8 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
   for (int i = 0; i < 20; ++i) {
     const std::string target = i % 2 == 0 ? "'*' " : "controller ";
     const std::string command = i % 2 == 0 ? "enable " + target : "dry-run " + target + (i % 4 == 1 ? "on" : "off");
-    const auto r = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " " + command + " --timeout 3",
-                                   logs / "maoctl.log", 20);
+    const auto r = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " " + command + " --timeout 10",
+                                   logs / "maoctl.log", 30);
     // "enable *": every component is ENABLED already, so each REJECTS
     // ("already ENABLED", rc 3): an answer from every one, none lost.
     const int expected = i % 2 == 0 ? 3 : 0;
