@@ -37,6 +37,7 @@ if(MAO_BUILD_TESTS)
 
   mao_add_test(sample_gate_test LABEL unit SOURCES unit/sample_gate_test.cpp LIBS mao_safety)
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
+  mao_add_test(stats_test LABEL unit SOURCES unit/latency_recorder_test.cpp LIBS mao_stats)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
@@ -46,6 +47,9 @@ if(MAO_BUILD_TESTS)
   add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller mao_actuator mao_sensor_bridge mao_scenario_player)
 
   mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
+  # The actuator's slew limit (CommandLimiter), the profile key and the COSMOS state file, no DDS.
+  mao_add_test(actuator_limits_test LABEL unit
+    SOURCES unit/actuator_limits_test.cpp LIBS mao_cosmos_backend mao_config)
   # CosmosClient and CosmosDrive against the mao-cosmos-emulator process (127.0.0.1 only).
   mao_add_test(cosmos_test LABEL integration SERIAL
     SOURCES integration/cosmos_test.cpp
@@ -79,12 +83,16 @@ if(MAO_BUILD_TESTS)
   # The sensor bridge's correlator source in-process (UDP on 127.0.0.1, no DDS).
   mao_add_test(correlator_source_test LABEL integration
     SOURCES integration/correlator_source_test.cpp LIBS mao_correlator_source mao_config)
+  # The correlator source's time rules through the real bridge and mao-vdif (DDS domain 93).
+  mao_add_test(correlator_safety_test LABEL integration SERIAL
+    SOURCES integration/correlator_safety_test.cpp LIBS mao_dds mao_config)
+  add_dependencies(correlator_safety_test mao_sensor_bridge mao_vdif)
   # The loop closed through the correlator path: emulator -> VDIF -> bridge -> controller.
   mao_add_test(correlator_loop_test LABEL integration SERIAL
     SOURCES integration/correlator_loop_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
-                   mao_scenario_player mao_correlator_emulator)
+                   mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
