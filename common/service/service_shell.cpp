@@ -364,7 +364,13 @@ void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
     if (r.command_id == cmd.command_id && r.issuer == issuer) {
       // Re-sent (maoctl retries until acknowledged): the same answers, not done again.
       log_->info("operator command {} from {} again: answered as before, not done again", cmd.command_id, issuer);
-      for (const auto& [result, reason] : r.acks) acknowledge(cmd, result, reason);
+      for (const auto& [result, reason] : r.acks) {
+        if (result == mao_msg_ACK_ACCEPTED) {
+          acknowledge(cmd, result, reason);
+        } else {
+          acknowledge(cmd, result, (result == mao_msg_ACK_COMPLETED ? "already done: " : "already refused: ") + reason);
+        }
+      }
       return;
     }
   }

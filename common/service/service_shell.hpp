@@ -33,7 +33,8 @@
 //    its writer is gone.
 //  - Operator commands are idempotent by (issuer, command_id): the last
 //    kRememberedCommands are kept with their acks; one that comes again is
-//    answered with the same acks and not done again (maoctl re-sends until
+//    answered with the same acks (the final one's reason prefixed "already
+//    done: " / "already refused: ") and not done again (maoctl re-sends until
 //    acknowledged). The command reader and ack writer carry the endpoint tag
 //    (service/endpoint_tag.hpp) in USER_DATA, so maoctl waits for exactly
 //    the target's endpoints.

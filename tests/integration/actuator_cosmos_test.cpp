@@ -627,7 +627,8 @@ TEST_F(ActuatorCosmos, RestartedActuatorContinuesFromTheOffsetsCosmosHolds) {
       [&] {
         return find_status(bus, from, [](const mao_msg_ComponentStatus& st) {
                  const std::string d = text(st.detail, sizeof st.detail);
-                 return !st.input_late && d.find("cosmos=connected offsets=known") != std::string::npos;
+                 return st.state == mao_msg_STATE_ENABLED && !st.input_late &&
+                        d.find("cosmos=connected offsets=known") != std::string::npos;
                }) >= 0;
       },
       20.0))

@@ -359,7 +359,7 @@ TEST(OperatorCommands, ARepeatedCommandIdIsDoneOnce) {
   const auto twice = finals(bus, 5001, 2);
   ASSERT_EQ(twice.size(), 2u);
   EXPECT_EQ(twice[1].result, mao_msg_ACK_COMPLETED);
-  EXPECT_EQ(text(twice[1].reason, sizeof twice[1].reason), text(first[0].reason, sizeof first[0].reason));
+  EXPECT_EQ(text(twice[1].reason, sizeof twice[1].reason), "already done: " + text(first[0].reason, sizeof first[0].reason));
 
   const auto disabled = finals(bus, bus.send_as(5002, "homology", mao_msg_CMD_DISABLE), 1);
   ASSERT_EQ(disabled.size(), 1u);
