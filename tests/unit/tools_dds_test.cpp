@@ -522,8 +522,8 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
 }
 
 TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetres) {
-  FakeComponent fake(84, "actuator", FakeMode::kComplete);
-  const char* argv[] = {"maoctl", "--domain", "84", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003",
+  FakeComponent fake(91, "actuator", FakeMode::kComplete);
+  const char* argv[] = {"maoctl", "--domain", "91", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003",
                         "--timeout", "5"};
   std::ostringstream out, err;
 
