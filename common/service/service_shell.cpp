@@ -5,6 +5,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 #include <boost/asio/post.hpp>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -17,6 +19,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/topics.hpp"
+#include "service/endpoint_tag.hpp"
 
 namespace mao::service {
 
@@ -61,6 +64,30 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
   return logger;
 }
 
+// The operator-command QoS with this shell's endpoint tag in USER_DATA.
+dds_layer::QosPtr tagged_operator_qos(const ShellOptions& o) {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand);
+  const std::string tag = endpoint_tag(o.telescope_id, o.component);
+  dds_qset_userdata(qos.get(), tag.data(), tag.size());
+  return qos;
+}
+
+// mao_status as the roster reads it: the latched-state QoS, ignoring what
+// this process writes. Besides being no news, a status written under the
+// service lock would otherwise be delivered to this reader on the writing
+// thread, whose listener waits for that lock: Cyclone serialises a reader's
+// listener calls, so the write would wait for itself.
+dds_layer::QosPtr roster_qos() {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kLatchedState);
+  dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PROCESS);
+  return qos;
+}
+
+template <std::size_t N>
+std::string field(const char (&f)[N]) {
+  return std::string(f, strnlen(f, N));
+}
+
 }  // namespace
 
 std::int64_t now_ns() { return dds_layer::now_ns(); }
@@ -103,6 +130,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 60.0));
   app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
+  app.add_flag("--standby", o.hot_standby,
+               "hot standby: while another instance of this component is live, wait in STANDBY (not FAULT); "
+               "with --enable, enable once it is gone");
   app.add_option("--realtime-priority", o.realtime_priority,
                  "run under SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling")
       ->capture_default_str();
@@ -140,17 +170,15 @@ int run_service_main(const char* program, const std::function<int()>& body) {
 void add_profile_options(CLI::App& app, ProfileOptions& o) {
   app.add_option("--profile", o.profile, "telescope profile: embedded name or .toml path")->capture_default_str();
   app.add_option("--sample-interval", o.sample_interval_s,
-                 "loop period T, s: the EPL interval all deadlines follow (default: the profile's)");
+                 "loop period T, s, > 0: the EPL interval all deadlines follow (default: the profile's)");
 }
 
 control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
+  // Checked before the profile is read: an explicit 0 is refused by name
+  // (leaving the option out is how to keep the profile's).
+  if (o.sample_interval_s) require_positive(*o.sample_interval_s, "--sample-interval");
   auto profile = config::load_profile(o.profile);
-  if (o.sample_interval_s != 0.0) {
-    if (!std::isfinite(o.sample_interval_s) || o.sample_interval_s <= 0.0) {
-      throw std::invalid_argument("--sample-interval " + std::to_string(o.sample_interval_s) + ": must be > 0");
-    }
-    profile.sample_interval_s = o.sample_interval_s;
-  }
+  if (o.sample_interval_s) profile.sample_interval_s = *o.sample_interval_s;
   // The topics' arrays have fixed capacities (idl/mao.idl); a larger profile
   // would not fit its samples.
   if (profile.radiator_count() > mao_msg_kMaxRadiators || profile.axis_count() > mao_msg_kMaxAxes) {
@@ -168,14 +196,13 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       dispatcher_(io),
       options_(std::move(options)),
       log_(make_logger(options_)),
+      started_ns_(now_ns()),
       participant_(make_participant(options_, *log_)),
       status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
       command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
       ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
-      status_writer_(participant_, status_topic_,
-                     dds_layer::make_qos(dds_layer::QosProfile::kLatchedState).get()),
-      ack_writer_(participant_, ack_topic_,
-                  dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()),
+      status_writer_(participant_, status_topic_, status_writer_qos().get()),
+      ack_writer_(participant_, ack_topic_, tagged_operator_qos(options_).get()),
       command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
                             .on_deadline_missed = {},
                             .on_incompatible_qos =
@@ -184,31 +211,48 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
                                 },
                             .on_matched = {},
                             .on_liveliness = {}}),
-      command_reader_(participant_, command_topic_,
-                      dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get(),
+      command_reader_(participant_, command_topic_, tagged_operator_qos(options_).get(),
                       command_events_.listener()),
+      status_events_(dispatcher_, {.on_data = [this] { on_status(); },
+                           .on_deadline_missed = {},
+                           .on_incompatible_qos = {},
+                           .on_matched = {},
+                           .on_liveliness = {}}),
+      status_reader_(participant_, status_topic_, roster_qos().get(), status_events_.listener()),
       heartbeat_timer_(io_),
+      listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
   signals_.async_wait(guarded([this](const boost::system::error_code& ec, int signal) {
     if (ec) return;
     log_->info("signal {}: stopping", signal);
     stop();
   }));
-  if (options_.start_enabled) lifecycle_.enable();
-  log_->info("{} for telescope {} in {}", options_.component, options_.telescope_id,
-             to_string(lifecycle_.state()));
+  const auto listen = std::max<std::chrono::nanoseconds>(seconds_ns(kListenHeartbeats * options_.heartbeat_s),
+                                                         kMinListen);
+  log_->info("{} for telescope {} in {}; listening {:.2f} s for another live {} before enabling",
+             options_.component, options_.telescope_id, to_string(lifecycle_.state()),
+             std::chrono::duration<double>(listen).count(), options_.component);
+  listen_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(listen));
+  listen_timer_.async_wait(guarded([this](const boost::system::error_code& ec) {
+    if (!ec) end_listening();
+  }));
   boost::asio::post(io_, guarded([this] { heartbeat(); }));
 }
 
 ServiceShell::~ServiceShell() = default;
 
 void ServiceShell::stop() {
+  if (lifecycle_.state() == State::kFault) {
+    exit_code_ = kExitFault;
+    log_->error("stopping in FAULT ({}): exit code {}", lifecycle_.reason(), kExitFault);
+  }
   if (lifecycle_.state() != State::kShutdown) {
     const State from = lifecycle_.state();
     lifecycle_.shutdown();
     transition(from);
   }
   heartbeat_timer_.cancel();
+  listen_timer_.cancel();
   signals_.cancel();
   io_.stop();
 }
@@ -221,6 +265,7 @@ int ServiceShell::run() {
 }
 
 void ServiceShell::heartbeat() {
+  check_roster();
   publish_status();
   heartbeat_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(options_.heartbeat_s)));
@@ -229,7 +274,19 @@ void ServiceShell::heartbeat() {
   }));
 }
 
+dds_layer::QosPtr ServiceShell::status_writer_qos() const {
+  auto qos = dds_layer::make_qos(dds_layer::QosProfile::kLatchedState);
+  const std::string tag = status_writer_tag(options_.telescope_id, self());
+  dds_qset_userdata(qos.get(), tag.data(), tag.size());
+  return qos;
+}
+
 void ServiceShell::publish_status() {
+  // While listening in STANDBY nothing is published: the first status says
+  // what the service is (ENABLED with --enable, or FAULT for a second
+  // instance), so no one acts on a status that is about to change. Others
+  // know this one meanwhile from its status writer's tag.
+  if (listening_ && lifecycle_.state() == State::kStandby) return;
   mao_msg_ComponentStatus s{};
   copy_name(s.telescope_id, options_.telescope_id);
   copy_name(s.component, options_.component);
@@ -245,7 +302,13 @@ void ServiceShell::publish_status() {
   s.samples_in = counters_.samples_in;
   s.samples_out = counters_.samples_out;
   s.rejected = counters_.rejected;
-  if (detail_) copy_name(s.detail, detail_());
+  ShellKeys keys;
+  keys.heartbeat_s = options_.heartbeat_s;
+  keys.started_ns = started_ns_;
+  keys.lost = lost_text_;
+  keys.other_instance = other_text_;
+  keys.standby = standing_by_;
+  copy_name(s.detail, join_detail(detail_ ? detail_() : std::string(), format_shell_keys(keys), sizeof s.detail - 1));
   if (status_writer_.write(s) < 0) log_->warn("status write failed");
 }
 
@@ -289,32 +352,224 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
 
 void ServiceShell::on_operator_commands() {
   command_reader_.take_each([this](const mao_msg_OperatorCommand& cmd) {
-    const std::string target(cmd.component, strnlen(cmd.component, sizeof cmd.component));
-    const std::string telescope(cmd.telescope_id, strnlen(cmd.telescope_id, sizeof cmd.telescope_id));
-    if (telescope != options_.telescope_id || (target != options_.component && target != "*")) return;
-    log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind),
-               std::string(cmd.issuer, strnlen(cmd.issuer, sizeof cmd.issuer)));
-    acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
-    std::optional<CommandOutcome> outcome;
-    if (handler_) outcome = handler_(cmd);
-    if (!outcome) {
-      const State from = lifecycle_.state();
-      std::string refused;
-      switch (cmd.kind) {
-        case mao_msg_CMD_ENABLE: refused = lifecycle_.enable(); break;
-        case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
-        case mao_msg_CMD_RECOVER: refused = lifecycle_.recover(); break;
-        case mao_msg_CMD_STATUS: break;
-        default: refused = "not a command for the " + options_.component; break;
-      }
-      outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
-      if (refused.empty() && cmd.kind != mao_msg_CMD_STATUS) transition(from);
-      if (cmd.kind == mao_msg_CMD_STATUS) publish_status();
-    }
-    if (!outcome->ok) ++counters_.rejected;
-    acknowledge(cmd, outcome->ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED, outcome->reason);
-    log_->info("command {}: {} ({})", cmd.command_id, outcome->ok ? "completed" : "rejected", outcome->reason);
+    const std::string target = field(cmd.component);
+    if (field(cmd.telescope_id) != options_.telescope_id || (target != options_.component && target != "*")) return;
+    handle_command(cmd);
   });
+}
+
+void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
+  const std::string issuer = field(cmd.issuer);
+  for (const auto& r : remembered_) {
+    if (r.command_id == cmd.command_id && r.issuer == issuer) {
+      // Re-sent (maoctl retries until acknowledged): the same answers, not done again.
+      log_->info("operator command {} from {} again: answered as before, not done again", cmd.command_id, issuer);
+      for (const auto& [result, reason] : r.acks) {
+        if (result == mao_msg_ACK_ACCEPTED) {
+          acknowledge(cmd, result, reason);
+        } else {
+          acknowledge(cmd, result, (result == mao_msg_ACK_COMPLETED ? "already done: " : "already refused: ") + reason);
+        }
+      }
+      return;
+    }
+  }
+  if (remembered_.size() >= kRememberedCommands) remembered_.pop_front();
+  remembered_.push_back(Remembered{issuer, cmd.command_id, {{mao_msg_ACK_ACCEPTED, "received"}}});
+  log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind), issuer);
+  acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
+  if (cmd.kind == mao_msg_CMD_ENABLE && listening_ && lifecycle_.state() == State::kStandby) {
+    if (deferred_enable_) {  // a newer ENABLE replaces the earlier one, which is answered now
+      finish_command(*deferred_enable_, {false, "superseded by ENABLE " + std::to_string(cmd.command_id)});
+    }
+    deferred_enable_ = cmd;
+    log_->info("command {}: ENABLE when done listening for another live {}", cmd.command_id, options_.component);
+    return;
+  }
+  std::optional<CommandOutcome> outcome;
+  if (handler_) outcome = handler_(cmd);
+  if (!outcome) {
+    const std::string refused = lifecycle_command(cmd.kind);
+    outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
+  }
+  finish_command(cmd, *outcome);
+}
+
+std::string ServiceShell::lifecycle_command(mao_msg_OperatorCommandKind kind) {
+  const State from = lifecycle_.state();
+  std::string refused;
+  switch (kind) {
+    case mao_msg_CMD_ENABLE:
+    case mao_msg_CMD_RECOVER:
+      refused = refusal_for_other();
+      if (refused.empty()) refused = kind == mao_msg_CMD_ENABLE ? lifecycle_.enable() : lifecycle_.recover();
+      break;
+    case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
+    case mao_msg_CMD_STATUS: publish_status(); return {};
+    default: return "not a command for the " + options_.component;
+  }
+  if (refused.empty()) transition(from);
+  return refused;
+}
+
+void ServiceShell::finish_command(const mao_msg_OperatorCommand& cmd, const CommandOutcome& outcome) {
+  if (!outcome.ok) ++counters_.rejected;
+  const auto result = outcome.ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED;
+  const std::string issuer = field(cmd.issuer);
+  for (auto& r : remembered_) {
+    if (r.command_id == cmd.command_id && r.issuer == issuer) {
+      r.acks = {{mao_msg_ACK_ACCEPTED, "received"}, {result, outcome.reason}};
+    }
+  }
+  acknowledge(cmd, result, outcome.reason);
+  log_->info("command {}: {} ({})", cmd.command_id, outcome.ok ? "completed" : "rejected", outcome.reason);
+}
+
+void ServiceShell::end_listening() {
+  listening_ = false;
+  hear_listening_instances();
+  check_roster();
+  if (options_.start_enabled && lifecycle_.state() == State::kStandby) {
+    const State from = lifecycle_.state();
+    std::string refused = refusal_for_other();
+    if (refused.empty()) refused = lifecycle_.enable();
+    if (refused.empty()) {
+      transition(from);
+    } else if (standing_by_) {
+      log_->info("--enable --standby: hot standby while {} is live", other_text_);
+    } else {
+      log_->error("--enable: not enabled: {}", refused);
+    }
+  }
+  if (deferred_enable_) {
+    const auto cmd = *deferred_enable_;
+    deferred_enable_.reset();
+    const std::string refused = lifecycle_command(mao_msg_CMD_ENABLE);
+    finish_command(cmd, {refused.empty(), refused.empty() ? std::string("done") : refused});
+  }
+  publish_status();
+}
+
+void ServiceShell::hear_listening_instances() {
+  std::array<dds_instance_handle_t, 256> handles{};
+  const dds_return_t n = dds_get_matched_publications(status_reader_.get(), handles.data(), handles.size());
+  const Instance me = self();
+  for (std::size_t k = 0; k < std::min<std::size_t>(n > 0 ? static_cast<std::size_t>(n) : 0, handles.size()); ++k) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(status_reader_.get(), handles[k]);
+    if (ep == nullptr) continue;
+    void* value = nullptr;
+    std::size_t size = 0;
+    if (ep->qos != nullptr && dds_qget_userdata(ep->qos, &value, &size) && value != nullptr) {
+      auto other = parse_status_writer_tag(std::string_view(static_cast<const char*>(value), size),
+                                           options_.telescope_id);
+      if (other && other->component == me.component && other->incarnation != me.incarnation) {
+        const bool known = std::any_of(roster_.instances().begin(), roster_.instances().end(), [&](const Instance& i) {
+          return i.component == other->component && i.incarnation == other->incarnation;
+        });
+        if (!known) {  // still listening itself (nothing published yet): live as of now
+          other->heard_ns = now_ns();
+          roster_.heard(*other);
+        }
+      }
+      dds_free(value);
+    }
+    dds_builtintopic_free_endpoint(ep);
+  }
+}
+
+Instance ServiceShell::self() const {
+  Instance me;
+  me.component = options_.component;
+  me.incarnation = dds_layer::process_incarnation();
+  me.host = host_name();
+  me.pid = static_cast<std::int64_t>(getpid());
+  me.started_ns = started_ns_;
+  me.heartbeat_s = options_.heartbeat_s;
+  return me;
+}
+
+std::optional<Instance> ServiceShell::other_instance() const {
+  const Instance me = self();
+  auto others = roster_.others(me.component, me.incarnation, now_ns());
+  if (others.empty()) return std::nullopt;
+  return others.front();  // the roster keeps a component's instances senior first
+}
+
+std::string ServiceShell::refusal_for_other() const {
+  const auto other = other_instance();
+  if (!other || !senior(*other, self())) return {};
+  return "another " + options_.component + " of " + options_.telescope_id + " is live: " + describe(*other) +
+         " started earlier; this one (" + describe(self()) + ") does not act until it is gone";
+}
+
+bool ServiceShell::may_act() const {
+  return lifecycle_.state() == State::kEnabled && !listening_ && refusal_for_other().empty();
+}
+
+void ServiceShell::on_status() {
+  bool any = false;
+  status_reader_.take_each([&](const mao_msg_ComponentStatus& s) {
+    if (field(s.telescope_id) != options_.telescope_id) return;
+    const std::string component = field(s.component);
+    if (component == options_.component && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
+    const ShellKeys keys = parse_shell_keys(field(s.detail));
+    Instance i;
+    i.component = component;
+    i.incarnation = s.writer_incarnation;
+    i.host = field(s.host);
+    i.pid = s.pid;
+    i.started_ns = keys.started_ns;
+    i.heartbeat_s = keys.heartbeat_s;
+    i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
+    i.heard_ns = now_ns();
+    roster_.heard(i);
+    any = true;
+  });
+  if (any) check_roster();
+}
+
+void ServiceShell::check_roster() {
+  const std::int64_t now = now_ns();
+  std::string lost;
+  for (const auto& i : roster_.lost_components(now)) {
+    if (!lost.empty()) lost += ",";
+    lost += i.component + "@" + i.host + ":" + std::to_string(i.pid);
+  }
+  const auto other = other_instance();
+  const std::string other_text = other ? describe(*other) : std::string();
+  bool changed = lost != lost_text_ || other_text != other_text_;
+  if (lost != lost_text_) {
+    if (!lost.empty()) log_->warn("LOST (no status for {} heartbeat periods): {}", kLostAfterHeartbeats, lost);
+  }
+  if (other_text != other_text_ && other) {
+    log_->error("another live {} of {}: {} ({} this one {})", options_.component, options_.telescope_id, other_text,
+                senior(*other, self()) ? "started before" : "started after", describe(self()));
+  }
+  lost_text_ = lost;
+  other_text_ = other_text;
+  const std::string refused = refusal_for_other();
+  if (!refused.empty() && lifecycle_.state() != State::kFault && lifecycle_.state() != State::kShutdown) {
+    if (!options_.hot_standby) {
+      fault(refused);  // publishes
+      return;
+    }
+    if (lifecycle_.state() == State::kEnabled) {  // cannot be while listening first; a late-heard senior
+      const State from = lifecycle_.state();
+      lifecycle_.disable();
+      transition(from);
+    }
+    standing_by_ = true;
+  } else if (refused.empty() && standing_by_) {
+    standing_by_ = false;
+    log_->warn("hot standby: no other live {} now: taking over", options_.component);
+    if (options_.start_enabled && !listening_ && lifecycle_.state() == State::kStandby) {
+      const State from = lifecycle_.state();
+      if (lifecycle_.enable().empty()) transition(from);
+      return;
+    }
+    changed = true;
+  }
+  if (changed) publish_status();
 }
 
 }  // namespace mao::service
