@@ -16,7 +16,10 @@ if(MAO_BUILD_TESTS)
     target_compile_definitions(${name} PRIVATE
       MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       MAO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    # Every test's DDS participants, and the processes it starts, use the
+    # loopback-only configuration, whether or not the test sets it itself.
     gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300 RUN_SERIAL ${serial}
+                         ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml"
                          DISCOVERY_TIMEOUT 60)
   endfunction()
 

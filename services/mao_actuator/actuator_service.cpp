@@ -244,7 +244,9 @@ void ActuatorService::on_commands() {
       ++counters.rejected;
       return;
     }
-    if (shell_.lifecycle().state() != service::State::kEnabled) return;  // STANDBY / FAULT: ignored
+    // STANDBY / FAULT, still listening for other instances, or another
+    // actuator instance is live: ignored (README, "Safety").
+    if (!shell_.may_act()) return;
     for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
     // The drive followed the old target until now; the new one starts here.
     const auto now = std::chrono::steady_clock::now();

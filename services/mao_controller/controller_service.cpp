@@ -346,7 +346,8 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
              settings_.homology_max_age_s) {
     hold_for("homology correction stale");
   }
-  const bool enabled = shell_.lifecycle().state() == service::State::kEnabled;
+  // ENABLED, and no other controller instance is live (README, "Safety").
+  const bool enabled = shell_.may_act();
   // Closed loop starts bumplessly from where the drive is (dry run sends no
   // command, so it waits until dry run ends).
   if (enabled && hold_reason_.empty() && !settings_.dry_run) align_to_actuator();

@@ -41,6 +41,7 @@ int free_udp_port() {
 }
 
 TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues) {
+  use_loopback_dds();
   const int domain = 93;
   const auto logs = log_dir("correlator_safety_test");
   TestBus bus(domain);

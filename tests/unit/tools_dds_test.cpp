@@ -521,6 +521,25 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
   EXPECT_NE(text.find("host=obs1 pid=4242"), std::string::npos) << text;
 }
 
+TEST(MaoctlCli, GainsSendKiKpAndKaOnlyWhenGiven) {
+  // k_i, k_p (k_p = 0 allowed: the controller keeps its k_a), then k_a if given.
+  FakeComponent fake(92, "controller", FakeMode::kComplete);
+  const char* with_ka[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "1.5,1.6", "--kp", "0,0.3",
+                           "--ka", "4,5", "--timeout", "5"};
+  const char* without[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "1.5,1.6", "--kp", "0,0.3",
+                           "--timeout", "5"};
+  std::ostringstream out, err;
+  ASSERT_EQ(mao::maoctl::run_maoctl(13, with_ka, out, err), 0) << err.str();
+  ASSERT_EQ(mao::maoctl::run_maoctl(11, without, out, err), 0) << err.str();
+  const auto received = fake.received();
+  ASSERT_GE(received.size(), 2u);
+  EXPECT_EQ(received.front().kind, mao_msg_CMD_SET_GAINS);
+  ASSERT_EQ(received.front().value_count, 6);
+  const double expected[] = {1.5, 1.6, 0.0, 0.3, 4.0, 5.0};
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(received.front().values[i], expected[i]) << i;
+  EXPECT_EQ(received.back().value_count, 4);
+}
+
 TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetres) {
   FakeComponent fake(91, "actuator", FakeMode::kComplete);
   const char* argv[] = {"maoctl", "--domain", "91", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003",
@@ -549,6 +568,9 @@ TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
       {{"maoctl", "gains", "controller", "--ki", "0.5,x", "--kp", "1,1"}, "--ki"},
       {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1"}, "--kp"},
       {{"maoctl", "gains", "controller", "--ki", "-0.5,0.5", "--kp", "1,1"}, "--ki"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "-1,1"}, "--kp"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1,1", "--ka", "3"}, "--ka"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1,1", "--ka", "3,nan"}, "--ka"},
       {{"maoctl", "dry-run", "controller", "maybe"}, "mode"},
       {{"maoctl", "enable", "controller", "--timeout", "-1"}, "--timeout"},
       {{"maoctl", "--domain", "x", "status"}, "--domain"},

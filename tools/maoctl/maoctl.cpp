@@ -462,11 +462,11 @@ void print_status_table(std::ostream& out, const std::vector<StatusRow>& status_
 namespace {
 
 // Positive, finite; names the option in the message.
-void check_gains(const std::vector<double>& values, const char* option) {
+void check_gains(const std::vector<double>& values, const char* option, bool zero_allowed) {
   for (double v : values) {
-    if (!std::isfinite(v) || v <= 0.0) {
+    if (!std::isfinite(v) || v < 0.0 || (!zero_allowed && v == 0.0)) {
       std::ostringstream message;
-      message << "gain " << v << " must be finite and > 0";
+      message << "gain " << v << " must be finite and " << (zero_allowed ? ">= 0" : "> 0");
       throw CLI::ValidationError(option, message.str());
     }
   }
@@ -494,7 +494,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
 
   double timeout_s = 3.0;
   std::string component;
-  std::vector<double> ki, kp, offsets, axis_offsets;
+  std::vector<double> ki, kp, ka, offsets, axis_offsets;
   std::string on_off;
   struct Simple {
     const char* name;
@@ -521,7 +521,9 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   auto* gains = command("gains", "controller: set k_i and k_p per axis (k_a = 1/k_p)",
                         mao_msg_CMD_SET_GAINS);
   gains->add_option("--ki", ki, "integral gains per axis, 1/s: a,b,...")->required()->delimiter(',');
-  gains->add_option("--kp", kp, "proportional gains per axis: c,d,...")->required()->delimiter(',');
+  gains->add_option("--kp", kp, "proportional gains per axis (>= 0): c,d,...")->required()->delimiter(',');
+  gains->add_option("--ka", ka, "anti-windup gains per axis (>= 0): e,f,...; default: the controller keeps its k_a")
+      ->delimiter(',');
   auto* offset = command("epl-offset", "controller: EPL offset per radiator, metres",
                          mao_msg_CMD_SET_EPL_OFFSET);
   offset->add_option("offsets", offsets, "v1,...,vm in metres")->required()->delimiter(',');
@@ -542,10 +544,16 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
                                                     " values but --kp has " +
                                                     std::to_string(kp.size()) + "; give one per axis");
       }
-      check_gains(ki, "--ki");
-      check_gains(kp, "--kp");
+      if (!ka.empty() && ka.size() != ki.size()) {
+        throw CLI::ValidationError("--ka", "--ka has " + std::to_string(ka.size()) + " values but --ki has " +
+                                               std::to_string(ki.size()) + "; give one per axis");
+      }
+      check_gains(ki, "--ki", /*zero_allowed=*/false);
+      check_gains(kp, "--kp", /*zero_allowed=*/true);
+      check_gains(ka, "--ka", /*zero_allowed=*/true);
       request.values = ki;
       request.values.insert(request.values.end(), kp.begin(), kp.end());
+      request.values.insert(request.values.end(), ka.begin(), ka.end());
     }
     if (*offset) {
       if (offsets.size() > mao_msg_kMaxRadiators) {
