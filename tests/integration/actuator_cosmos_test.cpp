@@ -710,17 +710,19 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
       << bus.detail() << " / " << bus.reason();
   EXPECT_TRUE(emu.received_pushsub().empty());  // confirming moves nothing
   // The slew allowance counts from the last change of the limited target
-  // (the refused commands above): wait 0.6 s > step_max / slew = 0.5 s.
-  bus.poll_until([] { return false; }, 0.6);
-  bus.command(-0.3e-3, 0.375e-3);
-  const std::uint64_t seq = bus.sequence;
-  ASSERT_TRUE(bus.poll_until(
-      [&] {
-        const auto* st = bus.state_for(seq);
-        return st && std::abs(st->target_m[1] - 12.375e-3) < 1e-12 && std::abs(st->target_m[0] + 9.9e-3) < 1e-12;
-      },
-      5.0))
-      << bus.detail();
+  // (the refused commands above). One step after 0.6 s > step_max / slew = 0.5 s: the target it reaches.
+  const auto step_and_expect = [&](double z_m, double x_m) {
+    bus.poll_until([] { return false; }, 0.6);
+    bus.command(-0.3e-3, 0.375e-3);
+    const std::uint64_t seq = bus.sequence;
+    return bus.poll_until(
+        [&] {
+          const auto* st = bus.state_for(seq);
+          return st && std::abs(st->target_m[1] - x_m) < 1e-12 && std::abs(st->target_m[0] - z_m) < 1e-12;
+        },
+        5.0);
+  };
+  ASSERT_TRUE(step_and_expect(-9.9e-3, 12.375e-3)) << bus.detail();
   EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000"}));
   // The confirmation re-sent (same issuer and id, as a retry would be) is
   // done once: the steps still count from 12.375 / -9.9, where COSMOS is.
@@ -734,16 +736,7 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
       5.0));
   EXPECT_NE(text(bus.bus.acks.back().reason, sizeof bus.bus.acks.back().reason).find("already done"),
             std::string::npos);
-  bus.poll_until([] { return false; }, 0.6);
-  bus.command(-0.3e-3, 0.375e-3);
-  const std::uint64_t seq2 = bus.sequence;
-  ASSERT_TRUE(bus.poll_until(
-      [&] {
-        const auto* st = bus.state_for(seq2);
-        return st && std::abs(st->target_m[1] - 12.0e-3) < 1e-12 && std::abs(st->target_m[0] + 9.6e-3) < 1e-12;
-      },
-      5.0))
-      << bus.detail();
+  ASSERT_TRUE(step_and_expect(-9.6e-3, 12.0e-3)) << bus.detail();
   EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000",
                                                               "pushsub x 12.0000", "pushsub z -9.6000"}));
   EXPECT_FALSE(emu.log_contains("limit-violation"));

@@ -30,6 +30,7 @@
 #include "../unit/tool_run.hpp"
 #include "loop_helpers.hpp"
 #include "cosmos_emulator_process.hpp"
+#include "free_port.hpp"
 #include "service_process.hpp"
 #include "sim/batch_simulator.hpp"
 #include "test_bus.hpp"
@@ -44,22 +45,6 @@ constexpr const char* kScenario = "paper-correlator";
 constexpr double kPeriod = 0.1;   // s
 constexpr double kMm = 1e3;       // telemetry is in metres; the profile in mm
 
-// A UDP port on 127.0.0.1 that was free a moment ago.
-int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  socklen_t len = sizeof a;
-  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error("no free UDP port");
-  }
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
 
 std::vector<std::string> common_args(int domain) {
   return {"--domain", std::to_string(domain), "--profile", kProfile, "--sample-interval", std::to_string(kPeriod),

@@ -19,26 +19,13 @@
 
 #include "dds_layer/clock.hpp"
 #include "loop_helpers.hpp"
+#include "free_port.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
 
 namespace mao::testing {
 namespace {
 
-int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error("no free UDP port");
-  }
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
 
 TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues) {
   use_loopback_dds();
