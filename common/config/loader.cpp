@@ -114,16 +114,12 @@ AxisRead read_axis(TableReader& a, double sample_interval_s) {
   out.name = a.string("name");
   a.optional_string("description");
   out.time_constant_s = a.number("time_constant_s");
-  detail::require_finite(a, "time_constant_s", out.time_constant_s);
   detail::require_positive(a, "time_constant_s", out.time_constant_s);
   out.ki = a.number("integral_gain_per_s");
-  detail::require_finite(a, "integral_gain_per_s", out.ki);
   detail::require_positive(a, "integral_gain_per_s", out.ki);
   out.kp = a.number("proportional_gain");
-  detail::require_finite(a, "proportional_gain", out.kp);
   detail::require_non_negative(a, "proportional_gain", out.kp);
   if (auto ka = a.optional_number("anti_windup_gain")) {
-    detail::require_finite(a, "anti_windup_gain", *ka);
     detail::require_non_negative(a, "anti_windup_gain", *ka);
     out.ka = *ka;
   } else {
@@ -143,7 +139,6 @@ AxisRead read_axis(TableReader& a, double sample_interval_s) {
            "must not exceed travel_limit (" + detail::value_text(*a.raw().get("travel_limit")) + ")");
   }
   out.step_min = a.optional_number("step_min").value_or(0.0);
-  detail::require_finite(a, "step_min", out.step_min);
   detail::require_non_negative(a, "step_min", out.step_min);
   out.step_max = a.optional_number_or_infinity("step_max").value_or(kInf);
   if (!(out.step_max > out.step_min)) {
@@ -174,7 +169,6 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
 
   TableReader controller = top.table("controller");
   p.sample_interval_s = controller.number("sample_interval_s");
-  detail::require_finite(controller, "sample_interval_s", p.sample_interval_s);
   detail::require_positive(controller, "sample_interval_s", p.sample_interval_s);
   if (controller.has("discretisation")) {
     p.discretisation = controller.choice("discretisation", {"exact-zoh", "forward-euler"}) == "exact-zoh"
@@ -220,7 +214,6 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
   }
   if (model == "sine") {
     if (auto cal = homology.optional_number("calibration_elevation_deg")) {
-      detail::require_finite(homology, "calibration_elevation_deg", *cal);
       calibration_rad = control::deg_to_rad(*cal);
     }
   }
@@ -243,12 +236,9 @@ control::TelescopeProfile parse_profile(const std::string& text, const std::stri
     p.measurement_matrix.row(r) = rad.vector("measurement_row", n).transpose();
     if (model == "sine") {
       amplitude(r) = rad.number("homology_amplitude");
-      detail::require_finite(rad, "homology_amplitude", amplitude(r));
       phase_rad(r) = rad.number("homology_phase_deg");
-      detail::require_finite(rad, "homology_phase_deg", phase_rad(r));
       phase_rad(r) = control::deg_to_rad(phase_rad(r));
       offset(r) = rad.number("homology_offset");
-      detail::require_finite(rad, "homology_offset", offset(r));
     } else if (model == "table") {
       table_values.row(r) = rad.vector("homology_values", table_elevation_rad.size()).transpose();
     }
@@ -367,7 +357,6 @@ scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioCont
     c.end_s = read_time("end_s", kInf);
     c.amplitude = d.number("amplitude") * ctx.length_scale;
     c.frequency_hz = d.number("frequency_hz");
-    detail::require_finite(d, "frequency_hz", c.frequency_hz);
     detail::require_positive(d, "frequency_hz", c.frequency_hz);
     c.phase_rad = control::deg_to_rad(d.optional_number("phase_deg").value_or(0.0));
     c.direction = read_direction(d, ctx, true);
@@ -378,7 +367,6 @@ scenario::DisturbanceComponent read_component(TableReader& d, const ScenarioCont
     scenario::VonKarmanParameters vk;
     vk.rms = 1.0;  // unit series, scaled by `rms` through the direction below
     const double rms = d.number("rms") * ctx.length_scale;
-    detail::require_finite(d, "rms", rms);
     detail::require_non_negative(d, "rms", rms);
     vk.corner_frequency_hz = d.number("corner_frequency_hz");
     detail::require_positive(d, "corner_frequency_hz", vk.corner_frequency_hz);
@@ -462,7 +450,6 @@ scenario::Scenario parse_scenario(const std::string& text, const std::string& so
   ctx.length_scale = scenario_unit == 0.0 ? 1.0 : scenario_unit / profile_unit;
 
   ctx.duration_s = top.number("duration_s");
-  detail::require_finite(top, "duration_s", ctx.duration_s);
   detail::require_positive(top, "duration_s", ctx.duration_s);
   const auto radiators = static_cast<double>(top.number("radiator_count"));
   if (radiators != static_cast<double>(ctx.m)) {
@@ -490,7 +477,6 @@ scenario::Scenario parse_scenario(const std::string& text, const std::string& so
     }
     if (e.has("constant_deg")) {
       const double deg = e.number("constant_deg");
-      detail::require_finite(e, "constant_deg", deg);
       elevation.push_back({0.0, control::deg_to_rad(deg)});
     } else {
       const toml::node& track = e.required_node("track");

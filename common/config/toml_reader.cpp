@@ -273,10 +273,6 @@ void require_non_negative(TableReader& reader, std::string_view key, double valu
   if (!(value >= 0.0)) reader.fail(key, reader.raw().get(key), "must be >= 0");
 }
 
-void require_finite(TableReader& reader, std::string_view key, double value) {
-  if (!std::isfinite(value)) reader.fail(key, reader.raw().get(key), "must be finite");
-}
-
 void require_magnitude(TableReader& reader, std::string_view key, double value, const std::string& what) {
   if (std::isfinite(value) && std::abs(value) <= kMaxMagnitude) return;
   std::ostringstream s;

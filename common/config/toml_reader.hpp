@@ -75,7 +75,6 @@ class TableReader {
 // Number checks used by the loaders; `rule` completes "must be ...".
 void require_positive(TableReader& reader, std::string_view key, double value);
 void require_non_negative(TableReader& reader, std::string_view key, double value);
-void require_finite(TableReader& reader, std::string_view key, double value);
 // |value| <= kMaxMagnitude, for a number derived from the key's (a length
 // converted to the profile's unit, a ramp's reach); `what` says how it was
 // derived, for the message.
