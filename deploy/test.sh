@@ -8,7 +8,11 @@
 #                           Release, as shipped; plus valgrind on the DDS layer
 #                           and the control core), and under ThreadSanitizer
 #                           (build-tsan/, Debug); then the network parsers are
-#                           fuzzed (deploy/fuzz.sh)
+#                           fuzzed (deploy/fuzz.sh). Tests labelled `system`
+#                           (whole-system runs: campaigns, several hosts,
+#                           DDS Security) run in the Release tree only: they
+#                           judge the system's promises, not the code's
+#                           memory or threads, and take minutes each
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -30,7 +34,7 @@ echo "== build-asan: Debug, -fsanitize=address,undefined, -Werror"
 deploy/setup.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=address,undefined \
   -DMAO_WERROR=ON -DMAO_BUILD_BENCHMARKS=OFF > build-asan.log 2>&1 || { tail -80 build-asan.log; exit 1; }
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan -j "$jobs" --output-on-failure --timeout 600
+  ctest --test-dir build-asan -j "$jobs" --output-on-failure --timeout 600 -LE system
 
 echo "== build: Release"
 deploy/setup.sh build > build.log 2>&1 || { tail -80 build.log; exit 1; }
@@ -52,7 +56,7 @@ echo "== build-tsan: Debug, -fsanitize=thread (Cyclone's own races suppressed: d
 deploy/setup.sh build-tsan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=thread -DMAO_BUILD_BENCHMARKS=OFF \
   > build-tsan.log 2>&1 || { tail -80 build-tsan.log; exit 1; }
 TSAN_OPTIONS="suppressions=$root/deploy/tsan.supp halt_on_error=1" \
-  ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600
+  ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600 -LE system
 
 echo "== fuzzing (libFuzzer + ASan + UBSan): the VDIF and COSMOS parsers, 30 s each"
 deploy/fuzz.sh 30
