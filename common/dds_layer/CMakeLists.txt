@@ -9,12 +9,14 @@ add_custom_command(
   DEPENDS ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   VERBATIM)
 add_library(mao_dds
+  builtin_topics.cpp
   clock.cpp
   dds_error.cpp
   domain.cpp
   events.cpp
   names.cpp
   qos.cpp
+  qos_match.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_dds_config.cpp
 )
 target_include_directories(mao_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)

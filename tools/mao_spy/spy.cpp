@@ -1,0 +1,540 @@
+#include "spy.hpp"
+
+#include <dds/dds.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iomanip>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "cli/number_check.hpp"
+#include "cli/parse.hpp"
+#include "dds_layer/domain.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/qos_match.hpp"
+#include "sample_json.hpp"
+#include "type_tree.hpp"
+
+namespace mao::spy {
+
+namespace {
+
+namespace dl = mao::dds_layer;
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitNotFound = 4;
+constexpr int kExitDds = 5;
+constexpr int kExitType = 6;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+struct Options {
+  int domain = 0;
+  std::string dds_config;
+  double wait_s = 2.0;
+  bool as_json = false;
+  bool include_self = false;
+  std::string topic;
+  long count = 0;          // 0: no limit
+  double duration_s = 0;   // 0: until a signal
+};
+
+json ns_or_null(std::int64_t ns) { return ns == dl::kInfinite ? json(nullptr) : json(ns); }
+
+json qos_json(const dl::QosSummary& q, bool is_writer) {
+  json j;
+  j["reliability"] = dl::to_string(q.reliability);
+  j["durability"] = dl::to_string(q.durability);
+  j["history"] = dl::to_string(q.history);
+  if (q.history == dl::HistoryKind::kKeepLast) j["depth"] = q.history_depth;
+  j["deadline_ns"] = ns_or_null(q.deadline_ns);
+  j["latency_budget_ns"] = q.latency_budget_ns;
+  j["liveliness"] = dl::to_string(q.liveliness);
+  j["lease_duration_ns"] = ns_or_null(q.lease_duration_ns);
+  j["ownership"] = dl::to_string(q.ownership);
+  if (is_writer && q.ownership == dl::OwnershipKind::kExclusive) j["ownership_strength"] = q.ownership_strength;
+  j["destination_order"] = dl::to_string(q.destination_order);
+  j["presentation"] = dl::to_string(q.presentation);
+  j["partitions"] = q.partitions;
+  j["user_data"] = q.user_data;
+  json reps = json::array();
+  for (auto r : q.data_representation) reps.push_back(r == 0 ? "XCDR1" : r == 2 ? "XCDR2" : std::to_string(r));
+  j["data_representation"] = reps;
+  return j;
+}
+
+const dl::ParticipantInfo* find_participant(const dl::Discovery& d, const std::string& guid) {
+  for (const auto& p : d.participants) {
+    if (p.guid == guid) return &p;
+  }
+  return nullptr;
+}
+
+// "mao-controller[1234]@host" (or the participant's GUID when it sent none).
+std::string who(const dl::Discovery& d, const dl::EndpointInfo& e) {
+  const auto* p = find_participant(d, e.participant_guid);
+  if (p == nullptr || p->process_name.empty()) return "participant " + e.participant_guid;
+  std::string name = p->process_name;
+  if (auto slash = name.rfind('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  return name + "[" + p->pid + "]@" + p->host;
+}
+
+std::string joined(const std::vector<std::string>& parts, const char* sep) {
+  std::string s;
+  for (const auto& p : parts) s += (s.empty() ? "" : sep) + p;
+  return s;
+}
+
+std::string printable(const std::string& bytes) {
+  std::string s;
+  for (unsigned char c : bytes) {
+    if (c >= 0x20 && c < 0x7f) {
+      s += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      s += hex;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+json listing(const dl::Discovery& discovery, bool include_self) {
+  std::set<std::string> self;
+  for (const auto& p : discovery.participants) {
+    if (p.is_self) self.insert(p.guid);
+  }
+  json out;
+  json participants = json::array();
+  for (const auto& p : discovery.participants) {
+    if (p.is_self && !include_self) continue;
+    json j;
+    j["guid"] = p.guid;
+    j["process"] = p.process_name;
+    j["pid"] = p.pid;
+    j["host"] = p.host;
+    j["user_data"] = p.user_data;
+    participants.push_back(std::move(j));
+  }
+  out["participants"] = std::move(participants);
+
+  std::map<std::string, std::vector<const dl::EndpointInfo*>> by_topic;
+  for (const auto& e : discovery.endpoints) {
+    if (!include_self && self.count(e.participant_guid) != 0) continue;
+    by_topic[e.topic].push_back(&e);
+  }
+  for (const auto& t : discovery.topics) by_topic.try_emplace(t.name);
+
+  json topics = json::array();
+  for (auto& [name, endpoints] : by_topic) {
+    std::sort(endpoints.begin(), endpoints.end(), [&](const auto* a, const auto* b) {
+      return std::tie(a->is_writer, a->participant_guid, a->guid) > std::tie(b->is_writer, b->participant_guid, b->guid);
+    });
+    json t;
+    t["name"] = name;
+    std::set<std::string> types;
+    for (const auto* e : endpoints) types.insert(e->type);
+    for (const auto& dt : discovery.topics) {
+      if (dt.name == name) types.insert(dt.type);
+    }
+    t["types"] = std::vector<std::string>(types.begin(), types.end());
+    json writers = json::array();
+    json readers = json::array();
+    for (const auto* e : endpoints) {
+      json j;
+      j["guid"] = e->guid;
+      j["participant"] = e->participant_guid;
+      j["who"] = who(discovery, *e);
+      j["type"] = e->type;
+      j["type_information"] = e->type_info != nullptr;
+      j["qos"] = qos_json(e->qos, e->is_writer);
+      json matched = json::array();
+      json incompatible = json::array();
+      for (const auto* peer : endpoints) {
+        if (peer->is_writer == e->is_writer) continue;
+        const auto* w = e->is_writer ? e : peer;
+        const auto* r = e->is_writer ? peer : e;
+        const auto verdict = dl::match(w->qos, w->type, r->qos, r->type);
+        if (verdict.matched) {
+          matched.push_back(json{{"guid", peer->guid}, {"who", who(discovery, *peer)}});
+        } else {
+          incompatible.push_back(json{{"guid", peer->guid}, {"who", who(discovery, *peer)}, {"reasons", verdict.reasons}});
+        }
+      }
+      j["matched"] = std::move(matched);
+      j["incompatible"] = std::move(incompatible);
+      (e->is_writer ? writers : readers).push_back(std::move(j));
+    }
+    t["writers"] = std::move(writers);
+    t["readers"] = std::move(readers);
+    topics.push_back(std::move(t));
+  }
+  out["topics"] = std::move(topics);
+  out["topic_discovery"] = discovery.topic_discovery && !discovery.topics.empty();
+  return out;
+}
+
+void print_listing(const json& l, std::ostream& out) {
+  out << "PARTICIPANTS (" << l["participants"].size() << ")\n";
+  out << std::left << std::setw(37) << "  GUID" << std::setw(24) << "PROCESS" << std::setw(8) << "PID"
+      << std::setw(16) << "HOST" << "USER_DATA\n";
+  for (const auto& p : l["participants"]) {
+    std::string process = p["process"].get<std::string>();
+    if (auto slash = process.rfind('/'); slash != std::string::npos) process = process.substr(slash + 1);
+    out << "  " << std::setw(35) << p["guid"].get<std::string>() << std::setw(24) << process << std::setw(8)
+        << p["pid"].get<std::string>() << std::setw(16) << p["host"].get<std::string>()
+        << printable(p["user_data"].get<std::string>()) << "\n";
+  }
+  out << "\nTOPICS (" << l["topics"].size() << ")\n";
+  for (const auto& t : l["topics"]) {
+    std::vector<std::string> types;
+    for (const auto& ty : t["types"]) types.push_back(ty.get<std::string>());
+    out << "  " << t["name"].get<std::string>() << "  [" << joined(types, ", ") << "]  " << t["writers"].size()
+        << " writer(s), " << t["readers"].size() << " reader(s)\n";
+    for (const char* side : {"writers", "readers"}) {
+      for (const auto& e : t[side]) {
+        const auto& q = e["qos"];
+        std::ostringstream qos;
+        qos << q["reliability"].get<std::string>() << " " << q["durability"].get<std::string>() << " "
+            << q["history"].get<std::string>();
+        if (q.contains("depth")) qos << " " << q["depth"].get<int>();
+        qos << " deadline "
+            << (q["deadline_ns"].is_null() ? std::string("inf") : dl::duration_text(q["deadline_ns"].get<std::int64_t>()));
+        if (q["ownership"] != "shared") qos << " " << q["ownership"].get<std::string>();
+        std::vector<std::string> parts;
+        for (const auto& p : q["partitions"]) parts.push_back("\"" + p.get<std::string>() + "\"");
+        if (!parts.empty()) qos << " partitions " << joined(parts, ",");
+        out << "    " << (std::string(side) == "writers" ? "W " : "R ") << std::setw(34) << e["who"].get<std::string>()
+            << " " << qos.str();
+        if (!q["user_data"].get<std::string>().empty()) out << "  user_data \"" << printable(q["user_data"].get<std::string>()) << "\"";
+        out << "\n";
+        out << "        matched " << e["matched"].size();
+        for (const auto& bad : e["incompatible"]) {
+          std::vector<std::string> reasons;
+          for (const auto& r : bad["reasons"]) reasons.push_back(r.get<std::string>());
+          out << "; INCOMPATIBLE with " << bad["who"].get<std::string>() << " (" << joined(reasons, "; ") << ")";
+        }
+        out << "\n";
+      }
+    }
+  }
+}
+
+dl::QosSummary reader_qos_for(const std::vector<const dl::EndpointInfo*>& writers) {
+  dl::QosSummary r;
+  r.reliability = dl::ReliabilityKind::kReliable;
+  r.durability = dl::DurabilityKind::kTransientLocal;
+  r.history = dl::HistoryKind::kKeepLast;
+  r.history_depth = 64;
+  bool default_partition = false;
+  std::set<std::string> partitions;
+  for (const auto* w : writers) {
+    r.reliability = std::min(r.reliability, w->qos.reliability);
+    r.durability = std::min(r.durability, w->qos.durability);
+    if (w->qos.ownership == dl::OwnershipKind::kExclusive) r.ownership = dl::OwnershipKind::kExclusive;
+    if (w->qos.partitions.empty()) default_partition = true;
+    for (const auto& p : w->qos.partitions) {
+      if (p.empty()) default_partition = true;
+      partitions.insert(p);
+    }
+  }
+  if (!partitions.empty()) {
+    if (default_partition) partitions.insert("");
+    r.partitions.assign(partitions.begin(), partitions.end());
+  }
+  r.data_representation = {DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2};
+  return r;
+}
+
+namespace {
+
+dl::QosPtr to_qos(const dl::QosSummary& s) {
+  dl::QosPtr q(dds_create_qos(), &dds_delete_qos);
+  dds_qset_reliability(q.get(), s.reliability == dl::ReliabilityKind::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                               : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_SECS(1));
+  dds_qset_durability(q.get(), static_cast<dds_durability_kind_t>(s.durability));
+  dds_qset_history(q.get(), s.history == dl::HistoryKind::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                   s.history_depth);
+  dds_qset_ownership(q.get(), static_cast<dds_ownership_kind_t>(s.ownership));
+  if (!s.partitions.empty()) {
+    std::vector<const char*> names;
+    for (const auto& p : s.partitions) names.push_back(p.c_str());
+    dds_qset_partition(q.get(), static_cast<uint32_t>(names.size()), names.data());
+  }
+  if (!s.data_representation.empty()) {
+    dds_qset_data_representation(q.get(), static_cast<uint32_t>(s.data_representation.size()),
+                                 s.data_representation.data());
+  }
+  return q;
+}
+
+class Session {
+ public:
+  explicit Session(const Options& o) : description_(dl::configure_domain(o.domain, o.dds_config)),
+                                       participant_(o.domain), builtin_(participant_) {}
+  const dl::Participant& participant() const { return participant_; }
+  const dl::BuiltinTopics& builtin() const { return builtin_; }
+
+ private:
+  std::string description_;
+  dl::Participant participant_;
+  dl::BuiltinTopics builtin_;
+};
+
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+// Waits up to `wait_s` for a remote endpoint of `topic` with type
+// information (a writer preferred; waits a little longer for writers once a
+// reader is seen). Returns the snapshot; `found` the endpoints.
+dl::Discovery wait_for_topic(const Session& s, const Options& o, std::vector<const dl::EndpointInfo*>& writers,
+                             const dl::EndpointInfo*& typed) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait_s));
+  for (;;) {
+    dl::Discovery d = s.builtin().snapshot();
+    writers.clear();
+    typed = nullptr;
+    for (const auto& e : d.endpoints) {
+      if (e.topic != o.topic || e.participant_guid == s.builtin().own_guid()) continue;
+      if (e.is_writer) writers.push_back(&e);
+      if (e.type_info != nullptr && (typed == nullptr || (e.is_writer && !typed->is_writer))) typed = &e;
+    }
+    if ((typed != nullptr && typed->is_writer) || Clock::now() >= deadline || g_stop) return d;
+    sleep_s(0.05);
+  }
+}
+
+std::string topics_seen(const dl::Discovery& d, const std::string& own) {
+  std::set<std::string> names;
+  for (const auto& e : d.endpoints) {
+    if (e.participant_guid != own) names.insert(e.topic);
+  }
+  return names.empty() ? std::string("none") : joined(std::vector<std::string>(names.begin(), names.end()), ", ");
+}
+
+int not_found(const dl::Discovery& d, const Session& s, const Options& o, std::ostream& err) {
+  err << "mao-spy: no writer or reader of topic '" << o.topic << "' with type information found on domain "
+      << o.domain << " within " << o.wait_s << " s (topics seen: " << topics_seen(d, s.builtin().own_guid()) << ")\n";
+  return kExitNotFound;
+}
+
+struct Descriptor {
+  dds_topic_descriptor_t* d = nullptr;
+  ~Descriptor() {
+    if (d != nullptr) dds_delete_topic_descriptor(d);
+  }
+};
+
+int build_descriptor(const Session& s, const dl::EndpointInfo& typed, const Options& o, Descriptor& desc,
+                     std::ostream& err) {
+  const dds_return_t rc = dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, s.participant().get(), typed.type_info,
+                                                      DDS_SECS(5), &desc.d);
+  if (rc == DDS_RETCODE_OK) return 0;
+  err << "mao-spy: cannot rebuild type " << typed.type << " of topic '" << o.topic
+      << "' from its type information: dds_create_topic_descriptor: " << dds_strretcode(rc);
+  if (rc == DDS_RETCODE_UNSUPPORTED) {
+    err << " (Cyclone 0.10.2's type builder refuses some types, e.g. a key that is a bounded string)";
+  }
+  err << "\n";
+  return kExitType;
+}
+
+int run_type(const Options& o, std::ostream& out, std::ostream& err) {
+  Session s(o);
+  std::vector<const dl::EndpointInfo*> writers;
+  const dl::EndpointInfo* typed = nullptr;
+  const dl::Discovery d = wait_for_topic(s, o, writers, typed);
+  if (typed == nullptr) return not_found(d, s, o, err);
+  TypeTree tree(s.participant().get(), DDS_SECS(5));
+  const TypeNode* top = tree.resolve_top(typed->type_info);
+  if (top == nullptr) {
+    err << "mao-spy: no complete type for topic '" << o.topic << "': " << tree.error() << "\n";
+    return kExitType;
+  }
+  json j;
+  j["topic"] = o.topic;
+  j["type"] = describe(*top);
+  // The nested structs and unions, each once.
+  json nested = json::object();
+  std::vector<const TypeNode*> todo{top};
+  std::set<const TypeNode*> seen{top};
+  while (!todo.empty()) {
+    const TypeNode* n = todo.back();
+    todo.pop_back();
+    std::vector<const TypeNode*> next;
+    for (const auto& m : n->members) next.push_back(m.type);
+    next.push_back(n->base);
+    next.push_back(n->element);
+    for (const TypeNode* c : next) {
+      while (c != nullptr && (c->kind == TypeNode::Kind::kSequence || c->kind == TypeNode::Kind::kArray)) c = c->element;
+      if (c == nullptr || !seen.insert(c).second) continue;
+      if (c->kind == TypeNode::Kind::kStruct || c->kind == TypeNode::Kind::kUnion) nested[c->name] = describe(*c);
+      todo.push_back(c);
+    }
+  }
+  j["nested"] = std::move(nested);
+  out << j.dump(2) << "\n";
+  return 0;
+}
+
+const char* instance_state(dds_instance_state_t s) {
+  switch (s) {
+    case DDS_IST_ALIVE: return "alive";
+    case DDS_IST_NOT_ALIVE_DISPOSED: return "disposed";
+    case DDS_IST_NOT_ALIVE_NO_WRITERS: return "no_writers";
+  }
+  return "?";
+}
+
+int run_echo(const Options& o, std::ostream& out, std::ostream& err) {
+  Session s(o);
+  std::vector<const dl::EndpointInfo*> writers;
+  const dl::EndpointInfo* typed = nullptr;
+  const dl::Discovery d = wait_for_topic(s, o, writers, typed);
+  if (typed == nullptr) return not_found(d, s, o, err);
+  Descriptor desc;
+  if (const int rc = build_descriptor(s, *typed, o, desc, err); rc != 0) return rc;
+  TypeTree tree(s.participant().get(), DDS_SECS(5));
+  const TypeNode* top = tree.resolve_top(typed->type_info);
+  if (top == nullptr) {
+    err << "mao-spy: member names of " << typed->type << " unavailable (" << tree.error()
+        << "); members are named by position (m0, m1, ...)\n";
+  }
+  const dds_entity_t topic = dds_create_topic(s.participant().get(), desc.d, o.topic.c_str(), nullptr, nullptr);
+  if (topic < 0) {
+    err << "mao-spy: creating topic '" << o.topic << "': " << dds_strretcode(topic) << "\n";
+    return kExitDds;
+  }
+  const dl::Entity topic_entity(topic);
+  const auto qos = to_qos(reader_qos_for(writers));
+  dds_entity_t reader = dds_create_reader(s.participant().get(), topic, qos.get(), nullptr);
+  if (reader < 0) {
+    err << "mao-spy: creating a reader of '" << o.topic << "': " << dds_strretcode(reader) << "\n";
+    return kExitDds;
+  }
+  const dl::Entity reader_entity(reader);
+  std::map<dds_instance_handle_t, std::string> writer_guids;
+  auto writer_of = [&](dds_instance_handle_t h) -> const std::string& {
+    auto it = writer_guids.find(h);
+    if (it != writer_guids.end()) return it->second;
+    std::string guid;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, h); ep != nullptr) {
+      guid = dl::guid_text(ep->key);
+      dds_builtintopic_free_endpoint(ep);
+    }
+    return writer_guids[h] = guid;
+  };
+
+  const auto start = Clock::now();
+  long printed = 0;
+  constexpr int kBatch = 64;
+  void* samples[kBatch];
+  dds_sample_info_t infos[kBatch];
+  while (!g_stop && (o.count == 0 || printed < o.count)) {
+    if (o.duration_s > 0 && Clock::now() - start >= std::chrono::duration<double>(o.duration_s)) break;
+    std::fill(std::begin(samples), std::end(samples), nullptr);
+    const int n = dds_take(reader, samples, infos, kBatch, kBatch);
+    if (n < 0) {
+      err << "mao-spy: taking samples: " << dds_strretcode(n) << "\n";
+      return kExitDds;
+    }
+    if (n == 0) {
+      sleep_s(0.005);
+      continue;
+    }
+    for (int i = 0; i < n && (o.count == 0 || printed < o.count); ++i) {
+      const auto& info = infos[i];
+      json line;
+      line["topic"] = o.topic;
+      line["type"] = typed->type;
+      line["source_timestamp_ns"] = info.source_timestamp;
+      line["writer"] = writer_of(info.publication_handle);
+      line["instance_state"] = instance_state(info.instance_state);
+      if (info.valid_data) {
+        try {
+          line["value"] = sample_to_json(desc.d->m_ops, samples[i], top);
+        } catch (const UnsupportedOps& e) {
+          dds_return_loan(reader, samples, n);
+          err << "mao-spy: cannot decode " << typed->type << ": " << e.what() << "\n";
+          return kExitType;
+        }
+      } else {
+        line["value"] = nullptr;
+      }
+      out << line.dump() << "\n";
+      ++printed;
+    }
+    out.flush();
+    dds_return_loan(reader, samples, n);
+  }
+  return 0;
+}
+
+int run_list(const Options& o, std::ostream& out) {
+  Session s(o);
+  sleep_s(o.wait_s);
+  const dl::Discovery d = s.builtin().snapshot();
+  const json l = listing(d, o.include_self);
+  if (o.as_json) {
+    out << l.dump(2) << "\n";
+  } else {
+    print_listing(l, out);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_spy(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  Options o;
+  CLI::App app{"mao-spy: participants, topics, QoS and samples of any DDS application on a domain"};
+  app.add_option("--domain", o.domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", o.dds_config, "Cyclone DDS configuration file (else CYCLONEDDS_URI, else loopback)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--wait", o.wait_s, "seconds to wait for discovery")
+      ->capture_default_str()
+      ->check(cli::number_above(0, false));
+  app.require_subcommand(1);
+  auto* list = app.add_subcommand("list", "participants, topics, types, writers and readers with QoS and matches");
+  list->add_flag("--json", o.as_json, "JSON instead of the table");
+  list->add_flag("--self", o.include_self, "also list mao-spy's own participant");
+  auto* echo = app.add_subcommand("echo", "print the samples of TOPIC as JSON lines");
+  echo->add_option("topic", o.topic, "topic name")->required();
+  echo->add_option("--count", o.count, "stop after N samples (0: no limit)")->check(CLI::Range(0L, 1L << 40));
+  echo->add_option("--duration", o.duration_s, "stop after S seconds (0: until SIGINT)")
+      ->check(cli::number_above(0, true));
+  auto* type = app.add_subcommand("type", "print the discovered type of TOPIC");
+  type->add_option("topic", o.topic, "topic name")->required();
+  for (auto* sub : {list, echo, type}) sub->fallthrough();  // --domain, --wait after the verb too
+  if (auto rc = cli::parse_or_exit(app, argc, argv, "mao-spy", out, err)) return *rc;
+
+  g_stop = false;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    if (list->parsed()) return run_list(o, out);
+    if (echo->parsed()) return run_echo(o, out, err);
+    return run_type(o, out, err);
+  } catch (const dl::DdsError& e) {
+    err << "mao-spy: " << e.what() << "\n";
+    return kExitDds;
+  } catch (const std::runtime_error& e) {
+    err << "mao-spy: " << e.what() << "\n";
+    return kExitDds;
+  }
+}
+
+}  // namespace mao::spy
