@@ -18,3 +18,15 @@ mao_add_test(operator_safety_test LABEL integration SERIAL
   LIBS maoctl_tool mao_dds)
 add_dependencies(operator_safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                  mao_scenario_player maoctl mao_monitor mao_record)
+
+# mao-spy (tools/mao_spy) as a process against types it has never seen: the
+# test's own IDL (compiled into this test only, never into mao-spy), ddsperf's
+# and, through the list, QoS matches checked against Cyclone's own statuses.
+# Domains 150-154.
+find_package(nlohmann_json 3 REQUIRED)
+idlc_generate(TARGET spy_test_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/integration/spy/spy_test_types.idl)
+mao_add_test(spy_test LABEL integration
+  SOURCES integration/spy_test.cpp
+  LIBS mao_dds spy_test_types nlohmann_json::nlohmann_json)
+target_include_directories(spy_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/common)
+add_dependencies(spy_test mao_spy)

@@ -34,8 +34,9 @@ class ServiceProcess {
   ServiceProcess(const std::string& binary, std::vector<std::string> args, const std::filesystem::path& log,
                  int bound_s = 120)
       : name_(binary), log_(log) {
+    // A bare name is a built mao binary; an absolute path any other program (ddsperf).
     std::vector<std::string> argv{"timeout", "-s", "KILL", std::to_string(bound_s),
-                                  std::string(MAO_BINARY_DIR) + "/bin/" + binary};
+                                  binary.front() == '/' ? binary : std::string(MAO_BINARY_DIR) + "/bin/" + binary};
     argv.insert(argv.end(), args.begin(), args.end());
     std::vector<char*> c_argv;
     for (auto& a : argv) c_argv.push_back(a.data());

@@ -41,8 +41,16 @@ json floating(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 // A primitive of op type nBY / BLN at `p`; `flags`: the op's FP / SGN flags.
 json primitive(dds_stream_typecode type, std::uint32_t flags, const char* p, const TypeNode* node) {
-  const bool fp = (flags & DDS_OP_FLAG_FP) != 0;
-  const bool sgn = (flags & DDS_OP_FLAG_SGN) != 0;
+  bool fp = (flags & DDS_OP_FLAG_FP) != 0;
+  bool sgn = (flags & DDS_OP_FLAG_SGN) != 0;
+  // The tree knows better where it has the member: the type builder leaves
+  // the FP / SGN flags off union cases (JEQ4), so a double case would read
+  // as an integer.
+  if (node != nullptr && node->kind == Kind::kPrimitive) {
+    const auto tk = node->primitive;
+    fp = tk == DDS_XTypes_TK_FLOAT32 || tk == DDS_XTypes_TK_FLOAT64;
+    sgn = tk == DDS_XTypes_TK_INT16 || tk == DDS_XTypes_TK_INT32 || tk == DDS_XTypes_TK_INT64;
+  }
   switch (type) {
     case DDS_OP_VAL_BLN: return load<std::uint8_t>(p) != 0;
     case DDS_OP_VAL_1BY:

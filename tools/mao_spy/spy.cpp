@@ -253,7 +253,14 @@ dl::QosSummary reader_qos_for(const std::vector<const dl::EndpointInfo*>& writer
     if (default_partition) partitions.insert("");
     r.partitions.assign(partitions.begin(), partitions.end());
   }
-  r.data_representation = {DDS_DATA_REPRESENTATION_XCDR1, DDS_DATA_REPRESENTATION_XCDR2};
+  // What the writers write (each its first; none listed: XCDR1). Cyclone
+  // refuses XCDR1 on a reader of an appendable or mutable type.
+  std::set<std::int16_t> written;
+  for (const auto* w : writers) {
+    written.insert(w->qos.data_representation.empty() ? std::int16_t{DDS_DATA_REPRESENTATION_XCDR1}
+                                                      : w->qos.data_representation.front());
+  }
+  r.data_representation.assign(written.begin(), written.end());
   return r;
 }
 
@@ -338,9 +345,15 @@ struct Descriptor {
 
 int build_descriptor(const Session& s, const dl::EndpointInfo& typed, const Options& o, Descriptor& desc,
                      std::ostream& err) {
+  // On failure Cyclone 0.10.2 leaves a freed descriptor in its out
+  // parameter (deleting it crashes): keep it only on success.
+  dds_topic_descriptor_t* built = nullptr;
   const dds_return_t rc = dds_create_topic_descriptor(DDS_FIND_SCOPE_GLOBAL, s.participant().get(), typed.type_info,
-                                                      DDS_SECS(5), &desc.d);
-  if (rc == DDS_RETCODE_OK) return 0;
+                                                      DDS_SECS(5), &built);
+  if (rc == DDS_RETCODE_OK) {
+    desc.d = built;
+    return 0;
+  }
   err << "mao-spy: cannot rebuild type " << typed.type << " of topic '" << o.topic
       << "' from its type information: dds_create_topic_descriptor: " << dds_strretcode(rc);
   if (rc == DDS_RETCODE_UNSUPPORTED) {
