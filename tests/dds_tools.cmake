@@ -27,6 +27,9 @@ find_package(nlohmann_json 3 REQUIRED)
 idlc_generate(TARGET spy_test_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/integration/spy/spy_test_types.idl)
 mao_add_test(spy_test LABEL integration
   SOURCES integration/spy_test.cpp
-  LIBS mao_dds spy_test_types nlohmann_json::nlohmann_json)
+  LIBS mao_spy_tool spy_test_types nlohmann_json::nlohmann_json)
 target_include_directories(spy_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/common)
 add_dependencies(spy_test mao_spy)
+
+# The RxO and partition rules mao-spy reports with (pure, no DDS traffic).
+mao_add_test(qos_match_test LABEL unit SOURCES unit/qos_match_test.cpp LIBS mao_dds)

@@ -29,6 +29,7 @@
 #include "dds_layer/builtin_topics.hpp"
 #include "dds_layer/entity.hpp"
 #include "service/endpoint_tag.hpp"
+#include "sample_json.hpp"
 #include "service_process.hpp"
 #include "spy_test_types.h"
 
@@ -443,6 +444,28 @@ TEST_F(SpyTest, BadArgumentsAndUnbuildableTypesGetClearErrors) {
   r = spy({"--domain", std::to_string(domain), "type", "spy_bounded_key"});
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("\"string<31>\""), std::string::npos) << r.out;
+}
+
+// Without a complete TypeObject (a peer sending only MINIMAL type
+// information) names cannot be had: members are named by position, enums
+// are their integers, char arrays their codes. The ops here are idlc's
+// (the same opcode format the type builder emits).
+TEST(SpySampleJson, WithoutTypeObjectMembersAreNamedByPosition) {
+  spytest_Point p{1.5, -2.5};
+  EXPECT_EQ(json(mao::spy::sample_to_json(spytest_Point_desc.m_ops, &p, nullptr)),
+            json::parse(R"({"m0":1.5,"m1":-2.5})"));
+  spytest_Everything s{};
+  std::strcpy(s.station, "AB");
+  s.id = -3;
+  s.mode = spytest_FAULTED;
+  char empty[] = "";
+  s.text = empty;
+  const json j = mao::spy::sample_to_json(spytest_Everything_desc.m_ops, &s, nullptr);
+  ASSERT_EQ(j.size(), 22u) << j.dump();
+  EXPECT_EQ(j["m0"], json::parse("[65,66,0,0,0,0,0,0]"));
+  EXPECT_EQ(j["m1"], -3);
+  EXPECT_EQ(j["m15"], 2);
+  EXPECT_EQ(j["m16"], json::parse(R"({"m0":0.0,"m1":0.0})"));
 }
 
 }  // namespace
