@@ -114,19 +114,19 @@ QosSummary summarize(const dds_qos_t* qos) {
   return s;
 }
 
-BuiltinTopics::BuiltinTopics(const Participant& participant)
-    : participants_(check(dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
+BuiltinTopics::BuiltinTopics(dds_entity_t participant)
+    : participants_(check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
                           "creating a DCPSParticipant reader")),
-      publications_(check(dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+      publications_(check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
                           "creating a DCPSPublication reader")),
-      subscriptions_(check(dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr,
+      subscriptions_(check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr,
                                              nullptr),
                            "creating a DCPSSubscription reader")) {
   dds_guid_t guid;
-  check(dds_get_guid(participant.get(), &guid), "reading the participant's GUID");
+  check(dds_get_guid(participant, &guid), "reading the participant's GUID");
   own_guid_ = guid_text(guid);
   // Refused (or empty) unless Discovery/EnableTopicDiscoveryEndpoints is set.
-  const dds_entity_t topics = dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSTOPIC, nullptr, nullptr);
+  const dds_entity_t topics = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSTOPIC, nullptr, nullptr);
   if (topics > 0) topics_ = Entity(topics);
 }
 

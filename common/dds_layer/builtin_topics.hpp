@@ -79,11 +79,12 @@ struct Discovery {
   std::vector<Loan> loans;
 };
 
-// Readers of the builtin topics on `participant`, created at once so
-// discovery data accumulates from then on.
+// Readers of the builtin topics on `participant` (a participant handle: a
+// generic tool's participant is in no application partition), created at
+// once so discovery data accumulates from then on.
 class BuiltinTopics {
  public:
-  explicit BuiltinTopics(const Participant& participant);
+  explicit BuiltinTopics(dds_entity_t participant);
   Discovery snapshot() const;
   const std::string& own_guid() const noexcept { return own_guid_; }
 

@@ -22,6 +22,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -94,6 +95,20 @@ std::string guid_of(dds_entity_t e) {
   return mao::dds_layer::guid_text(g);
 }
 
+// Plain Cyclone entities (RAII): the test is a DDS application that is not mao.
+using mao::dds_layer::Entity;
+Entity check_entity(dds_entity_t e, const char* what) {
+  if (e < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(e));
+  return Entity(e);
+}
+Entity participant_on(int domain) { return check_entity(dds_create_participant(domain, nullptr, nullptr), "participant"); }
+Entity topic_of(const Entity& p, const dds_topic_descriptor_t& d, const char* name) {
+  return check_entity(dds_create_topic(p.get(), &d, name, nullptr, nullptr), name);
+}
+Entity writer_of(const Entity& p, const Entity& t, const dds_qos_t* q) {
+  return check_entity(dds_create_writer(p.get(), t.get(), q, nullptr), "writer");
+}
+
 constexpr dds_time_t kStamp = 1'700'000'000'123'456'789;
 
 template <class T>
@@ -111,9 +126,9 @@ class SpyTest : public ::testing::Test {
 
 TEST_F(SpyTest, EveryMemberKindOfAnUnseenTypeIsPrintedAsWritten) {
   const int domain = 150;
-  mao::dds_layer::Participant participant(domain);
-  mao::dds_layer::Topic topic(participant, spytest_Everything_desc, "spy_everything");
-  mao::dds_layer::Writer<spytest_Everything> writer(participant, topic, latched().get());
+  const Entity participant = participant_on(domain);
+  const Entity topic = topic_of(participant, spytest_Everything_desc, "spy_everything");
+  const Entity writer = writer_of(participant, topic, latched().get());
 
   double samples[] = {0.25, 1e300, -3.5};
   spytest_Point path[] = {{1, 2}, {3, 4}};
@@ -209,26 +224,26 @@ TEST_F(SpyTest, EveryMemberKindOfAnUnseenTypeIsPrintedAsWritten) {
 
 TEST_F(SpyTest, AppendableMutableOptionalAndUnionMembersArePrinted) {
   const int domain = 151;
-  mao::dds_layer::Participant participant(domain);
-  mao::dds_layer::Topic evolving_topic(participant, spytest_Evolving_desc, "spy_evolving");
-  mao::dds_layer::Topic flexible_topic(participant, spytest_Flexible_desc, "spy_flexible");
-  mao::dds_layer::Topic union_topic(participant, spytest_WithUnion_desc, "spy_union");
-  mao::dds_layer::Writer<spytest_Evolving> evolving(participant, evolving_topic, latched().get());
-  mao::dds_layer::Writer<spytest_Flexible> flexible(participant, flexible_topic, latched().get());
-  mao::dds_layer::Writer<spytest_WithUnion> with_union(participant, union_topic, latched().get());
+  const Entity participant = participant_on(domain);
+  const Entity evolving_topic = topic_of(participant, spytest_Evolving_desc, "spy_evolving");
+  const Entity flexible_topic = topic_of(participant, spytest_Flexible_desc, "spy_flexible");
+  const Entity union_topic = topic_of(participant, spytest_WithUnion_desc, "spy_union");
+  const Entity evolving = writer_of(participant, evolving_topic, latched().get());
+  const Entity flexible = writer_of(participant, flexible_topic, latched().get());
+  const Entity with_union = writer_of(participant, union_topic, latched().get());
 
   spytest_Mode history[] = {spytest_IDLE, spytest_FAULTED, spytest_TRACKING};
   char name[] = "alpha";
   spytest_Evolving e{name, 3, {3, 3, history, false}};
-  ASSERT_EQ(evolving.write(e), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_write(evolving.get(), &e), DDS_RETCODE_OK);
 
   double maybe = 2.5;
   char note_x[] = "x";
   char note_y[] = "y";
   spytest_Flexible f1{1, &maybe, note_x};
   spytest_Flexible f2{2, nullptr, note_y};
-  ASSERT_EQ(flexible.write(f1), DDS_RETCODE_OK);
-  ASSERT_EQ(flexible.write(f2), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_write(flexible.get(), &f1), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_write(flexible.get(), &f2), DDS_RETCODE_OK);
 
   char label[] = "lbl";
   spytest_WithUnion u1{};
@@ -243,7 +258,7 @@ TEST_F(SpyTest, AppendableMutableOptionalAndUnionMembersArePrinted) {
   u3.id = 3;
   u3.choice._d = 9;  // the default case
   u3.choice._u.where = {4.0, -4.0};
-  for (const auto* u : {&u1, &u2, &u3}) ASSERT_EQ(with_union.write(*u), DDS_RETCODE_OK);
+  for (const auto* u : {&u1, &u2, &u3}) ASSERT_EQ(dds_write(with_union.get(), u), DDS_RETCODE_OK);
 
   const std::string d = std::to_string(domain);
   const SpyRun re = spy({"--domain", d, "echo", "spy_evolving", "--count", "1"});
@@ -270,8 +285,8 @@ TEST_F(SpyTest, AppendableMutableOptionalAndUnionMembersArePrinted) {
 
 TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
   const int domain = 152;
-  mao::dds_layer::Participant participant(domain);
-  mao::dds_layer::Topic topic(participant, spytest_Evolving_desc, "spy_qos");
+  const Entity participant = participant_on(domain);
+  const Entity topic = topic_of(participant, spytest_Evolving_desc, "spy_qos");
   // The writer: best effort, 100 ms deadline, partition "p", tagged as mao's shell tags.
   auto wq = qos();
   dds_qset_reliability(wq.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -280,7 +295,7 @@ TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
   dds_qset_partition(wq.get(), 1, p);
   const std::string tag = mao::service::endpoint_tag("t1", "probe");
   dds_qset_userdata(wq.get(), tag.data(), tag.size());
-  mao::dds_layer::Writer<spytest_Evolving> writer(participant, topic, wq.get());
+  const Entity writer = writer_of(participant, topic, wq.get());
   auto reader_with = [&](auto&& set) {
     auto q = qos();
     dds_qset_partition(q.get(), 1, p);
@@ -431,9 +446,9 @@ TEST_F(SpyTest, BadArgumentsAndUnbuildableTypesGetClearErrors) {
   EXPECT_NE(r.err.find("no writer or reader of topic 'no_such_topic'"), std::string::npos) << r.err;
 
   // A key that is a bounded string: Cyclone 0.10.2 cannot rebuild the type.
-  mao::dds_layer::Participant participant(domain);
-  mao::dds_layer::Topic topic(participant, spytest_BoundedKey_desc, "spy_bounded_key");
-  mao::dds_layer::Writer<spytest_BoundedKey> writer(participant, topic, latched().get());
+  const Entity participant = participant_on(domain);
+  const Entity topic = topic_of(participant, spytest_BoundedKey_desc, "spy_bounded_key");
+  const Entity writer = writer_of(participant, topic, latched().get());
   r = spy({"--domain", std::to_string(domain), "echo", "spy_bounded_key", "--count", "1"});
   EXPECT_EQ(r.rc, 6);
   EXPECT_NE(r.err.find("cannot rebuild type spytest::BoundedKey of topic 'spy_bounded_key' from its type "

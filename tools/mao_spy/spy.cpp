@@ -187,12 +187,12 @@ json listing(const dl::Discovery& discovery, bool include_self) {
 
 void print_listing(const json& l, std::ostream& out) {
   out << "PARTICIPANTS (" << l["participants"].size() << ")\n";
-  out << std::left << std::setw(37) << "  GUID" << std::setw(24) << "PROCESS" << std::setw(8) << "PID"
+  out << std::left << std::setw(38) << "  GUID" << std::setw(24) << "PROCESS" << std::setw(8) << "PID"
       << std::setw(16) << "HOST" << "USER_DATA\n";
   for (const auto& p : l["participants"]) {
     std::string process = p["process"].get<std::string>();
     if (auto slash = process.rfind('/'); slash != std::string::npos) process = process.substr(slash + 1);
-    out << "  " << std::setw(35) << p["guid"].get<std::string>() << std::setw(24) << process << std::setw(8)
+    out << "  " << std::setw(36) << p["guid"].get<std::string>() << std::setw(24) << process << std::setw(8)
         << p["pid"].get<std::string>() << std::setw(16) << p["host"].get<std::string>()
         << printable(p["user_data"].get<std::string>()) << "\n";
   }
@@ -289,38 +289,22 @@ dl::QosPtr to_qos(const dl::QosSummary& s) {
 
 class Session {
  public:
-  explicit Session(const Options& o) : description_(dl::configure_domain(o.domain, o.dds_config)),
-                                       participant_(o.domain), builtin_(participant_) {}
-  const dl::Participant& participant() const { return participant_; }
+  // A plain participant: in no application's partition (mao's Participant
+  // puts its endpoints in the telescope's), its own readers say which.
+  explicit Session(const Options& o)
+      : description_(dl::configure_domain(o.domain, o.dds_config)),
+        participant_(dl::check(dds_create_participant(o.domain, nullptr, nullptr), "creating participant")),
+        builtin_(participant_.get()) {}
+  const dl::Entity& participant() const { return participant_; }
   const dl::BuiltinTopics& builtin() const { return builtin_; }
 
  private:
   std::string description_;
-  dl::Participant participant_;
+  dl::Entity participant_;
   dl::BuiltinTopics builtin_;
 };
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-// Waits up to `wait_s` for a remote endpoint of `topic` with type
-// information (a writer preferred; waits a little longer for writers once a
-// reader is seen). Returns the snapshot; `found` the endpoints.
-dl::Discovery wait_for_topic(const Session& s, const Options& o, std::vector<const dl::EndpointInfo*>& writers,
-                             const dl::EndpointInfo*& typed) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait_s));
-  for (;;) {
-    dl::Discovery d = s.builtin().snapshot();
-    writers.clear();
-    typed = nullptr;
-    for (const auto& e : d.endpoints) {
-      if (e.topic != o.topic || e.participant_guid == s.builtin().own_guid()) continue;
-      if (e.is_writer) writers.push_back(&e);
-      if (e.type_info != nullptr && (typed == nullptr || (e.is_writer && !typed->is_writer))) typed = &e;
-    }
-    if ((typed != nullptr && typed->is_writer) || Clock::now() >= deadline || g_stop) return d;
-    sleep_s(0.05);
-  }
-}
 
 std::string topics_seen(const dl::Discovery& d, const std::string& own) {
   std::set<std::string> names;
@@ -330,11 +314,46 @@ std::string topics_seen(const dl::Discovery& d, const std::string& own) {
   return names.empty() ? std::string("none") : joined(std::vector<std::string>(names.begin(), names.end()), ", ");
 }
 
-int not_found(const dl::Discovery& d, const Session& s, const Options& o, std::ostream& err) {
-  err << "mao-spy: no writer or reader of topic '" << o.topic << "' with type information found on domain "
-      << o.domain << " within " << o.wait_s << " s (topics seen: " << topics_seen(d, s.builtin().own_guid()) << ")\n";
-  return kExitNotFound;
-}
+// A session that has waited up to --wait for a remote endpoint of the topic
+// with type information (a writer preferred: it waits on while it has only
+// seen readers).
+class TopicProbe {
+ public:
+  explicit TopicProbe(const Options& o) : o_(o), session_(o) {
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait_s));
+    for (;;) {
+      discovery_ = session_.builtin().snapshot();
+      writers_.clear();
+      typed_ = nullptr;
+      for (const auto& e : discovery_.endpoints) {
+        if (e.topic != o.topic || e.participant_guid == session_.builtin().own_guid()) continue;
+        if (e.is_writer) writers_.push_back(&e);
+        if (e.type_info != nullptr && (typed_ == nullptr || (e.is_writer && !typed_->is_writer))) typed_ = &e;
+      }
+      if ((typed_ != nullptr && typed_->is_writer) || Clock::now() >= deadline || g_stop) return;
+      sleep_s(0.05);
+    }
+  }
+  // Whether an endpoint with type information was found; if not, says so on `err`.
+  bool found(std::ostream& err) const {
+    if (typed_ != nullptr) return true;
+    err << "mao-spy: no writer or reader of topic '" << o_.topic << "' with type information found on domain "
+        << o_.domain << " within " << o_.wait_s
+        << " s (topics seen: " << topics_seen(discovery_, session_.builtin().own_guid()) << ")\n";
+    return false;
+  }
+  const Session& session() const { return session_; }
+  const dl::EndpointInfo& typed() const { return *typed_; }
+  const std::vector<const dl::EndpointInfo*>& writers() const { return writers_; }
+
+ private:
+  const Options& o_;
+  Session session_;
+  dl::Discovery discovery_;  // what writers_ and typed_ point into
+  std::vector<const dl::EndpointInfo*> writers_;
+  const dl::EndpointInfo* typed_ = nullptr;
+};
 
 struct Descriptor {
   dds_topic_descriptor_t* d = nullptr;
@@ -364,13 +383,10 @@ int build_descriptor(const Session& s, const dl::EndpointInfo& typed, const Opti
 }
 
 int run_type(const Options& o, std::ostream& out, std::ostream& err) {
-  Session s(o);
-  std::vector<const dl::EndpointInfo*> writers;
-  const dl::EndpointInfo* typed = nullptr;
-  const dl::Discovery d = wait_for_topic(s, o, writers, typed);
-  if (typed == nullptr) return not_found(d, s, o, err);
-  TypeTree tree(s.participant().get(), DDS_SECS(5));
-  const TypeNode* top = tree.resolve_top(typed->type_info);
+  const TopicProbe probe(o);
+  if (!probe.found(err)) return kExitNotFound;
+  TypeTree tree(probe.session().participant().get(), DDS_SECS(5));
+  const TypeNode* top = tree.resolve_top(probe.typed().type_info);
   if (top == nullptr) {
     err << "mao-spy: no complete type for topic '" << o.topic << "': " << tree.error() << "\n";
     return kExitType;
@@ -411,11 +427,10 @@ const char* instance_state(dds_instance_state_t s) {
 }
 
 int run_echo(const Options& o, std::ostream& out, std::ostream& err) {
-  Session s(o);
-  std::vector<const dl::EndpointInfo*> writers;
-  const dl::EndpointInfo* typed = nullptr;
-  const dl::Discovery d = wait_for_topic(s, o, writers, typed);
-  if (typed == nullptr) return not_found(d, s, o, err);
+  const TopicProbe probe(o);
+  if (!probe.found(err)) return kExitNotFound;
+  const Session& s = probe.session();
+  const dl::EndpointInfo* typed = &probe.typed();
   Descriptor desc;
   if (const int rc = build_descriptor(s, *typed, o, desc, err); rc != 0) return rc;
   TypeTree tree(s.participant().get(), DDS_SECS(5));
@@ -430,7 +445,7 @@ int run_echo(const Options& o, std::ostream& out, std::ostream& err) {
     return kExitDds;
   }
   const dl::Entity topic_entity(topic);
-  const auto qos = to_qos(reader_qos_for(writers));
+  const auto qos = to_qos(reader_qos_for(probe.writers()));
   dds_entity_t reader = dds_create_reader(s.participant().get(), topic, qos.get(), nullptr);
   if (reader < 0) {
     err << "mao-spy: creating a reader of '" << o.topic << "': " << dds_strretcode(reader) << "\n";

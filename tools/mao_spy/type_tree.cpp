@@ -45,6 +45,14 @@ const char* primitive_name(std::uint8_t tk) {
   }
 }
 
+// An enum's literals or a bitmask's flags: value (position) -> name.
+template <class Seq, class ValueOf>
+void named_values(TypeNode& n, TypeNode::Kind kind, const char* name, const Seq& seq, ValueOf value_of) {
+  n.kind = kind;
+  n.name = name;
+  for (uint32_t i = 0; i < seq._length; ++i) n.literals[value_of(seq._buffer[i])] = seq._buffer[i].detail.name;
+}
+
 }  // namespace
 
 TypeNode* TypeTree::make(TypeNode::Kind kind) {
@@ -193,24 +201,14 @@ const TypeNode* TypeTree::resolve(const DDS_XTypes_TypeIdentifier& id) {
         }
         break;
       }
-      case DDS_XTypes_TK_ENUM: {
-        const auto& e = c._u.enumerated_type;
-        n->kind = Kind::kEnum;
-        n->name = e.header.detail.type_name;
-        for (uint32_t i = 0; i < e.literal_seq._length; ++i) {
-          n->literals[e.literal_seq._buffer[i].common.value] = e.literal_seq._buffer[i].detail.name;
-        }
+      case DDS_XTypes_TK_ENUM:
+        named_values(*n, Kind::kEnum, c._u.enumerated_type.header.detail.type_name,
+                     c._u.enumerated_type.literal_seq, [](const auto& l) { return std::int64_t{l.common.value}; });
         break;
-      }
-      case DDS_XTypes_TK_BITMASK: {
-        const auto& b = c._u.bitmask_type;
-        n->kind = Kind::kBitmask;
-        n->name = b.header.detail.type_name;
-        for (uint32_t i = 0; i < b.flag_seq._length; ++i) {
-          n->literals[b.flag_seq._buffer[i].common.position] = b.flag_seq._buffer[i].detail.name;
-        }
+      case DDS_XTypes_TK_BITMASK:
+        named_values(*n, Kind::kBitmask, c._u.bitmask_type.header.detail.type_name, c._u.bitmask_type.flag_seq,
+                     [](const auto& f) { return std::int64_t{f.common.position}; });
         break;
-      }
       case DDS_XTypes_TK_SEQUENCE: {
         n->kind = Kind::kSequence;
         n->bound = c._u.sequence_type.header.common.bound;
