@@ -108,6 +108,13 @@ json bitmask(std::uint32_t flags, const char* p, const TypeNode* node) {
 
 json text(const char* p, std::size_t max) { return std::string(p, strnlen(p, max)); }
 
+// "m3": a member's name by position (or id) when the tree has none.
+std::string positional(std::uint32_t k) {
+  std::string name = "m";
+  name += std::to_string(k);
+  return name;
+}
+
 bool is_char(const TypeNode* node) {
   return node != nullptr && node->kind == Kind::kPrimitive && node->primitive == DDS_XTypes_TK_CHAR8;
 }
@@ -146,7 +153,7 @@ class Walker {
         continue;
       }
       const TypeNode::Member* m = node != nullptr ? &node->members[k] : nullptr;
-      const std::string name = m != nullptr ? m->name : "m" + std::to_string(k);
+      const std::string name = m != nullptr ? m->name : positional(static_cast<std::uint32_t>(k));
       obj[name] = value(op, data, m != nullptr ? m->type : nullptr);
       ++k;
     }
@@ -169,7 +176,7 @@ class Walker {
           if (candidate.id == id) m = &candidate;
         }
       }
-      obj[m != nullptr ? m->name : "m" + std::to_string(id)] = value(target, data, m != nullptr ? m->type : nullptr);
+      obj[m != nullptr ? m->name : positional(id)] = value(target, data, m != nullptr ? m->type : nullptr);
     }
   }
 

@@ -45,6 +45,25 @@ const char* primitive_name(std::uint8_t tk) {
   }
 }
 
+// A struct's or union's kind, name and extensibility.
+void aggregate(TypeNode& n, TypeNode::Kind kind, const char* name, std::uint16_t flags) {
+  n.kind = kind;
+  n.name = name;
+  n.extensibility = extensibility(flags);
+}
+
+// A struct member or union case from its TypeObject entry.
+TypeNode::Member member(const char* name, std::uint32_t id, std::uint16_t flags, const TypeNode* type) {
+  TypeNode::Member m;
+  m.name = name;
+  m.id = id;
+  m.type = type;
+  m.is_key = (flags & DDS_XTypes_IS_KEY) != 0;
+  m.is_optional = (flags & DDS_XTypes_IS_OPTIONAL) != 0;
+  m.is_default = (flags & DDS_XTypes_IS_DEFAULT) != 0;
+  return m;
+}
+
 // An enum's literals or a bitmask's flags: value (position) -> name.
 template <class Seq, class ValueOf>
 void named_values(TypeNode& n, TypeNode::Kind kind, const char* name, const Seq& seq, ValueOf value_of) {
@@ -59,6 +78,28 @@ TypeNode* TypeTree::make(TypeNode::Kind kind) {
   nodes_.push_back(std::make_unique<TypeNode>());
   nodes_.back()->kind = kind;
   return nodes_.back().get();
+}
+
+const TypeNode* TypeTree::string_node(std::uint32_t bound) {
+  auto* n = make(TypeNode::Kind::kString);
+  n->bound = bound;
+  return n;
+}
+
+template <class Defn>
+const TypeNode* TypeTree::plain_sequence(const Defn& d) {
+  auto* n = make(TypeNode::Kind::kSequence);
+  n->bound = d.bound;
+  n->element = resolve(*d.element_identifier);
+  return n;
+}
+
+template <class Defn>
+const TypeNode* TypeTree::plain_array(const Defn& d) {
+  auto* n = make(TypeNode::Kind::kArray);
+  for (uint32_t i = 0; i < d.array_bound_seq._length; ++i) n->dims.push_back(d.array_bound_seq._buffer[i]);
+  n->element = resolve(*d.element_identifier);
+  return n;
 }
 
 const TypeNode* TypeTree::resolve_top(const dds_typeinfo_t* type_info) {
@@ -89,44 +130,13 @@ const TypeNode* TypeTree::resolve(const DDS_XTypes_TypeIdentifier& id) {
       n->name = primitive_name(id._d);
       return n;
     }
-    case DDS_XTypes_TI_STRING8_SMALL: {
-      auto* n = make(Kind::kString);
-      n->bound = id._u.string_sdefn.bound;
-      return n;
-    }
-    case DDS_XTypes_TI_STRING8_LARGE: {
-      auto* n = make(Kind::kString);
-      n->bound = id._u.string_ldefn.bound;
-      return n;
-    }
-    case DDS_XTypes_TI_PLAIN_SEQUENCE_SMALL: {
-      auto* n = make(Kind::kSequence);
-      n->bound = id._u.seq_sdefn.bound;
-      n->element = resolve(*id._u.seq_sdefn.element_identifier);
-      return n;
-    }
-    case DDS_XTypes_TI_PLAIN_SEQUENCE_LARGE: {
-      auto* n = make(Kind::kSequence);
-      n->bound = id._u.seq_ldefn.bound;
-      n->element = resolve(*id._u.seq_ldefn.element_identifier);
-      return n;
-    }
-    case DDS_XTypes_TI_PLAIN_ARRAY_SMALL: {
-      auto* n = make(Kind::kArray);
-      for (uint32_t i = 0; i < id._u.array_sdefn.array_bound_seq._length; ++i) {
-        n->dims.push_back(id._u.array_sdefn.array_bound_seq._buffer[i]);
-      }
-      n->element = resolve(*id._u.array_sdefn.element_identifier);
-      return n;
-    }
-    case DDS_XTypes_TI_PLAIN_ARRAY_LARGE: {
-      auto* n = make(Kind::kArray);
-      for (uint32_t i = 0; i < id._u.array_ldefn.array_bound_seq._length; ++i) {
-        n->dims.push_back(id._u.array_ldefn.array_bound_seq._buffer[i]);
-      }
-      n->element = resolve(*id._u.array_ldefn.element_identifier);
-      return n;
-    }
+    // The SMALL and LARGE forms differ only in the width of their bounds.
+    case DDS_XTypes_TI_STRING8_SMALL: return string_node(id._u.string_sdefn.bound);
+    case DDS_XTypes_TI_STRING8_LARGE: return string_node(id._u.string_ldefn.bound);
+    case DDS_XTypes_TI_PLAIN_SEQUENCE_SMALL: return plain_sequence(id._u.seq_sdefn);
+    case DDS_XTypes_TI_PLAIN_SEQUENCE_LARGE: return plain_sequence(id._u.seq_ldefn);
+    case DDS_XTypes_TI_PLAIN_ARRAY_SMALL: return plain_array(id._u.array_sdefn);
+    case DDS_XTypes_TI_PLAIN_ARRAY_LARGE: return plain_array(id._u.array_ldefn);
     case DDS_XTypes_EK_COMPLETE:
       break;
     default: {
@@ -167,37 +177,24 @@ const TypeNode* TypeTree::resolve(const DDS_XTypes_TypeIdentifier& id) {
       }
       case DDS_XTypes_TK_STRUCTURE: {
         const auto& s = c._u.struct_type;
-        n->kind = Kind::kStruct;
-        n->name = s.header.detail.type_name;
-        n->extensibility = extensibility(s.struct_flags);
+        aggregate(*n, Kind::kStruct, s.header.detail.type_name, s.struct_flags);
         if (s.header.base_type._d != DDS_XTypes_TK_NONE) n->base = resolve(s.header.base_type);
         for (uint32_t i = 0; i < s.member_seq._length; ++i) {
           const auto& m = s.member_seq._buffer[i];
-          TypeNode::Member member;
-          member.name = m.detail.name;
-          member.id = m.common.member_id;
-          member.is_key = (m.common.member_flags & DDS_XTypes_IS_KEY) != 0;
-          member.is_optional = (m.common.member_flags & DDS_XTypes_IS_OPTIONAL) != 0;
-          member.type = resolve(m.common.member_type_id);
-          n->members.push_back(std::move(member));
+          n->members.push_back(
+              member(m.detail.name, m.common.member_id, m.common.member_flags, resolve(m.common.member_type_id)));
         }
         break;
       }
       case DDS_XTypes_TK_UNION: {
         const auto& u = c._u.union_type;
-        n->kind = Kind::kUnion;
-        n->name = u.header.detail.type_name;
-        n->extensibility = extensibility(u.union_flags);
+        aggregate(*n, Kind::kUnion, u.header.detail.type_name, u.union_flags);
         n->discriminator = resolve(u.discriminator.common.type_id);
         for (uint32_t i = 0; i < u.member_seq._length; ++i) {
           const auto& m = u.member_seq._buffer[i];
-          TypeNode::Member member;
-          member.name = m.detail.name;
-          member.id = m.common.member_id;
-          member.is_default = (m.common.member_flags & DDS_XTypes_IS_DEFAULT) != 0;
-          for (uint32_t l = 0; l < m.common.label_seq._length; ++l) member.labels.push_back(m.common.label_seq._buffer[l]);
-          member.type = resolve(m.common.type_id);
-          n->members.push_back(std::move(member));
+          auto c_member = member(m.detail.name, m.common.member_id, m.common.member_flags, resolve(m.common.type_id));
+          for (uint32_t l = 0; l < m.common.label_seq._length; ++l) c_member.labels.push_back(m.common.label_seq._buffer[l]);
+          n->members.push_back(std::move(c_member));
         }
         break;
       }

@@ -61,6 +61,11 @@ class TypeTree {
  private:
   const TypeNode* resolve(const DDS_XTypes_TypeIdentifier& id);
   TypeNode* make(TypeNode::Kind kind);
+  const TypeNode* string_node(std::uint32_t bound);
+  template <class Defn>
+  const TypeNode* plain_sequence(const Defn& d);  // DDS_XTypes_PlainSequence{S,L}ElemDefn
+  template <class Defn>
+  const TypeNode* plain_array(const Defn& d);     // DDS_XTypes_PlainArray{S,L}ElemDefn
 
   dds_entity_t entity_;
   dds_duration_t timeout_;
