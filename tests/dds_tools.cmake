@@ -33,3 +33,11 @@ add_dependencies(spy_test mao_spy)
 
 # The RxO and partition rules mao-spy reports with (pure, no DDS traffic).
 mao_add_test(qos_match_test LABEL unit SOURCES unit/qos_match_test.cpp LIBS mao_dds)
+
+# mao-spy against mao: mao-homology as a process, the test writing mao_elevation
+# (mao's types are compiled into this test, never into mao-spy). Domain 155.
+mao_add_test(spy_mao_test LABEL integration
+  SOURCES integration/spy_mao_test.cpp
+  LIBS mao_dds mao_idl nlohmann_json::nlohmann_json)
+target_include_directories(spy_mao_test PRIVATE ${PROJECT_SOURCE_DIR}/common)
+add_dependencies(spy_mao_test mao_spy mao_homology)

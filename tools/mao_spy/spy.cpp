@@ -192,9 +192,13 @@ void print_listing(const json& l, std::ostream& out) {
   for (const auto& p : l["participants"]) {
     std::string process = p["process"].get<std::string>();
     if (auto slash = process.rfind('/'); slash != std::string::npos) process = process.substr(slash + 1);
-    out << "  " << std::setw(36) << p["guid"].get<std::string>() << std::setw(24) << process << std::setw(8)
-        << p["pid"].get<std::string>() << std::setw(16) << p["host"].get<std::string>()
-        << printable(p["user_data"].get<std::string>()) << "\n";
+    std::ostringstream row;
+    row << std::left << "  " << std::setw(36) << p["guid"].get<std::string>() << std::setw(24) << process
+        << std::setw(8) << p["pid"].get<std::string>() << std::setw(16) << p["host"].get<std::string>()
+        << printable(p["user_data"].get<std::string>());
+    std::string text = row.str();
+    text.erase(text.find_last_not_of(' ') + 1);
+    out << text << "\n";
   }
   out << "\nTOPICS (" << l["topics"].size() << ")\n";
   for (const auto& t : l["topics"]) {
