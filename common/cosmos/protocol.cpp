@@ -202,7 +202,7 @@ std::int64_t parse_jst_time(std::string_view text) {
 
 Weather parse_weather_reply(std::string_view reply) {
   Weather w;
-  w.wind_m_s = weather_number(reply, {"wind:", 0.0, 100.0, "m/s"});
+  w.wind_m_per_s = weather_number(reply, {"wind:", 0.0, 100.0, "m/s"});
   w.temperature_c = weather_number(reply, {"tmp:", -60.0, 60.0, "deg C"});
   w.elevation_deg = weather_number(reply, {"el:", 0.0, 90.0, "deg"});
   const std::string_view t = weather_token(reply, "time:");

@@ -86,7 +86,7 @@ double parse_set_reply(std::string_view reply, Axis axis, double sent_mm,
                        double tolerance_mm = kDefaultSetTolerance_mm);
 
 struct Weather {
-  double wind_m_s = 0.0;       // wind speed, m/s, 0 .. 100
+  double wind_m_per_s = 0.0;       // wind speed, m/s, 0 .. 100
   double temperature_c = 0.0;  // air temperature, deg C, -60 .. 60
   double elevation_deg = 0.0;  // antenna elevation, deg, 0 .. 90
   std::int64_t time_utc_ns = 0;  // COSMOS's time stamp, ns since 1970-01-01 UTC (converted from JST)

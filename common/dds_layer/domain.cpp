@@ -42,8 +42,22 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
   return description + ", domain " + std::to_string(domain_id);
 }
 
-Participant::Participant(dds_domainid_t domain_id)
+namespace {
+QosPtr partition_qos(const std::string& partition) {
+  QosPtr qos(dds_create_qos(), &dds_delete_qos);
+  dds_qset_partition1(qos.get(), partition.c_str());
+  return qos;
+}
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain_id, const std::string& telescope_id)
     : Entity(check(dds_create_participant(domain_id, nullptr, nullptr), "creating participant")),
-      domain_id_(domain_id) {}
+      domain_id_(domain_id),
+      partition_(telescope_id) {
+  if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
+  const QosPtr qos = partition_qos(partition_);
+  publisher_ = Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
+  subscriber_ = Entity(check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
+}
 
 }  // namespace mao::dds_layer

@@ -43,14 +43,24 @@ class Entity {
   dds_entity_t handle_ = 0;
 };
 
-// A domain participant on `domain_id`, configured as domain.hpp describes.
+// A domain participant on `domain_id`, configured as domain.hpp describes,
+// with one publisher and one subscriber in the partition `telescope_id`:
+// every Writer and Reader made from it is in that partition only, so
+// telescopes sharing a domain never match each other's endpoints (idl/mao.idl,
+// "Telescopes are separated by DDS partitions").
 class Participant : public Entity {
  public:
-  explicit Participant(dds_domainid_t domain_id);
+  Participant(dds_domainid_t domain_id, const std::string& telescope_id);
   dds_domainid_t domain_id() const noexcept { return domain_id_; }
+  const std::string& partition() const noexcept { return partition_; }
+  dds_entity_t publisher() const noexcept { return publisher_.get(); }
+  dds_entity_t subscriber() const noexcept { return subscriber_.get(); }
 
  private:
   dds_domainid_t domain_id_;
+  std::string partition_;
+  Entity publisher_;   // children of this participant: members, so deleted before it
+  Entity subscriber_;
 };
 
 class Topic : public Entity {
@@ -72,7 +82,7 @@ class Writer : public Entity {
  public:
   Writer(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
          const dds_listener_t* listener = nullptr)
-      : Entity(check(dds_create_writer(participant.get(), topic.get(), qos, listener),
+      : Entity(check(dds_create_writer(participant.publisher(), topic.get(), qos, listener),
                      "creating writer on " + topic.name())) {}
   // Returns the DDS return code (0 on success); never throws.
   dds_return_t write(const T& sample) const noexcept { return dds_write(get(), &sample); }
@@ -85,7 +95,7 @@ class Reader : public Entity {
  public:
   Reader(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
          const dds_listener_t* listener = nullptr)
-      : Entity(check(dds_create_reader(participant.get(), topic.get(), qos, listener),
+      : Entity(check(dds_create_reader(participant.subscriber(), topic.get(), qos, listener),
                      "creating reader on " + topic.name())) {
     for (std::size_t i = 0; i < kBatch; ++i) pointers_[i] = &buffer_[i];
   }

@@ -72,7 +72,7 @@ std::string describe(const Instance& i) {
 std::string status_writer_tag(const std::string& telescope_id, const Instance& self) {
   char inc[24];
   std::snprintf(inc, sizeof inc, "%016llx", static_cast<unsigned long long>(self.incarnation));
-  return "mao-status telescope=" + telescope_id + " component=" + self.component + " incarnation=" + inc +
+  return "mao-status telescope=" + telescope_id + " component=" + self.service + " incarnation=" + inc +
          " started_ns=" + std::to_string(self.started_ns) + " pid=" + std::to_string(self.pid) + " host=" + self.host;
 }
 
@@ -90,7 +90,7 @@ std::optional<Instance> parse_status_writer_tag(std::string_view tag, const std:
     return std::nullopt;
   }
   Instance i;
-  i.component = std::string(*component);
+  i.service = std::string(*component);
   i.host = std::string(*host);
   const auto number = [](std::string_view v, auto& out, int base) {
     const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), out, base);
@@ -115,7 +115,7 @@ bool Roster::lost(const Instance& i, std::int64_t now_ns) const noexcept {
 
 void Roster::heard(const Instance& instance) {
   const auto same = [&](const Instance& i) {
-    return i.component == instance.component && i.incarnation == instance.incarnation;
+    return i.service == instance.service && i.incarnation == instance.incarnation;
   };
   if (instance.shutdown) {  // a clean stop: gone, not lost
     std::erase_if(instances_, same);
@@ -123,7 +123,7 @@ void Roster::heard(const Instance& instance) {
   }
   // A live instance of the component retires its lost ones.
   std::erase_if(instances_, [&](const Instance& i) {
-    return i.component == instance.component && !same(i) && lost(i, instance.heard_ns);
+    return i.service == instance.service && !same(i) && lost(i, instance.heard_ns);
   });
   const auto it = std::find_if(instances_.begin(), instances_.end(), same);
   if (it != instances_.end()) {
@@ -137,13 +137,13 @@ void Roster::heard(const Instance& instance) {
   }
   instances_.push_back(instance);
   std::sort(instances_.begin(), instances_.end(), [](const Instance& a, const Instance& b) {
-    return a.component != b.component ? a.component < b.component : senior(a, b);
+    return a.service != b.service ? a.service < b.service : senior(a, b);
   });
 }
 
 void Roster::liveliness_lost(const std::string& component, std::uint64_t incarnation) {
   for (auto& i : instances_) {
-    if (i.component == component && i.incarnation == incarnation) i.liveliness_lost = true;
+    if (i.service == component && i.incarnation == incarnation) i.liveliness_lost = true;
   }
 }
 
@@ -151,7 +151,7 @@ std::vector<Instance> Roster::others(const std::string& component, std::uint64_t
                                     std::int64_t now_ns) const {
   std::vector<Instance> out;
   for (const auto& i : instances_) {
-    if (i.component == component && i.incarnation != incarnation && !lost(i, now_ns)) out.push_back(i);
+    if (i.service == component && i.incarnation != incarnation && !lost(i, now_ns)) out.push_back(i);
   }
   return out;
 }
@@ -161,7 +161,7 @@ std::vector<Instance> Roster::lost_components(std::int64_t now_ns) const {
   for (const auto& i : instances_) {
     if (!lost(i, now_ns)) continue;
     const bool live_sibling = std::any_of(instances_.begin(), instances_.end(), [&](const Instance& j) {
-      return j.component == i.component && !lost(j, now_ns);
+      return j.service == i.service && !lost(j, now_ns);
     });
     if (!live_sibling) out.push_back(i);
   }

@@ -55,7 +55,7 @@ std::string format_shell_keys(const ShellKeys& keys);
 std::string join_detail(const std::string& service_detail, const std::string& shell_keys, std::size_t capacity);
 
 struct Instance {
-  std::string component;
+  std::string service;
   std::uint64_t incarnation = 0;
   std::string host;
   std::int64_t pid = 0;

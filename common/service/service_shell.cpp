@@ -49,11 +49,11 @@ dds_layer::Participant make_participant(const ShellOptions& o, spdlog::logger& l
     log.info("SCHED_FIFO priority {}, memory locked", o.realtime_priority);
   }
   log.info("{}", dds_layer::configure_domain(domain, o.dds_config));
-  return dds_layer::Participant(domain);
+  return dds_layer::Participant(domain, o.telescope_id);
 }
 
 std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
-  auto logger = spdlog::stderr_color_mt("mao-" + o.component);
+  auto logger = spdlog::stderr_color_mt("mao-" + o.service);
   const auto level = spdlog::level::from_str(o.log_level);
   if (level == spdlog::level::off && o.log_level != "off") {
     throw std::invalid_argument("--log-level " + o.log_level +
@@ -67,7 +67,7 @@ std::shared_ptr<spdlog::logger> make_logger(const ShellOptions& o) {
 // The operator-command QoS with this shell's endpoint tag in USER_DATA.
 dds_layer::QosPtr tagged_operator_qos(const ShellOptions& o) {
   auto qos = dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand);
-  const std::string tag = endpoint_tag(o.telescope_id, o.component);
+  const std::string tag = endpoint_tag(o.telescope_id, o.service);
   dds_qset_userdata(qos.get(), tag.data(), tag.size());
   return qos;
 }
@@ -120,7 +120,7 @@ void enter_realtime(int priority) {
 }
 
 void add_shell_options(CLI::App& app, ShellOptions& o) {
-  app.add_option("--telescope", o.telescope_id, "telescope id (DDS key)")->capture_default_str();
+  app.add_option("--telescope", o.telescope_id, "telescope id (its DDS partition)")->capture_default_str();
   app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
   app.add_option("--dds-config", o.dds_config,
                  "Cyclone DDS XML configuration file (default: CYCLONEDDS_URI, else the built-in "
@@ -230,8 +230,8 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
   const auto listen = std::max<std::chrono::nanoseconds>(seconds_ns(kListenHeartbeats * options_.heartbeat_s),
                                                          kMinListen);
   log_->info("{} for telescope {} in {}; listening {:.2f} s for another live {} before enabling",
-             options_.component, options_.telescope_id, to_string(lifecycle_.state()),
-             std::chrono::duration<double>(listen).count(), options_.component);
+             options_.service, options_.telescope_id, to_string(lifecycle_.state()),
+             std::chrono::duration<double>(listen).count(), options_.service);
   listen_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(listen));
   listen_timer_.async_wait(guarded([this](const boost::system::error_code& ec) {
     if (!ec) end_listening();
@@ -289,7 +289,7 @@ void ServiceShell::publish_status() {
   if (listening_ && lifecycle_.state() == State::kStandby) return;
   mao_msg_ComponentStatus s{};
   copy_name(s.telescope_id, options_.telescope_id);
-  copy_name(s.component, options_.component);
+  copy_name(s.service, options_.service);
   s.sequence_number = ++status_sequence_;
   s.writer_incarnation = dds_layer::process_incarnation();
   s.source_time_ns = now_ns();
@@ -342,7 +342,7 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
                                const std::string& reason) {
   mao_msg_OperatorAck ack{};
   copy_name(ack.telescope_id, options_.telescope_id);
-  copy_name(ack.component, options_.component);
+  copy_name(ack.service, options_.service);
   ack.command_id = cmd.command_id;
   std::memcpy(ack.issuer, cmd.issuer, sizeof ack.issuer);
   ack.result = result;
@@ -352,8 +352,8 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
 
 void ServiceShell::on_operator_commands() {
   command_reader_.take_each([this](const mao_msg_OperatorCommand& cmd) {
-    const std::string target = field(cmd.component);
-    if (field(cmd.telescope_id) != options_.telescope_id || (target != options_.component && target != "*")) return;
+    const std::string target = field(cmd.service);
+    if (target != options_.service && target != "*") return;  // the telescope: our partition
     handle_command(cmd);
   });
 }
@@ -383,7 +383,7 @@ void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
       finish_command(*deferred_enable_, {false, "superseded by ENABLE " + std::to_string(cmd.command_id)});
     }
     deferred_enable_ = cmd;
-    log_->info("command {}: ENABLE when done listening for another live {}", cmd.command_id, options_.component);
+    log_->info("command {}: ENABLE when done listening for another live {}", cmd.command_id, options_.service);
     return;
   }
   std::optional<CommandOutcome> outcome;
@@ -406,7 +406,7 @@ std::string ServiceShell::lifecycle_command(mao_msg_OperatorCommandKind kind) {
       break;
     case mao_msg_CMD_DISABLE: refused = lifecycle_.disable(); break;
     case mao_msg_CMD_STATUS: publish_status(); return {};
-    default: return "not a command for the " + options_.component;
+    default: return "not a command for the " + options_.service;
   }
   if (refused.empty()) transition(from);
   return refused;
@@ -462,9 +462,9 @@ void ServiceShell::hear_listening_instances() {
     if (ep->qos != nullptr && dds_qget_userdata(ep->qos, &value, &size) && value != nullptr) {
       auto other = parse_status_writer_tag(std::string_view(static_cast<const char*>(value), size),
                                            options_.telescope_id);
-      if (other && other->component == me.component && other->incarnation != me.incarnation) {
+      if (other && other->service == me.service && other->incarnation != me.incarnation) {
         const bool known = std::any_of(roster_.instances().begin(), roster_.instances().end(), [&](const Instance& i) {
-          return i.component == other->component && i.incarnation == other->incarnation;
+          return i.service == other->service && i.incarnation == other->incarnation;
         });
         if (!known) {  // still listening itself (nothing published yet): live as of now
           other->heard_ns = now_ns();
@@ -479,7 +479,7 @@ void ServiceShell::hear_listening_instances() {
 
 Instance ServiceShell::self() const {
   Instance me;
-  me.component = options_.component;
+  me.service = options_.service;
   me.incarnation = dds_layer::process_incarnation();
   me.host = host_name();
   me.pid = static_cast<std::int64_t>(getpid());
@@ -490,7 +490,7 @@ Instance ServiceShell::self() const {
 
 std::optional<Instance> ServiceShell::other_instance() const {
   const Instance me = self();
-  auto others = roster_.others(me.component, me.incarnation, now_ns());
+  auto others = roster_.others(me.service, me.incarnation, now_ns());
   if (others.empty()) return std::nullopt;
   return others.front();  // the roster keeps a component's instances senior first
 }
@@ -498,7 +498,7 @@ std::optional<Instance> ServiceShell::other_instance() const {
 std::string ServiceShell::refusal_for_other() const {
   const auto other = other_instance();
   if (!other || !senior(*other, self())) return {};
-  return "another " + options_.component + " of " + options_.telescope_id + " is live: " + describe(*other) +
+  return "another " + options_.service + " of " + options_.telescope_id + " is live: " + describe(*other) +
          " started earlier; this one (" + describe(self()) + ") does not act until it is gone";
 }
 
@@ -509,12 +509,11 @@ bool ServiceShell::may_act() const {
 void ServiceShell::on_status() {
   bool any = false;
   status_reader_.take_each([&](const mao_msg_ComponentStatus& s) {
-    if (field(s.telescope_id) != options_.telescope_id) return;
-    const std::string component = field(s.component);
-    if (component == options_.component && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
+    const std::string component = field(s.service);
+    if (component == options_.service && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
     const ShellKeys keys = parse_shell_keys(field(s.detail));
     Instance i;
-    i.component = component;
+    i.service = component;
     i.incarnation = s.writer_incarnation;
     i.host = field(s.host);
     i.pid = s.pid;
@@ -533,7 +532,7 @@ void ServiceShell::check_roster() {
   std::string lost;
   for (const auto& i : roster_.lost_components(now)) {
     if (!lost.empty()) lost += ",";
-    lost += i.component + "@" + i.host + ":" + std::to_string(i.pid);
+    lost += i.service + "@" + i.host + ":" + std::to_string(i.pid);
   }
   const auto other = other_instance();
   const std::string other_text = other ? describe(*other) : std::string();
@@ -542,7 +541,7 @@ void ServiceShell::check_roster() {
     if (!lost.empty()) log_->warn("LOST (no status for {} heartbeat periods): {}", kLostAfterHeartbeats, lost);
   }
   if (other_text != other_text_ && other) {
-    log_->error("another live {} of {}: {} ({} this one {})", options_.component, options_.telescope_id, other_text,
+    log_->error("another live {} of {}: {} ({} this one {})", options_.service, options_.telescope_id, other_text,
                 senior(*other, self()) ? "started before" : "started after", describe(self()));
   }
   lost_text_ = lost;
@@ -561,7 +560,7 @@ void ServiceShell::check_roster() {
     standing_by_ = true;
   } else if (refused.empty() && standing_by_) {
     standing_by_ = false;
-    log_->warn("hot standby: no other live {} now: taking over", options_.component);
+    log_->warn("hot standby: no other live {} now: taking over", options_.service);
     if (options_.start_enabled && !listening_ && lifecycle_.state() == State::kStandby) {
       const State from = lifecycle_.state();
       if (lifecycle_.enable().empty()) transition(from);

@@ -69,7 +69,7 @@
 namespace mao::service {
 
 struct ShellOptions {
-  std::string component;             // "controller", "actuator", ...
+  std::string service;             // "controller", "actuator", ...
   std::string telescope_id = "nobeyama45m";
   int domain_id = 0;
   std::string dds_config;            // empty: CYCLONEDDS_URI, else the embedded loopback config
@@ -178,11 +178,6 @@ class ServiceShell {
   dds_layer::Participant& participant() noexcept { return participant_; }
   spdlog::logger& log() noexcept { return *log_; }
   const ShellOptions& options() const noexcept { return options_; }
-  // Whether a sample's telescope_id (a fixed-size IDL string) is this service's.
-  template <std::size_t N>
-  bool ours(const char (&telescope_id)[N]) const {
-    return std::string_view(telescope_id, strnlen(telescope_id, N)) == options_.telescope_id;
-  }
   Lifecycle& lifecycle() noexcept { return lifecycle_; }
   Counters& counters() noexcept { return counters_; }
   // Whether the service may drive its outputs now: ENABLED, done listening,

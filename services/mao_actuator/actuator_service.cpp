@@ -197,7 +197,7 @@ void ActuatorService::on_weather(const cosmos::Weather& w) {
   s.sequence_number = ++weather_sequence_;
   s.writer_incarnation = dds_layer::process_incarnation();
   s.source_time_ns = w.time_utc_ns;
-  s.wind_m_s = w.wind_m_s;
+  s.wind_m_per_s = w.wind_m_per_s;
   s.temperature_c = w.temperature_c;
   s.elevation_deg = w.elevation_deg;
   service::copy_name(s.source, std::string("cosmos"));
@@ -228,7 +228,6 @@ ActuatorService::~ActuatorService() {
 
 void ActuatorService::on_commands() {
   command_reader_.take_each([this](const mao_msg_SubreflectorCommand& c) {
-    if (!shell_.ours(c.telescope_id)) return;
     auto& counters = shell_.counters();
     ++counters.samples_in;
     const Eigen::Index n = profile_.axis_count();

@@ -41,7 +41,7 @@ constexpr const char* kDefaultStateDir = "/var/lib/mao";
 int main(int argc, char** argv) {
   CLI::App app{"mao-actuator: subreflector actuator service (command in, drive state out)"};
   mao::service::ShellOptions shell_options;
-  shell_options.component = "actuator";
+  shell_options.service = "actuator";
   mao::services::ActuatorSettings settings;
   mao::service::ProfileOptions profile_options;
   BackendOptions b;

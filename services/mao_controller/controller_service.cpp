@@ -216,7 +216,6 @@ void ControllerService::watchdog() {
 
 void ControllerService::on_homology() {
   homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
-    if (!shell_.ours(h.telescope_id)) return;
     if (!safety::accepted(homology_gate_.admit(h, service::now_ns()))) {
       ++shell_.counters().rejected;
       return;
@@ -242,7 +241,6 @@ void ControllerService::on_homology() {
 
 void ControllerService::on_state() {
   state_reader_.take_each([this](const mao_msg_SubreflectorState& st) {
-    if (!shell_.ours(st.telescope_id)) return;
     const auto now = service::now_ns();
     const bool had = state_gate_.gate().have_writer();
     const auto verdict = state_gate_.admit(st, now);
@@ -304,7 +302,6 @@ void ControllerService::on_epl() {
 }
 
 void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
-  if (!shell_.ours(epl.telescope_id)) return;
   received_.record(service::now_ns() - epl.source_time_ns);
   auto& counters = shell_.counters();
   ++counters.samples_in;
@@ -396,7 +393,9 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
     for (Eigen::Index i = 0; i < n; ++i) {
       c.u_m[i] = r.u(i) * k;
       c.u_tilde_m[i] = r.u_tilde(i) * k;
-      c.saturated[i] = r.saturation(i) > 0 ? 1 : (r.saturation(i) < 0 ? 2 : 0);
+      c.saturated[i] = r.saturation(i) > 0   ? mao_msg_SATURATION_UPPER
+                       : r.saturation(i) < 0 ? mao_msg_SATURATION_LOWER
+                                             : mao_msg_SATURATION_NONE;
     }
     if (command_writer_.write(c) < 0) {
       shell_.log().warn("command write failed");
@@ -422,7 +421,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const control
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     t.xi_hat_m[i] = r.xi_hat(i) * k;
-    t.v_m_s[i] = r.v(i) * k;
+    t.v_m_times_s[i] = r.v(i) * k;
     t.u_tilde_m[i] = r.u_tilde(i) * k;
     t.u_m[i] = r.u(i) * k;
   }

@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"mao-controller: AWPI controller service (EPL + homology in, subreflector command out)"};
   mao::service::ShellOptions shell_options;
-  shell_options.component = "controller";
+  shell_options.service = "controller";
   mao::services::ControllerSettings settings;
   mao::service::ProfileOptions profile_options;
   mao::service::add_profile_options(app, profile_options);

@@ -40,7 +40,6 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
 
 void HomologyService::on_elevation() {
   elevation_reader_.take_each([this](const mao_msg_Elevation& e) {
-    if (!shell_.ours(e.telescope_id)) return;
     ++shell_.counters().samples_in;
     if (!safety::accepted(elevation_gate_.admit(e, service::now_ns()))) {
       ++shell_.counters().rejected;

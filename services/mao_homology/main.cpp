@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"mao-homology: homology model service (elevation in, g(gamma) out)"};
   mao::service::ShellOptions shell_options;
-  shell_options.component = "homology";
+  shell_options.service = "homology";
   mao::service::ProfileOptions profile_options;
   mao::service::add_profile_options(app, profile_options);
   mao::service::add_shell_options(app, shell_options);

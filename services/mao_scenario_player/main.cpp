@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"mao-scenario-player: publishes a scenario file's disturbance and elevation"};
   mao::service::ShellOptions shell_options;
-  shell_options.component = "scenario-player";
+  shell_options.service = "scenario-player";
   mao::services::ScenarioPlayerSettings settings;
   mao::service::ProfileOptions profile_options;
   std::string scenario_name = "paper";

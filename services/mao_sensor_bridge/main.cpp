@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mao-sensor-bridge: EPL sensor bridge service (source simulated: state, elevation, disturbance in; "
                "source correlator: VDIF over UDP in; EPL out)"};
   mao::service::ShellOptions shell_options;
-  shell_options.component = "sensor-bridge";
+  shell_options.service = "sensor-bridge";
   mao::services::SensorBridgeSettings settings;
   auto& c = settings.correlator;
   mao::service::ProfileOptions profile_options;

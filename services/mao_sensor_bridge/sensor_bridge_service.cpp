@@ -224,7 +224,7 @@ void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_
 void SensorBridgeService::on_inputs() {
   const auto now = service::now_ns();
   state_reader_.take_each([&](const mao_msg_SubreflectorState& s) {
-    if (!shell_.ours(s.telescope_id) || s.axis_count != profile_.axis_count()) return;
+    if (s.axis_count != profile_.axis_count()) return;
     if (!safety::accepted(state_gate_.admit(s, now))) return;
     for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
       if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
@@ -232,13 +232,13 @@ void SensorBridgeService::on_inputs() {
     world_.have_p = true;
   });
   elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
-    if (shell_.ours(e.telescope_id) && std::isfinite(e.elevation_deg) && safety::accepted(elevation_gate_.admit(e, now))) {
+    if (std::isfinite(e.elevation_deg) && safety::accepted(elevation_gate_.admit(e, now))) {
       world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
       world_.have_elevation = true;
     }
   });
   disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
-    if (!shell_.ours(d.telescope_id) || d.radiator_count != profile_.radiator_count() ||
+    if (d.radiator_count != profile_.radiator_count() ||
         !safety::accepted(disturbance_gate_.admit(d, now))) {
       ++shell_.counters().rejected;
       return;

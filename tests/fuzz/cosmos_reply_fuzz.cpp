@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     const Weather w = parse_weather_reply(reply);
-    check(w.wind_m_s >= 0.0 && w.wind_m_s <= 100.0);
+    check(w.wind_m_per_s >= 0.0 && w.wind_m_per_s <= 100.0);
     check(w.temperature_c >= -60.0 && w.temperature_c <= 60.0);
     check(w.elevation_deg >= 0.0 && w.elevation_deg <= 90.0);
     // 2000-01-01 00:00 JST .. 2100-01-01 00:00 JST, in UTC ns.

@@ -160,7 +160,7 @@ struct Bus {
     }
     mao_msg_OperatorCommand c{};
     service::copy_name(c.telescope_id, std::string("nobeyama45m"));
-    service::copy_name(c.component, std::string("actuator"));
+    service::copy_name(c.service, std::string("actuator"));
     service::copy_name(c.issuer, std::string("test"));
     c.command_id = id;
     c.kind = kind;
@@ -302,7 +302,7 @@ TEST_F(ActuatorCosmos, LimitedOffsetsReachCosmosAndTheStateFollows) {
   }
   for (std::size_t i = 0; i < bus.weathers.size(); ++i) {
     const auto& w = bus.weathers[i];
-    EXPECT_NEAR(w.wind_m_s, 3.5, 1e-9);
+    EXPECT_NEAR(w.wind_m_per_s, 3.5, 1e-9);
     EXPECT_NEAR(w.temperature_c, -2.0, 1e-9);
     EXPECT_NEAR(w.elevation_deg, 30.0, 1e-9);
     EXPECT_EQ(text(w.source, sizeof w.source), "cosmos");
@@ -366,7 +366,7 @@ TEST_F(ActuatorCosmos, DryRunSendsNothingUntilTurnedOff) {
 long find_status(const Bus& bus, std::size_t from, const std::function<bool(const mao_msg_ComponentStatus&)>& pred) {
   for (std::size_t i = from; i < bus.bus.statuses.size(); ++i) {
     const auto& s = bus.bus.statuses[i];
-    if (text(s.component, sizeof s.component) == "actuator" && pred(s)) return static_cast<long>(i);
+    if (text(s.service, sizeof s.service) == "actuator" && pred(s)) return static_cast<long>(i);
   }
   return -1;
 }
@@ -481,12 +481,12 @@ TEST_F(ActuatorCosmos, RecorderAndMonitorSeeTheWeather) {
   const auto csv = read_lines(dir / "record" / "mao_weather.csv");
   ASSERT_GE(csv.size(), 4u) << "expected a header and >= 3 rows in " << dir / "record";
   EXPECT_EQ(csv[0],
-            "receive_time_ns,telescope_id,sequence_number,source_time_ns,wind_m_s,temperature_c,elevation_deg,source");
+            "receive_time_ns,telescope_id,sequence_number,source_time_ns,wind_m_per_s,temperature_c,elevation_deg,source");
   EXPECT_NE(csv[1].find(",nobeyama45m,"), std::string::npos) << csv[1];
   EXPECT_NE(csv[1].find(",7.25,12.5,41,cosmos"), std::string::npos) << csv[1];
   bool shown = false;
   for (const auto& l : read_lines(dir / "monitor.log")) {
-    shown |= l.rfind("mao_weather", 0) == 0 && l.find("wind_m_s 7.25 tmp_c 12.5 el_deg 41 src cosmos") != std::string::npos;
+    shown |= l.rfind("mao_weather", 0) == 0 && l.find("wind_m_per_s 7.25 tmp_c 12.5 el_deg 41 src cosmos") != std::string::npos;
   }
   EXPECT_TRUE(shown) << "mao-monitor did not show mao_weather; see " << dir / "monitor.log";
   EXPECT_EQ(sut->stop(), 0);

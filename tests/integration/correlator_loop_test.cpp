@@ -307,13 +307,13 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   const std::int64_t stopped_ns = dds_layer::now_ns();
   bus.drain();
   const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2) * kMm;
-  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_s, 2) * kMm;
+  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_times_s, 2) * kMm;
   // The controller reports late EPL (its deadline 1.5 T, watchdog every T/2)...
   const auto late_after = [&](const char* component, const char* reason) {
     return bus.poll_until(
         [&] {
           for (const auto& s : bus.statuses) {
-            if (text(s.component, sizeof s.component) == component && s.input_late && s.source_time_ns > stopped_ns &&
+            if (text(s.service, sizeof s.service) == component && s.input_late && s.source_time_ns > stopped_ns &&
                 std::string(s.reason).find(reason) != std::string::npos) {
               return true;
             }
@@ -376,7 +376,7 @@ TEST(CorrelatorLoop, StoppedVdifHoldsTheControllerAndARestartedEmulatorResumesIt
   // one period of xi_hat (|xi_hat| < 1 mm 2.5 s into the segment: |dv| < T x 1
   // = 0.1 mm), and u by k_p |dxi_hat| plus the noise: bound 1 mm, a quarter of u_bar.
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2) * kMm;
-  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2) * kMm;
+  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_times_s, 2) * kMm;
   EXPECT_LT((v_after - v_before).cwiseAbs().maxCoeff(), 0.1)
       << "v before [" << v_before.transpose() << "], after [" << v_after.transpose() << "]";
   EXPECT_LT((u_after - u_before).cwiseAbs().maxCoeff(), 1.0)

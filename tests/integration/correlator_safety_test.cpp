@@ -53,7 +53,7 @@ TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues
   bus.poll_until(
       [&] {
         for (const auto& s : bus.statuses) {
-          if (text(s.component, sizeof s.component) != "sensor-bridge" || !s.input_late) continue;
+          if (text(s.service, sizeof s.service) != "sensor-bridge" || !s.input_late) continue;
           const std::string reason = text(s.reason, sizeof s.reason), detail = text(s.detail, sizeof s.detail);
           if (reason.find("VDIF time refused (1): ") == 0 && reason.find(" s ahead of the receiver's clock, bound --vdif-max-skew 10.000 s") != std::string::npos &&
               detail.find("vdif=refusing") != std::string::npos && detail.find("future=1") != std::string::npos) {

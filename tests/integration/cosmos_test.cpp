@@ -128,7 +128,7 @@ TEST(CosmosClient, ExchangesSucceed) {
 
   const auto w = weather(io, sut);
   ASSERT_TRUE(w.weather) << w.error;
-  EXPECT_EQ(w.weather->wind_m_s, 2.5);
+  EXPECT_EQ(w.weather->wind_m_per_s, 2.5);
   EXPECT_EQ(w.weather->temperature_c, 4.0);
   // el = 30 + 0.5 t, t between 0 and the time since before the emulator started.
   const double t_max = std::chrono::duration<double>(Clock::now() - started).count();

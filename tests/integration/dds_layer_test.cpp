@@ -69,7 +69,7 @@ TEST(QosProfiles, EachProfileHasItsPolicies) {
 
 TEST(DdsLayer, OwnsEntitiesAndTakesIntoItsBuffers) {
   testing::use_loopback_dds();
-  Participant participant(21);
+  Participant participant(21, "t");
   Topic topic(participant, mao_msg_Elevation_desc, "test_elevation");
   auto qos = make_qos(QosProfile::kCommand);
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10);
@@ -109,10 +109,52 @@ TEST(DdsLayer, OwnsEntitiesAndTakesIntoItsBuffers) {
   EXPECT_LT(parent, 0) << "the writer outlived its owner";
 }
 
+// Telescopes are separated by partitions (idl/mao.idl): a participant's
+// writers and readers are in the partition named after its telescope, so a
+// reader of another telescope never matches and never gets a sample, while
+// one of the same telescope (another participant) does. Domain 140.
+TEST(DdsLayer, ATelescopesPartitionSeparatesItsTopicsFromAnotherTelescopes) {
+  testing::use_loopback_dds();
+  Participant writer_side(140, "scope-a");
+  Participant same(140, "scope-a");
+  Participant other(140, "scope-b");
+  ASSERT_EQ(writer_side.partition(), "scope-a");
+  const auto qos = make_qos(QosProfile::kCommand);
+  Topic wt(writer_side, mao_msg_Elevation_desc, kTopicElevation);
+  Topic st(same, mao_msg_Elevation_desc, kTopicElevation);
+  Topic ot(other, mao_msg_Elevation_desc, kTopicElevation);
+  Writer<mao_msg_Elevation> writer(writer_side, wt, qos.get());
+  Reader<mao_msg_Elevation> same_reader(same, st, qos.get());
+  Reader<mao_msg_Elevation> other_reader(other, ot, qos.get());
+  dds_publication_matched_status_t matched{};
+  for (int i = 0; i < 400 && matched.current_count < 1; ++i) {
+    std::this_thread::sleep_for(5ms);
+    dds_get_publication_matched_status(writer.get(), &matched);
+  }
+  ASSERT_EQ(matched.current_count, 1U) << "the same telescope's reader did not match";
+  std::this_thread::sleep_for(200ms);  // time for a wrong match with scope-b to show
+  dds_get_publication_matched_status(writer.get(), &matched);
+  EXPECT_EQ(matched.current_count, 1U) << "a reader of another telescope matched";
+  mao_msg_Elevation e{};
+  std::strcpy(e.telescope_id, "scope-a");
+  e.sequence_number = 1;
+  e.elevation_deg = 42.0;
+  ASSERT_EQ(writer.write(e), DDS_RETCODE_OK);
+  int same_got = 0, other_got = 0;
+  for (int i = 0; i < 200 && same_got == 0; ++i) {
+    same_got += same_reader.take_each([](const mao_msg_Elevation& s) { EXPECT_EQ(s.elevation_deg, 42.0); });
+    std::this_thread::sleep_for(5ms);
+  }
+  other_got = other_reader.take_each([](const mao_msg_Elevation&) {});
+  EXPECT_EQ(same_got, 1);
+  EXPECT_EQ(other_got, 0);
+  EXPECT_THROW(Participant(140, ""), std::invalid_argument);
+}
+
 TEST(DdsLayer, IncompatibleQosIsReportedOnTheIoContext) {
   testing::use_loopback_dds();
   boost::asio::io_context io;
-  Participant participant(22);
+  Participant participant(22, "t");
   Topic topic(participant, mao_msg_Elevation_desc, "test_incompatible");
   std::uint32_t reader_policy = 0, writer_policy = 0;
   std::thread::id handler_thread;
@@ -142,7 +184,7 @@ TEST(DdsLayer, IncompatibleQosIsReportedOnTheIoContext) {
 TEST(DdsLayer, DeadlineMissedAfterTheFirstSampleAndDataEventsArePosted) {
   testing::use_loopback_dds();
   boost::asio::io_context io;
-  Participant participant(23);
+  Participant participant(23, "t");
   Topic topic(participant, mao_msg_Elevation_desc, "test_deadline");
   int data_events = 0;
   std::uint32_t misses = 0;
@@ -176,7 +218,7 @@ TEST(DdsLayer, DispatcherRunsDataHandlersOnTheDeliveringThreadUnderTheLockOnlyWh
   testing::use_loopback_dds();
   boost::asio::io_context io;
   Dispatcher dispatcher(io);
-  Participant participant(26);
+  Participant participant(26, "t");
   Topic topic(participant, mao_msg_Elevation_desc, "test_dispatcher");
   std::atomic<int> calls{0};
   std::thread::id handler_thread;

@@ -57,7 +57,7 @@ inline std::vector<Point> trajectory(const std::vector<mao_msg_ControllerTelemet
     p.t = (static_cast<double>(s.source_time_ns) - offset_ns) * 1e-9;
     p.q = Eigen::Map<const Eigen::VectorXd>(s.q_hat_m, s.radiator_count) * scale;
     p.xi = Eigen::Map<const Eigen::VectorXd>(s.xi_hat_m, s.axis_count) * scale;
-    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_s, s.axis_count) * scale;
+    p.v = Eigen::Map<const Eigen::VectorXd>(s.v_m_times_s, s.axis_count) * scale;
     p.u = Eigen::Map<const Eigen::VectorXd>(s.u_m, s.axis_count) * scale;
     out.push_back(p);
   }

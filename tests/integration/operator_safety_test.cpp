@@ -55,14 +55,14 @@ std::string host() {
 std::vector<mao_msg_ComponentStatus> statuses_of(const TestBus& bus, const std::string& component, pid_t pid) {
   std::vector<mao_msg_ComponentStatus> out;
   for (const auto& s : bus.statuses) {
-    if (text(s.component, sizeof s.component) == component && s.pid == pid) out.push_back(s);
+    if (text(s.service, sizeof s.service) == component && s.pid == pid) out.push_back(s);
   }
   return out;
 }
 
 const mao_msg_ComponentStatus* latest_of(const TestBus& bus, const std::string& component, pid_t pid) {
   for (auto it = bus.statuses.rbegin(); it != bus.statuses.rend(); ++it) {
-    if (text(it->component, sizeof it->component) == component && it->pid == pid) return &*it;
+    if (text(it->service, sizeof it->service) == component && it->pid == pid) return &*it;
   }
   return nullptr;
 }
@@ -140,7 +140,7 @@ TEST(OneLiveInstancePerRole, ASecondActuatorRefusesToEnableAndBothReportIt) {
   const auto rows = maoctl::read_status(maoctl::Connection{static_cast<dds_domainid_t>(domain), "nobeyama45m"}, 1000ms);
   std::set<std::int64_t> pids;
   for (const auto& s : rows) {
-    if (text(s.component, sizeof s.component) == "actuator") pids.insert(s.pid);
+    if (text(s.service, sizeof s.service) == "actuator") pids.insert(s.pid);
   }
   EXPECT_EQ(pids, (std::set<std::int64_t>{pid1, pid2}));
 
@@ -303,7 +303,7 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
   const maoctl::Connection connection{domain, "nobeyama45m"};
   for (int i = 0; i < 180; ++i) {
     maoctl::CommandRequest request;
-    request.component = i % 3 == 2 ? "actuator" : "controller";
+    request.service = i % 3 == 2 ? "actuator" : "controller";
     request.kind = i % 3 == 2 ? mao_msg_CMD_STATUS : mao_msg_CMD_SET_DRY_RUN;
     if (request.kind == mao_msg_CMD_SET_DRY_RUN) request.values = {static_cast<double>(i % 2)};
     // Lost means no answer at all: the bound is generous so a slow host (a

@@ -182,14 +182,14 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   // The last command before the gap (telemetry comes only with EPL samples).
   ASSERT_FALSE(bus.telemetry.empty());
   const Eigen::VectorXd u_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().u_m, 2);
-  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_s, 2);
+  const Eigen::VectorXd v_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().v_m_times_s, 2);
   const Eigen::VectorXd xi_before = Eigen::Map<const Eigen::VectorXd>(bus.telemetry.back().xi_hat_m, 2);
   const std::int64_t last_epl_ns = bus.epls.back().source_time_ns;
   const mao_msg_ComponentStatus* late = nullptr;
   ASSERT_TRUE(bus.poll_until(
       [&] {
         for (const auto& s : bus.statuses) {
-          if (text(s.component, sizeof s.component) == "controller" && s.input_late && s.source_time_ns > last_epl_ns) {
+          if (text(s.service, sizeof s.service) == "controller" && s.input_late && s.source_time_ns > last_epl_ns) {
             late = &s;
             return true;
           }
@@ -227,7 +227,7 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   ASSERT_NE(resumed, nullptr);
   ASSERT_LT(bus.disturbances.back().scenario_time_s, 19.9) << "the bridge came back after w changed: premise lost";
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2);
-  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_s, 2);
+  const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_times_s, 2);
   const Eigen::VectorXd xi_after = Eigen::Map<const Eigen::VectorXd>(resumed->xi_hat_m, 2);
   // Bumpless: the integrator was frozen and the gap is not integrated, so v
   // resumes exactly; u changes only by the proportional response to what
@@ -480,7 +480,7 @@ TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
   bus.poll_for(0.5);  // let the command writer match both services' readers
 
   struct Case {
-    std::string component;
+    std::string service;
     mao_msg_OperatorCommandKind kind;
     std::vector<double> values;
     bool ok;
@@ -509,9 +509,9 @@ TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
       {"actuator", mao_msg_CMD_ENABLE, {}, true, "done"},
   };
   for (const auto& c : cases) {
-    const auto id = bus.send(c.component, c.kind, c.values);
+    const auto id = bus.send(c.service, c.kind, c.values);
     const auto* ack = bus.final_ack(id);
-    ASSERT_NE(ack, nullptr) << "no final ack for command kind " << c.kind << " to " << c.component;
+    ASSERT_NE(ack, nullptr) << "no final ack for command kind " << c.kind << " to " << c.service;
     EXPECT_TRUE(bus.accepted(id)) << "no ACCEPTED for kind " << c.kind;
     EXPECT_EQ(ack->result, c.ok ? mao_msg_ACK_COMPLETED : mao_msg_ACK_REJECTED)
         << "kind " << c.kind << ": " << ack->reason;

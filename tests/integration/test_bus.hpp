@@ -21,7 +21,7 @@ inline std::string text(const char* fixed, std::size_t size) { return {fixed, st
 class TestBus {
  public:
   explicit TestBus(int domain)
-      : participant_(static_cast<dds_domainid_t>(domain)),
+      : participant_(static_cast<dds_domainid_t>(domain), "nobeyama45m"),
         telemetry_topic_(participant_, mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
         state_topic_(participant_, mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
         disturbance_topic_(participant_, mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
@@ -71,7 +71,7 @@ class TestBus {
   // The newest status of a component, or nullptr.
   const mao_msg_ComponentStatus* latest_status(const std::string& component) const {
     for (auto it = statuses.rbegin(); it != statuses.rend(); ++it) {
-      if (text(it->component, sizeof it->component) == component) return &*it;
+      if (text(it->service, sizeof it->service) == component) return &*it;
     }
     return nullptr;
   }
@@ -85,7 +85,7 @@ class TestBus {
                         const std::vector<double>& values = {}) {
     mao_msg_OperatorCommand c{};
     std::strncpy(c.telescope_id, "nobeyama45m", sizeof c.telescope_id - 1);
-    std::strncpy(c.component, component.c_str(), sizeof c.component - 1);
+    std::strncpy(c.service, component.c_str(), sizeof c.service - 1);
     c.command_id = command_id;
     std::strncpy(c.issuer, "test", sizeof c.issuer - 1);
     c.kind = kind;

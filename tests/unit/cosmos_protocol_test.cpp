@@ -118,7 +118,7 @@ constexpr std::int64_t k2024_s = 19723LL * 86400;
 TEST(CosmosWeatherReply, GoodReplyAndJstToUtc) {
   static_assert(k2024_s == 1704067200);
   const Weather w = parse_weather_reply("wind: 3.5 tmp: -2.25 el: 45.5 time: 240101083000.500000");
-  EXPECT_EQ(w.wind_m_s, 3.5);
+  EXPECT_EQ(w.wind_m_per_s, 3.5);
   EXPECT_EQ(w.temperature_c, -2.25);
   EXPECT_EQ(w.elevation_deg, 45.5);
   // 2024-01-01 08:30:00.5 JST = 2023-12-31 23:30:00.5 UTC: crosses midnight and the new year.
@@ -129,7 +129,7 @@ TEST(CosmosWeatherReply, SurroundingTextAnyOrder) {
   const Weather w =
       parse_weather_reply("pullwte ok\r\nel:30 wind:0 time: 240101090000.000000 tmp: 12 (station 1)\r");
   EXPECT_EQ(w.elevation_deg, 30.0);
-  EXPECT_EQ(w.wind_m_s, 0.0);
+  EXPECT_EQ(w.wind_m_per_s, 0.0);
   EXPECT_EQ(w.temperature_c, 12.0);
   EXPECT_EQ(w.time_utc_ns, k2024_s * kNsPerS);  // 09:00 JST = 00:00 UTC
 }

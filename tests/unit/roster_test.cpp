@@ -17,7 +17,7 @@ constexpr std::int64_t kS = 1'000'000'000;  // ns per s
 Instance instance(const char* component, std::uint64_t incarnation, std::int64_t heard_ns, double heartbeat_s = 0.2,
                   std::int64_t started_ns = 100) {
   Instance i;
-  i.component = component;
+  i.service = component;
   i.incarnation = incarnation;
   i.host = "obs1";
   i.pid = 10 + static_cast<std::int64_t>(incarnation);
@@ -113,7 +113,7 @@ TEST(StatusWriterTag, RoundTripsAndIsOnlyTakenForItsTelescope) {
                 std::to_string(self.pid) + " host=obs1");
   const auto back = mao::service::parse_status_writer_tag(tag, "nobeyama45m");
   ASSERT_TRUE(back.has_value());
-  EXPECT_EQ(back->component, "actuator");
+  EXPECT_EQ(back->service, "actuator");
   EXPECT_EQ(back->incarnation, 0xabcdef0123456789ULL);
   EXPECT_EQ(back->started_ns, 1765000000000000000);
   EXPECT_EQ(back->pid, self.pid);

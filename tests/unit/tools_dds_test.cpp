@@ -127,7 +127,7 @@ class FakeComponent {
                 std::chrono::milliseconds max_run = 8000ms)
       : component_(std::move(component)),
         mode_(mode),
-        participant_(domain),
+        participant_(domain, kTelescope),
         status_topic_(participant_, mao_msg_ComponentStatus_desc, dl::kTopicStatus),
         command_topic_(participant_, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand),
         ack_topic_(participant_, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck),
@@ -139,7 +139,7 @@ class FakeComponent {
         participant_, command_topic_, operator_qos_.get());
     mao_msg_ComponentStatus status{};
     set_name(status.telescope_id, kTelescope);
-    set_name(status.component, component_);
+    set_name(status.service, component_);
     status.sequence_number = 7;
     status.source_time_ns = now_ns();
     status.state = mao_msg_STATE_ENABLED;
@@ -173,7 +173,7 @@ class FakeComponent {
     }
   }
   void answer(const mao_msg_OperatorCommand& c) {
-    if (std::strcmp(c.component, component_.c_str()) != 0 && std::strcmp(c.component, "*") != 0) {
+    if (std::strcmp(c.service, component_.c_str()) != 0 && std::strcmp(c.service, "*") != 0) {
       return;
     }
     {
@@ -183,7 +183,7 @@ class FakeComponent {
     auto ack = [&](mao_msg_AckResult result, const char* reason, const std::string& who) {
       mao_msg_OperatorAck a{};
       set_name(a.telescope_id, kTelescope);
-      set_name(a.component, who);
+      set_name(a.service, who);
       a.command_id = c.command_id;
       std::memcpy(a.issuer, c.issuer, sizeof a.issuer);
       a.result = result;
@@ -239,7 +239,7 @@ using mao::maoctl::Connection;
 TEST(MaoctlDds, EnableIsAcceptedThenCompleted) {
   FakeComponent fake(41, "controller", FakeMode::kComplete);
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_ENABLE;
   request.timeout = 5000ms;
   std::vector<std::string> printed;
@@ -266,7 +266,7 @@ TEST(MaoctlDds, EnableIsAcceptedThenCompleted) {
 TEST(MaoctlDds, GainsRejectedWithTheServicesReason) {
   FakeComponent fake(42, "controller", FakeMode::kReject);
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_SET_GAINS;
   request.values = {0.5, 0.6, 1.5, 1.6};  // k_i (2 axes), then k_p
   request.timeout = 5000ms;
@@ -286,7 +286,7 @@ TEST(MaoctlDds, GainsRejectedWithTheServicesReason) {
 TEST(MaoctlDds, SilentServiceTimesOut) {
   FakeComponent fake(43, "controller", FakeMode::kSilent);
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_RESET;
   request.timeout = 1500ms;
   const auto start = std::chrono::steady_clock::now();
@@ -309,7 +309,7 @@ TEST(MaoctlDds, SilentServiceTimesOut) {
 
 TEST(MaoctlDds, NoServiceTimesOutUnsent) {
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_ENABLE;
   request.timeout = 700ms;
 
@@ -323,7 +323,7 @@ TEST(MaoctlDds, NoServiceTimesOutUnsent) {
 TEST(MaoctlDds, AckFromAnotherComponentDoesNotCount) {
   FakeComponent fake(45, "controller", FakeMode::kOtherComponent);
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_DISABLE;
   request.timeout = 1500ms;
 
@@ -343,7 +343,7 @@ TEST(MaoctlDds, StatusTableFromTheLatchedStatus) {
 
   ASSERT_EQ(statuses.size(), 1u);
   const auto& s = statuses[0];
-  EXPECT_STREQ(s.component, "controller");
+  EXPECT_STREQ(s.service, "controller");
   EXPECT_EQ(s.state, mao_msg_STATE_ENABLED);
   EXPECT_EQ(s.deadline_misses, 3u);
   std::ostringstream table;
@@ -378,13 +378,13 @@ TEST(MaoctlDds, CommandLineResetCompletes) {
 // (as mao-record has) is there from the start and the controller only
 // appears 400 ms after maoctl starts: the command must still arrive.
 TEST(MaoctlDds, WaitsForTheTargetsOwnReaderNotAnyReader) {
-  dl::Participant bystander(81);
+  dl::Participant bystander(81, kTelescope);
   dl::Topic topic(bystander, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
   dl::Reader<mao_msg_OperatorCommand> recorder_like(bystander, topic,
                                                     dl::make_qos(dl::QosProfile::kOperatorCommand).get());
   FakeComponent other(81, "actuator", FakeMode::kComplete);  // another service's tagged reader too
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_SET_DRY_RUN;
   request.values = {1.0};
   request.timeout = 6000ms;
@@ -406,7 +406,7 @@ TEST(MaoctlDds, WaitsForTheTargetsOwnReaderNotAnyReader) {
 TEST(MaoctlDds, ResendsALostCommandWithTheSameIdUntilAnswered) {
   FakeComponent fake(82, "controller", FakeMode::kDropFirst);
   CommandRequest request;
-  request.component = "controller";
+  request.service = "controller";
   request.kind = mao_msg_CMD_RESET;
   request.timeout = 5000ms;
   std::vector<std::string> printed;
@@ -431,7 +431,7 @@ TEST(MaoctlDds, EveryoneWaitsForEachComponentInTheStatus) {
   FakeComponent controller(83, "controller", FakeMode::kComplete);
   FakeComponent actuator(83, "actuator", FakeMode::kComplete);
   CommandRequest request;
-  request.component = "*";
+  request.service = "*";
   request.kind = mao_msg_CMD_STATUS;
   request.timeout = 5000ms;
 
@@ -441,7 +441,7 @@ TEST(MaoctlDds, EveryoneWaitsForEachComponentInTheStatus) {
   EXPECT_EQ(result.outcome, CommandOutcome::kCompleted) << result.reason;
   std::set<std::string> completed;
   for (const auto& a : result.acks) {
-    if (a.result == mao_msg_ACK_COMPLETED) completed.insert(a.component);
+    if (a.result == mao_msg_ACK_COMPLETED) completed.insert(a.service);
   }
   EXPECT_EQ(completed, (std::set<std::string>{"actuator", "controller"}));
   EXPECT_LT(std::chrono::steady_clock::now() - start, 4500ms);  // done when both answered, not at the timeout
@@ -480,7 +480,7 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
   auto status = [&](const char* component, double age_s, const char* detail) {
     mao_msg_ComponentStatus s{};
     set_name(s.telescope_id, kTelescope);
-    set_name(s.component, component);
+    set_name(s.service, component);
     s.source_time_ns = now - static_cast<std::int64_t>(age_s * 1e9);
     s.state = mao_msg_STATE_ENABLED;
     set_name(s.reason, "enabled by operator");
@@ -501,7 +501,7 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
 
   ASSERT_EQ(rows.size(), 5u);
   std::map<std::string, const mao::maoctl::StatusRow*> by_name;
-  for (const auto& r : rows) by_name[r.status.component] = &r;
+  for (const auto& r : rows) by_name[r.status.service] = &r;
   EXPECT_FALSE(by_name.at("actuator")->lost);
   EXPECT_FALSE(by_name.at("homology")->lost);
   EXPECT_TRUE(by_name.at("controller")->lost);
@@ -622,7 +622,7 @@ mao_msg_ControllerTelemetry telemetry_sample(std::uint64_t epl_sequence, double 
   }
   for (int j = 0; j < 2; ++j) {
     s.xi_hat_m[j] = scale * (10 + j);
-    s.v_m_s[j] = scale * (20 + j);
+    s.v_m_times_s[j] = scale * (20 + j);
     s.u_tilde_m[j] = scale * (30 + j);
     s.u_m[j] = scale * (40 + j);
   }
@@ -728,7 +728,7 @@ TEST(RecordCsv, NumbersAndTextFields) {
 
 struct Publisher {
   explicit Publisher(dds_domainid_t domain)
-      : participant(domain),
+      : participant(domain, kTelescope),
         epl_topic(participant, mao_msg_EplMeasurement_desc, dl::kTopicEpl),
         telemetry_topic(participant, mao_msg_ControllerTelemetry_desc, dl::kTopicTelemetry),
         state_topic(participant, mao_msg_SubreflectorState_desc, dl::kTopicState),
@@ -960,7 +960,7 @@ TEST(MonitorCore, SilentComponentIsLostAndAPeersLostOneIsShown) {
   auto status = [&](const char* component, const char* detail) {
     mao_msg_ComponentStatus s{};
     set_name(s.telescope_id, kTelescope);
-    set_name(s.component, component);
+    set_name(s.service, component);
     s.source_time_ns = t0;
     s.state = mao_msg_STATE_ENABLED;
     set_name(s.reason, "enabled by operator");
@@ -975,16 +975,16 @@ TEST(MonitorCore, SilentComponentIsLostAndAPeersLostOneIsShown) {
   // 1.4 s after the controller's last status: 1.4 < 3 x 0.5, still ENABLED.
   auto early = sut.take_report(1.0, t0 + 1'400'000'000);
   ASSERT_GE(early.components.size(), 2u);
-  EXPECT_EQ(early.components[0].component, "controller");
+  EXPECT_EQ(early.components[0].service, "controller");
   EXPECT_EQ(early.components[0].state, "ENABLED");
   // 1.8 s: LOST, never dropped.
   const auto late = sut.take_report(1.0, t0 + 1'800'000'000);
   ASSERT_EQ(late.components.size(), 3u);
   EXPECT_EQ(late.components[0].state, "LOST");
   EXPECT_EQ(late.components[0].reason, "no status for 1.8 s (heartbeat 0.5 s); was ENABLED: enabled by operator");
-  EXPECT_EQ(late.components[1].component, "homology");
+  EXPECT_EQ(late.components[1].service, "homology");
   EXPECT_EQ(late.components[1].state, "ENABLED");
-  EXPECT_EQ(late.components[2].component, "sensor-bridge");
+  EXPECT_EQ(late.components[2].service, "sensor-bridge");
   EXPECT_EQ(late.components[2].state, "LOST");
   std::ostringstream printed;
   mao::monitor::print_report(printed, late);

@@ -36,11 +36,6 @@ namespace dl = mao::dds_layer;
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_stop_signal(int) { g_stop = 1; }
 
-template <std::size_t N>
-bool ours(const char (&id)[N], const std::string& telescope) {
-  return std::string_view(id, strnlen(id, N)) == telescope;
-}
-
 // The world as the simulated source sees it (profile unit, radians).
 struct World {
   Eigen::VectorXd p, w;
@@ -52,9 +47,8 @@ struct World {
 class Listener {
  public:
   Listener(dds_domainid_t domain, const std::string& telescope, const control::TelescopeProfile& profile)
-      : telescope_(telescope),
-        metres_per_unit_(config::metres_per_unit(profile.length_unit)),
-        participant_(domain),
+      : metres_per_unit_(config::metres_per_unit(profile.length_unit)),
+        participant_(domain, telescope),
         state_topic_(participant_, mao_msg_SubreflectorState_desc, dl::kTopicState),
         elevation_topic_(participant_, mao_msg_Elevation_desc, dl::kTopicElevation),
         disturbance_topic_(participant_, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
@@ -68,20 +62,20 @@ class Listener {
   // Takes what arrived (non-blocking).
   void take() {
     state_.take_each([&](const mao_msg_SubreflectorState& s) {
-      if (!ours(s.telescope_id, telescope_) || s.axis_count != world.p.size()) return;
+      if (s.axis_count != world.p.size()) return;
       for (Eigen::Index i = 0; i < world.p.size(); ++i) {
         if (std::isfinite(s.p_m[i])) world.p(i) = s.p_m[i] / metres_per_unit_;
       }
       world.have_p = true;
     });
     elevation_.take_each([&](const mao_msg_Elevation& e) {
-      if (ours(e.telescope_id, telescope_) && std::isfinite(e.elevation_deg)) {
+      if (std::isfinite(e.elevation_deg)) {
         world.elevation_rad = control::deg_to_rad(e.elevation_deg);
         world.have_elevation = true;
       }
     });
     disturbance_.take_each([&](const mao_msg_Disturbance& d) {
-      if (!ours(d.telescope_id, telescope_) || d.radiator_count != world.w.size()) return;
+      if (d.radiator_count != world.w.size()) return;
       for (Eigen::Index i = 0; i < world.w.size(); ++i) {
         if (std::isfinite(d.w_m[i])) world.w(i) = d.w_m[i] / metres_per_unit_;
       }
@@ -92,7 +86,6 @@ class Listener {
   World world;
 
  private:
-  std::string telescope_;
   double metres_per_unit_;
   dl::Participant participant_;
   dl::Topic state_topic_, elevation_topic_, disturbance_topic_;

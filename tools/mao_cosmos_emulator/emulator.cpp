@@ -34,7 +34,7 @@ void validate(const EmulatorOptions& o) {
                                 std::to_string(o.el_max_deg) + ": need 0 <= min <= max <= 90");
   }
   if (!std::isfinite(o.el_start_deg) || !std::isfinite(o.el_rate_deg_s)) throw std::invalid_argument("--el-start / --el-rate must be finite");
-  if (!(o.wind_m_s >= 0.0 && o.wind_m_s <= 100.0)) throw std::invalid_argument("--wind must be in 0 .. 100 m/s");
+  if (!(o.wind_m_per_s >= 0.0 && o.wind_m_per_s <= 100.0)) throw std::invalid_argument("--wind must be in 0 .. 100 m/s");
   if (!(o.temperature_c >= -60.0 && o.temperature_c <= 60.0)) throw std::invalid_argument("--temperature must be in -60 .. 60 deg C");
   if (!(std::abs(o.x_start_mm) <= cosmos::kCosmosLimitsX.travel_mm)) {
     throw std::invalid_argument("--x-start " + std::to_string(o.x_start_mm) + ": must be within +-48 mm");
@@ -266,7 +266,7 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
     if (cmd == "pushsub") {
       r = pushsub(in);
     } else if (cmd == "pullwte") {
-      r = "wte: wind: " + fixed(opt_.wind_m_s, 2) + " tmp: " + fixed(opt_.temperature_c, 2) + " el: " +
+      r = "wte: wind: " + fixed(opt_.wind_m_per_s, 2) + " tmp: " + fixed(opt_.temperature_c, 2) + " el: " +
           fixed(elevation(), 4) + " time: " + jst_stamp(std::chrono::system_clock::now());
     } else {
       r = "error: unknown command '" + cosmos::quote_reply(cmd, 40) + "'";

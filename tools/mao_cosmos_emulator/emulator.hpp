@@ -43,7 +43,7 @@ struct EmulatorOptions {
   // previous actuator run left: within the hard limits.
   double x_start_mm = 0.0, z_start_mm = 0.0;
   double el_start_deg = 45.0, el_rate_deg_s = 0.0, el_min_deg = 5.0, el_max_deg = 85.0;
-  double wind_m_s = 2.5, temperature_c = 4.0;
+  double wind_m_per_s = 2.5, temperature_c = 4.0;
   std::uint64_t drop_after = 0;     // 0: off
   std::uint64_t drop_every = 0;     // 0: off
   std::uint64_t garbage_every = 0;  // 0: off; 1: every request

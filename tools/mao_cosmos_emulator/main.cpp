@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--el-rate", o.el_rate_deg_s, "elevation rate, deg/s")->capture_default_str();
   app.add_option("--el-min", o.el_min_deg, "lowest elevation, deg")->capture_default_str();
   app.add_option("--el-max", o.el_max_deg, "highest elevation, deg")->capture_default_str();
-  app.add_option("--wind", o.wind_m_s, "wind speed in pullwte, m/s")->capture_default_str();
+  app.add_option("--wind", o.wind_m_per_s, "wind speed in pullwte, m/s")->capture_default_str();
   app.add_option("--temperature", o.temperature_c, "temperature in pullwte, deg C")->capture_default_str();
   app.add_option("--drop-after", o.drop_after, "close the connection instead of answering request N+1 (once); 0: off")->capture_default_str();
   app.add_option("--drop-every", o.drop_every, "close the connection instead of answering every N-th request; 0: off")->capture_default_str();

@@ -41,7 +41,7 @@ struct Monitor::Impl {
       : options(o),
         out(output),
         state(o.telescope_id, o.deadline_ms.has_value()),
-        participant(o.domain_id),
+        participant(o.domain_id, o.telescope_id),
         report_timer(io),
         end_timer(io),
         signals(io) {

@@ -85,7 +85,7 @@ std::string compact(const mao_msg_Elevation& s) {
 }
 std::string compact(const mao_msg_Weather& s) {
   std::ostringstream o;
-  o << "seq " << s.sequence_number << " wind_m_s " << std::setprecision(4) << s.wind_m_s << " tmp_c "
+  o << "seq " << s.sequence_number << " wind_m_per_s " << std::setprecision(4) << s.wind_m_per_s << " tmp_c "
     << s.temperature_c << " el_deg " << std::setprecision(6) << s.elevation_deg << " src " << text(s.source);
   return o.str();
 }
@@ -106,7 +106,9 @@ std::string compact(const mao_msg_SubreflectorCommand& s) {
   o << "seq " << s.sequence_number << " epl " << s.epl_sequence << " u_m "
     << values(s.u_m, s.axis_count);
   bool any = false;
-  for (std::size_t i = 0; i < std::min<std::size_t>(s.axis_count, 8); ++i) any |= s.saturated[i] != 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(s.axis_count, mao_msg_kMaxAxes); ++i) {
+    any |= s.saturated[i] != mao_msg_SATURATION_NONE;
+  }
   if (any) o << " SATURATED";
   return o.str();
 }
@@ -120,21 +122,21 @@ std::string compact(const mao_msg_SubreflectorState& s) {
 std::string compact(const mao_msg_ControllerTelemetry& s) {
   std::ostringstream o;
   o << "seq " << s.sequence_number << " epl " << s.epl_sequence << " " << mode_name(s.mode)
-    << " xi_m " << values(s.xi_hat_m, s.axis_count) << " v_m_s " << values(s.v_m_s, s.axis_count)
+    << " xi_m " << values(s.xi_hat_m, s.axis_count) << " v_m_times_s " << values(s.v_m_times_s, s.axis_count)
     << " u_m " << values(s.u_m, s.axis_count);
   return o.str();
 }
 std::string compact(const mao_msg_ComponentStatus& s) {
-  return text(s.component) + " " + state_name(s.state);
+  return text(s.service) + " " + state_name(s.state);
 }
 std::string compact(const mao_msg_OperatorCommand& s) {
   std::ostringstream o;
-  o << "id " << s.command_id << " to " << text(s.component) << " kind " << static_cast<int>(s.kind)
+  o << "id " << s.command_id << " to " << text(s.service) << " kind " << static_cast<int>(s.kind)
     << " from " << text(s.issuer);
   return o.str();
 }
 std::string compact(const mao_msg_OperatorAck& s) {
-  return "id " + std::to_string(s.command_id) + " " + text(s.component) + " " + ack_name(s.result) +
+  return "id " + std::to_string(s.command_id) + " " + text(s.service) + " " + ack_name(s.result) +
          (s.reason[0] ? ": " + text(s.reason) : "");
 }
 
@@ -201,7 +203,7 @@ void MonitorState::on_status(const mao_msg_ComponentStatus& s, std::int64_t) {
   if (!mine(s.telescope_id)) return;
   count(TopicId::kStatus);
   status_ = s;
-  components_[text(s.component)] = s;
+  components_[text(s.service)] = s;
 }
 void MonitorState::on_operator_command(const mao_msg_OperatorCommand& s, std::int64_t) {
   if (!mine(s.telescope_id)) return;
@@ -272,15 +274,15 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
   const std::size_t heard = r.components.size();
   for (std::size_t i = 0; i < heard; ++i) {
     if (r.components[i].lost) continue;
-    const auto& s = components_.at(r.components[i].component);
+    const auto& s = components_.at(r.components[i].service);
     std::stringstream list(service::parse_shell_keys(text(s.detail)).lost);
     for (std::string entry; std::getline(list, entry, ',');) {
       const std::string name = entry.substr(0, entry.find('@'));
       if (name.empty() || components_.count(name) != 0) continue;
       const bool listed = std::any_of(r.components.begin(), r.components.end(),
-                                      [&](const ComponentReport& x) { return x.component == name; });
+                                      [&](const ComponentReport& x) { return x.service == name; });
       if (listed) continue;
-      r.components.push_back({name, "LOST", "reported lost by " + r.components[i].component + " (" + entry + ")",
+      r.components.push_back({name, "LOST", "reported lost by " + r.components[i].service + " (" + entry + ")",
                               false, std::numeric_limits<double>::quiet_NaN(), true});
     }
   }
@@ -308,7 +310,7 @@ void print_report(std::ostream& out, const Report& r) {
   latency("latency epl->telemetry (received here)", r.epl_to_telemetry);
   o << '\n';
   for (const auto& c : r.components) {
-    o << "component " << c.component << ": " << c.state << (c.input_late ? " INPUT-LATE" : "");
+    o << "component " << c.service << ": " << c.state << (c.input_late ? " INPUT-LATE" : "");
     if (!c.reason.empty()) o << " (" << c.reason << ")";
     if (std::isnan(c.age_s)) {
       o << " age - s\n";

@@ -83,7 +83,7 @@ struct TopicReport {
 // state reads "LOST" and its reason says why (service/roster.hpp). It is
 // never dropped from the report.
 struct ComponentReport {
-  std::string component;
+  std::string service;
   std::string state;
   std::string reason;
   bool input_late = false;

@@ -36,6 +36,8 @@ void append_integer(std::string& line, I value) {
 
 void append_value(std::string& line, double v) { append_number(line, v); }
 void append_value(std::string& line, bool v) { line.push_back(v ? '1' : '0'); }
+// Saturation as its number (0 none, 1 at +u_bar, 2 at -u_bar): a numeric column.
+void append_value(std::string& line, mao_msg_Saturation v) { append_integer(line, static_cast<int>(v)); }
 template <class I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
 void append_value(std::string& line, I v) {
   append_integer(line, v);
@@ -115,7 +117,7 @@ void fields(V& v, const mao_msg_Weather& s) {
   v.label("telescope_id", text(s.telescope_id));
   v.scalar("sequence_number", s.sequence_number);
   v.scalar("source_time_ns", s.source_time_ns);
-  v.scalar("wind_m_s", s.wind_m_s);
+  v.scalar("wind_m_per_s", s.wind_m_per_s);
   v.scalar("temperature_c", s.temperature_c);
   v.scalar("elevation_deg", s.elevation_deg);
   v.label("source", text(s.source));
@@ -179,14 +181,14 @@ void fields(V& v, const mao_msg_ControllerTelemetry& s) {
   v.array("g_m", s.g_m, s.radiator_count);
   v.array("epl_offset_m", s.epl_offset_m, s.radiator_count);
   v.array("xi_hat_m", s.xi_hat_m, s.axis_count);
-  v.array("v_m_s", s.v_m_s, s.axis_count);
+  v.array("v_m_times_s", s.v_m_times_s, s.axis_count);
   v.array("u_tilde_m", s.u_tilde_m, s.axis_count);
   v.array("u_m", s.u_m, s.axis_count);
 }
 template <class V>
 void fields(V& v, const mao_msg_ComponentStatus& s) {
   v.label("telescope_id", text(s.telescope_id));
-  v.label("component", text(s.component));
+  v.label("service", text(s.service));
   v.scalar("sequence_number", s.sequence_number);
   v.scalar("source_time_ns", s.source_time_ns);
   v.label("state", name(s.state));
@@ -201,7 +203,7 @@ void fields(V& v, const mao_msg_ComponentStatus& s) {
 template <class V>
 void fields(V& v, const mao_msg_OperatorCommand& s) {
   v.label("telescope_id", text(s.telescope_id));
-  v.label("component", text(s.component));
+  v.label("service", text(s.service));
   v.scalar("command_id", s.command_id);
   v.label("issuer", text(s.issuer));
   v.label("kind", name(s.kind));
@@ -212,7 +214,7 @@ void fields(V& v, const mao_msg_OperatorCommand& s) {
 template <class V>
 void fields(V& v, const mao_msg_OperatorAck& s) {
   v.label("telescope_id", text(s.telescope_id));
-  v.label("component", text(s.component));
+  v.label("service", text(s.service));
   v.scalar("command_id", s.command_id);
   v.label("issuer", text(s.issuer));
   v.label("result", name(s.result));
@@ -416,7 +418,7 @@ void RunJoiner::emit(const mao_msg_EplMeasurement& epl, const mao_msg_Controller
   assign(row_.g, tm.g_m, m);
   assign(row_.q, tm.q_hat_m, m);
   assign(row_.xi, tm.xi_hat_m, n);
-  assign(row_.v, tm.v_m_s, n);
+  assign(row_.v, tm.v_m_times_s, n);
   assign(row_.ut, tm.u_tilde_m, n);
   assign(row_.u, tm.u_m, n);
   if (state_ && state_->axis_count == tm.axis_count) {

@@ -13,7 +13,7 @@
 //     t        = (EPL source_time_ns - the first EPL sample's) / 1e9, s
 //     y        = EplMeasurement.epl_m
 //     g, q     = ControllerTelemetry.g_m, q_hat_m (q = y - g - EPL offset)
-//     xi, v, ut, u = ControllerTelemetry.xi_hat_m, v_m_s, u_tilde_m, u_m
+//     xi, v, ut, u = ControllerTelemetry.xi_hat_m, v_m_times_s, u_tilde_m, u_m
 //     w        = the latest Disturbance with source_time_ns <= the EPL time
 //     p        = the latest SubreflectorState received
 //   w and p are NaN ("nan") while none is known. An EPL sample (telemetry)

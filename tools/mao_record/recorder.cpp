@@ -58,7 +58,7 @@ struct Recorder::Impl {
         weather(o.out_dir / (std::string(dl::kTopicWeather) + ".csv")),
         run_csv(o.out_dir / "run.csv"),
         joiner(o.telescope_id, [this](const RunRow& row) { run_csv.write(row); }),
-        participant(o.domain_id),
+        participant(o.domain_id, o.telescope_id),
         flush_timer(io),
         end_timer(io),
         signals(io) {

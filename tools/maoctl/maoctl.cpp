@@ -104,7 +104,7 @@ int exit_code(CommandOutcome outcome) noexcept {
 }
 
 std::string format_ack(const mao_msg_OperatorAck& ack) {
-  std::string line = field_string(ack.component) + ": " + to_string(ack.result);
+  std::string line = field_string(ack.service) + ": " + to_string(ack.result);
   const std::string reason = field_string(ack.reason);
   if (!reason.empty()) line += ": " + reason;
   return line;
@@ -159,7 +159,7 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   }
   mao_msg_OperatorCommand command{};
   copy_name(command.telescope_id, connection.telescope_id, "telescope id");
-  copy_name(command.component, request.component, "component");
+  copy_name(command.service, request.service, "component");
   copy_name(command.issuer, request.issuer.empty() ? default_issuer() : request.issuer, "issuer");
   command.command_id = request.command_id != 0 ? request.command_id : next_command_id();
   command.kind = request.kind;
@@ -168,11 +168,11 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
 
   CommandResult result;
   result.command_id = command.command_id;
-  const bool everyone = request.component == "*";
+  const bool everyone = request.service == "*";
   const auto start = steady_clock::now();
   const auto end = start + request.timeout;
 
-  dl::Participant participant(connection.domain_id);
+  dl::Participant participant(connection.domain_id, connection.telescope_id);
   dl::Topic command_topic(participant, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
   dl::Topic ack_topic(participant, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck);
   const auto qos = dl::make_qos(dl::QosProfile::kOperatorCommand);
@@ -187,13 +187,13 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   if (everyone) {
     const auto window = std::min<milliseconds>(kEveryoneWindow, request.timeout / 2);
     for (const auto& s : read_status(connection, window)) {
-      const std::string name = field_string(s.component);
+      const std::string name = field_string(s.service);
       if (s.state != mao_msg_STATE_SHUTDOWN && std::find(targets.begin(), targets.end(), name) == targets.end()) {
         targets.push_back(name);
       }
     }
   } else {
-    targets.push_back(request.component);
+    targets.push_back(request.service);
   }
   std::set<std::string> finished;       // targets whose COMPLETED / REJECTED arrived
   std::set<std::string> readers_seen;   // targets whose command reader matched
@@ -204,14 +204,13 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   auto take_acks = [&] {
     ack_reader.take_each([&](const mao_msg_OperatorAck& ack) {
       if (done || ack.command_id != command.command_id) return;
-      if (field_string(ack.telescope_id) != connection.telescope_id) return;
-      const std::string who = field_string(ack.component);
+      const std::string who = field_string(ack.service);
       if (std::find(targets.begin(), targets.end(), who) == targets.end()) return;
       if (finished.count(who) != 0) return;  // answers to a re-sent copy
       const bool final = ack.result != mao_msg_ACK_ACCEPTED;
       const bool repeated_accept =
           !final && std::any_of(result.acks.begin(), result.acks.end(), [&](const mao_msg_OperatorAck& a) {
-            return field_string(a.component) == who && a.result == mao_msg_ACK_ACCEPTED;
+            return field_string(a.service) == who && a.result == mao_msg_ACK_ACCEPTED;
           });
       if (repeated_accept) return;
       result.acks.push_back(ack);
@@ -252,7 +251,7 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   for (const auto& ack : result.acks) {
     if (ack.result == mao_msg_ACK_REJECTED && !any_rejected) {
       any_rejected = true;
-      result.reason = everyone ? field_string(ack.component) + ": " + field_string(ack.reason)
+      result.reason = everyone ? field_string(ack.service) + ": " + field_string(ack.reason)
                                : field_string(ack.reason);
     }
     if (ack.result == mao_msg_ACK_COMPLETED) {
@@ -282,9 +281,9 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
                           : "no " + std::string(dl::kTopicOperatorAck) + " writer of " + missing(writers_seen) +
                                 " matched";
     } else if (result.acks.empty()) {
-      result.reason = "no acknowledgement from " + request.component;
+      result.reason = "no acknowledgement from " + request.service;
     } else {
-      result.reason = "no COMPLETED from " + (everyone ? missing(finished) : request.component);
+      result.reason = "no COMPLETED from " + (everyone ? missing(finished) : request.service);
     }
   }
   return result;
@@ -298,7 +297,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   // which does not affect matching).
   std::map<std::pair<std::string, std::uint64_t>, mao_msg_ComponentStatus> latest;
   std::set<std::string> gone;
-  dl::Participant participant(connection.domain_id);
+  dl::Participant participant(connection.domain_id, connection.telescope_id);
   dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
   const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 32);
@@ -320,15 +319,13 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
           // Only the keys are valid: find the component by its instance handle.
           mao_msg_ComponentStatus key{};
           if (dds_instance_get_key(reader.get(), info.instance_handle, &key) == DDS_RETCODE_OK &&
-              field_string(key.telescope_id) == connection.telescope_id &&
               info.instance_state != DDS_IST_ALIVE) {
-            gone.insert(field_string(key.component));
+            gone.insert(field_string(key.service));
           }
           continue;
         }
         const auto& s = buffer[i];
-        if (field_string(s.telescope_id) != connection.telescope_id) continue;
-        const std::string name = field_string(s.component);
+        const std::string name = field_string(s.service);
         auto [it, inserted] = latest.try_emplace({name, s.writer_incarnation}, s);
         if (!inserted && s.source_time_ns >= it->second.source_time_ns) it->second = s;
         if (info.instance_state == DDS_IST_ALIVE) gone.erase(name);
@@ -357,7 +354,7 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
     row.status = s;
     const auto keys = service::parse_shell_keys(field_string(s.detail));
     const double age_s = static_cast<double>(now - s.source_time_ns) * 1e-9;
-    const std::string name = field_string(s.component);
+    const std::string name = field_string(s.service);
     std::ostringstream why;
     if (s.state == mao_msg_STATE_SHUTDOWN) {
       // stopped cleanly: its writer goes with it, and that is no loss
@@ -375,20 +372,20 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
   std::vector<StatusRow> extra;
   for (const auto& r : rows) {
     if (r.lost) continue;
-    const std::string peer = field_string(r.status.component);
+    const std::string peer = field_string(r.status.service);
     const auto lost = service::parse_shell_keys(field_string(r.status.detail)).lost;
     std::stringstream list(lost);
     for (std::string entry; std::getline(list, entry, ',');) {
       const std::size_t at = entry.find('@');
       const std::string name = entry.substr(0, at);
-      if (name.empty() || name.size() >= sizeof(mao_msg_ComponentStatus::component)) continue;
-      const auto present = [&](const StatusRow& x) { return field_string(x.status.component) == name; };
+      if (name.empty() || name.size() >= sizeof(mao_msg_ComponentStatus::service)) continue;
+      const auto present = [&](const StatusRow& x) { return field_string(x.status.service) == name; };
       if (std::any_of(rows.begin(), rows.end(), present) || std::any_of(extra.begin(), extra.end(), present)) {
         continue;  // shown from its own status (live or lost)
       }
       StatusRow row;
       copy_name(row.status.telescope_id, field_string(r.status.telescope_id), "telescope id");
-      copy_name(row.status.component, name, "component");
+      copy_name(row.status.service, name, "component");
       const std::string where = at == std::string::npos ? std::string() : entry.substr(at + 1);
       const std::size_t colon = where.rfind(':');
       std::string host = where.substr(0, colon);
@@ -404,7 +401,7 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
   }
   rows.insert(rows.end(), extra.begin(), extra.end());
   std::stable_sort(rows.begin(), rows.end(), [](const StatusRow& a, const StatusRow& b) {
-    return field_string(a.status.component) < field_string(b.status.component);
+    return field_string(a.status.service) < field_string(b.status.service);
   });
   return rows;
 }
@@ -438,7 +435,7 @@ void print_status_table(std::ostream& out, const std::vector<StatusRow>& status_
     }
     std::string where = field_string(s.host);
     if (!where.empty() || s.pid != 0) where = " host=" + where + " pid=" + std::to_string(s.pid);
-    rows.push_back({{field_string(s.component), state, reason, s.input_late ? "yes" : "no",
+    rows.push_back({{field_string(s.service), state, reason, s.input_late ? "yes" : "no",
                      std::to_string(s.deadline_misses), std::to_string(s.samples_in), std::to_string(s.samples_out),
                      std::to_string(s.rejected), field_string(s.detail) + where, age.str()}});
   }
@@ -601,7 +598,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       print_status_table(out, rows, now);
       std::string lost;
       for (const auto& r : rows) {
-        if (r.lost) lost += (lost.empty() ? "" : ", ") + field_string(r.status.component);
+        if (r.lost) lost += (lost.empty() ? "" : ", ") + field_string(r.status.service);
       }
       if (!lost.empty()) {
         err << "maoctl: LOST: " << lost << "\n";
@@ -612,7 +609,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     for (const auto& [sub, kind] : kinds) {
       if (*sub) request.kind = kind;
     }
-    request.component = component;
+    request.service = component;
     request.timeout = milliseconds(static_cast<std::int64_t>(std::llround(timeout_s * 1e3)));
     const CommandResult result = send_command(connection, request, [&out](const mao_msg_OperatorAck& ack) {
       out << format_ack(ack) << std::endl;

@@ -56,7 +56,7 @@ struct Connection {
 };
 
 struct CommandRequest {
-  std::string component;  // target service; "*" addresses every service
+  std::string service;  // target service; "*" addresses every service
   mao_msg_OperatorCommandKind kind = mao_msg_CMD_STATUS;
   std::vector<double> values;  // at most 64 (OperatorCommand.values)
   std::chrono::milliseconds timeout{3000};
