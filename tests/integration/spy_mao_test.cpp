@@ -150,7 +150,7 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
   EXPECT_EQ(status["service"], "homology") << status.dump();
-  EXPECT_EQ(status["state"], "ENABLED");
+  EXPECT_EQ(status["state"], "STATE_ENABLED");  // idl/mao.idl LifecycleState, by its literal name
   EXPECT_EQ(status["pid"].get<std::int64_t>(), homology.service_pid());
   EXPECT_EQ(status["host"], host);
 
