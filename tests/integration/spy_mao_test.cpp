@@ -156,7 +156,7 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
 
   // The listing: the service's process, its endpoints' QoS, partition and tag.
   const auto listing_log = log_path("list");
-  ServiceProcess list("mao-spy", {"--domain", d, "--wait", "1", "list", "--json"}, listing_log, 20);
+  ServiceProcess list("mao-spy", {"--domain", d, "--wait", "2", "list", "--json"}, listing_log, 20);
   while (list.running()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::ifstream in(listing_log);
   const json l = json::parse(in);

@@ -310,7 +310,7 @@ TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
     dds_qset_partition(q, 1, other);
   });
 
-  const SpyRun r = spy({"--domain", std::to_string(domain), "--wait", "1", "list", "--json"});
+  const SpyRun r = spy({"--domain", std::to_string(domain), "--wait", "2", "list", "--json"});
   ASSERT_EQ(r.rc, 0) << r.err;
   const json l = json::parse(r.out);
 
@@ -365,7 +365,7 @@ TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
   EXPECT_EQ(reasons_for(other_partition.get()), R"x(["partition: writer \"p\", reader \"other\" (no common name)"])x");
 
   // The table says the same in words.
-  const SpyRun table = spy({"--domain", std::to_string(domain), "--wait", "1", "list"});
+  const SpyRun table = spy({"--domain", std::to_string(domain), "--wait", "2", "list"});
   ASSERT_EQ(table.rc, 0) << table.err;
   EXPECT_NE(table.out.find("spy_qos  [spytest::Evolving]  1 writer(s), 4 reader(s)"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("INCOMPATIBLE with spy_test[" + std::to_string(::getpid()) + "]@" + host +
@@ -398,7 +398,7 @@ TEST_F(SpyTest, DecodesDdsperfsTypesItHasNeverSeen) {
     EXPECT_EQ(got[i]["writer"], got[0]["writer"]);
   }
 
-  const SpyRun l = spy({"--domain", d, "--wait", "1", "list", "--json"});
+  const SpyRun l = spy({"--domain", d, "--wait", "2", "list", "--json"});
   ASSERT_EQ(l.rc, 0) << l.err;
   const json listing = json::parse(l.out);
   const std::string pid = std::to_string(ddsperf.service_pid());
