@@ -96,6 +96,8 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
+  add_subdirectory(fastdds)
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

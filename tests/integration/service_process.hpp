@@ -70,6 +70,21 @@ class ServiceProcess {
     pid_ = 0;
     return -1;
   }
+  // Waits up to `timeout` for the process to end by itself. Its exit status,
+  // or -1 when it was killed by a signal, or was still running (then stopped).
+  int wait_exit(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (pid_ > 0 && std::chrono::steady_clock::now() < end) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = 0;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    stop();
+    return -1;
+  }
   bool running() {
     if (pid_ <= 0) return false;
     int status = 0;

@@ -1,0 +1,44 @@
+# A second IDL compiler and a second DDS vendor, for the tests only: Debian's
+# fastddsgen and Fast DDS 2.9 (deploy/packages.txt lists fastddsgen and
+# libfastrtps-dev, so deploy/setup.sh and CI have them). Nothing of mao links
+# Fast DDS; without the packages these tests are not built (a warning says so).
+
+find_program(MAO_FASTDDSGEN fastddsgen)
+# idl/mao.idl compiles with fastddsgen (no IDL keyword as a name, ...). Added
+# whether or not fastddsgen is installed: without it the test fails, naming it.
+add_test(NAME IdlPortability.FastddsgenCompilesMaoIdl
+         COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${MAO_FASTDDSGEN} -DIDL=${PROJECT_SOURCE_DIR}/idl/mao.idl
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fastddsgen-check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fastddsgen.cmake)
+set_tests_properties(IdlPortability.FastddsgenCompilesMaoIdl PROPERTIES LABELS unit TIMEOUT 120)
+
+find_package(fastrtps QUIET)
+find_package(fastcdr QUIET)
+if(NOT MAO_FASTDDSGEN OR NOT fastrtps_FOUND OR NOT fastcdr_FOUND)
+  message(WARNING "Fast DDS (libfastrtps-dev, fastddsgen) not found: the Fast DDS interoperability tests are not built")
+  return()
+endif()
+
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+add_custom_command(
+  OUTPUT ${gen}/mao.h ${gen}/mao.cxx ${gen}/maoPubSubTypes.h ${gen}/maoPubSubTypes.cxx
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
+  COMMAND ${MAO_FASTDDSGEN} -d ${gen} -replace ${PROJECT_SOURCE_DIR}/idl/mao.idl
+  DEPENDS ${PROJECT_SOURCE_DIR}/idl/mao.idl
+  COMMENT "fastddsgen idl/mao.idl (Fast DDS types for the interoperability tests)"
+  VERBATIM)
+add_executable(fastdds_peer fastdds_peer.cpp fastddsgen_types.cpp ${gen}/maoPubSubTypes.cxx)
+# fastddsgen's code is not held to the project's warnings.
+set_source_files_properties(fastddsgen_types.cpp ${gen}/maoPubSubTypes.cxx PROPERTIES COMPILE_OPTIONS -w)
+set_source_files_properties(fastddsgen_types.cpp PROPERTIES OBJECT_DEPENDS ${gen}/mao.cxx)
+target_include_directories(fastdds_peer PRIVATE ${gen})
+target_compile_definitions(fastdds_peer PRIVATE MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(fastdds_peer PRIVATE fastrtps fastcdr)
+
+# The loop with a Fast DDS reader of every topic and a Fast DDS writer of an
+# operator command (domain 141).
+mao_add_test(fastdds_interop_test LABEL integration SERIAL
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_interop_test.cpp
+  LIBS mao_dds)
+target_include_directories(fastdds_interop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+add_dependencies(fastdds_interop_test fastdds_peer mao_controller mao_actuator mao_sensor_bridge mao_homology
+                 mao_scenario_player mao_record)
