@@ -60,6 +60,8 @@ if(MAO_BUILD_TESTS)
   add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
+  # Every mao type rebuilt from its discovered type information (what generic DDS tools need; domain 142).
+  mao_add_test(dynamic_types_test LABEL integration SOURCES integration/dynamic_types_test.cpp LIBS mao_dds)
   mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
 
   # The distributed system: services as processes on the loopback DDS configuration.
