@@ -100,6 +100,14 @@ if(MAO_BUILD_TESTS)
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
   # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
   add_subdirectory(fastdds)
+  # tshark decodes a capture of mao's traffic on lo as RTPS with the shipped
+  # profile deploy/wireshark/profiles/mao (domain 143; skipped, saying why,
+  # without tshark or capture rights).
+  add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
+                       LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
