@@ -170,13 +170,7 @@ TEST(FastDds, ReadsEveryTopicOfTheRunningLoopAsMaoRecordDoesAndDrivesAServiceCom
                         logs / "record.log", 60);
   ServiceProcess reader("fastdds_peer", {"read", "--domain", std::to_string(kDomain), "--seconds", "40"},
                         logs / "fastdds-read.log", 60);
-  std::vector<std::unique_ptr<ServiceProcess>> loop;
-  for (const char* s : {"mao-homology", "mao-actuator", "mao-controller", "mao-sensor-bridge"}) {
-    loop.push_back(std::make_unique<ServiceProcess>(s, args, logs / (std::string(s) + ".log"), 60));
-  }
-  auto player_args = args;
-  player_args.insert(player_args.end(), {"--scenario", "paper", "--loop"});
-  loop.push_back(std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "player.log", 60));
+  auto loop = start_loop(args, logs, 60);
   ASSERT_TRUE(bus.poll_until(
       [&] {
         const auto* s = bus.latest_status("controller");

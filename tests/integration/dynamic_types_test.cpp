@@ -45,6 +45,15 @@ void set(char (&field)[N], const char* text) {
   std::strncpy(field, text, N - 1);
 }
 
+// The fields an OperatorCommand and its OperatorAck share.
+template <class T>
+void operator_header(T& s, const char* service) {
+  set(s.telescope_id, kTelescope);
+  set(s.service, service);
+  s.command_id = 20;
+  set(s.issuer, "maoctl@obs1");
+}
+
 // One sample of each type, every field given a distinct value (deterministic:
 // the writer process and this one build the same bytes).
 struct Case {
@@ -158,19 +167,13 @@ std::vector<Case> cases() {
     s.pid = 4321;
   }));
   c.push_back(make_case<mao_msg_OperatorCommand>(dl::kTopicOperatorCommand, mao_msg_OperatorCommand_desc, [](auto& s) {
-    set(s.telescope_id, kTelescope);
-    set(s.service, "*");
-    s.command_id = 20;
-    set(s.issuer, "maoctl@obs1");
+    operator_header(s, "*");
     s.kind = mao_msg_CMD_SET_GAINS;
     s.value_count = 4;
     for (int i = 0; i < 4; ++i) s.values[i] = 0.25 * (i + 1);
   }));
   c.push_back(make_case<mao_msg_OperatorAck>(dl::kTopicOperatorAck, mao_msg_OperatorAck_desc, [](auto& s) {
-    set(s.telescope_id, kTelescope);
-    set(s.service, "controller");
-    s.command_id = 20;
-    set(s.issuer, "maoctl@obs1");
+    operator_header(s, "controller");
     s.result = mao_msg_ACK_COMPLETED;
     set(s.reason, "done");
   }));

@@ -272,13 +272,7 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
   const auto logs = fresh_dir("mao-operator-safety", "full");
   TestBus bus(domain);
   const auto args = args_for(domain, {"--enable"});
-  std::vector<std::unique_ptr<ServiceProcess>> procs;
-  for (const char* s : {"mao-homology", "mao-actuator", "mao-controller", "mao-sensor-bridge"}) {
-    procs.push_back(std::make_unique<ServiceProcess>(s, args, logs / (std::string(s) + ".log"), 150));
-  }
-  auto player_args = args;
-  player_args.insert(player_args.end(), {"--scenario", "paper", "--loop"});
-  procs.push_back(std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "player.log", 150));
+  auto procs = start_loop(args, logs, 150);
   procs.push_back(std::make_unique<ServiceProcess>(
       "mao-record",
       std::vector<std::string>{"--domain", std::to_string(domain), "--out", (logs / "record").string(), "--duration",

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -108,5 +109,20 @@ class ServiceProcess {
   std::filesystem::path log_;
   pid_t pid_ = 0;
 };
+
+// The five services of the simulated loop as processes, each with `args`
+// (the player also with the paper scenario, looped), logs in `logs`, each
+// bounded to `bound_s`.
+inline std::vector<std::unique_ptr<ServiceProcess>> start_loop(const std::vector<std::string>& args,
+                                                               const std::filesystem::path& logs, int bound_s) {
+  std::vector<std::unique_ptr<ServiceProcess>> procs;
+  for (const char* s : {"mao-homology", "mao-actuator", "mao-controller", "mao-sensor-bridge"}) {
+    procs.push_back(std::make_unique<ServiceProcess>(s, args, logs / (std::string(s) + ".log"), bound_s));
+  }
+  auto player_args = args;
+  player_args.insert(player_args.end(), {"--scenario", "paper", "--loop"});
+  procs.push_back(std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "player.log", bound_s));
+  return procs;
+}
 
 }  // namespace mao::testing
