@@ -106,7 +106,7 @@ if(MAO_BUILD_TESTS)
   add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
-                       LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77
+                       LABELS system TIMEOUT 60 SKIP_RETURN_CODE 77
                        ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endif()
 

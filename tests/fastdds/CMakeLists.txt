@@ -35,8 +35,9 @@ target_compile_definitions(fastdds_peer PRIVATE MAO_SOURCE_DIR="${PROJECT_SOURCE
 target_link_libraries(fastdds_peer PRIVATE fastrtps fastcdr)
 
 # The loop with a Fast DDS reader of every topic and a Fast DDS writer of an
-# operator command (domain 141).
-mao_add_test(fastdds_interop_test LABEL integration SERIAL
+# operator command (domain 141). Label system: a whole loop for ~8 s, and Fast DDS is
+# not instrumented, so it runs in the Release tree only (deploy/test.sh --full).
+mao_add_test(fastdds_interop_test LABEL system SERIAL
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_interop_test.cpp
   LIBS mao_dds)
 target_include_directories(fastdds_interop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
