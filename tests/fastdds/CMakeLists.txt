@@ -1,7 +1,8 @@
 # A second IDL compiler and a second DDS vendor, for the tests only: Debian's
 # fastddsgen and Fast DDS 2.9 (deploy/packages.txt lists fastddsgen and
 # libfastrtps-dev, so deploy/setup.sh and CI have them). Nothing of mao links
-# Fast DDS; without the packages these tests are not built (a warning says so).
+# Fast DDS; without the packages the interoperability test is not built and a
+# failing test names what is missing.
 
 find_program(MAO_FASTDDSGEN fastddsgen)
 # idl/mao.idl compiles with fastddsgen (no IDL keyword as a name, ...). Added
@@ -14,7 +15,12 @@ set_tests_properties(IdlPortability.FastddsgenCompilesMaoIdl PROPERTIES LABELS u
 find_package(fastrtps QUIET)
 find_package(fastcdr QUIET)
 if(NOT MAO_FASTDDSGEN OR NOT fastrtps_FOUND OR NOT fastcdr_FOUND)
-  message(WARNING "Fast DDS (libfastrtps-dev, fastddsgen) not found: the Fast DDS interoperability tests are not built")
+  # Not built; a test fails in its place, so that a setup without the packages
+  # (which deploy/setup.sh installs) cannot pass as if the second vendor had run.
+  message(WARNING "Fast DDS (libfastrtps-dev, fastddsgen) not found: the Fast DDS interoperability test is not built")
+  add_test(NAME FastDds.InstalledForTheInteroperabilityTest
+           COMMAND ${CMAKE_COMMAND} -E echo "Fast DDS not found: install libfastrtps-dev and fastddsgen (deploy/packages.txt; deploy/setup.sh) and reconfigure")
+  set_tests_properties(FastDds.InstalledForTheInteroperabilityTest PROPERTIES LABELS system WILL_FAIL TRUE)
   return()
 endif()
 
