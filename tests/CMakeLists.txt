@@ -60,6 +60,8 @@ if(MAO_BUILD_TESTS)
   add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
+  # Every mao type rebuilt from its discovered type information (what generic DDS tools need; domain 142).
+  mao_add_test(dynamic_types_test LABEL integration SOURCES integration/dynamic_types_test.cpp LIBS mao_dds)
   mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
 
   # The distributed system: services as processes on the loopback DDS configuration.
@@ -96,6 +98,16 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
+  add_subdirectory(fastdds)
+  # tshark decodes a capture of mao's traffic on lo as RTPS with the shipped
+  # profile deploy/wireshark/profiles/mao (domain 143; skipped, saying why,
+  # without tshark or capture rights).
+  add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
+                       LABELS system TIMEOUT 60 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -71,6 +72,21 @@ class ServiceProcess {
     pid_ = 0;
     return -1;
   }
+  // Waits up to `timeout` for the process to end by itself. Its exit status,
+  // or -1 when it was killed by a signal, or was still running (then stopped).
+  int wait_exit(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (pid_ > 0 && std::chrono::steady_clock::now() < end) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = 0;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    stop();
+    return -1;
+  }
   bool running() {
     if (pid_ <= 0) return false;
     int status = 0;
@@ -94,5 +110,20 @@ class ServiceProcess {
   std::filesystem::path log_;
   pid_t pid_ = 0;
 };
+
+// The five services of the simulated loop as processes, each with `args`
+// (the player also with the paper scenario, looped), logs in `logs`, each
+// bounded to `bound_s`.
+inline std::vector<std::unique_ptr<ServiceProcess>> start_loop(const std::vector<std::string>& args,
+                                                               const std::filesystem::path& logs, int bound_s) {
+  std::vector<std::unique_ptr<ServiceProcess>> procs;
+  for (const char* s : {"mao-homology", "mao-actuator", "mao-controller", "mao-sensor-bridge"}) {
+    procs.push_back(std::make_unique<ServiceProcess>(s, args, logs / (std::string(s) + ".log"), bound_s));
+  }
+  auto player_args = args;
+  player_args.insert(player_args.end(), {"--scenario", "paper", "--loop"});
+  procs.push_back(std::make_unique<ServiceProcess>("mao-scenario-player", player_args, logs / "player.log", bound_s));
+  return procs;
+}
 
 }  // namespace mao::testing
