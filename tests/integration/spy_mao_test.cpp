@@ -110,6 +110,11 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
     written[e.sequence_number] = e;
   };
   const std::string d = std::to_string(kDomain);
+  // The elevation the test wrote with sequence number `key`'s value in `v`, or nullptr.
+  auto written_by = [&](const json& v, const char* key) -> const mao_msg_Elevation* {
+    const auto it = written.find(v[key].get<std::uint64_t>());
+    return it != written.end() ? &it->second : nullptr;
+  };
 
   // mao_elevation: every field as written, matched by sequence number.
   const auto elevations = spy_while("elevation", {"--domain", d, "--wait", "5", "echo", "mao_elevation", "--count", "10"},
@@ -117,12 +122,12 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
   ASSERT_EQ(elevations.size(), 10u);
   for (const auto& line : elevations) {
     const auto& v = line["value"];
-    const auto it = written.find(v["sequence_number"].get<std::uint64_t>());
-    ASSERT_NE(it, written.end()) << line.dump();
+    const auto* sent = written_by(v, "sequence_number");
+    ASSERT_NE(sent, nullptr) << line.dump();
     EXPECT_EQ(v["telescope_id"], kTelescope);
-    EXPECT_EQ(v["writer_incarnation"].get<std::uint64_t>(), it->second.writer_incarnation);
-    EXPECT_EQ(v["source_time_ns"].get<std::int64_t>(), it->second.source_time_ns);
-    EXPECT_EQ(v["elevation_deg"].get<double>(), it->second.elevation_deg);  // exact: the shortest round-trip form
+    EXPECT_EQ(v["writer_incarnation"].get<std::uint64_t>(), sent->writer_incarnation);
+    EXPECT_EQ(v["source_time_ns"].get<std::int64_t>(), sent->source_time_ns);
+    EXPECT_EQ(v["elevation_deg"].get<double>(), sent->elevation_deg);  // exact: the shortest round-trip form
     EXPECT_EQ(line["source_timestamp_ns"].get<std::int64_t>() > 0, true);
     EXPECT_EQ(line["writer"], guid_of(writer.get()));
     EXPECT_EQ(line["type"], "mao::msg::Elevation");
@@ -134,9 +139,9 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
   ASSERT_EQ(corrections.size(), 3u);
   for (const auto& line : corrections) {
     const auto& v = line["value"];
-    const auto it = written.find(v["elevation_sequence"].get<std::uint64_t>());
-    ASSERT_NE(it, written.end()) << line.dump();
-    EXPECT_EQ(v["elevation_deg"].get<double>(), it->second.elevation_deg);
+    const auto* sent = written_by(v, "elevation_sequence");
+    ASSERT_NE(sent, nullptr) << line.dump();
+    EXPECT_EQ(v["elevation_deg"].get<double>(), sent->elevation_deg);
     EXPECT_EQ(v["telescope_id"], kTelescope);
     EXPECT_EQ(v["radiator_count"], 5) << "the paper's five feeds";
     EXPECT_EQ(v["g_m"].size(), 32u);
