@@ -73,12 +73,15 @@ add_subdirectory(tools/mao_record)
 add_subdirectory(tools/mao_cosmos_emulator)
 add_subdirectory(tools/mao_vdif)
 add_subdirectory(tools/mao_correlator_emulator)
+add_subdirectory(tools/mao_site)
 
 # Folders being brought up (developers' builds): -DMAO_EXTRA_SUBDIRS="a;b".
 set(MAO_EXTRA_SUBDIRS "" CACHE STRING "Extra source folders to add")
 foreach(dir IN LISTS MAO_EXTRA_SUBDIRS)
   add_subdirectory(${dir})
 endforeach()
+
+include(cmake/install.cmake)
 
 if(MAO_BUILD_TESTS OR MAO_BUILD_BENCHMARKS)
   enable_testing()

@@ -42,6 +42,9 @@ if(MAO_BUILD_TESTS)
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
   mao_add_test(stats_test LABEL unit SOURCES unit/latency_recorder_test.cpp LIBS mao_stats)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
+  # The site description and mao-site (deploy/sites/).
+  mao_add_test(site_test LABEL unit SOURCES unit/site_test.cpp LIBS mao_config)
+  add_dependencies(site_test mao_site)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
     LIBS mao_sim mao_config)
@@ -67,6 +70,17 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # Several hosts: network namespaces made from deploy/sites/netns-test.toml (root and ip(8), else skipped).
+  mao_add_test(hosts_test LABEL system SERIAL
+    SOURCES integration/hosts_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(hosts_test mao_site mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
+                   maoctl mao_monitor mao_record)
+  # The .deb: CPack, dpkg -x into a fresh root, the loop from the unpacked binaries and /etc/mao.
+  mao_add_test(install_test LABEL system SERIAL
+    SOURCES integration/install_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(install_test mao_default_etc ${MAO_INSTALLED_PROGRAMS})
   # Safety under faults: future samples, second writers, a restarted controller (processes, loopback DDS).
   mao_add_test(safety_test LABEL integration SERIAL
     SOURCES integration/safety_test.cpp

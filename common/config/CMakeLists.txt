@@ -29,6 +29,7 @@ endforeach()
 add_library(mao_config
   config_error.cpp
   loader.cpp
+  site.cpp
   toml_reader.cpp
   ${MAO_EMBEDDED_SOURCES}
 )

@@ -20,6 +20,8 @@
 namespace mao::config {
 
 using detail::TableReader;
+using detail::parse_toml;
+using detail::read_regular_file;
 using Eigen::Index;
 
 namespace {
@@ -44,30 +46,6 @@ struct Text {
   std::string source;
 };
 
-// The text of the file at `path`, which must be a regular file: a directory
-// (or a device, a fifo, a socket) is refused as such, not read as an empty
-// profile that then lacks its first key.
-std::string read_regular_file(const std::string& path, const char* kind) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (status.type() == std::filesystem::file_type::not_found) {
-    throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file: no such file");
-  }
-  if (ec) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file (" + ec.message() + ")");
-  const std::string a_kind = std::string(std::string_view("AEIOU").find(kind[0]) != std::string_view::npos ? "an " : "a ") +
-                             kind + " file";
-  if (std::filesystem::is_directory(status)) throw ConfigError(path, "", "", "is a directory, not " + a_kind);
-  if (!std::filesystem::is_regular_file(status)) {
-    throw ConfigError(path, "", "", "is not a regular file (a device, fifo or socket), not " + a_kind);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "", "", std::string("cannot read ") + kind + " file");
-  return buffer.str();
-}
-
 Text read_named(const std::string& name_or_path, const std::vector<detail::EmbeddedFile>& embedded,
                 const char* kind) {
   if (is_name(name_or_path)) {
@@ -81,16 +59,6 @@ Text read_named(const std::string& name_or_path, const std::vector<detail::Embed
                           "); give a path to a .toml file for others");
   }
   return {read_regular_file(name_or_path, kind), name_or_path};
-}
-
-toml::table parse_toml(const std::string& text, const std::string& source) {
-  try {
-    return toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(source, "", "", std::string("TOML syntax error: ") + std::string(e.description()),
-                      static_cast<int>(e.source().begin.line),
-                      static_cast<int>(e.source().begin.column));
-  }
 }
 
 void require_unique(TableReader& reader, const std::vector<std::string>& names,

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 #include <sstream>
 
@@ -48,6 +50,40 @@ const char* number_problem(double v, bool infinity_allowed) {
 }
 
 }  // namespace
+
+// The text of the file at `path`, which must be a regular file: a directory
+// (or a device, a fifo, a socket) is refused as such, not read as an empty
+// profile that then lacks its first key.
+std::string read_regular_file(const std::string& path, const char* kind) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found) {
+    throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file: no such file");
+  }
+  if (ec) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file (" + ec.message() + ")");
+  const std::string a_kind = std::string(std::string_view("AEIOU").find(kind[0]) != std::string_view::npos ? "an " : "a ") +
+                             kind + " file";
+  if (std::filesystem::is_directory(status)) throw ConfigError(path, "", "", "is a directory, not " + a_kind);
+  if (!std::filesystem::is_regular_file(status)) {
+    throw ConfigError(path, "", "", "is not a regular file (a device, fifo or socket), not " + a_kind);
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path, "", "", std::string("cannot open ") + kind + " file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "", "", std::string("cannot read ") + kind + " file");
+  return buffer.str();
+}
+
+toml::table parse_toml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(source, "", "", std::string("TOML syntax error: ") + std::string(e.description()),
+                      static_cast<int>(e.source().begin.line),
+                      static_cast<int>(e.source().begin.column));
+  }
+}
 
 std::string value_text(const toml::node& node) {
   std::ostringstream out;
@@ -142,6 +178,19 @@ std::string TableReader::string(std::string_view key) {
 std::optional<std::string> TableReader::optional_string(std::string_view key) {
   if (!has(key)) return std::nullopt;
   return string(key);
+}
+
+std::vector<std::string> TableReader::strings(std::string_view key) {
+  const toml::node* n = node(key);
+  if (n == nullptr) return {};
+  const auto* a = n->as_array();
+  if (a == nullptr) fail(key, n, "must be an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : *a) {
+    if (!e.is_string()) fail(key, n, "must be an array of strings");
+    out.push_back(e.as_string()->get());
+  }
+  return out;
 }
 
 std::string TableReader::choice(std::string_view key, const std::vector<std::string>& allowed) {

@@ -16,6 +16,13 @@
 
 namespace mao::config::detail {
 
+// The text of the file at `path`, which must be a regular file (a directory,
+// device, fifo or socket is refused as such); `kind` names it in errors
+// ("profile", "site").
+std::string read_regular_file(const std::string& path, const char* kind);
+// toml++'s parse, a syntax error as a ConfigError with its position.
+toml::table parse_toml(const std::string& text, const std::string& source);
+
 // The value of a node as it would be written in TOML, for messages.
 std::string value_text(const toml::node& node);
 
@@ -29,6 +36,8 @@ class TableReader {
 
   std::string string(std::string_view key);
   std::optional<std::string> optional_string(std::string_view key);
+  // An array of strings; empty when the key is absent.
+  std::vector<std::string> strings(std::string_view key);
   // One of `allowed`.
   std::string choice(std::string_view key, const std::vector<std::string>& allowed);
   bool boolean(std::string_view key, bool fallback);

@@ -29,25 +29,33 @@ LatencySummary summarize_latencies(const std::vector<double>& latencies_s) {
   s.p99_s = percentile(latencies_s, 99.0);
   s.p999_s = percentile(latencies_s, 99.9);
   s.max_s = *std::max_element(latencies_s.begin(), latencies_s.end());
+  s.min_s = *std::min_element(latencies_s.begin(), latencies_s.end());
+  s.below_range = static_cast<std::size_t>(std::count_if(latencies_s.begin(), latencies_s.end(), [](double v) { return v < 0.0; }));
   return s;
+}
+
+std::string clock_offset_suspicion(const LatencySummary& s, double bound_s) {
+  if (s.count == 0) return {};
+  char text[160];
+  if (s.below_range > 0) {
+    std::snprintf(text, sizeof text, "%zu of %zu negative (min %.3f ms)", s.below_range, s.count, s.min_s * 1e3);
+    return text;
+  }
+  if (s.max_s > bound_s) {
+    std::snprintf(text, sizeof text, "max %.3f s beyond the %.3f s bound", s.max_s, bound_s);
+    return text;
+  }
+  return {};
 }
 
 std::string latency_text(const LatencySummary& s, const char* what) {
   char text[240];
-  int used = std::snprintf(text, sizeof text, "over %zu %s: p50 %.3f ms p99 %.3f ms p99.9 %.3f ms max %.3f ms",
-                           s.count, what, s.p50_s * 1e3, s.p99_s * 1e3, s.p999_s * 1e3, s.max_s * 1e3);
-  if ((s.below_range > 0 || s.above_range > 0) && used > 0 && static_cast<std::size_t>(used) < sizeof text) {
-    const double range_s = static_cast<double>(LatencyRecorder::kMaxRangeNs) * 1e-9;
-    if (s.below_range > 0 && s.above_range > 0) {
-      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu negative, %zu >= %.3f s)",
-                    s.below_range, s.above_range, range_s);
-    } else if (s.below_range > 0) {
-      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu negative)", s.below_range);
-    } else {
-      std::snprintf(text + used, sizeof text - static_cast<std::size_t>(used), " (%zu >= %.3f s)", s.above_range,
-                    range_s);
-    }
+  if (const std::string why = clock_offset_suspicion(s); !why.empty()) {
+    std::snprintf(text, sizeof text, "over %zu %s: clock offset suspected: %s", s.count, what, why.c_str());
+    return text;
   }
+  std::snprintf(text, sizeof text, "over %zu %s: p50 %.3f ms p99 %.3f ms p99.9 %.3f ms max %.3f ms",
+                           s.count, what, s.p50_s * 1e3, s.p99_s * 1e3, s.p999_s * 1e3, s.max_s * 1e3);
   return text;
 }
 
@@ -139,6 +147,7 @@ LatencySummary LatencyRecorder::summary() const {
   s.p99_s = at(99.0);
   s.p999_s = at(99.9);
   s.max_s = static_cast<double>(max_ns_) * 1e-9;
+  s.min_s = static_cast<double>(min_ns_) * 1e-9;
   return s;
 }
 

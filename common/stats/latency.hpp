@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -29,17 +30,33 @@ struct LatencySummary {
   double p99_s;
   double p999_s;
   double max_s;
-  // Counted in `count` but outside the recorder's range (LatencyRecorder
-  // only; an exact summary has none): a negative latency (the clocks of two
-  // hosts disagree) and one of kMaxRangeNs or more.
+  double min_s = std::numeric_limits<double>::quiet_NaN();
+  // Counted in `count` but outside the recorder's range: a negative latency
+  // (the clocks of two hosts disagree; an exact summary counts these too) and
+  // one of kMaxRangeNs or more (LatencyRecorder only).
   std::size_t below_range = 0;
   std::size_t above_range = 0;
 };
 LatencySummary summarize_latencies(const std::vector<double>& latencies_s);
 
+// A latency taken between two hosts' clocks (stamped by the writer, read by
+// the reader's clock) is the network's delay plus the clocks' offset. It is
+// impossible when negative, or beyond kLatencyBoundS: every input the loop
+// uses is refused by its gate long before that (the EPL deadline plus the
+// clock skew bound is 0.8 s at the group's 0.5 s period), so such a figure
+// says "the clocks disagree", not "the network is slow". Returns why the
+// figures are impossible ("3 of 100 negative (min -52.000 ms)"), or empty.
+// An offset smaller than the true latency and the bound cannot be seen this
+// way: the hosts' clocks must be synchronised (README, "Deploying at the
+// observatory").
+inline constexpr double kLatencyBoundS = 1.0;
+std::string clock_offset_suspicion(const LatencySummary& s, double bound_s = kLatencyBoundS);
+
 // "over 3 samples: p50 0.002 ms p99 0.004 ms p99.9 0.004 ms max 0.004 ms"
 // ("over 0 samples" when empty); `what` names the samples. Values outside a
-// recorder's range are named after it: "(2 negative, 1 >= 17.180 s)".
+// recorder's range (negative, or 17.18 s and more) are impossible figures
+// (clock_offset_suspicion), which are not printed: "over 3 samples: clock offset
+// suspected: 3 of 3 negative (min -52.000 ms)".
 std::string latency_text(const LatencySummary& s, const char* what = "samples");
 
 // Latencies a service measures of itself while it runs, every one of them

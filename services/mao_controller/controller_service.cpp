@@ -350,6 +350,15 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
   const bool enabled = shell_.may_act();
   // Closed loop starts bumplessly from where the drive is (dry run sends no
   // command, so it waits until dry run ends).
+  // The drive's state stopped coming (a partition of its host, a stopped
+  // actuator): commands may not reach it, so do not integrate on them; hold
+  // (align_to_actuator says why) until a fresh state, then start from its target.
+  if (enabled && !align_pending_ && !settings_.dry_run && actuator_state_ns_ != 0 &&
+      static_cast<double>(service::now_ns() - actuator_state_ns_) * 1e-9 > settings_.actuator_state_max_age_s) {
+    shell_.log().warn("actuator state older than {} s: holding until it is fresh, then starting from its target",
+                      settings_.actuator_state_max_age_s);
+    align_pending_ = true;
+  }
   if (enabled && hold_reason_.empty() && !settings_.dry_run) align_to_actuator();
   if (enabled && hold_reason_.empty()) {
     core_.release();

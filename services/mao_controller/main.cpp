@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
                  "fewer valid radiators than this hold the loop (default: axes + 1 when there are more radiators "
                  "than axes, else the axis count)");
   app.add_option("--actuator-state-max-age", settings.actuator_state_max_age_s,
-                 "the actuator state the first command starts from may be this old, s")
+                 "the actuator state the first command starts from may be this old, s; older while running: hold, then start again from the target")
       ->capture_default_str();
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,

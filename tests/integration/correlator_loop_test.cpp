@@ -84,14 +84,7 @@ Loop start_loop(TestBus& bus, int domain, int port, const fs::path& logs, int co
       plus(args, {"--source", "correlator", "--vdif-listen", "127.0.0.1:" + std::to_string(port),
                   "--counters-log-interval", "2"}),
       logs / "sensor-bridge.log", 90);
-  const bool up = bus.poll_until(
-      [&] {
-        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
-          if (bus.latest_status(c) == nullptr) return false;
-        }
-        return true;
-      },
-      20.0);
+  const bool up = loop_services_reported(bus, 20.0);
   EXPECT_TRUE(up) << "services did not report within 20 s; logs in " << logs;
   l.emulator = start_emulator(domain, port, logs / "emulator.log");
   // The bridge's first period of spectra becomes each feed's bandpass

@@ -31,11 +31,17 @@ inline void use_loopback_dds() { ::setenv("CYCLONEDDS_URI", loopback_config_uri(
 
 class ServiceProcess {
  public:
+  // `binary`: a name in MAO_BINARY_DIR/bin, or an absolute path.
+  // `wrapper` runs before timeout(1), e.g. {"ip", "netns", "exec", NS, "env", "VAR=..."}:
+  // each execs the next, so the process started is still the one stopped.
   ServiceProcess(const std::string& binary, std::vector<std::string> args, const std::filesystem::path& log,
-                 int bound_s = 120)
+                 int bound_s = 120, std::vector<std::string> wrapper = {})
       : name_(binary), log_(log) {
-    std::vector<std::string> argv{"timeout", "-s", "KILL", std::to_string(bound_s),
-                                  std::string(MAO_BINARY_DIR) + "/bin/" + binary};
+    std::vector<std::string> argv = std::move(wrapper);
+    for (std::string a : {std::string("timeout"), std::string("-s"), std::string("KILL"), std::to_string(bound_s),
+                          binary.front() == '/' ? binary : std::string(MAO_BINARY_DIR) + "/bin/" + binary}) {
+      argv.push_back(std::move(a));
+    }
     argv.insert(argv.end(), args.begin(), args.end());
     std::vector<char*> c_argv;
     for (auto& a : argv) c_argv.push_back(a.data());
@@ -44,7 +50,7 @@ class ServiceProcess {
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const int rc = posix_spawnp(&pid_, "timeout", &actions, nullptr, c_argv.data(), environ);
+    const int rc = posix_spawnp(&pid_, c_argv[0], &actions, nullptr, c_argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) throw std::runtime_error("cannot start " + binary);
   }

@@ -140,4 +140,17 @@ class TestBus {
   std::uint64_t command_id_ = 1000;
 };
 
+// Polls until the four loop services (homology, actuator, controller, sensor
+// bridge) have each published a status, or timeout_s.
+inline bool loop_services_reported(TestBus& bus, double timeout_s) {
+  return bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      timeout_s);
+}
+
 }  // namespace mao::testing

@@ -181,9 +181,8 @@ TEST(LatencyRecorder, ValuesOutsideTheRangeAreCountedAndReportedAsTheExactExtrem
   EXPECT_NEAR(s.p99_s, 99839.5e-9, 1e-15);
   // p99.9: rank 998.001, between two of the values above the range: the max.
   EXPECT_DOUBLE_EQ(s.p999_s, 20.000000004);
-  EXPECT_EQ(latency_text(s, "commands"),
-            "over 1000 commands: p50 0.100 ms p99 0.100 ms p99.9 20000.000 ms max 20000.000 ms "
-            "(10 negative, 5 >= 17.180 s)");
+  // Negative latencies are impossible: the figures are not printed.
+  EXPECT_EQ(latency_text(s, "commands"), "over 1000 commands: clock offset suspected: 10 of 1000 negative (min -5.000 ms)");
   // A rank among the negative ones reports the exact minimum: p50 of -3 and
   // -7 ns interpolates between ranks 0 and 1, both below the range: -7 ns.
   Sut negative;
@@ -191,7 +190,30 @@ TEST(LatencyRecorder, ValuesOutsideTheRangeAreCountedAndReportedAsTheExactExtrem
   negative.record(-7);
   EXPECT_DOUBLE_EQ(negative.summary().p50_s, -7e-9);
   EXPECT_DOUBLE_EQ(negative.summary().max_s, -3e-9);
-  EXPECT_TRUE(latency_text(negative.summary()).ends_with(" (2 negative)")) << latency_text(negative.summary());
+  EXPECT_EQ(latency_text(negative.summary()), "over 2 samples: clock offset suspected: 2 of 2 negative (min -0.000 ms)");
+}
+
+// Clock offset detection (README "Deploying at the observatory"): a latency
+// between two hosts' clocks that is negative or beyond kLatencyBoundS (1 s) is
+// reported as a suspected offset instead of a figure; plausible ones print.
+TEST(ClockOffset, NegativeOrBeyondTheBoundIsSuspectedAndNotPrinted) {
+  // The reader's clock 52 ms behind the writer's: 0.1 ms latencies read -51.9 ms.
+  Sut behind;
+  for (int k = 0; k < 100; ++k) behind.record(100'000 - 52'000'000);
+  EXPECT_EQ(clock_offset_suspicion(behind.summary()), "100 of 100 negative (min -51.900 ms)");
+  // The reader's clock 2 s ahead: 2.0001 s, beyond the 1 s bound.
+  Sut ahead;
+  for (int k = 0; k < 100; ++k) ahead.record(2'000'100'000);
+  EXPECT_EQ(latency_text(ahead.summary(), "commands"),
+            "over 100 commands: clock offset suspected: max 2.000 s beyond the 1.000 s bound");
+  // The same through the exact summary, and the plausible case.
+  EXPECT_EQ(clock_offset_suspicion(summarize_latencies({0.001, -0.002, 0.003})), "1 of 3 negative (min -2.000 ms)");
+  EXPECT_EQ(clock_offset_suspicion(summarize_latencies({0.001, 0.9})), "");
+  EXPECT_EQ(clock_offset_suspicion(summarize_latencies({0.001, 1.2})), "max 1.200 s beyond the 1.000 s bound");
+  Sut fine;
+  fine.record(100'000);
+  EXPECT_EQ(latency_text(fine.summary()), "over 1 samples: p50 0.100 ms p99 0.100 ms p99.9 0.100 ms max 0.100 ms");
+  EXPECT_EQ(clock_offset_suspicion(Sut().summary()), "") << "no samples, no suspicion";
 }
 
 TEST(LatencyRecorder, MemoryIsFixedAndRecordingNeverAllocates) {

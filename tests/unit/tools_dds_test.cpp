@@ -891,24 +891,33 @@ TEST(MonitorCore, PercentilesInterpolateLikeNumpy) {
   EXPECT_DOUBLE_EQ(mao::monitor::rate_hz(5, 0.0), 0.0);
 }
 
+// A synthetic loop for MonitorState: EPL samples k = 1..count every 20 ms
+// from t0, each one's telemetry received telemetry_delay_ns after it, its
+// command applied applied_after_ns(k) after it, each state seen
+// state_repeats times (10 ms apart).
+template <class AppliedAfter>
+void feed_loop(mao::monitor::MonitorState& sut, std::int64_t t0, std::uint64_t count, std::int64_t telemetry_delay_ns,
+               AppliedAfter applied_after_ns, int state_repeats) {
+  for (std::uint64_t k = 1; k <= count; ++k) {
+    const std::int64_t epl_time = t0 + static_cast<std::int64_t>(k) * 20'000'000;
+    sut.on_epl(epl_sample(k, epl_time, 1e-3), epl_time);
+    auto telemetry = telemetry_sample(k, 1.0);
+    telemetry.source_time_ns = epl_time;
+    sut.on_telemetry(telemetry, epl_time + telemetry_delay_ns);
+    auto state = state_sample(k, 0.0, 0.0);
+    state.command_sequence = k;
+    state.epl_sequence = k;
+    state.command_applied_time_ns = epl_time + applied_after_ns(k);
+    for (int r = 0; r < state_repeats; ++r) sut.on_state(state, epl_time + r * 10'000'000);
+  }
+}
+
 TEST(MonitorCore, EndToEndLatencyRateAndDeadlineMissesFromSyntheticSamples) {
   mao::monitor::MonitorState sut(kTelescope, true);
   const std::int64_t t0 = 1'700'000'000'000'000'000;
   // 100 EPL samples every 20 ms; command k applied k ms after its EPL sample;
   // each state is seen twice (the drive repeats its last command).
-  for (std::uint64_t k = 1; k <= 100; ++k) {
-    const std::int64_t epl_time = t0 + static_cast<std::int64_t>(k) * 20'000'000;
-    sut.on_epl(epl_sample(k, epl_time, 1e-3), epl_time);
-    auto telemetry = telemetry_sample(k, 1.0);
-    telemetry.source_time_ns = epl_time;
-    sut.on_telemetry(telemetry, epl_time + 2'000'000);  // received 2 ms later
-    auto state = state_sample(k, 0.0, 0.0);
-    state.command_sequence = k;
-    state.epl_sequence = k;
-    state.command_applied_time_ns = epl_time + static_cast<std::int64_t>(k) * 1'000'000;
-    sut.on_state(state, epl_time);
-    sut.on_state(state, epl_time + 10'000'000);
-  }
+  feed_loop(sut, t0, 100, 2'000'000, [](std::uint64_t k) { return static_cast<std::int64_t>(k) * 1'000'000; }, 2);
   auto orphan = state_sample(101, 0, 0);
   orphan.command_sequence = 101;
   orphan.epl_sequence = 5000;  // never seen
@@ -992,6 +1001,54 @@ TEST(MonitorCore, SilentComponentIsLostAndAPeersLostOneIsShown) {
   EXPECT_NE(printed.str().find("component sensor-bridge: LOST (reported lost by homology (sensor-bridge@obs2:77)) age - s"),
             std::string::npos)
       << printed.str();
+}
+
+// Clock offset detection: the namespaces of the several-hosts test share one
+// clock, so the offset is injected here. Telemetry stamped 50 ms after it is
+// received (the controller's host clock ahead) and commands applied 3 s after
+// their EPL sample (the actuator's clock ahead) are impossible figures.
+TEST(MonitorCore, AnImpossibleLatencyIsReportedAsAClockOffsetNotPrinted) {
+  mao::monitor::MonitorState sut(kTelescope, false);
+  const std::int64_t t0 = 1'700'000'000'000'000'000;
+  // Telemetry: 0.1 ms latency, the receiver 50 ms behind; commands: 0.2 ms,
+  // the actuator's clock 3 s ahead.
+  feed_loop(sut, t0, 20, 100'000 - 50'000'000, [](std::uint64_t) { return std::int64_t{3'000'200'000}; }, 1);
+  std::ostringstream printed;
+  mao::monitor::print_report(printed, sut.take_report(1.0, t0));
+  const std::string out = printed.str();
+  EXPECT_NE(out.find("latency epl->drive (command applied): n 20 clock offset suspected: max 3.000 s beyond the 1.000 s bound\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("latency epl->telemetry (received here): n 20 clock offset suspected: 20 of 20 negative (min -49.900 ms)\n"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("p50"), std::string::npos) << "no impossible figure printed: " << out;
+}
+
+// The same through DDS: a real writer whose timestamps run 300 ms ahead of
+// this host's clock, and the monitor reading it (loopback, domain 123).
+TEST(MonitorDds, AWriterWhoseClockRunsAheadIsReportedAsAClockOffset) {
+  mao::monitor::MonitorOptions options;
+  options.domain_id = 123;
+  options.telescope_id = kTelescope;
+  options.interval_s = 1.0;
+  options.duration_s = 4.5;  // reports each second while the writer writes for 3 s after matching
+  std::ostringstream out;
+  mao::monitor::Monitor sut(options, out);
+  std::thread runner([&] { sut.run(); });
+  Publisher publisher(123);
+  const bool matched = wait_matched(publisher.telemetry.get(), 3000ms);
+  for (std::uint64_t k = 1; matched && k <= 150; ++k) {
+    auto s = telemetry_sample(k, 1.0);
+    s.source_time_ns = now_ns() + 300'000'000;
+    ASSERT_EQ(publisher.telemetry.write(s), DDS_RETCODE_OK);
+    std::this_thread::sleep_for(20ms);
+  }
+  runner.join();
+  ASSERT_TRUE(matched) << "the monitor's telemetry reader did not match within 5 s";
+  EXPECT_NE(out.str().find("latency epl->telemetry (received here): n "), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("clock offset suspected: "), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find(" negative (min -"), std::string::npos) << out.str();
 }
 
 TEST(MonitorDds, OneReportShowsTheComponentsStatus) {

@@ -298,7 +298,13 @@ void print_report(std::ostream& out, const Report& r) {
     if (!t.latest.empty()) o << "  " << t.latest;
     o << '\n';
   }
+  // Source timestamps from another host's clock: an impossible figure says
+  // the clocks disagree, and is not printed (stats::clock_offset_suspicion).
   auto latency = [&o](const char* what, const LatencySummary& s) {
+    if (const std::string why = stats::clock_offset_suspicion(s); !why.empty()) {
+      o << what << ": n " << s.count << " clock offset suspected: " << why;
+      return;
+    }
     o << what << ": n " << s.count << " p50 " << ms(s.p50_s) << " ms p99 " << ms(s.p99_s) << " ms p99.9 " << ms(s.p999_s)
       << " ms max " << ms(s.max_s) << " ms";
   };
