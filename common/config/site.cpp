@@ -117,11 +117,11 @@ std::string substitute(TableReader& reader, const std::string& key, const std::s
 
 }  // namespace
 
-const SiteHost& Site::host(const std::string& name) const {
+const SiteHost& Site::host(const std::string& host_name) const {
   for (const auto& h : hosts) {
-    if (h.name == name) return h;
+    if (h.name == host_name) return h;
   }
-  throw ConfigError(source, "host", name, "unknown host");
+  throw ConfigError(source, "host", host_name, "unknown host");
 }
 
 int Site::participants_on(const std::string& host) const {

@@ -59,7 +59,7 @@ struct Site {
   std::vector<SiteHost> hosts;
   std::vector<SiteInstance> instances;
 
-  const SiteHost& host(const std::string& name) const;  // exists (checked at load)
+  const SiteHost& host(const std::string& host_name) const;  // exists (checked at load)
   // DDS participants the instances placed on `host` make.
   int participants_on(const std::string& host) const;
   // Discovery/MaxAutoParticipantIndex for every host: room for the busiest

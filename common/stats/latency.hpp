@@ -30,12 +30,12 @@ struct LatencySummary {
   double p99_s;
   double p999_s;
   double max_s;
-  double min_s = std::numeric_limits<double>::quiet_NaN();
   // Counted in `count` but outside the recorder's range: a negative latency
   // (the clocks of two hosts disagree; an exact summary counts these too) and
   // one of kMaxRangeNs or more (LatencyRecorder only).
   std::size_t below_range = 0;
   std::size_t above_range = 0;
+  double min_s = std::numeric_limits<double>::quiet_NaN();
 };
 LatencySummary summarize_latencies(const std::vector<double>& latencies_s);
 

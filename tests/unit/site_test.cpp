@@ -112,7 +112,7 @@ TEST(Site, EveryMistakeIsRefusedNamingIt) {
       {site_text("[[host]]\nname = \"c\"\ninterface = \"eth0\"\naddress = \"10.1.0.300\"\n"), "must be an IPv4 address"},
       {site_text("[[host]]\nname = \"c\"\ninterface = \"eth0\"\naddress = \"239.0.0.1\"\n"), "must be a unicast address"},
       {site_text("[[host]]\nname = \"a\"\ninterface = \"eth0\"\naddress = \"10.1.0.9\"\n"), "host \"a\" is defined twice"},
-      {site_text("", "domain = 231\n"), "domain = 231: must be a DDS domain id 0..230"},
+      {std::regex_replace(site_text(), std::regex("domain = 7"), "domain = 231"), "domain = 231: must be a DDS domain id 0..230"},
   };
   for (const auto& c : cases) {
     EXPECT_NE(error_of(c.text).find(c.expected), std::string::npos) << "expected: " << c.expected << "\ngot: " << error_of(c.text);
