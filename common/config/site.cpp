@@ -199,6 +199,8 @@ Site parse_site(const std::string& text, const std::string& source) {
       s.fail(at("name") ? "name" : "kind", at("name") ? at("name") : at("kind"),
              "instance name \"" + inst.name + "\" is used twice (give each a distinct name)");
     }
+    inst.identity = s.optional_string("identity").value_or(inst.name);
+    if (!is_name(inst.identity)) s.fail("identity", at("identity"), "must be a name of a-z, 0-9 and '-' (at most 32)");
     inst.host = s.string("host");
     if (addresses.count(inst.host) == 0) {
       std::string known;
@@ -298,7 +300,7 @@ std::string instance_environment(const Site& site, const SiteInstance& instance,
     << "MAO_BINARY=" << instance.info->binary << "\n";
   if (instance.info->participants > 0) {
     std::string uri = "file://" + etc + "/cyclonedds.xml";
-    if (site.security) uri += ",file://" + etc + "/security/" + instance.name + ".xml";
+    if (site.security) uri += ",file://" + etc + "/security/" + instance.identity + ".xml";
     e << "CYCLONEDDS_URI=\"" << uri << "\"\n";
   }
   std::string args;

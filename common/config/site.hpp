@@ -38,7 +38,8 @@ struct InstanceKind {
 const std::vector<InstanceKind>& instance_kinds();
 
 struct SiteInstance {
-  std::string name;  // unique in the site; the systemd instance (%i) and the security identity
+  std::string name;  // unique in the site; the systemd instance (%i)
+  std::string identity;  // its DDS Security identity (CN=<identity>, security/<identity>.xml); the name unless given
   std::string kind;  // one of instance_kinds()
   std::string host;  // a SiteHost name
   std::string profile;  // the site's unless given
@@ -84,7 +85,7 @@ struct GeneratedFile {
 // `etc` is where <host>/ is installed on that host ("/etc/mao"; "{host}"
 // in it is replaced by the host's name, for a test that keeps every host's
 // files side by side). With security on, CYCLONEDDS_URI also lists
-// <etc>/security/<instance>.xml (the security helper's fragment: Domain/Security only).
+// <etc>/security/<identity>.xml (mao-keystore's fragment: Domain/Security only).
 std::vector<GeneratedFile> generate_site(const Site& site, const std::string& etc = "/etc/mao");
 
 std::string cyclone_config_xml(const Site& site, const SiteHost& host);

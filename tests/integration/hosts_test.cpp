@@ -168,7 +168,7 @@ TEST(SeveralHosts, PaperScenarioConvergesAcrossFourHostsAsOnLoopback) {
   HostsRun run("maoh120", "hosts-paper");
   START_HOSTS_OR_SKIP(run);
   TestBus& bus = *run.bus;
-  auto monitor = run.hosts.start("operator", "monitor", {"--interval", "2"});
+  auto monitor = run.hosts.start("operator", "monitor", {}, {{"--interval", "2"}});
   auto record = run.hosts.start("operator", "record", {}, {{"--out", (run.logs / "record").string()}});
   auto player = run.hosts.start("operator", "scenario-player");
   bus.poll_until([&] { return !player->running(); }, 45.0);

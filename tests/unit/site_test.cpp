@@ -80,6 +80,10 @@ TEST(Site, EnvironmentFilesCarryTheConfigurationTheSitesOptionsAndTheSecurityFra
   EXPECT_NE(file(secured, "a/instances/controller.env")
                 .text.find("CYCLONEDDS_URI=\"file:///etc/mao/cyclonedds.xml,file:///etc/mao/security/controller.xml\""),
             std::string::npos);
+  const auto recorder = generate_site(parse_site(
+      site_text("[[instance]]\nkind = \"record\"\nhost = \"b\"\nidentity = \"recorder\"\n", "security = true\n"), "s.toml"));
+  EXPECT_NE(file(recorder, "b/instances/record.env").text.find(",file:///etc/mao/security/recorder.xml\""), std::string::npos)
+      << "the fragment of the instance's identity";
   const auto standby = generate_site(parse_site(
       site_text("[[instance]]\nname = \"controller-2\"\nkind = \"controller\"\nhost = \"b\"\nstandby = true\n"), "s.toml"));
   EXPECT_NE(file(standby, "b/instances/controller-2.env").text.find("--profile nobeyama45m-paper --standby\""),
