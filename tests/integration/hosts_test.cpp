@@ -279,9 +279,10 @@ TEST(SeveralHosts, ABandwidthLimitOnTheDriveHostIsSurvivedOrReported) {
   const Eigen::Vector2d expected(-2.526419492061, -0.61348807051);
   // Two limits on the drive host's link (both ways): 2 Mbit/s and 64 kbit/s.
   // Its 1 kHz state stream alone is about 2 Mbit/s and the commands about
-  // 0.2 Mbit/s. Each limit must be either survived (the drive's target stays
-  // within 2e-3 of the settled command) or reported (a component says so in
-  // its status); a wrong position with every status quiet fails.
+  // 0.2 Mbit/s. Each limit must be either survived (commands still applied,
+  // the drive's target within 2e-3 of the settled command) or reported (a
+  // component says so in its status: input late, a hold, a peer lost); a
+  // wrong position, or a stopped loop, with every status quiet fails.
   for (const char* rate : {"2mbit", "64kbit"}) {
     const std::size_t from = bus.states.size();
     run.hosts.netns("limit", std::string("drive ") + rate, run.logs);
@@ -306,8 +307,11 @@ TEST(SeveralHosts, ABandwidthLimitOnTheDriveHostIsSurvivedOrReported) {
                                   .cwiseAbs()
                                   .maxCoeff());
     }
-    const bool survived = bus.states.size() > from && worst < 2e-3;
-    EXPECT_TRUE(survived || reported) << rate << ": drive off by " << worst << " with no report";
+    // Survived: the loop went on (commands still applied, the drive not
+    // holding at the end) and stayed where it belongs.
+    const bool survived = bus.states.size() > from + 1 && worst < 2e-3 &&
+                          bus.states.back().command_sequence > bus.states[from].command_sequence && !bus.states.back().holding;
+    EXPECT_TRUE(survived || reported) << rate << ": drive off by " << worst << " or the loop stopped, with no report";
     std::cout << "tbf " << rate << ": " << (bus.states.size() - from) << " states in 6 s at the operator host, worst |u - u_settled| "
               << worst << (survived ? ", survived" : "") << (reported ? ", reported: " + report.substr(0, 200) : "") << "\n";
     run.hosts.netns("unlimit", "drive", run.logs);
