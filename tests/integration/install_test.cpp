@@ -39,10 +39,10 @@ TEST(Install, TheDebUnpackedIntoAFreshRootRunsTheLoopWithItsOwnConfiguration) {
     if (e.path().extension() == ".deb") deb = e.path();
   }
   ASSERT_FALSE(deb.empty()) << "no .deb in " << (work / "pkg") << ": " << pack.output;
-  // Its dependencies are Debian's runtime packages, found by dpkg-shlibdeps.
+  // Its dependencies are Debian's runtime packages, found by dpkg-shlibdeps (Cyclone DDS is libddsc0debian).
   const auto depends = run_command_logged("dpkg-deb", "-f " + deb.string() + " Depends", logs / "depends.log", 30);
   ASSERT_EQ(depends.exit_code, 0) << depends.output;
-  for (const char* package : {"libcyclonedds", "libspdlog", "libstdc++6", "libc6"}) {
+  for (const char* package : {"libddsc0debian", "libspdlog", "libfmt", "libstdc++6", "libc6"}) {
     EXPECT_NE(depends.output.find(package), std::string::npos) << "Depends: " << depends.output;
   }
   const auto unpack = run_command_logged("dpkg", "-x " + deb.string() + " " + root.string(), logs / "dpkg-x.log", 60);
