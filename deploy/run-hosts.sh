@@ -37,16 +37,17 @@ trap cleanup EXIT
 trap 'exit 130' INT TERM
 "$root/deploy/hosts-netns.sh" up "$prefix" "$MAO_HOSTS_TSV"
 
-# start HOST INSTANCE: as its systemd unit would (EnvironmentFile), in the host's namespace.
+# start HOST INSTANCE [ARGS...]: as its systemd unit would (EnvironmentFile), in the host's namespace.
 start() {
-  local env="$out/site/$1/instances/$2.env"
+  local env="$out/site/$1/instances/$2.env" host="$1" instance="$2"
+  shift 2
   (
     set -a
     . "$env"
     cd "$out"
     # shellcheck disable=SC2086  # MAO_ARGS is split on blanks, as systemd does
-    exec ip netns exec "$prefix-$1" env CYCLONEDDS_URI="$CYCLONEDDS_URI" timeout -s KILL 300 "$bin/$MAO_BINARY" $MAO_ARGS
-  ) > "$out/logs/$2.log" 2>&1 &
+    exec ip netns exec "$prefix-$host" env CYCLONEDDS_URI="$CYCLONEDDS_URI" timeout -s KILL 300 "$bin/$MAO_BINARY" $MAO_ARGS "$@"
+  ) > "$out/logs/$instance.log" 2>&1 &
   pids+=($!)
 }
 maoctl() {
@@ -69,8 +70,8 @@ start operator record
 sleep 3
 echo "--- maoctl status (operator host), the loop up:"
 maoctl status
-start operator scenario-player
-echo "--- the paper (time-scaled, 18 s) across the hosts; the monitor's reports: $out/logs/monitor.log"
+start operator scenario-player --loop
+echo "--- the paper (time-scaled, 18 s, looping) across the hosts; the monitor's reports: $out/logs/monitor.log"
 sleep 19
 grep -E "^latency|^component" "$out/logs/monitor.log" | tail -6 | sed 's/^/  /'
 echo "--- the drive host's link down for 3 s"
@@ -78,8 +79,8 @@ echo "--- the drive host's link down for 3 s"
 sleep 3
 maoctl status
 "$root/deploy/hosts-netns.sh" rejoin "$prefix" drive
-echo "--- rejoined; 5 s later:"
-sleep 5
+echo "--- rejoined; 10 s later (discovery again, then the controller starts from the drive's target):"
+sleep 10
 maoctl status
 grep -E "actuator state older|starting from the actuator" "$out/logs/controller.log" | sed 's/^/  controller: /' | tail -3
 grep -E "hold: " "$out/logs/actuator.log" | sed 's/^/  actuator: /' | tail -2

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -237,6 +238,7 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
 
   // Rejoin: discovery again, fresh states, then commands again (the controller starts from the drive's target).
   const std::size_t states_at_rejoin = bus.states.size();
+  const auto rejoined_at = std::chrono::steady_clock::now();
   const bool resumed = bus.poll_until(
       [&] {
         return bus.states.size() > states_at_rejoin + 500 && !bus.telemetry.empty() &&
@@ -244,6 +246,7 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
       },
       20.0);
   ASSERT_TRUE(resumed) << "the loop did not resume within 20 s of the rejoin; logs in " << run.logs;
+  const double resumed_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - rejoined_at).count();
   bus.poll_for(1.0);
   player->stop();
 
@@ -268,7 +271,8 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
   const std::string controller_log = slurp(run.loop.controller->log());
   EXPECT_NE(controller_log.find("actuator state older than"), std::string::npos) << controller_log;
   EXPECT_GE(count_of(controller_log, "starting from the actuator's target"), 2U) << "at start and at the rejoin";
-  std::cout << "partition: " << states_during << " states during, largest step of the target " << largest_step << "\n";
+  std::cout << "partition: " << states_during << " states during, closed loop again " << resumed_after_s
+            << " s after the rejoin (500 states seen), largest step of the target " << largest_step << "\n";
 }
 
 TEST(SeveralHosts, ABandwidthLimitOnTheDriveHostIsSurvivedOrReported) {
