@@ -314,7 +314,8 @@ TEST(SeveralHosts, ABandwidthLimitOnTheDriveHostIsSurvivedOrReported) {
     // Survived: the loop went on (commands still applied, the drive not
     // holding at the end) and stayed where it belongs.
     const bool survived = bus.states.size() > from + 1 && worst < 2e-3 &&
-                          bus.states.back().command_sequence > bus.states[from].command_sequence && !bus.states.back().holding;
+                          bus.states.back().command_sequence > bus.states[from].command_sequence && !bus.states.back().holding &&
+                          detail_of(bus, "controller").find("hold=") == std::string::npos;
     EXPECT_TRUE(survived || reported) << rate << ": drive off by " << worst << " or the loop stopped, with no report";
     std::cout << "tbf " << rate << ": " << (bus.states.size() - from) << " states in 6 s at the operator host, worst |u - u_settled| "
               << worst << (survived ? ", survived" : "") << (reported ? ", reported: " + report.substr(0, 200) : "") << "\n";
