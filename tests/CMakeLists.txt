@@ -42,6 +42,8 @@ if(MAO_BUILD_TESTS)
   mao_add_test(scenario_test LABEL unit SOURCES unit/scenario_test.cpp LIBS mao_scenario)
   mao_add_test(stats_test LABEL unit SOURCES unit/latency_recorder_test.cpp LIBS mao_stats)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
+  # [[fault]] entries: parsing and errors, the fault semantics and the batch simulator under faults.
+  mao_add_test(fault_test LABEL unit SOURCES unit/fault_parse_test.cpp unit/fault_injector_test.cpp LIBS mao_config mao_sim)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
     LIBS mao_sim mao_config)

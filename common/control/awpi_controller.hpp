@@ -191,4 +191,9 @@ double advance_integrator_exact(double v, double xi, double h, double ki, double
 double advance_integrator_exact(double v, double xi, double h, double ki, double kp, double ka,
                                 double u_bar, double phi_h) noexcept;
 
+// The fewest valid radiators the loop runs on by default (mao-controller's
+// --min-radiators, the batch simulator's faulty loop): n + 1 when m > n (one
+// radiator to spare, so one bad feed is not the estimate), else n.
+inline Eigen::Index default_min_radiators(Eigen::Index m, Eigen::Index n) noexcept { return m > n ? n + 1 : n; }
+
 }  // namespace mao::control

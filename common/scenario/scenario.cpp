@@ -24,7 +24,7 @@ const char* to_string(ComponentKind kind) noexcept {
 Scenario::Scenario(std::string name, std::string description, double duration_s,
                    Eigen::Index radiators, std::vector<DisturbanceComponent> components,
                    std::vector<ElevationPoint> elevation, Eigen::VectorXd noise_sigma,
-                   std::uint64_t noise_seed)
+                   std::uint64_t noise_seed, std::vector<Fault> faults)
     : name_(std::move(name)),
       description_(std::move(description)),
       duration_s_(duration_s),
@@ -32,7 +32,8 @@ Scenario::Scenario(std::string name, std::string description, double duration_s,
       components_(std::move(components)),
       elevation_(std::move(elevation)),
       noise_sigma_(std::move(noise_sigma)),
-      noise_seed_(noise_seed) {
+      noise_seed_(noise_seed),
+      faults_(std::move(faults)) {
   auto fail = [this](const std::string& what) {
     throw std::invalid_argument("scenario '" + name_ + "': " + what);
   };
@@ -77,6 +78,13 @@ Scenario::Scenario(std::string name, std::string description, double duration_s,
   }
   if (noise_sigma_.size() != m_) fail("noise sigma needs one entry per radiator");
   if (!noise_sigma_.allFinite() || (noise_sigma_.array() < 0.0).any()) fail("noise sigma must be finite and >= 0");
+  try {
+    // Axis targets are checked against the profile by whoever applies them
+    // (the loader, BatchSimulator): a scenario does not know the axis count.
+    validate_faults(faults_, static_cast<std::size_t>(m_), std::numeric_limits<std::size_t>::max());
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
 }
 
 void Scenario::disturbance(double t_s, Eigen::Ref<Eigen::VectorXd> w) const noexcept {

@@ -11,6 +11,8 @@
 //   sine      amplitude sin(2 pi f (t - start_s) + phase)
 //   von Karman  a seeded random series per radiator (independent) or along a direction
 // Elevation is piecewise linear through (t, gamma) points, held outside them.
+// Faults ([[fault]] entries, fault.hpp) are carried with the scenario; the
+// scenario itself does not apply them (fault_injector.hpp does).
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -19,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "scenario/fault.hpp"
 #include "scenario/von_karman.hpp"
 
 namespace mao::scenario {
@@ -55,7 +58,7 @@ class Scenario {
   // throws std::invalid_argument. (The loader also bounds their magnitude.)
   Scenario(std::string name, std::string description, double duration_s, Eigen::Index radiators,
            std::vector<DisturbanceComponent> components, std::vector<ElevationPoint> elevation,
-           Eigen::VectorXd noise_sigma, std::uint64_t noise_seed);
+           Eigen::VectorXd noise_sigma, std::uint64_t noise_seed, std::vector<Fault> faults = {});
 
   // w(t) into w (size radiator_count()). No allocation.
   void disturbance(double t_s, Eigen::Ref<Eigen::VectorXd> w) const noexcept;
@@ -73,6 +76,7 @@ class Scenario {
   const std::vector<ElevationPoint>& elevation_track() const noexcept { return elevation_; }
   const Eigen::VectorXd& noise_sigma() const noexcept { return noise_sigma_; }
   std::uint64_t noise_seed() const noexcept { return noise_seed_; }
+  const std::vector<Fault>& faults() const noexcept { return faults_; }
 
  private:
   std::string name_;
@@ -83,6 +87,7 @@ class Scenario {
   std::vector<ElevationPoint> elevation_;
   Eigen::VectorXd noise_sigma_;
   std::uint64_t noise_seed_ = 0;
+  std::vector<Fault> faults_;
 };
 
 }  // namespace mao::scenario

@@ -5,4 +5,4 @@ add_library(mao_sim
   segment_summary.cpp
 )
 target_include_directories(mao_sim PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(mao_sim PUBLIC mao_control mao_scenario)
+target_link_libraries(mao_sim PUBLIC mao_control mao_scenario mao_safety)

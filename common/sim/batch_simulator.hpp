@@ -9,6 +9,26 @@
 //   p_{k+1} = exact ZOH of T dp/dt + p = u_k over h     (FirstOrderPlant)
 // The sample reports p_k, the position the measurement saw.
 // advance() does not allocate, throw or log.
+//
+// Faults (the scenario's [[fault]] entries applied to the EPL samples, the
+// elevation and the drive; fault_injector.hpp) follow the services' rules
+// exactly, so the batch run predicts the distributed one:
+//   - y_k passes the EplFaultInjector at t_k (values, valid flags, dropped,
+//     delayed, time offsets, a new writer incarnation);
+//   - a sample published reaches the controller delay_s later (at the first
+//     step at or after it) and passes the same safety::SampleGate as in
+//     mao-controller (max future --max-clock-skew, max age EPL deadline +
+//     skew, writer silence the EPL deadline; the receiver's clock is t_k);
+//   - the controller then does what ControllerService::handle does: a new
+//     writer has no interval, the valid finite feeds are used
+//     (AwpiController::use_radiators), fewer than min_radiators or an
+//     undetermined axis hold; a step that is not held sends a command;
+//   - no sample accepted for longer than the EPL deadline: hold (the
+//     controller's watchdog), so a dropped sample is a held step and the next
+//     one resumes without integrating the gap;
+//   - a command reaches the drive unless commands-lost takes it; the drive
+//     steps with the DriveFaultInjector.
+// Without faults none of this runs: the loop is the plain one above.
 
 #include <Eigen/Dense>
 #include <cstddef>
@@ -18,6 +38,8 @@
 #include "control/first_order_plant.hpp"
 #include "control/measurement_model.hpp"
 #include "control/telescope_profile.hpp"
+#include "safety/sample_gate.hpp"
+#include "scenario/fault_injector.hpp"
 #include "scenario/scenario.hpp"
 
 namespace mao::sim {
@@ -31,6 +53,20 @@ struct SimulationSample {
   Eigen::VectorXd g;  // homology correction the controller used, m
   Eigen::VectorXd p;  // drive position at t, n
   const control::AwpiStepResult* control = nullptr;  // q_hat, xi_hat, v, u_tilde, u
+  // With faults: whether the controller stepped on a sample at t (false: no
+  // sample accepted, the command of the last step is kept), whether it is
+  // holding, and how many faults acted on this step's EPL sample.
+  bool controller_stepped = true;
+  bool holding = false;
+  int faults_acting = 0;
+};
+
+// The controller service's settings the faulty loop follows (defaults as in
+// mao-controller and the service shell).
+struct FaultLoopSettings {
+  double epl_deadline_s = 0.0;    // 0: 1.5 x the profile's sample_interval_s (--epl-deadline)
+  double max_clock_skew_s = 0.05; // --max-clock-skew
+  int min_radiators = 0;          // 0: control::default_min_radiators(m, n) (--min-radiators)
 };
 
 class BatchSimulator {
@@ -38,7 +74,7 @@ class BatchSimulator {
   // Throws std::invalid_argument when the scenario does not fit the profile or
   // the step is not finite and > 0. The simulator keeps references to neither.
   BatchSimulator(const control::TelescopeProfile& profile, const scenario::Scenario& scenario,
-                 double step_s);
+                 double step_s, FaultLoopSettings fault_settings = {});
 
   bool done() const noexcept { return next_index_ > step_count_; }
   // Number of intervals N; there are N + 1 samples (t = 0 .. duration).
@@ -50,8 +86,22 @@ class BatchSimulator {
 
   control::AwpiController& controller() noexcept { return controller_; }
   const control::FirstOrderPlant& plant() const noexcept { return plant_; }
+  // Whether the scenario has faults this simulator applies.
+  bool faulty() const noexcept { return faulty_; }
 
  private:
+  // One EPL sample between the injector and the controller (delayed ones wait).
+  struct PendingSample {
+    bool used = false;
+    double deliver_at_s = 0.0;
+    std::uint64_t incarnation = 0, sequence = 0;
+    std::int64_t source_time_ns = 0;
+    Eigen::VectorXd y;
+    Eigen::Matrix<bool, Eigen::Dynamic, 1> valid;
+  };
+  void advance_with_faults(std::size_t k, double t) noexcept;
+  void deliver(const PendingSample& s, std::int64_t now_ns) noexcept;
+
   scenario::Scenario scenario_;
   control::AwpiController controller_;
   control::FirstOrderPlant plant_;
@@ -61,6 +111,21 @@ class BatchSimulator {
   std::size_t next_index_ = 0;
   Eigen::VectorXd g_true_;
   SimulationSample sample_;
+  // The faulty loop (faulty_ only).
+  bool faulty_ = false;
+  std::vector<scenario::Fault> faults_;
+  scenario::EplFaultInjector epl_faults_;
+  scenario::DriveFaultInjector drive_faults_;
+  safety::SampleGate gate_;
+  double epl_deadline_s_ = 0.0;
+  Eigen::Index min_radiators_ = 0;
+  std::vector<PendingSample> pending_;  // fixed pool, sized for the longest delay
+  std::uint64_t incarnation_ = 1, sequence_ = 0;
+  std::int64_t previous_source_ns_ = 0;  // of the last accepted sample (0: none, or a new writer)
+  std::int64_t last_accept_ns_ = 0;
+  bool accepted_any_ = false, stepped_ = false;
+  Eigen::VectorXd y_used_, target_, p_work_;
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> valid_, used_;
 };
 
 }  // namespace mao::sim
