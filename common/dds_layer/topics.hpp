@@ -16,5 +16,6 @@ inline constexpr const char* kTopicWeather = "mao_weather";              // Weat
 inline constexpr const char* kTopicStatus = "mao_status";                // ComponentStatus, latched state
 inline constexpr const char* kTopicOperatorCommand = "mao_operator_command";  // OperatorCommand
 inline constexpr const char* kTopicOperatorAck = "mao_operator_ack";          // OperatorAck
+inline constexpr const char* kTopicFault = "mao_fault";                  // Fault, latched state
 
 }  // namespace mao::dds_layer

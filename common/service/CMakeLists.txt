@@ -9,5 +9,5 @@ target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 add_library(mao_roster roster.cpp)
 target_include_directories(mao_roster PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
-add_library(mao_service service_shell.cpp cpu_affinity.cpp input_gate.cpp)
+add_library(mao_service service_shell.cpp cpu_affinity.cpp input_gate.cpp fault_feed.cpp)
 target_link_libraries(mao_service PUBLIC mao_lifecycle mao_roster mao_dds mao_config mao_safety spdlog::spdlog CLI11::CLI11 mao_cli)

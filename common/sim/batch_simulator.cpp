@@ -64,6 +64,11 @@ BatchSimulator::BatchSimulator(const control::TelescopeProfile& profile,
   if (!faulty_) return;
   epl_deadline_s_ = fault_settings.epl_deadline_s == 0.0 ? 1.5 * profile.sample_interval_s : fault_settings.epl_deadline_s;
   if (!std::isfinite(epl_deadline_s_) || !(epl_deadline_s_ > 0.0)) throw std::invalid_argument("EPL deadline must be > 0");
+  command_deadline_s_ =
+      fault_settings.command_deadline_s == 0.0 ? 2.0 * profile.sample_interval_s : fault_settings.command_deadline_s;
+  if (!std::isfinite(command_deadline_s_) || !(command_deadline_s_ > 0.0)) {
+    throw std::invalid_argument("command deadline must be > 0");
+  }
   min_radiators_ = fault_settings.min_radiators == 0 ? control::default_min_radiators(m, n) : fault_settings.min_radiators;
   if (min_radiators_ < n || min_radiators_ > m) throw std::invalid_argument("min_radiators must be n..m");
   gate_ = safety::SampleGate({.max_future_s = fault_settings.max_clock_skew_s,
@@ -172,6 +177,11 @@ void BatchSimulator::advance_with_faults(std::size_t k, double t) noexcept {
   sample_.controller_stepped = stepped_;
   sample_.control = &controller_.last_result();
   sample_.holding = controller_.holding();
+  // The actuator's watchdog: no command within its deadline holds the drive where it is.
+  if (commanded_ && !actuator_holding_ && t - last_command_s_ > command_deadline_s_) {
+    actuator_holding_ = true;
+    target_ = plant_.position();
+  }
   if (drive_faults_.empty()) {
     plant_.step(target_, step_s_);
   } else {
@@ -208,7 +218,11 @@ void BatchSimulator::deliver(const PendingSample& s, std::int64_t now_ns) noexce
   const auto& r = controller_.step(y_used_, sample_.g, h);
   stepped_ = true;
   // A step that is not held sends a command; commands-lost may take it.
-  if (r.status == control::StepStatus::kOk && !drive_faults_.command_lost(sample_.t_s)) target_ = r.u;
+  if (r.status != control::StepStatus::kOk) return;
+  commanded_ = true;
+  last_command_s_ = sample_.t_s;
+  actuator_holding_ = false;
+  if (!drive_faults_.command_lost(sample_.t_s)) target_ = r.u;
 }
 
 }  // namespace mao::sim

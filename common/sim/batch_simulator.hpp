@@ -26,8 +26,12 @@
 //   - no sample accepted for longer than the EPL deadline: hold (the
 //     controller's watchdog), so a dropped sample is a held step and the next
 //     one resumes without integrating the gap;
-//   - a command reaches the drive unless commands-lost takes it; the drive
-//     steps with the DriveFaultInjector.
+//   - a command reaches the drive unless commands-lost takes it (it counts as
+//     arrived: the actuator received it); the drive steps with the
+//     DriveFaultInjector;
+//   - no command for longer than the actuator's command deadline: the
+//     actuator holds, its target becomes the drive's position (as
+//     mao-actuator's hold with the simulated drive), until the next command.
 // Without faults none of this runs: the loop is the plain one above.
 
 #include <Eigen/Dense>
@@ -67,6 +71,7 @@ struct FaultLoopSettings {
   double epl_deadline_s = 0.0;    // 0: 1.5 x the profile's sample_interval_s (--epl-deadline)
   double max_clock_skew_s = 0.05; // --max-clock-skew
   int min_radiators = 0;          // 0: control::default_min_radiators(m, n) (--min-radiators)
+  double command_deadline_s = 0.0;  // 0: 2 x the profile's sample_interval_s (mao-actuator --command-deadline)
 };
 
 class BatchSimulator {
@@ -123,6 +128,9 @@ class BatchSimulator {
   std::uint64_t incarnation_ = 1, sequence_ = 0;
   std::int64_t previous_source_ns_ = 0;  // of the last accepted sample (0: none, or a new writer)
   std::int64_t last_accept_ns_ = 0;
+  double command_deadline_s_ = 0.0;
+  double last_command_s_ = 0.0;
+  bool commanded_ = false, actuator_holding_ = false;
   bool accepted_any_ = false, stepped_ = false;
   Eigen::VectorXd y_used_, target_, p_work_;
   Eigen::Matrix<bool, Eigen::Dynamic, 1> valid_, used_;

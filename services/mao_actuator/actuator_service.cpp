@@ -93,7 +93,15 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
                       command_events_.listener()),
       state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
       weather_writer_(shell.participant(), weather_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
-      timer_(shell.io()) {
+      timer_(shell.io()),
+      fault_feed_(shell, profile, drive_->applies_faults() ? service::FaultFeed::Use::kApply : service::FaultFeed::Use::kObserve,
+                  drive_->applies_faults() ? "simulated drive" : std::string(drive_->kind()) + " (a real drive)",
+                  scenario::FaultApplier::kDrive) {
+  if (drive_->applies_faults()) {
+    fault_feed_.set_on_change([this] {
+      drive_->set_faults(fault_feed_.faults(), [this] { return fault_feed_.scenario_time(service::now_ns()); });
+    });
+  }
   if (settings_.publish_elevation) {
     elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
     elevation_writer_.emplace(shell.participant(), *elevation_topic_,
@@ -132,6 +140,10 @@ std::string ActuatorService::detail() const {
   }
   if (!gate.empty()) s << " " << gate;
   if (second) s << " second_controller=live";
+  if (const auto faults = fault_feed_.detail(); !faults.empty()) {
+    s << " " << faults;
+    if (drive_->applies_faults()) s << " commands_lost=" << commands_lost_;
+  }
   return s.str();
 }
 
@@ -247,6 +259,13 @@ void ActuatorService::on_commands() {
     // STANDBY / FAULT, still listening for other instances, or another
     // actuator instance is live: ignored (README, "Safety").
     if (!shell_.may_act()) return;
+    // A command the (simulated) drive loses: received, but the drive keeps
+    // following the previous target.
+    if (drive_->loses_command()) {
+      ++commands_lost_;
+      last_command_arrival_ = std::chrono::steady_clock::now();
+      return;
+    }
     for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
     // The drive followed the old target until now; the new one starts here.
     const auto now = std::chrono::steady_clock::now();

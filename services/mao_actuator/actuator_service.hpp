@@ -14,6 +14,11 @@
 // input trouble (input_late, with the drive's reason) until it recovers.
 // Weather and elevation the drive reports (COSMOS pullwte) are published on
 // "mao_weather" and, if publish_elevation, on "mao_elevation".
+// Faults (mao_fault): the simulated drive applies the scenario's drive
+// faults (DriveBackend::set_faults); COSMOS is a production path and never
+// does (the status says faults_seen=N, not applied). A command the drive
+// loses (commands-lost) was received: it counts as arrived, so the actuator
+// does not hold, and the drive keeps following the previous one.
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
@@ -25,6 +30,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "stats/latency.hpp"
@@ -100,6 +106,8 @@ class ActuatorService {
   dds_layer::Writer<mao_msg_Weather> weather_writer_;
   std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
+  service::FaultFeed fault_feed_;
+  std::uint64_t commands_lost_ = 0;
 };
 
 }  // namespace mao::services

@@ -10,9 +10,11 @@
 #include <Eigen/Dense>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "control/first_order_plant.hpp"
 #include "cosmos/protocol.hpp"
+#include "scenario/fault_injector.hpp"
 
 namespace mao::services {
 
@@ -56,6 +58,15 @@ class DriveBackend {
   virtual std::string confirm_offsets(const Eigen::VectorXd& /*offsets*/) {
     return std::string("the ") + kind() + " knows its own position: nothing to confirm";
   }
+  // Faults (README, "Faults in scenario files"): a simulated drive applies
+  // the scenario's drive faults (scenario::DriveFaultInjector) at the
+  // scenario time clock() gives; a real drive never does (false: the
+  // actuator only reports seeing them).
+  virtual bool applies_faults() const noexcept { return false; }
+  virtual void set_faults(const std::vector<scenario::Fault>& /*faults*/, std::function<double()> /*clock*/) {}
+  // Whether the command arriving now is lost before the drive (commands-lost):
+  // the drive keeps following the previous one.
+  virtual bool loses_command() { return false; }
 };
 
 class SimulatedDrive final : public DriveBackend {
@@ -63,14 +74,36 @@ class SimulatedDrive final : public DriveBackend {
   explicit SimulatedDrive(const Eigen::VectorXd& time_constants_s)
       : plant_(time_constants_s), target_(Eigen::VectorXd::Zero(time_constants_s.size())) {}
   void set_target(const Eigen::VectorXd& target) override { target_ = target; }
-  void advance(double dt_s) override { plant_.step(target_, dt_s); }
+  void advance(double dt_s) override {
+    if (faults_.empty()) {
+      plant_.step(target_, dt_s);
+      return;
+    }
+    p_ = plant_.position();
+    faults_.step(clock_(), p_, target_, dt_s);
+    plant_.reset(p_);
+  }
   const Eigen::VectorXd& position() const override { return plant_.position(); }
   const Eigen::VectorXd& target() const override { return target_; }
   const char* kind() const noexcept override { return "simulated first-order drive"; }
+  std::string trouble() const override {
+    if (faults_.empty()) return {};
+    const std::string fault = faults_.drive_fault(clock_());
+    return fault.empty() ? std::string() : "drive in FAULT (" + fault + ")";
+  }
+  bool applies_faults() const noexcept override { return true; }
+  void set_faults(const std::vector<scenario::Fault>& faults, std::function<double()> clock) override {
+    faults_ = scenario::DriveFaultInjector(faults, plant_.time_constants());
+    clock_ = std::move(clock);
+  }
+  bool loses_command() override { return !faults_.empty() && faults_.command_lost(clock_()); }
 
  private:
   control::FirstOrderPlant plant_;
   Eigen::VectorXd target_;
+  scenario::DriveFaultInjector faults_;
+  std::function<double()> clock_;
+  Eigen::VectorXd p_;
 };
 
 }  // namespace mao::services

@@ -31,7 +31,7 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
   service::require_positive(s.actuator_state_max_age_s, "--actuator-state-max-age");
   const auto m = static_cast<int>(p.radiator_count());
   const auto n = static_cast<int>(p.axis_count());
-  if (s.min_radiators == 0) s.min_radiators = m > n ? n + 1 : n;
+  if (s.min_radiators == 0) s.min_radiators = static_cast<int>(control::default_min_radiators(m, n));
   if (s.min_radiators < n || s.min_radiators > m) {
     throw std::invalid_argument("--min-radiators " + std::to_string(s.min_radiators) + ": must be " +
                                 std::to_string(n) + ".." + std::to_string(m) +
@@ -126,7 +126,8 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                       command_events_.listener()),
       telemetry_writer_(shell.participant(), telemetry_topic_,
                         dds_layer::make_qos(QosProfile::kSensorStream).get()),
-      watchdog_timer_(shell.io()) {
+      watchdog_timer_(shell.io()),
+      fault_feed_(shell, profile_, service::FaultFeed::Use::kObserve, "controller") {
   if (shell_.lifecycle().state() != service::State::kEnabled) core_.hold();
   last_epl_arrival_ = std::chrono::steady_clock::now();
   shell_.set_state_hook([this](service::State, service::State to) {
@@ -167,6 +168,7 @@ std::string ControllerService::detail() const {
     s << " second_epl_writer=\"" << epl_gate_.last_refusal() << "\"";
   }
   if (state_gate_.second_writer_live(1.0, now)) s << " second_actuator=live";
+  if (const auto faults = fault_feed_.detail(); !faults.empty()) s << " " << faults;
   return s.str();
 }
 

@@ -18,6 +18,8 @@
 // command after start, enable, dry run off or a new actuator starts from the
 // actuator's reported target (AwpiController::track), so a restarted
 // controller does not jump; fewer valid radiators than min_radiators hold.
+// A production path: it never applies a fault (mao_fault); it reports
+// faults_seen=N, not applied.
 
 #include <Eigen/Dense>
 #include <boost/asio/steady_timer.hpp>
@@ -30,6 +32,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "stats/latency.hpp"
@@ -119,6 +122,7 @@ class ControllerService {
   dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer_;
   dds_layer::Writer<mao_msg_ControllerTelemetry> telemetry_writer_;
   boost::asio::steady_timer watchdog_timer_;
+  service::FaultFeed fault_feed_;
 };
 
 }  // namespace mao::services

@@ -28,10 +28,12 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
       elevation_reader_(shell.participant(), elevation_topic_,
                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get(), elevation_events_.listener()),
       homology_writer_(shell.participant(), homology_topic_,
-                       dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
+                       dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()),
+      fault_feed_(shell, profile, service::FaultFeed::Use::kObserve, "homology model") {
   shell_.set_detail([this] {
     std::string d = "model=" + profile_.homology_id + " kind=" + profile_.homology->kind();
     if (const auto g = elevation_gate_.detail(); !g.empty()) d += " " + g;
+    if (const auto f = fault_feed_.detail(); !f.empty()) d += " " + f;
     return d;
   });
   shell_.log().info("homology model {} ({}) for {} radiators", profile_.homology_id, profile_.homology->kind(),

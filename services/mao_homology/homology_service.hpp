@@ -1,12 +1,15 @@
 #pragma once
 // The homology model service: follows the elevation and publishes g(gamma)
 // for each elevation sample, with the model's id and whether the elevation is
-// within the model's range.
+// within the model's range. A production path: it never applies a fault
+// (mao_fault); it reports faults_seen=N, not applied (homology-silent is the
+// campaign runner's SIGSTOP; homology-wrong-model is the simulated world's).
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 
@@ -29,6 +32,7 @@ class HomologyService {
   dds_layer::ReaderEvents elevation_events_;
   dds_layer::Reader<mao_msg_Elevation> elevation_reader_;
   dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
+  service::FaultFeed fault_feed_;
 };
 
 }  // namespace mao::services

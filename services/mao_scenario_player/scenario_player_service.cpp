@@ -7,6 +7,8 @@
 #include "control/homology.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
+#include "scenario/fault_injector.hpp"
+#include "service/fault_feed.hpp"
 
 namespace mao::services {
 
@@ -39,7 +41,13 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
       disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
       disturbance_writer_(shell.participant(), disturbance_topic_,
                           dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
-      timer_(shell.io()) {
+      timer_(shell.io()),
+      fault_topic_(shell.participant(), mao_msg_Fault_desc, dds_layer::kTopicFault),
+      fault_writer_(shell.participant(), fault_topic_, service::fault_qos().get()),
+      fault_state_(scenario_.faults().size(), -1) {
+  for (const auto& f : scenario_.faults()) {
+    shell_.log().info("fault {} (applied by the {})", f.summary(), scenario::to_string(f.applied_by()));
+  }
   if (settings_.publish_elevation) {
     elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
     elevation_writer_.emplace(
@@ -57,7 +65,13 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
   start_ = next_ + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.lead_in_s));
   shell_.set_detail([this] {
     const double t = settings_.speed * std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    return "scenario=" + scenario_.name() + " t=" + std::to_string(std::max(0.0, t));
+    std::string d = "scenario=" + scenario_.name() + " t=" + std::to_string(std::max(0.0, t));
+    if (!scenario_.faults().empty()) {
+      int active = 0;
+      for (int st : fault_state_) active += st == static_cast<int>(scenario::FaultState::kActive) ? 1 : 0;
+      d += " faults=" + std::to_string(scenario_.faults().size()) + " active=" + std::to_string(active);
+    }
+    return d;
   });
   timer_.expires_at(next_);
   timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
@@ -68,13 +82,22 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
 void ScenarioPlayerService::tick() {
   const auto now = std::chrono::steady_clock::now();
   double t = std::max(0.0, settings_.speed * std::chrono::duration<double>(now - start_).count());
+  bool wrapped = false;
   if (t > scenario_.duration_s()) {
     if (settings_.loop) {
       start_ = now;
       t = 0.0;
+      wrapped = true;
     } else {
       t = scenario_.duration_s();
     }
+  }
+  if (shell_.lifecycle().state() == service::State::kEnabled && !scenario_.faults().empty()) {
+    const bool running = now >= start_ && (settings_.loop || t < scenario_.duration_s());
+    const bool refresh = now >= next_fault_refresh_;
+    if (refresh) next_fault_refresh_ = now + std::chrono::seconds(1);
+    publish_faults(t, running ? settings_.speed : 0.0, wrapped || running != clock_running_ || refresh);
+    clock_running_ = running;
   }
   if (shell_.lifecycle().state() == service::State::kEnabled) {
     const std::int64_t stamp = service::now_ns();
@@ -93,7 +116,7 @@ void ScenarioPlayerService::tick() {
     e.sequence_number = sequence_;
     e.writer_incarnation = dds_layer::process_incarnation();
     e.source_time_ns = stamp;
-    e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t));
+    e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t)) + scenario::elevation_offset_deg(scenario_.faults(), t);
     const bool ok = disturbance_writer_.write(d) >= 0 && (!elevation_writer_ || elevation_writer_->write(e) >= 0);
     if (ok) {
       shell_.counters().samples_out += elevation_writer_ ? 2 : 1;
@@ -112,6 +135,26 @@ void ScenarioPlayerService::tick() {
   timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) tick();
   }));
+}
+
+void ScenarioPlayerService::publish_faults(double t, double speed, bool all) {
+  const auto& faults = scenario_.faults();
+  for (std::size_t k = 0; k < faults.size(); ++k) {
+    const int state = static_cast<int>(faults[k].state(t));
+    if (!all && state == fault_state_[k]) continue;
+    mao_msg_Fault m{};
+    service::to_message(faults[k], metres_per_unit_, shell_.options().telescope_id, t, speed, m);
+    m.sequence_number = ++fault_sequence_;
+    if (fault_writer_.write(m) < 0) {
+      shell_.log().warn("fault write failed");
+      continue;
+    }
+    ++shell_.counters().samples_out;
+    if (state != fault_state_[k] && fault_state_[k] >= 0) {
+      shell_.log().info("fault {} {} at t = {} s", faults[k].id, scenario::to_string(faults[k].state(t)), t);
+    }
+    fault_state_[k] = state;
+  }
 }
 
 }  // namespace mao::services

@@ -2,11 +2,17 @@
 // The scenario player: reads the batch simulator's scenario files and
 // publishes the disturbance w(t) and the elevation gamma(t) on the
 // scenario's clock (t = speed x wall time since the start), at its rate.
-// Fault injection for tests: a scenario that misbehaves is a file.
+// Faults: the scenario's [[fault]] entries are published on "mao_fault" (one
+// latched instance per fault, with the player's clock: when the clock starts
+// or wraps, when a fault's state changes, and once a second), so the
+// simulated parts apply them at the scenario's time; elevation-jump faults
+// are applied here, to the elevation published (README, "Faults in scenario
+// files"). At the end (without --loop) the clock stops at the duration.
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <optional>
+#include <vector>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
@@ -36,6 +42,9 @@ class ScenarioPlayerService {
 
  private:
   void tick();
+  // Publishes the faults whose state changed (all of them when `all`), with
+  // the clock at scenario time t running at `speed`.
+  void publish_faults(double t, double speed, bool all);
 
   service::ServiceShell& shell_;
   double metres_per_unit_;
@@ -50,6 +59,12 @@ class ScenarioPlayerService {
   dds_layer::Writer<mao_msg_Disturbance> disturbance_writer_;
   std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
+  dds_layer::Topic fault_topic_;
+  dds_layer::Writer<mao_msg_Fault> fault_writer_;
+  std::vector<int> fault_state_;  // per fault: the state last published (-1: none)
+  bool clock_running_ = false;
+  std::chrono::steady_clock::time_point next_fault_refresh_;
+  std::uint64_t fault_sequence_ = 0;
 };
 
 }  // namespace mao::services

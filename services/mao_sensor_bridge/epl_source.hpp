@@ -65,6 +65,8 @@ class SimulatedEplSource final : public EplSource {
     return true;
   }
   const char* kind() const noexcept override { return "simulated"; }
+  // The true homology term in the last read()'s y (m, profile unit).
+  const Eigen::VectorXd& g_true() const noexcept { return g_; }
 
  private:
   control::MeasurementModel model_;

@@ -71,7 +71,17 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
                         input_events_.listener()),
       disturbance_reader_(shell.participant(), disturbance_topic_,
                           dds_layer::make_qos(QosProfile::kSensorStream).get(), input_events_.listener()),
-      timer_(shell.io()) {
+      timer_(shell.io()),
+      incarnation_(dds_layer::process_incarnation()),
+      fault_feed_(shell, profile, settings_.source == EplSourceKind::kSimulated ? service::FaultFeed::Use::kApply
+                                                                                : service::FaultFeed::Use::kObserve,
+                  settings_.source == EplSourceKind::kSimulated ? "simulated EPL source" : "correlator-fed sensor bridge",
+                  scenario::FaultApplier::kEplSource) {
+  if (settings_.source == EplSourceKind::kSimulated) {
+    fault_feed_.set_on_change([this] {
+      fault_injector_ = scenario::EplFaultInjector(fault_feed_.faults(), profile_.radiator_count());
+    });
+  }
   world_.p = Eigen::VectorXd::Zero(profile_.axis_count());
   world_.w = Eigen::VectorXd::Zero(profile_.radiator_count());
   world_.elevation_rad = control::deg_to_rad(45.0);
@@ -136,7 +146,12 @@ std::string SensorBridgeService::detail() const {
   for (const auto* g : {&state_gate_, &elevation_gate_, &disturbance_gate_}) {
     if (const auto d = g->detail(); !d.empty()) gates += " " + d;
   }
-  return source_detail() + gates;
+  std::string faults = fault_feed_.detail();
+  if (!faults.empty() && settings_.source == EplSourceKind::kSimulated) {
+    faults += " fault_samples=" + std::to_string(fault_samples_) + " fault_dropped=" + std::to_string(fault_dropped_) +
+              " fault_delayed=" + std::to_string(fault_delayed_) + " fault_resets=" + std::to_string(fault_resets_);
+  }
+  return source_detail() + gates + (faults.empty() ? "" : " " + faults);
 }
 
 std::string SensorBridgeService::source_detail() const {
@@ -200,10 +215,15 @@ void SensorBridgeService::watch_vdif() {
 void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_t end_ns, double integration_s,
                                           const char* kind) {
   if (shell_.lifecycle().state() != service::State::kEnabled) return;
+  write_sample(make_sample(reading, end_ns, integration_s, kind));
+}
+
+mao_msg_EplMeasurement SensorBridgeService::make_sample(const EplReading& reading, std::int64_t end_ns,
+                                                        double integration_s, const char* kind) {
   mao_msg_EplMeasurement e{};
   service::copy_name(e.telescope_id, shell_.options().telescope_id);
   e.sequence_number = ++sequence_;
-  e.writer_incarnation = dds_layer::process_incarnation();
+  e.writer_incarnation = incarnation_;
   e.source_time_ns = end_ns;  // the end of the integration (IDL)
   e.integration_s = integration_s;
   previous_ns_ = e.source_time_ns;
@@ -214,6 +234,10 @@ void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_
     e.quality[i] = reading.quality(i) * metres_per_unit_;
   }
   service::copy_name(e.source, kind);
+  return e;
+}
+
+void SensorBridgeService::write_sample(const mao_msg_EplMeasurement& e) {
   if (epl_writer_.write(e) < 0) {
     shell_.log().warn("EPL write failed");
   } else {
@@ -255,8 +279,12 @@ void SensorBridgeService::publish() {
   on_inputs();
   if (shell_.lifecycle().state() == service::State::kEnabled && source_->read(reading_)) {
     const std::int64_t now = service::now_ns();
-    publish_reading(reading_, now, previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(now - previous_ns_) * 1e-9,
-                    source_->kind());
+    const double integration_s = previous_ns_ == 0 ? 1.0 / settings_.rate_hz : static_cast<double>(now - previous_ns_) * 1e-9;
+    if (fault_injector_.empty()) {
+      publish_reading(reading_, now, integration_s, source_->kind());
+    } else {
+      publish_with_faults(now, integration_s);
+    }
   }
   next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.rate_hz));
   const auto now = std::chrono::steady_clock::now();
@@ -264,6 +292,47 @@ void SensorBridgeService::publish() {
   timer_.expires_at(next_);
   timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {
     if (!ec) publish();
+  }));
+}
+
+}  // namespace mao::services
+
+namespace mao::services {
+
+// The scenario's sensor faults on this sample, at the player's scenario time
+// (scenario::EplFaultInjector: the batch simulator's very semantics).
+void SensorBridgeService::publish_with_faults(std::int64_t now, double integration_s) {
+  const auto* simulated = static_cast<const SimulatedEplSource*>(source_.get());
+  const scenario::EplFaultEffect& effect =
+      fault_injector_.apply(fault_feed_.scenario_time(now), reading_.epl, reading_.valid, simulated->g_true());
+  if (effect.faults_acting > 0) ++fault_samples_;
+  if (effect.new_incarnation) {
+    // A restarted writer: a new incarnation (any other number), sequence from 1.
+    incarnation_ = incarnation_ * 6364136223846793005ULL + 1442695040888963407ULL;
+    sequence_ = 0;
+    ++fault_resets_;
+    shell_.log().warn("fault: EPL writer restarted (new incarnation {}, sequence from 1)", incarnation_);
+  }
+  if (!effect.publish) {
+    ++fault_dropped_;
+    previous_ns_ = now;  // the next sample's integration starts here all the same
+    return;
+  }
+  mao_msg_EplMeasurement e =
+      make_sample(reading_, now + std::llround(effect.time_offset_s * 1e9), integration_s, source_->kind());
+  previous_ns_ = now;
+  if (!(effect.delay_s > 0.0)) {
+    write_sample(e);
+    return;
+  }
+  ++fault_delayed_;
+  auto& timer = delayed_.emplace_back(shell_.io());
+  const auto it = std::prev(delayed_.end());
+  timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(service::seconds_ns(effect.delay_s)));
+  timer.async_wait(shell_.guarded([this, e, it](const boost::system::error_code& ec) {
+    if (ec) return;
+    if (shell_.lifecycle().state() == service::State::kEnabled) write_sample(e);
+    delayed_.erase(it);
   }));
 }
 

@@ -12,15 +12,23 @@
 //   input_late with "VDIF time refused (N): ...");
 //   the assembler / estimator counters are in the status detail and logged
 //   every --counters-log-interval.
+// Faults (mao_fault, README "Faults in scenario files"): the simulated
+// source applies the scenario's sensor faults (scenario::EplFaultInjector on
+// each sample, at the player's scenario time); the correlator source is a
+// production path and never applies one (it reports faults_seen=N, not
+// applied; correlator-path faults are mao-correlator-emulator's).
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
+#include <list>
 #include <memory>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "scenario/fault_injector.hpp"
+#include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "services/mao_sensor_bridge/correlator_epl_source.hpp"
@@ -56,6 +64,10 @@ class SensorBridgeService {
  private:
   void publish();  // simulated: one sample per timer tick
   void publish_reading(const EplReading& reading, std::int64_t end_ns, double integration_s, const char* kind);
+  mao_msg_EplMeasurement make_sample(const EplReading& reading, std::int64_t end_ns, double integration_s,
+                                     const char* kind);
+  void write_sample(const mao_msg_EplMeasurement& e);
+  void publish_with_faults(std::int64_t now, double integration_s);
   void watch_vdif();  // correlator: watchdog and counters, every period
   void on_inputs();
   std::string detail() const;
@@ -87,6 +99,12 @@ class SensorBridgeService {
   dds_layer::Reader<mao_msg_Elevation> elevation_reader_;
   dds_layer::Reader<mao_msg_Disturbance> disturbance_reader_;
   boost::asio::steady_timer timer_;
+  std::uint64_t incarnation_;  // the EPL writer's: the process's, or a new one after a sequence-reset fault
+  // Faults: the simulated source applies them, the correlator source only counts them.
+  service::FaultFeed fault_feed_;
+  scenario::EplFaultInjector fault_injector_;
+  std::uint64_t fault_samples_ = 0, fault_dropped_ = 0, fault_delayed_ = 0, fault_resets_ = 0;
+  std::list<boost::asio::steady_timer> delayed_;  // samples waiting for a sample-delay fault
 };
 
 }  // namespace mao::services
