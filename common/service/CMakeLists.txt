@@ -9,5 +9,11 @@ target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 add_library(mao_roster roster.cpp)
 target_include_directories(mao_roster PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
+# mao_fault_message: the mao_fault message <-> scenario::Fault, and FaultBook
+# (for the services' FaultFeed and the emulators).
+add_library(mao_fault_message fault_message.cpp)
+target_include_directories(mao_fault_message PUBLIC ${PROJECT_SOURCE_DIR}/common)
+target_link_libraries(mao_fault_message PUBLIC mao_dds mao_scenario)
+
 add_library(mao_service service_shell.cpp cpu_affinity.cpp input_gate.cpp fault_feed.cpp)
-target_link_libraries(mao_service PUBLIC mao_lifecycle mao_roster mao_dds mao_config mao_safety spdlog::spdlog CLI11::CLI11 mao_cli)
+target_link_libraries(mao_service PUBLIC mao_fault_message mao_lifecycle mao_roster mao_dds mao_config mao_safety spdlog::spdlog CLI11::CLI11 mao_cli)

@@ -60,6 +60,7 @@
 #include <vector>
 
 #include "control/telescope_profile.hpp"
+#include "dds_layer/fixed_text.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
@@ -140,13 +141,8 @@ void require_positive(double value, const char* option);
 // "<program>: ..." on stderr and exit code 2.
 int run_service_main(const char* program, const std::function<int()>& body);
 
-// Copies text into a fixed-size IDL string, truncating.
-template <std::size_t N>
-void copy_name(char (&dst)[N], const std::string& src) {
-  const std::size_t n = std::min(src.size(), N - 1);
-  src.copy(dst, n);
-  dst[n] = '\0';
-}
+// Copies text into a fixed-size IDL string, truncating (dds_layer/fixed_text.hpp).
+using dds_layer::copy_name;
 
 // Exit codes of a service (README, "Every service has the same shell"):
 // 0 stopped cleanly, 2 refused at start (bad option or configuration), 3

@@ -8,7 +8,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/topics.hpp"
 #include "scenario/fault_injector.hpp"
-#include "service/fault_feed.hpp"
+#include "service/fault_message.hpp"
 
 namespace mao::services {
 
