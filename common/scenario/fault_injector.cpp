@@ -208,6 +208,87 @@ int DriveFaultInjector::acting(double t_s) const noexcept {
   return static_cast<int>(std::count_if(faults_.begin(), faults_.end(), [t_s](const Fault& f) { return f.active(t_s); }));
 }
 
+CosmosFaultConditions cosmos_conditions(const std::vector<Fault>& faults, double t_s) noexcept {
+  CosmosFaultConditions c;
+  for (const auto& f : faults) {
+    if (!f.active(t_s)) continue;
+    switch (f.kind) {
+      case FaultKind::kCosmosDrop: c.drop = true; break;
+      case FaultKind::kCosmosLate: c.late_s += f.param(Param::kDelayS); break;
+      case FaultKind::kCosmosGarbage: c.garbage = true; break;
+      case FaultKind::kCosmosDisconnect: c.disconnect = true; break;
+      case FaultKind::kCosmosRefuse: c.refuse = true; break;
+      default: break;
+    }
+  }
+  return c;
+}
+
+CorrelatorFaultInjector::CorrelatorFaultInjector(const std::vector<Fault>& faults)
+    : faults_(applied_by(faults, FaultApplier::kCorrelatorEmulator)), fired_(faults_.size(), false) {
+  for (const auto& f : faults_) rngs_.emplace_back(f.seed);
+  if (!faults_.empty()) garbage_rng_.seed(faults_.front().seed ^ 0x9e3779b97f4a7c15ULL);
+}
+
+const SpectrumFaults& CorrelatorFaultInjector::spectrum(double t_s) noexcept {
+  spectrum_ = SpectrumFaults{};
+  for (std::size_t k = 0; k < faults_.size(); ++k) {
+    const Fault& f = faults_[k];
+    bool fired = fired_[k];
+    const bool acting = acts(f, t_s, fired);
+    fired_[k] = fired;
+    if (!acting) continue;
+    ++spectrum_.faults_acting;
+    switch (f.kind) {
+      case FaultKind::kStreamGap: spectrum_.gap = true; break;
+      case FaultKind::kSnrDrop: {
+        const double snr = f.param(Param::kFactor);
+        if (spectrum_.snr == 0.0 || snr < spectrum_.snr) spectrum_.snr = snr;
+        break;
+      }
+      case FaultKind::kSwitchSlip: spectrum_.slip_steps += static_cast<int>(f.param(Param::kCount)); break;
+      case FaultKind::kTimeGlitch:
+        spectrum_.glitch = true;
+        spectrum_.glitch_offset_s += f.param(Param::kOffsetS);
+        break;
+      default: break;
+    }
+  }
+  return spectrum_;
+}
+
+const DatagramFaults& CorrelatorFaultInjector::datagram(double t_s) noexcept {
+  datagram_ = DatagramFaults{};
+  for (std::size_t k = 0; k < faults_.size(); ++k) {
+    const Fault& f = faults_[k];
+    if (f.instant() || !f.active(t_s)) continue;
+    const bool hit = [&] {
+      switch (f.kind) {
+        case FaultKind::kDatagramLoss:
+        case FaultKind::kDatagramReorder:
+        case FaultKind::kDatagramDuplicate:
+        case FaultKind::kDatagramTruncate:
+        case FaultKind::kDatagramGarbage: return uniform(rngs_[k]) < f.param(Param::kFraction);
+        default: return false;
+      }
+    }();
+    if (!hit) continue;
+    switch (f.kind) {
+      case FaultKind::kDatagramLoss: datagram_.drop = true; break;
+      case FaultKind::kDatagramReorder: datagram_.swap_with_next = true; break;
+      case FaultKind::kDatagramDuplicate: datagram_.duplicate = true; break;
+      case FaultKind::kDatagramTruncate: datagram_.truncate_to = static_cast<std::size_t>(f.param(Param::kCount)); break;
+      case FaultKind::kDatagramGarbage: datagram_.garbage = true; break;
+      default: break;
+    }
+  }
+  return datagram_;
+}
+
+void CorrelatorFaultInjector::fill_garbage(unsigned char* data, std::size_t size) noexcept {
+  for (std::size_t i = 0; i < size; ++i) data[i] = static_cast<unsigned char>(garbage_rng_() & 0xffU);
+}
+
 double FaultClock::at(std::int64_t now_ns) const noexcept {
   if (!known_) return -std::numeric_limits<double>::infinity();
   return t0_ + speed_ * static_cast<double>(now_ns - stamp_ns_) * 1e-9;

@@ -116,6 +116,57 @@ class DriveFaultInjector {
   Eigen::VectorXd time_constants_s_;
 };
 
+// mao-cosmos-emulator's condition at t_s (cosmos-* faults; overlapping ones
+// combine: any drop / garbage / disconnect / refuse, the delays add).
+struct CosmosFaultConditions {
+  bool drop = false;        // answer every request by closing the connection
+  bool garbage = false;     // answer every request with a garbage line
+  bool disconnect = false;  // close every connection, and new ones at once
+  bool refuse = false;      // answer pushsub "error: ..."
+  double late_s = 0.0;      // reply this late
+  bool any() const noexcept { return drop || garbage || disconnect || refuse || late_s > 0.0; }
+};
+CosmosFaultConditions cosmos_conditions(const std::vector<Fault>& faults, double t_s) noexcept;
+
+// mao-correlator-emulator's faults (the correlator path), per spectrum and
+// per datagram.
+struct SpectrumFaults {
+  bool gap = false;              // send nothing
+  double snr = 0.0;              // > 0: synthesize at this SNR (the lowest of the snr-drop faults acting)
+  int slip_steps = 0;            // the switch this many steps ahead of the pattern
+  bool glitch = false;           // send this spectrum again, stamped glitch_offset_s later
+  double glitch_offset_s = 0.0;
+  int faults_acting = 0;
+};
+struct DatagramFaults {
+  bool drop = false, duplicate = false, garbage = false, swap_with_next = false;
+  std::size_t truncate_to = 0;   // > 0: send only this many bytes
+};
+
+class CorrelatorFaultInjector {
+ public:
+  // Keeps the correlator-path faults (applied_by() == kCorrelatorEmulator).
+  explicit CorrelatorFaultInjector(const std::vector<Fault>& faults);
+  CorrelatorFaultInjector() = default;
+  bool empty() const noexcept { return faults_.empty(); }
+  const std::vector<Fault>& faults() const noexcept { return faults_; }
+
+  // The spectrum at scenario time t_s (a time-glitch fires once).
+  const SpectrumFaults& spectrum(double t_s) noexcept;
+  // One datagram of the spectrum at t_s (draws from each acting fault's generator).
+  const DatagramFaults& datagram(double t_s) noexcept;
+  // Random bytes for a garbage datagram.
+  void fill_garbage(unsigned char* data, std::size_t size) noexcept;
+
+ private:
+  std::vector<Fault> faults_;
+  std::vector<std::mt19937_64> rngs_;
+  std::vector<bool> fired_;
+  std::mt19937_64 garbage_rng_{1};
+  SpectrumFaults spectrum_;
+  DatagramFaults datagram_;
+};
+
 // The scenario's clock in a service, from the newest mao_fault sample: the
 // player's scenario time t0 at its wall-clock stamp, advancing at `speed`
 // scenario seconds per second (0 while the player's clock is held).

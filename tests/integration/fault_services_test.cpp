@@ -17,6 +17,7 @@
 #include <string>
 
 #include "config/loader.hpp"
+#include "cosmos_emulator_process.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/topics.hpp"
 #include "loop_helpers.hpp"
@@ -222,6 +223,67 @@ TEST(FaultsThroughTheServices, TheBatchSimulatorPredictsAStallASilentSensorAndAD
             << " during the dropout, " << worst_settled << " settled; X stalled at " << x_ref << " (batch "
             << batch.p[201](1) << "), held command vs batch "
             << (held_target - batch_at(batch.u, 3.0)).cwiseAbs().maxCoeff() << "\n";
+}
+
+// mao-cosmos-emulator follows mao_fault (--faults-domain) and applies the
+// cosmos-* faults at the scenario's time: a pushsub refused in the refuse
+// window (pullwte still answered), replies 0.3 s late in the late window,
+// normal before and after.
+TEST(FaultsThroughTheServices, TheCosmosEmulatorAppliesTheScenariosCosmosFaults) {
+  use_loopback_dds();
+  const int domain = 102;
+  const auto logs = log_dir("faults-cosmos");
+  const fs::path scenario_file = logs / "cosmos-faults.toml";
+  std::ofstream(scenario_file) << R"(
+name = "cosmos-faults"
+length_unit = "arbitrary"
+duration_s = 4.0
+radiator_count = 5
+
+[elevation]
+constant_deg = 45.0
+
+[[fault]]
+kind = "cosmos-refuse"
+start_s = 1.0
+end_s = 2.0
+
+[[fault]]
+kind = "cosmos-late"
+start_s = 2.5
+end_s = 3.5
+delay_s = 0.3
+)";
+  CosmosEmulatorProcess emulator(logs / "cosmos-emulator.log", {"--faults-domain", std::to_string(domain)});
+  TestBus bus(domain);
+  ServiceProcess player("mao-scenario-player",
+                        plus(common_args(domain), {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
+                        logs / "scenario-player.log");
+  const auto at = [&](double t) {
+    return bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > t; }, 15.0);
+  };
+  ASSERT_TRUE(at(0.3)) << "the player did not start; logs in " << logs;
+  EXPECT_EQ(emulator.control("pushsub x 0.1000").rfind("pushsub: set x 0.1000", 0), 0u);
+  ASSERT_TRUE(at(1.3));
+  EXPECT_EQ(emulator.control("pushsub x 0.2000"), "error: pushsub refused (scenario fault)");
+  EXPECT_EQ(emulator.control("pullwte").rfind("wte: ", 0), 0u);
+  ASSERT_TRUE(at(2.2));
+  EXPECT_EQ(emulator.control("pushsub x 0.2000").rfind("pushsub: set x 0.2000", 0), 0u);
+  const auto timed = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string reply = emulator.control("pullwte");
+    EXPECT_EQ(reply.rfind("wte: ", 0), 0u) << reply;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const double before = timed();
+  ASSERT_TRUE(at(2.8));
+  const double late = timed();
+  EXPECT_LT(before, 0.2);
+  EXPECT_GE(late, 0.3);
+  EXPECT_LT(late, 1.0);
+  EXPECT_TRUE(emulator.log_contains("fault f")) << "the emulator did not report the faults";
+  EXPECT_TRUE(emulator.log_contains("fault refuse at request"));
+  std::cout << "COSMOS faults: pullwte " << before << " s before, " << late << " s in the late window\n";
 }
 
 }  // namespace

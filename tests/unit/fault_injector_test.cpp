@@ -435,3 +435,69 @@ seed = 9
 
 }  // namespace
 }  // namespace mao::scenario
+
+// ------------------------------------------------------------ the emulators' faults
+
+namespace mao::scenario {
+namespace {
+
+TEST(CosmosFaults, ConditionsInTheirWindowsCombine) {
+  Fault drop = fault(FaultKind::kCosmosDrop, TargetClass::kCosmos, -1, 1.0, 2.0);
+  Fault late = fault(FaultKind::kCosmosLate, TargetClass::kCosmos, -1, 1.5, 3.0);
+  late.set(Param::kDelayS, 0.25);
+  Fault refuse = fault(FaultKind::kCosmosRefuse, TargetClass::kCosmos, -1, 2.5, 3.5);
+  const std::vector<Fault> faults{drop, late, refuse, feed(FaultKind::kFeedBias, 0, 0.0, 10.0)};
+  EXPECT_FALSE(cosmos_conditions(faults, 0.5).any());
+  const auto at_1_7 = cosmos_conditions(faults, 1.7);
+  EXPECT_TRUE(at_1_7.drop);
+  EXPECT_EQ(at_1_7.late_s, 0.25);
+  EXPECT_FALSE(at_1_7.refuse);
+  const auto at_2_7 = cosmos_conditions(faults, 2.7);
+  EXPECT_FALSE(at_2_7.drop);
+  EXPECT_TRUE(at_2_7.refuse);
+  EXPECT_FALSE(at_2_7.garbage || at_2_7.disconnect);
+  EXPECT_FALSE(cosmos_conditions(faults, 3.5).any());
+}
+
+Fault correlator(FaultKind kind, double start = 1.0, double end = 2.0) {
+  return fault(kind, TargetClass::kCorrelator, -1, start, end);
+}
+
+TEST(CorrelatorFaults, SpectrumFaultsInTheirWindowsAndTheGlitchOnce) {
+  Fault snr = correlator(FaultKind::kSnrDrop);
+  snr.set(Param::kFactor, 3.0);
+  Fault slip = correlator(FaultKind::kSwitchSlip, 1.5, 2.5);
+  slip.set(Param::kCount, 2.0);
+  Fault glitch = correlator(FaultKind::kTimeGlitch, 1.2);
+  glitch.set(Param::kOffsetS, 1000.0);
+  CorrelatorFaultInjector sut({snr, slip, glitch, correlator(FaultKind::kStreamGap, 3.0, 3.1)});
+  EXPECT_EQ(sut.spectrum(0.9).faults_acting, 0);
+  EXPECT_EQ(sut.spectrum(1.1).snr, 3.0);
+  EXPECT_TRUE(sut.spectrum(1.2).glitch);
+  EXPECT_EQ(sut.spectrum(1.2).glitch_offset_s, 0.0);  // once
+  EXPECT_FALSE(sut.spectrum(1.3).glitch);
+  EXPECT_EQ(sut.spectrum(1.6).slip_steps, 2);
+  EXPECT_EQ(sut.spectrum(2.2).snr, 0.0);
+  EXPECT_TRUE(sut.spectrum(3.05).gap);
+  EXPECT_FALSE(sut.spectrum(3.1).gap);
+}
+
+TEST(CorrelatorFaults, DatagramFaultsByFractionOnlyInTheirWindows) {
+  Fault loss = correlator(FaultKind::kDatagramLoss, 0.0, 10.0);
+  loss.set(Param::kFraction, 0.2);
+  loss.seed = 4;
+  Fault truncate = correlator(FaultKind::kDatagramTruncate, 20.0, 30.0);
+  truncate.set(Param::kFraction, 1.0);
+  truncate.set(Param::kCount, 100.0);
+  CorrelatorFaultInjector sut({loss, truncate});
+  int lost = 0;
+  for (int k = 0; k < 10000; ++k) lost += sut.datagram(5.0).drop ? 1 : 0;
+  EXPECT_NEAR(lost, 2000, 160);  // 4 standard deviations
+  EXPECT_FALSE(sut.datagram(15.0).drop);
+  EXPECT_EQ(sut.datagram(15.0).truncate_to, 0u);
+  EXPECT_EQ(sut.datagram(25.0).truncate_to, 100u);
+  EXPECT_FALSE(sut.datagram(25.0).drop);
+}
+
+}  // namespace
+}  // namespace mao::scenario

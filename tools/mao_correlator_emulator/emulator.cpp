@@ -5,8 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <map>
+#include <memory>
 #include <ostream>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cli/number_check.hpp"
@@ -25,6 +28,8 @@
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
 #include "mao.h"
+#include "scenario/fault_injector.hpp"
+#include "service/fault_message.hpp"
 
 namespace mao::tools {
 
@@ -58,15 +63,34 @@ class Listener {
         state_topic_(participant_, mao_msg_SubreflectorState_desc, dl::kTopicState),
         elevation_topic_(participant_, mao_msg_Elevation_desc, dl::kTopicElevation),
         disturbance_topic_(participant_, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
+        fault_topic_(participant_, mao_msg_Fault_desc, dl::kTopicFault),
         state_(participant_, state_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
         elevation_(participant_, elevation_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
-        disturbance_(participant_, disturbance_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()) {
+        disturbance_(participant_, disturbance_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
+        faults_(participant_, fault_topic_, service::fault_qos().get()),
+        book_({profile.radiator_names, profile.axis_names, config::metres_per_unit(profile.length_unit)}) {
     world.p = Eigen::VectorXd::Zero(profile.axis_count());
     world.w = Eigen::VectorXd::Zero(profile.radiator_count());
   }
 
-  // Takes what arrived (non-blocking).
-  void take() {
+  // Takes what arrived (non-blocking). New or changed correlator-path faults
+  // (mao_fault) rebuild `injector` and are reported on `out`.
+  void take(std::ostream& out) {
+    bool changed = false;
+    faults_.take_each([&](const mao_msg_Fault& m) {
+      if (!ours(m.telescope_id, telescope_)) return;
+      std::string why;
+      const auto heard = book_.accept(m, &why);
+      if (heard == service::FaultBook::Heard::kRefused) {
+        out << "mao-correlator-emulator: mao_fault refused: " << why << std::endl;
+      } else if (heard == service::FaultBook::Heard::kNew || heard == service::FaultBook::Heard::kChanged) {
+        changed = true;
+      }
+    });
+    if (changed) {
+      injector = scenario::CorrelatorFaultInjector(book_.faults());
+      for (const auto& f : injector.faults()) out << "mao-correlator-emulator: fault " << f.summary() << ": applied here" << std::endl;
+    }
     state_.take_each([&](const mao_msg_SubreflectorState& s) {
       if (!ours(s.telescope_id, telescope_) || s.axis_count != world.p.size()) return;
       for (Eigen::Index i = 0; i < world.p.size(); ++i) {
@@ -90,15 +114,32 @@ class Listener {
   }
 
   World world;
+  scenario::CorrelatorFaultInjector injector;
+  double scenario_time(std::int64_t now_ns) const noexcept { return book_.scenario_time(now_ns); }
 
  private:
   std::string telescope_;
   double metres_per_unit_;
   dl::Participant participant_;
-  dl::Topic state_topic_, elevation_topic_, disturbance_topic_;
+  dl::Topic state_topic_, elevation_topic_, disturbance_topic_, fault_topic_;
   dl::Reader<mao_msg_SubreflectorState> state_;
   dl::Reader<mao_msg_Elevation> elevation_;
   dl::Reader<mao_msg_Disturbance> disturbance_;
+  dl::Reader<mao_msg_Fault> faults_;
+  service::FaultBook book_;
+};
+
+// Counts of what the correlator-path faults did.
+struct FaultCounts {
+  std::uint64_t gap = 0, lost = 0, duplicated = 0, reordered = 0, truncated = 0, garbage = 0, glitches = 0;
+  std::uint64_t low_snr = 0, slipped = 0;
+  std::string text() const {
+    return "faults: gap " + std::to_string(gap) + " spectra, lost " + std::to_string(lost) + ", duplicated " +
+           std::to_string(duplicated) + ", reordered " + std::to_string(reordered) + ", truncated " +
+           std::to_string(truncated) + ", garbage " + std::to_string(garbage) + " datagrams, glitches " +
+           std::to_string(glitches) + ", low-SNR " + std::to_string(low_snr) + ", slipped " + std::to_string(slipped) +
+           " spectra";
+  }
 };
 
 std::int64_t wall_ns() {
@@ -126,7 +167,7 @@ int run(const CorrelatorEmulatorOptions& o, const control::TelescopeProfile& pro
       << "; waiting for mao_state, mao_disturbance and mao_elevation" << std::endl;
   const auto wait_start = std::chrono::steady_clock::now();
   while (!g_stop && !listener.world.complete()) {
-    listener.take();
+    listener.take(out);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   if (g_stop) return 0;
@@ -145,17 +186,89 @@ int run(const CorrelatorEmulatorOptions& o, const control::TelescopeProfile& pro
   std::uint64_t sent = 0, skipped = 0;
   auto next_report = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                             std::chrono::duration<double>(o.report_interval_s));
+  // Correlator-path faults (mao_fault): a synthesizer per (SNR, switch slip) in use.
+  FaultCounts counts;
+  std::map<std::pair<double, int>, std::unique_ptr<corr::Synthesizer>> faulty_synths;
+  const auto synth_for = [&](const scenario::SpectrumFaults& sf) -> corr::Synthesizer& {
+    if (sf.snr == 0.0 && sf.slip_steps == 0) return synth;
+    auto& slot = faulty_synths[{sf.snr, sf.slip_steps}];
+    if (!slot) {
+      corr::SynthesizerConfig c = sc;
+      if (sf.snr > 0.0) c.snr = sf.snr;
+      c.feed_origin_ns -= static_cast<std::int64_t>(sf.slip_steps) * T;  // the switch is ahead by slip steps
+      slot = std::make_unique<corr::Synthesizer>(c);
+    }
+    return *slot;
+  };
+  std::vector<std::uint8_t> scratch(corr::kFrameBytes), held(corr::kFrameBytes);
+  const auto send_spectrum = [&](const std::uint8_t* data, double ts) -> bool {
+    bool holding = false;  // a datagram waiting to go after the next (reordered)
+    std::size_t held_size = 0;
+    for (int b = 0; b < corr::kBlocksPerSpectrum; ++b) {
+      const std::uint8_t* frame = data + static_cast<std::size_t>(b) * corr::kFrameBytes;
+      std::size_t size = corr::kFrameBytes;
+      const scenario::DatagramFaults df = listener.injector.empty() ? scenario::DatagramFaults{}
+                                                                    : listener.injector.datagram(ts);
+      if (df.drop) {
+        ++counts.lost;
+        continue;
+      }
+      if (df.garbage || df.truncate_to > 0) {
+        std::copy(frame, frame + size, scratch.begin());
+        if (df.garbage) {
+          listener.injector.fill_garbage(scratch.data(), size);
+          ++counts.garbage;
+        }
+        if (df.truncate_to > 0 && df.truncate_to < size) {
+          size = df.truncate_to;
+          ++counts.truncated;
+        }
+        frame = scratch.data();
+      }
+      if (df.swap_with_next && !holding) {
+        std::copy(frame, frame + size, held.begin());
+        held_size = size;
+        holding = true;
+        ++counts.reordered;
+        continue;
+      }
+      for (int copy = 0; copy < (df.duplicate ? 2 : 1); ++copy) {
+        if (!sender.send(frame, size)) return false;
+      }
+      if (df.duplicate) ++counts.duplicated;
+      if (holding) {
+        if (!sender.send(held.data(), held_size)) return false;
+        holding = false;
+      }
+    }
+    return !holding || sender.send(held.data(), held_size);
+  };
   while (!g_stop && t < t_end) {
-    listener.take();
+    listener.take(out);
     model.measure(listener.world.p, listener.world.elevation_rad, listener.world.w, y, g);
     for (Eigen::Index i = 0; i < y.size(); ++i) epl_m[static_cast<std::size_t>(i)] = y(i) * metres_per_unit;
-    if (!synth.spectrum_frames(t, epl_m, frames.data())) throw std::runtime_error("time not representable in VDIF");
+    const double ts = listener.scenario_time(t);  // the scenario's time of this spectrum
+    const scenario::SpectrumFaults sf = listener.injector.empty() ? scenario::SpectrumFaults{} : listener.injector.spectrum(ts);
+    corr::Synthesizer& s = synth_for(sf);
+    if (sf.snr > 0.0) ++counts.low_snr;
+    if (sf.slip_steps != 0) ++counts.slipped;
+    if (!sf.gap && !s.spectrum_frames(t, epl_m, frames.data())) throw std::runtime_error("time not representable in VDIF");
     // Sent when the integration ends.
     std::this_thread::sleep_until(steady0 + std::chrono::nanoseconds(t + T - wall0));
-    for (int b = 0; b < corr::kBlocksPerSpectrum; ++b) {
-      if (!sender.send(frames.data() + static_cast<std::size_t>(b) * corr::kFrameBytes, corr::kFrameBytes)) {
-        err << "mao-correlator-emulator: send to " << o.to << " failed: " << sender.error() << "\n";
-        return 3;
+    if (sf.gap) {
+      ++counts.gap;
+    } else if (!send_spectrum(frames.data(), ts)) {
+      err << "mao-correlator-emulator: send to " << o.to << " failed: " << sender.error() << "\n";
+      return 3;
+    }
+    if (sf.glitch && !sf.gap) {
+      // The same spectrum again, stamped later (a corrupt or replayed time).
+      const std::int64_t ahead = std::llround(sf.glitch_offset_s * 1e9 / static_cast<double>(T)) * T;
+      if (ahead != 0 && s.spectrum_frames(t + ahead, epl_m, frames.data())) {
+        ++counts.glitches;
+        out << "mao-correlator-emulator: time glitch: spectrum " << t << " ns sent again stamped " << t + ahead << " ns"
+            << std::endl;
+        if (!send_spectrum(frames.data(), ts)) return 3;
       }
     }
     ++sent;
@@ -172,13 +285,15 @@ int run(const CorrelatorEmulatorOptions& o, const control::TelescopeProfile& pro
     if (std::chrono::steady_clock::now() >= next_report) {
       next_report += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(o.report_interval_s));
-      out << "mao-correlator-emulator: " << sent << " spectra sent, " << skipped << " skipped (late); EPL [m]";
+      out << "mao-correlator-emulator: " << sent << " spectra sent, " << skipped << " skipped (late)"
+          << (listener.injector.empty() ? std::string() : "; " + counts.text()) << "; EPL [m]";
       for (double e : epl_m) out << " " << e;
       out << std::endl;
     }
   }
   out << "mao-correlator-emulator: sent " << sent << " spectra (" << sent * corr::kBlocksPerSpectrum
-      << " datagrams), skipped " << skipped << std::endl;
+      << " datagrams), skipped " << skipped << (listener.injector.empty() ? std::string() : "; " + counts.text())
+      << std::endl;
   return 0;
 }
 

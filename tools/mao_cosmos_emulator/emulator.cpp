@@ -88,6 +88,21 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
   }
 
   void start() { accept(); }
+
+  void set_fault_conditions(const scenario::CosmosFaultConditions& c) {
+    const auto& o = faults_;
+    if (c.drop != o.drop || c.garbage != o.garbage || c.disconnect != o.disconnect || c.refuse != o.refuse ||
+        c.late_s != o.late_s) {
+      log_line(std::string("scenario faults: drop ") + (c.drop ? "on" : "off") + ", late " + fixed(c.late_s, 3) +
+               " s, garbage " + (c.garbage ? "on" : "off") + ", disconnect " + (c.disconnect ? "on" : "off") +
+               ", refuse " + (c.refuse ? "on" : "off"));
+    }
+    if (c.disconnect && !faults_.disconnect) {
+      for (const auto& session : sessions_) session->close();
+      sessions_.clear();
+    }
+    faults_ = c;
+  }
   std::uint16_t port() const { return acceptor_.local_endpoint().port(); }
 
   void stop() {
@@ -156,6 +171,13 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
     auto self = shared_from_this();
     acceptor_.async_accept([self](const error_code& ec, tcp::socket socket) {
       if (ec) return;  // closed
+      if (self->faults_.disconnect) {  // a scenario fault: COSMOS unreachable
+        error_code ignored;
+        socket.close(ignored);
+        log_line("fault disconnect: connection closed at once");
+        self->accept();
+        return;
+      }
       auto s = std::make_shared<Session>(std::move(socket), ++self->next_id_, self);
       self->sessions_.insert(s);
       log_line("conn " + std::to_string(s->id) + " accepted");
@@ -255,7 +277,7 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
       return;
     }
     const std::uint64_t k = ++requests_;
-    if ((drop_at_ != 0 && k == drop_at_) || (opt_.drop_every != 0 && k % opt_.drop_every == 0)) {
+    if ((drop_at_ != 0 && k == drop_at_) || (opt_.drop_every != 0 && k % opt_.drop_every == 0) || faults_.drop) {
       if (k == drop_at_) drop_at_ = 0;
       log_line("fault drop conn " + std::to_string(s->id) + " at request " + std::to_string(k));
       s->close();
@@ -263,7 +285,10 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
       return;
     }
     std::string r;
-    if (cmd == "pushsub") {
+    if (cmd == "pushsub" && faults_.refuse) {
+      log_line("fault refuse at request " + std::to_string(k));
+      r = "error: pushsub refused (scenario fault)";
+    } else if (cmd == "pushsub") {
       r = pushsub(in);
     } else if (cmd == "pullwte") {
       r = "wte: wind: " + fixed(opt_.wind_m_s, 2) + " tmp: " + fixed(opt_.temperature_c, 2) + " el: " +
@@ -271,12 +296,13 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
     } else {
       r = "error: unknown command '" + cosmos::quote_reply(cmd, 40) + "'";
     }
-    if (opt_.garbage_every != 0 && k % opt_.garbage_every == 0) {
+    if ((opt_.garbage_every != 0 && k % opt_.garbage_every == 0) || faults_.garbage) {
       log_line("fault garbage at request " + std::to_string(k));
       r = std::string("#~%@ set x ?\x01? gar\x7f" "bled");
     }
-    if (opt_.delay_ms > 0) log_line("fault delay " + std::to_string(opt_.delay_ms) + " ms at request " + std::to_string(k));
-    s->reply(r, opt_.delay_ms);
+    const int delay_ms = opt_.delay_ms + static_cast<int>(std::lround(faults_.late_s * 1e3));
+    if (delay_ms > 0) log_line("fault delay " + std::to_string(delay_ms) + " ms at request " + std::to_string(k));
+    s->reply(r, delay_ms);
   }
 
   asio::io_context& io_;
@@ -287,6 +313,7 @@ class Emulator::Impl : public std::enable_shared_from_this<Impl> {
   std::uint64_t requests_ = 0, pushsubs_ = 0, violations_ = 0, drop_at_ = 0;
   double target_x_ = 0.0, target_z_ = 0.0, pos_x_ = 0.0, pos_z_ = 0.0;
   std::chrono::steady_clock::time_point start_, last_update_;
+  scenario::CosmosFaultConditions faults_;
 };
 
 Emulator::Emulator(boost::asio::io_context& io, EmulatorOptions options)
@@ -296,5 +323,6 @@ Emulator::Emulator(boost::asio::io_context& io, EmulatorOptions options)
 Emulator::~Emulator() { impl_->stop(); }
 std::uint16_t Emulator::port() const { return impl_->port(); }
 void Emulator::stop() { impl_->stop(); }
+void Emulator::set_fault_conditions(const scenario::CosmosFaultConditions& c) { impl_->set_fault_conditions(c); }
 
 }  // namespace mao::cosmos_emulator

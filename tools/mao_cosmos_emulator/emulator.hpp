@@ -27,11 +27,19 @@
 //   emu delay <ms> | emu garbage-every <N> | emu drop-every <N> |
 //   emu drop-after <N> (counted from now) | emu reset (all faults off) |
 //   emu status
+// Scenario faults (README, "Faults in scenario files"): with --faults-domain
+// the emulator follows mao_fault and applies the cosmos-* faults at the
+// scenario's time (set_fault_conditions): drop (close instead of answering),
+// late (reply delay added), garbage (a garbage line), disconnect (every
+// connection closed, new ones closed at once), refuse (pushsub answered
+// "error: ..."), on top of the modes above.
 
 #include <boost/asio/io_context.hpp>
 #include <cstdint>
 #include <memory>
 #include <string>
+
+#include "scenario/fault_injector.hpp"
 
 namespace mao::cosmos_emulator {
 
@@ -59,6 +67,8 @@ class Emulator {
   ~Emulator();
   std::uint16_t port() const;  // the port actually bound
   void stop();
+  // The scenario faults acting now (logged when they change).
+  void set_fault_conditions(const scenario::CosmosFaultConditions& conditions);
 
   class Impl;
 

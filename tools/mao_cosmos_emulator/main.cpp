@@ -6,11 +6,19 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <cstring>
+#include <functional>
 #include <iostream>
+#include <optional>
 
 #include "cli/parse.hpp"
 #include "cli/number_check.hpp"
+#include "dds_layer/clock.hpp"
+#include "dds_layer/domain.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/topics.hpp"
 #include "emulator.hpp"
+#include "service/fault_message.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"mao-cosmos-emulator: emulates COSMOS (pushsub x/z, pullwte) on TCP, with fault modes"};
@@ -32,6 +40,14 @@ int main(int argc, char** argv) {
   app.add_option("--drop-every", o.drop_every, "close the connection instead of answering every N-th request; 0: off")->capture_default_str();
   app.add_option("--delay-ms", o.delay_ms, "answer every request this late, ms")->capture_default_str()->check(mao::cli::number_above(0.0, true));
   app.add_option("--garbage-every", o.garbage_every, "answer every N-th request with garbage; 0: off")->capture_default_str();
+  int faults_domain = -1;
+  std::string telescope = "nobeyama45m", dds_config;
+  app.add_option("--faults-domain", faults_domain,
+                 "follow mao_fault on this DDS domain and apply the scenario's cosmos-* faults (-1: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 230));
+  app.add_option("--telescope", telescope, "telescope id of the faults followed")->capture_default_str();
+  app.add_option("--dds-config", dds_config, "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--lifetime", lifetime_s, "exit after this many seconds; 0: run until SIGINT/SIGTERM")->capture_default_str()->check(mao::cli::number_above(0.0, true));
   if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-cosmos-emulator", std::cout, std::cerr)) return *code;
   try {
@@ -49,6 +65,35 @@ int main(int argc, char** argv) {
           io.stop();
         }
       });
+    }
+    // Scenario faults from mao_fault, polled every 10 ms (Cyclone's threads never touch the server).
+    std::optional<mao::dds_layer::Participant> participant;
+    std::optional<mao::dds_layer::Topic> fault_topic;
+    std::optional<mao::dds_layer::Reader<mao_msg_Fault>> fault_reader;
+    mao::service::FaultBook book({});
+    boost::asio::steady_timer poll(io);
+    std::function<void()> poll_faults = [&] {
+      fault_reader->take_each([&](const mao_msg_Fault& m) {
+        if (std::string(m.telescope_id, strnlen(m.telescope_id, sizeof m.telescope_id)) != telescope) return;
+        // Only the cosmos-* kinds concern COSMOS; the others are not parsed here.
+        const auto kind = mao::scenario::fault_kind_from(std::string(m.kind, strnlen(m.kind, sizeof m.kind)));
+        if (!kind || mao::scenario::kind_spec(*kind).applier != mao::scenario::FaultApplier::kCosmosEmulator) return;
+        if (book.accept(m) == mao::service::FaultBook::Heard::kNew) {
+          std::cout << "fault " << book.faults().back().summary() << ": applied here" << std::endl;
+        }
+      });
+      emulator.set_fault_conditions(mao::scenario::cosmos_conditions(book.faults(), book.scenario_time(mao::dds_layer::now_ns())));
+      poll.expires_after(std::chrono::milliseconds(10));
+      poll.async_wait([&](const boost::system::error_code& ec) {
+        if (!ec) poll_faults();
+      });
+    };
+    if (faults_domain >= 0) {
+      std::cout << mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(faults_domain), dds_config) << std::endl;
+      participant.emplace(static_cast<dds_domainid_t>(faults_domain));
+      fault_topic.emplace(*participant, mao_msg_Fault_desc, mao::dds_layer::kTopicFault);
+      fault_reader.emplace(*participant, *fault_topic, mao::service::fault_qos().get());
+      poll_faults();
     }
     io.run();
     std::cout << "stopped" << std::endl;
