@@ -10,6 +10,7 @@ set(MAO_SCENARIO_FILES
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-fast.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-correlator.toml
+  ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-faults.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/steps-ramps-sines.toml
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/wind-2024.toml
 )

@@ -137,12 +137,16 @@ int run_mao_sim(int argc, const char* const* argv, std::ostream& out, std::ostre
                                                  largest_disturbance(scenario, h));
   sim::SegmentSummarizer summarizer(scenario.segment_boundaries(), tolerance);
   const auto started = std::chrono::steady_clock::now();
+  std::size_t fault_steps = 0, unstepped = 0, held = 0;  // with faults (README, "Faults in scenario files")
   try {
     report::RunCsvWriter csv(dir / "run.csv", m, n);
     while (!simulator->done()) {
       const auto& sample = simulator->advance();
       csv.write(sample);
       summarizer.observe(sample);
+      fault_steps += sample.faults_acting > 0 ? 1 : 0;
+      unstepped += sample.controller_stepped ? 0 : 1;
+      held += sample.holding ? 1 : 0;
     }
     csv.close();
   } catch (const std::runtime_error& e) {
@@ -162,6 +166,19 @@ int run_mao_sim(int argc, const char* const* argv, std::ostream& out, std::ostre
       << "x real time)\n"
       << std::defaultfloat << std::setprecision(6);
   out << "  settle tolerance for xi_hat: " << tolerance << "\n";
+  if (!scenario.faults().empty()) {
+    out << "  faults (" << scenario.faults().size() << "):\n";
+    for (const auto& f : scenario.faults()) {
+      out << "    " << f.summary() << (f.applied_by() == scenario::FaultApplier::kEplSource ||
+                                               f.applied_by() == scenario::FaultApplier::kDrive ||
+                                               f.applied_by() == scenario::FaultApplier::kScenarioPlayer
+                                           ? ""
+                                           : std::string("  (not simulated here: ") + scenario::to_string(f.applied_by()) + ")")
+          << "\n";
+    }
+    out << "  EPL samples a fault acted on: " << fault_steps << "; steps without a sample accepted: " << unstepped
+        << "; steps held: " << held << "\n";
+  }
   for (const auto& s : summarizer.finish()) {
     out << "segment [" << s.start_s << ", " << s.end_s << ") s: "
         << active_labels(scenario, s.start_s, s.end_s) << "\n"
