@@ -74,12 +74,12 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/safety_test.cpp
     LIBS mao_dds mao_service)
   add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # Faults from a scenario file through the five services against the batch simulator (domains 101-102).
+  # Faults from a scenario file through the services and emulators, against the batch simulator (domains 101-103).
   mao_add_test(fault_services_test LABEL integration SERIAL
     SOURCES integration/fault_services_test.cpp
     LIBS mao_dds mao_service mao_sim mao_config)
   add_dependencies(fault_services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
-                   mao_cosmos_emulator)
+                   mao_cosmos_emulator mao_correlator_emulator)
   # mao-actuator --backend cosmos against the emulator process, on loopback DDS (domain 41).
   mao_add_test(actuator_cosmos_test LABEL integration SERIAL
     SOURCES integration/actuator_cosmos_test.cpp

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "config/loader.hpp"
+#include "read_file.hpp"
 #include "scenario/fault_injector.hpp"
 #include "sim/batch_simulator.hpp"
 
@@ -293,12 +294,6 @@ TEST(FaultClockTest, FollowsThePlayersClockAtItsSpeed) {
 
 // ------------------------------------------------------------- the batch simulator
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The paper-fast profile (T = 0.01 s, time constants 0.04 s) and scenario
 // (10 w1 on [2, 4) s) with `faults`.
@@ -310,7 +305,7 @@ struct FastRun {
 FastRun run_fast(const std::string& faults) {
   const auto profile = config::load_profile("nobeyama45m-paper-fast");
   const auto scenario = config::parse_scenario(
-      read_file(std::string(MAO_SOURCE_DIR) + "/deploy/scenarios/paper-fast.toml") + "\n" + faults, "fast.toml", profile);
+      testing::deploy_file("scenarios/paper-fast.toml") + "\n" + faults, "fast.toml", profile);
   sim::BatchSimulator sut(profile, scenario, profile.sample_interval_s);
   FastRun r;
   while (!sut.done()) {

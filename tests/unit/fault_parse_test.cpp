@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "config/loader.hpp"
+#include "read_file.hpp"
 #include "scenario/fault.hpp"
 
 namespace mao::config {
@@ -18,16 +19,10 @@ using scenario::FaultKind;
 using scenario::Param;
 using scenario::TargetClass;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The paper scenario (arbitrary unit, 90 s, radiators r1..r5, axes Z, X) with `faults` appended.
 std::string paper_with(const std::string& faults) {
-  return read_file(std::string(MAO_SOURCE_DIR) + "/deploy/scenarios/paper.toml") + "\n" + faults;
+  return testing::deploy_file("scenarios/paper.toml") + "\n" + faults;
 }
 
 scenario::Scenario parse(const std::string& text, const std::string& profile = "nobeyama45m-paper") {
