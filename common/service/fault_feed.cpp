@@ -33,7 +33,6 @@ FaultFeed::FaultFeed(ServiceShell& shell, const control::TelescopeProfile& profi
 void FaultFeed::on_data() {
   bool changed = false;
   reader_.take_each([&](const mao_msg_Fault& m) {
-    if (!shell_.ours(m.telescope_id)) return;
     std::string why;
     const FaultBook::Heard heard = book_.accept(m, &why);
     if (heard == FaultBook::Heard::kRefused) {
@@ -62,8 +61,8 @@ void FaultFeed::on_data() {
         shell_.log().info("fault {}: not this part's (applied by the {})", f.summary(), scenario::to_string(f.applied_by()));
       }
     } else if (heard == FaultBook::Heard::kStateChanged && use_ == Use::kApply && f.applied_by() == mine_) {
-      shell_.log().info("fault {}: {}", f.id, m.state == mao_msg_FAULT_ACTIVE    ? "active"
-                                               : m.state == mao_msg_FAULT_CLEARED ? "cleared"
+      shell_.log().info("fault {}: {}", f.id, m.fault_state == mao_msg_FAULT_ACTIVE    ? "active"
+                                               : m.fault_state == mao_msg_FAULT_CLEARED ? "cleared"
                                                                                    : "pending");
     }
   });

@@ -58,7 +58,7 @@ void to_message(const scenario::Fault& fault, double metres_per_unit, const std:
     out.parameters[k] = fault.params[k] * slot_scale(fault, k, metres_per_unit);
   }
   out.seed = fault.seed;
-  out.state = wire_state(fault.state(scenario_time_s));
+  out.fault_state = wire_state(fault.state(scenario_time_s));
   copy_name(out.description, fault.description);
 }
 
@@ -115,17 +115,17 @@ FaultBook::Heard FaultBook::accept(const mao_msg_Fault& m, std::string* why) {
   while (k < faults_.size() && faults_[k].id != f.id) ++k;
   if (k == faults_.size()) {
     faults_.push_back(std::move(f));
-    states_.push_back(m.state);
+    states_.push_back(m.fault_state);
     return Heard::kNew;
   }
   Heard heard = Heard::kSame;
   if (!same_definition(faults_[k], f)) {
     faults_[k] = std::move(f);
     heard = Heard::kChanged;
-  } else if (states_[k] != m.state) {
+  } else if (states_[k] != m.fault_state) {
     heard = Heard::kStateChanged;
   }
-  states_[k] = m.state;
+  states_[k] = m.fault_state;
   return heard;
 }
 

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
                  "follow mao_fault on this DDS domain and apply the scenario's cosmos-* faults (-1: off)")
       ->capture_default_str()
       ->check(CLI::Range(-1, 230));
-  app.add_option("--telescope", telescope, "telescope id of the faults followed")->capture_default_str();
+  app.add_option("--telescope", telescope, "telescope id of the faults followed (its DDS partition)")->capture_default_str();
   app.add_option("--dds-config", dds_config, "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--lifetime", lifetime_s, "exit after this many seconds; 0: run until SIGINT/SIGTERM")->capture_default_str()->check(mao::cli::number_above(0.0, true));
   if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-cosmos-emulator", std::cout, std::cerr)) return *code;
@@ -74,7 +74,6 @@ int main(int argc, char** argv) {
     boost::asio::steady_timer poll(io);
     std::function<void()> poll_faults = [&] {
       fault_reader->take_each([&](const mao_msg_Fault& m) {
-        if (std::string(m.telescope_id, strnlen(m.telescope_id, sizeof m.telescope_id)) != telescope) return;
         // Only the cosmos-* kinds concern COSMOS; the others are not parsed here.
         const auto kind = mao::scenario::fault_kind_from(std::string(m.kind, strnlen(m.kind, sizeof m.kind)));
         if (!kind || mao::scenario::kind_spec(*kind).applier != mao::scenario::FaultApplier::kCosmosEmulator) return;
@@ -90,7 +89,7 @@ int main(int argc, char** argv) {
     };
     if (faults_domain >= 0) {
       std::cout << mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(faults_domain), dds_config) << std::endl;
-      participant.emplace(static_cast<dds_domainid_t>(faults_domain));
+      participant.emplace(static_cast<dds_domainid_t>(faults_domain), telescope);
       fault_topic.emplace(*participant, mao_msg_Fault_desc, mao::dds_layer::kTopicFault);
       fault_reader.emplace(*participant, *fault_topic, mao::service::fault_qos().get());
       poll_faults();
