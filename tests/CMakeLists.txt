@@ -45,6 +45,8 @@ if(MAO_BUILD_TESTS)
   # The site description and mao-site (deploy/sites/).
   mao_add_test(site_test LABEL unit SOURCES unit/site_test.cpp LIBS mao_config)
   add_dependencies(site_test mao_site)
+  # [[fault]] entries: parsing and errors, the fault semantics and the batch simulator under faults.
+  mao_add_test(fault_test LABEL unit SOURCES unit/fault_parse_test.cpp unit/fault_injector_test.cpp LIBS mao_config mao_sim)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
     LIBS mao_sim mao_config)
@@ -88,6 +90,12 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/safety_test.cpp
     LIBS mao_dds mao_service)
   add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # Faults from a scenario file through the services and emulators, against the batch simulator (domains 101-103).
+  mao_add_test(fault_services_test LABEL integration SERIAL
+    SOURCES integration/fault_services_test.cpp
+    LIBS mao_dds mao_service mao_sim mao_config)
+  add_dependencies(fault_services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
+                   mao_cosmos_emulator mao_correlator_emulator)
   # mao-actuator --backend cosmos against the emulator process, on loopback DDS (domain 41).
   mao_add_test(actuator_cosmos_test LABEL integration SERIAL
     SOURCES integration/actuator_cosmos_test.cpp

@@ -1,0 +1,398 @@
+// Faults through the distributed system (README, "Faults in scenario files"):
+// the scenario player publishes a scenario's faults on mao_fault, the
+// simulated EPL source and the simulated drive apply them, the production
+// services (controller, homology) report seeing them without applying them,
+// and the batch simulator, given the same file, predicts the run: the
+// controller holds through a silent sensor exactly where mao-sim holds, and
+// a stalled axis stalls in both; and the emulators apply theirs. Services as
+// processes, loopback DDS, domains 101-103.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <atomic>
+#include <thread>
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "config/loader.hpp"
+#include "../unit/read_file.hpp"
+#include "cosmos_emulator_process.hpp"
+#include "dds_layer/clock.hpp"
+#include "dds_layer/entity.hpp"
+#include "dds_layer/topics.hpp"
+#include "loop_helpers.hpp"
+#include "service/fault_feed.hpp"
+#include "service_process.hpp"
+#include "sim/batch_simulator.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> common_args(int domain) {
+  return {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper-fast", "--enable", "--heartbeat", "0.2"};
+}
+
+
+// The paper-fast scenario cut to its first segment (10 w1 on [2, 4) s, T =
+// 0.01 s) with three faults: X stalled while w steps, the EPL stream silent
+// once the loop has settled, feed r2 invalid at constant w.
+std::string faulty_scenario() {
+  std::string text = testing::deploy_file("scenarios/paper-fast.toml");
+  const std::string from = "duration_s = 18.0";
+  text.replace(text.find(from), from.size(), "duration_s = 4.6");
+  const std::string name = "name = \"paper-fast\"";
+  text.replace(text.find(name), name.size(), "name = \"paper-fast-faults\"");
+  return text + R"(
+[[fault]]
+id = "stall-x"
+kind = "axis-stalled"
+target = "axis:X"
+start_s = 2.0
+end_s = 2.4
+
+[[fault]]
+id = "silent"
+kind = "sensor-silent"
+start_s = 2.9
+end_s = 3.1
+
+[[fault]]
+id = "dropout-r2"
+kind = "feed-invalid"
+target = "radiator:r2"
+start_s = 3.4
+end_s = 3.8
+)";
+}
+
+struct Batch {
+  std::vector<Eigen::VectorXd> u, p;
+  std::vector<bool> stepped;
+};
+Batch batch_run(const scenario::Scenario& scenario, const control::TelescopeProfile& profile) {
+  sim::BatchSimulator sut(profile, scenario, 0.01);
+  Batch b;
+  while (!sut.done()) {
+    const auto& s = sut.advance();
+    b.u.push_back(s.control->u);
+    b.p.push_back(s.p);
+    b.stepped.push_back(s.controller_stepped);
+  }
+  return b;
+}
+
+Eigen::VectorXd batch_at(const std::vector<Eigen::VectorXd>& series, double t) {
+  const double k = std::clamp(t / 0.01, 0.0, static_cast<double>(series.size() - 2));
+  const auto i = static_cast<std::size_t>(k);
+  const double s = k - static_cast<double>(i);
+  return (1.0 - s) * series[i] + s * series[i + 1];
+}
+
+TEST(FaultsThroughTheServices, TheBatchSimulatorPredictsAStallASilentSensorAndADropout) {
+  use_loopback_dds();
+  const int domain = 101;
+  const auto logs = log_dir("faults-services");
+  const fs::path scenario_file = logs / "paper-fast-faults.toml";
+  std::ofstream(scenario_file) << faulty_scenario();
+  TestBus bus(domain);
+  const auto args = common_args(domain);
+  ServiceProcess homology("mao-homology", args, logs / "homology.log");
+  ServiceProcess actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}), logs / "actuator.log");
+  ServiceProcess controller("mao-controller", args, logs / "controller.log");
+  ServiceProcess bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log");
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      20.0))
+      << "services did not report; logs in " << logs;
+  ServiceProcess player("mao-scenario-player",
+                        plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
+                        logs / "scenario-player.log");
+  // A late joiner on mao_fault (transient-local) sees every fault of the scenario.
+  dds_layer::Topic fault_topic(bus.participant(), mao_msg_Fault_desc, dds_layer::kTopicFault);
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 2.95; }, 30.0));
+  dds_layer::Reader<mao_msg_Fault> late(bus.participant(), fault_topic, service::fault_qos().get());
+  // While the sensor is silent: the controller says why (input_late, "EPL samples late").
+  const bool late_reported = bus.poll_until(
+      [&] {
+        const auto* s = bus.latest_status("controller");
+        return s != nullptr && s->input_late && std::string(s->reason).find("EPL samples late") != std::string::npos;
+      },
+      1.0);
+  EXPECT_TRUE(late_reported) << "the controller did not report the silent sensor; logs in " << logs;
+  bus.poll_until([&] { return !player.running(); }, 20.0);
+  bus.poll_for(0.3);
+  std::vector<std::string> ids;
+  late.take_each([&](const mao_msg_Fault& f) { ids.push_back(text(f.fault_id, sizeof f.fault_id)); });
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"dropout-r2", "silent", "stall-x"}));
+
+  // Production paths saw the faults and did not apply them; the simulated parts did.
+  const auto detail = [&](const char* c) {
+    const auto* s = bus.latest_status(c);
+    return s == nullptr ? std::string("(none)") : std::string(s->detail);
+  };
+  EXPECT_NE(detail("controller").find("faults_seen=3, not applied"), std::string::npos) << detail("controller");
+  EXPECT_NE(detail("homology").find("faults_seen=3, not applied"), std::string::npos) << detail("homology");
+  EXPECT_NE(detail("sensor-bridge").find("faults=2/3"), std::string::npos) << detail("sensor-bridge");
+  EXPECT_NE(detail("actuator").find("faults=1/3"), std::string::npos) << detail("actuator");
+  EXPECT_NE(read_file((logs / "controller.log").string()).find("not applied (controller is a production path"),
+            std::string::npos);
+
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  const auto scenario_t = [&](std::int64_t ns) { return (static_cast<double>(ns) - offset_ns) * 1e-9; };
+  auto profile = config::load_profile("nobeyama45m-paper-fast");
+  const auto scenario = config::parse_scenario(faulty_scenario(), scenario_file.string(), profile);
+  const Batch batch = batch_run(scenario, profile);
+
+  // The silent sensor: no EPL sample, no command in (2.9, 3.1) in either; the
+  // actuator's target is held; the command held is
+  // the batch simulator's held one within 0.05.
+  double held_target_spread = 0.0;
+  Eigen::VectorXd held_target;
+  for (const auto& s : bus.states) {
+    const double t = scenario_t(s.source_time_ns);
+    if (t < 2.93 || t > 3.08) continue;
+    const Eigen::VectorXd target = Eigen::Map<const Eigen::VectorXd>(s.target_m, 2);
+    if (held_target.size() == 0) held_target = target;
+    held_target_spread = std::max(held_target_spread, (target - held_target).cwiseAbs().maxCoeff());
+  }
+  ASSERT_GT(held_target.size(), 0) << "no actuator state during the silence";
+  // (The actuator holds the drive where it is after its 2 T command deadline:
+  // the settled position, within 1e-9 of the last command.)
+  EXPECT_LT(held_target_spread, 1e-9) << "the command moved while the sensor was silent";
+  for (const auto& e : bus.epls) {
+    const double t = scenario_t(e.source_time_ns);
+    EXPECT_FALSE(t > 2.91 && t < 3.09) << "an EPL sample at t = " << t << " in the silent window";
+  }
+  for (std::size_t k = 291; k < 310; ++k) EXPECT_FALSE(batch.stepped[k]) << "batch stepped at step " << k;
+  EXPECT_LT((held_target - batch_at(batch.u, 3.0)).cwiseAbs().maxCoeff(), 0.05) << "held command vs batch";
+
+  // The stall: X's position does not move in (2.0, 2.4) in either run, Z does.
+  double x_spread = 0.0, z_range = 0.0;
+  double x_ref = NAN, z_min = INFINITY, z_max = -INFINITY;
+  for (const auto& s : bus.states) {
+    const double t = scenario_t(s.source_time_ns);
+    if (t < 2.02 || t > 2.38) continue;
+    if (std::isnan(x_ref)) x_ref = s.p_m[1];
+    x_spread = std::max(x_spread, std::abs(s.p_m[1] - x_ref));
+    z_min = std::min(z_min, s.p_m[0]);
+    z_max = std::max(z_max, s.p_m[0]);
+  }
+  z_range = z_max - z_min;
+  EXPECT_EQ(x_spread, 0.0) << "the stalled axis moved";
+  EXPECT_GT(z_range, 1.0) << "Z should follow the 10 w1 step";
+  for (std::size_t k = 202; k <= 240; ++k) EXPECT_EQ(batch.p[k](1), batch.p[201](1)) << "batch X moved at step " << k;
+  EXPECT_NEAR(x_ref, batch.p[201](1), 0.01) << "where X stalled";
+
+  // u against the batch simulator over the whole run, except within 30 ms of
+  // the step of w and of each fault window's edges (the two loops see an
+  // instant 0..10 ms apart): within 0.5 in transients (the tolerance of
+  // DistributedLoop.PaperScenario..., the loop's own timing), within 5e-3 in
+  // [3.8, 3.95] where the loop has settled after every fault, and the dropout
+  // of r2 at constant w moves u by less than 5e-3 from the batch.
+  const auto run = trajectory(bus.telemetry, offset_ns);
+  ASSERT_GT(run.size(), 300U) << "closed-loop telemetry; logs in " << logs;
+  const double edges[] = {2.0, 2.4, 2.9, 3.1, 3.4, 3.8, 4.0};
+  double worst = 0.0, worst_settled = 0.0, worst_dropout = 0.0;
+  for (const auto& p : run) {
+    if (p.t < 0.1 || p.t > 4.5) continue;
+    if (std::any_of(std::begin(edges), std::end(edges), [&](double e) { return std::abs(p.t - e) < 0.03; })) continue;
+    const double d = (p.u - batch_at(batch.u, p.t)).cwiseAbs().maxCoeff();
+    worst = std::max(worst, d);
+    if (p.t > 3.8 && p.t < 3.95) worst_settled = std::max(worst_settled, d);
+    if (p.t > 3.5 && p.t < 3.77) worst_dropout = std::max(worst_dropout, d);
+  }
+  EXPECT_LT(worst, 0.5);
+  EXPECT_LT(worst_settled, 5e-3);
+  EXPECT_LT(worst_dropout, 5e-3);
+  std::cout << "faults, distributed vs batch: max |du| " << worst << " overall, " << worst_dropout
+            << " during the dropout, " << worst_settled << " settled; X stalled at " << x_ref << " (batch "
+            << batch.p[201](1) << "), held command vs batch "
+            << (held_target - batch_at(batch.u, 3.0)).cwiseAbs().maxCoeff() << "\n";
+}
+
+// mao-cosmos-emulator follows mao_fault (--faults-domain) and applies the
+// cosmos-* faults at the scenario's time: a pushsub refused in the refuse
+// window (pullwte still answered), replies 0.3 s late in the late window,
+// normal before and after.
+TEST(FaultsThroughTheServices, TheCosmosEmulatorAppliesTheScenariosCosmosFaults) {
+  use_loopback_dds();
+  const int domain = 102;
+  const auto logs = log_dir("faults-cosmos");
+  const fs::path scenario_file = logs / "cosmos-faults.toml";
+  std::ofstream(scenario_file) << R"(
+name = "cosmos-faults"
+length_unit = "arbitrary"
+duration_s = 4.0
+radiator_count = 5
+
+[elevation]
+constant_deg = 45.0
+
+[[fault]]
+kind = "cosmos-refuse"
+start_s = 1.0
+end_s = 2.0
+
+[[fault]]
+kind = "cosmos-late"
+start_s = 2.5
+end_s = 3.5
+delay_s = 0.3
+)";
+  CosmosEmulatorProcess emulator(logs / "cosmos-emulator.log", {"--faults-domain", std::to_string(domain)});
+  TestBus bus(domain);
+  ServiceProcess player("mao-scenario-player",
+                        plus(common_args(domain), {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
+                        logs / "scenario-player.log");
+  const auto at = [&](double t) {
+    return bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > t; }, 15.0);
+  };
+  ASSERT_TRUE(at(0.3)) << "the player did not start; logs in " << logs;
+  EXPECT_EQ(emulator.control("pushsub x 0.1000").rfind("pushsub: set x 0.1000", 0), 0u);
+  ASSERT_TRUE(at(1.3));
+  EXPECT_EQ(emulator.control("pushsub x 0.2000"), "error: pushsub refused (scenario fault)");
+  EXPECT_EQ(emulator.control("pullwte").rfind("wte: ", 0), 0u);
+  ASSERT_TRUE(at(2.2));
+  EXPECT_EQ(emulator.control("pushsub x 0.2000").rfind("pushsub: set x 0.2000", 0), 0u);
+  const auto timed = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string reply = emulator.control("pullwte");
+    EXPECT_EQ(reply.rfind("wte: ", 0), 0u) << reply;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const double before = timed();
+  ASSERT_TRUE(at(2.8));
+  const double late = timed();
+  EXPECT_LT(before, 0.2);
+  EXPECT_GE(late, 0.3);
+  EXPECT_LT(late, 1.0);
+  EXPECT_TRUE(emulator.log_contains("fault f")) << "the emulator did not report the faults";
+  EXPECT_TRUE(emulator.log_contains("fault refuse at request"));
+  std::cout << "COSMOS faults: pullwte " << before << " s before, " << late << " s in the late window\n";
+}
+
+// mao-correlator-emulator follows mao_fault and applies the correlator-path
+// faults to the VDIF datagrams it sends: none in a stream gap, every one cut
+// to 100 bytes in a truncation window, every one twice in a duplicate
+// window. Received here on a UDP socket of the test's own (1312-byte frames).
+TEST(FaultsThroughTheServices, TheCorrelatorEmulatorAppliesTheScenariosCorrelatorFaults) {
+  use_loopback_dds();
+  const int domain = 103;
+  const auto logs = log_dir("faults-correlator");
+  const fs::path scenario_file = logs / "correlator-faults.toml";
+  std::ofstream(scenario_file) << R"(
+name = "correlator-faults"
+length_unit = "mm"
+duration_s = 4.0
+radiator_count = 5
+
+[elevation]
+constant_deg = 45.0
+
+[[fault]]
+kind = "stream-gap"
+start_s = 1.0
+end_s = 1.5
+
+[[fault]]
+kind = "datagram-truncate"
+start_s = 2.0
+end_s = 2.5
+fraction = 1.0
+bytes = 100
+
+[[fault]]
+kind = "datagram-duplicate"
+start_s = 3.0
+end_s = 3.3
+fraction = 1.0
+)";
+  // The test's receiver.
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  const int buffer = 8 << 20;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+  timeval tv{0, 20000};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const int port = ntohs(a.sin_port);
+  struct Arrival {
+    std::int64_t wall_ns;
+    std::size_t size;
+  };
+  std::vector<Arrival> arrivals;
+  std::atomic<bool> stop{false};
+  std::thread receiver([&] {
+    std::vector<char> data(2048);
+    while (!stop) {
+      const ssize_t n = ::recv(fd, data.data(), data.size(), 0);
+      if (n > 0) arrivals.push_back({dds_layer::now_ns(), static_cast<std::size_t>(n)});
+    }
+  });
+  {
+    TestBus bus(domain);
+    const std::vector<std::string> args{"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper-mm",
+                                        "--enable", "--heartbeat", "0.2"};
+    ServiceProcess actuator("mao-actuator", args, logs / "actuator.log");
+    ServiceProcess emulator("mao-correlator-emulator",
+                            {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper-mm", "--to",
+                             "127.0.0.1:" + std::to_string(port), "--integration-ms", "5", "--snr", "30",
+                             "--report-interval", "1", "--duration", "8"},
+                            logs / "correlator-emulator.log");
+    ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("actuator") != nullptr; }, 20.0));
+    ServiceProcess player("mao-scenario-player", plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
+                          logs / "scenario-player.log");
+    bus.poll_until([&] { return !player.running(); }, 20.0);
+    bus.poll_for(0.2);
+    stop = true;
+    receiver.join();
+    ::close(fd);
+    const double offset_ns = scenario_offset_ns(bus.disturbances);
+    const auto count = [&](double from, double to, std::size_t size) {
+      std::size_t n = 0;
+      for (const auto& r : arrivals) {
+        const double t = (static_cast<double>(r.wall_ns) - offset_ns) * 1e-9;
+        if (t >= from && t < to && (size == 0 || r.size == size)) ++n;
+      }
+      return n;
+    };
+    // 200 spectra/s x 64 datagrams of 1312 bytes.
+    const double before = static_cast<double>(count(0.5, 0.95, 0)) / 0.45;
+    EXPECT_GT(before, 0.5 * 12800) << "datagrams per second before the faults; logs in " << logs;
+    EXPECT_EQ(count(1.05, 1.45, 0), 0u) << "datagrams in the stream gap";
+    const std::size_t in_truncation = count(2.05, 2.45, 0);
+    EXPECT_GT(in_truncation, 1000u);
+    EXPECT_EQ(count(2.05, 2.45, 100), in_truncation) << "every datagram of the window cut to 100 bytes";
+    EXPECT_EQ(count(0.5, 1.95, 100) + count(2.55, 3.9, 100), 0u) << "truncated outside the window";
+    const double duplicated = static_cast<double>(count(3.05, 3.25, 0)) / 0.2;
+    EXPECT_GT(duplicated / before, 1.6) << "datagrams per second while duplicated vs before";
+    std::cout << "correlator faults: " << before << " datagrams/s before, " << duplicated << " while duplicated, "
+              << in_truncation << " truncated, " << count(1.05, 1.45, 0) << " in the gap\n";
+  }
+  EXPECT_NE(read_file((logs / "correlator-emulator.log").string()).find("fault "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mao::testing
