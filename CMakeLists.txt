@@ -73,6 +73,7 @@ add_subdirectory(tools/mao_record)
 add_subdirectory(tools/mao_cosmos_emulator)
 add_subdirectory(tools/mao_vdif)
 add_subdirectory(tools/mao_correlator_emulator)
+add_subdirectory(tools/mao_campaign)
 
 # Folders being brought up (developers' builds): -DMAO_EXTRA_SUBDIRS="a;b".
 set(MAO_EXTRA_SUBDIRS "" CACHE STRING "Extra source folders to add")

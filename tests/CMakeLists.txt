@@ -79,6 +79,17 @@ if(MAO_BUILD_TESTS)
   add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator mao_scenario_player mao_monitor mao_record)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
 
+  # mao-campaign's checkers and record reader on synthetic records (no DDS).
+  mao_add_test(campaign_checkers_test LABEL unit
+    SOURCES unit/campaign_checkers_test.cpp unit/campaign_file_test.cpp LIBS mao_campaign_core)
+
+  # mao-campaign through the real services (domains 110-119): the short
+  # campaign (under 5 minutes), a failing expectation, an interrupted run.
+  mao_add_test(campaign_test LABEL system SERIAL
+    SOURCES integration/campaign_test.cpp LIBS mao_campaign_core)
+  add_dependencies(campaign_test mao_campaign mao_controller mao_actuator mao_sensor_bridge mao_homology
+                   mao_scenario_player mao_record mao_sim_cli mao_correlator_emulator mao_cosmos_emulator)
+
   mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)
   mao_add_test(correlator_udp_test LABEL integration SERIAL
     SOURCES integration/correlator_udp_test.cpp LIBS mao_correlator_net)

@@ -1,6 +1,7 @@
 # mao_report: CSV output of runs and their figures (gnuplot).
 add_library(mao_report
   csv_writer.cpp
+  fault_figure.cpp
   gnuplot.cpp
   run_figure.cpp
 )

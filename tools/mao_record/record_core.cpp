@@ -151,6 +151,7 @@ void fields(V& v, const mao_msg_SubreflectorCommand& s) {
   v.array("u_m", s.u_m, s.axis_count);
   v.array("u_tilde_m", s.u_tilde_m, s.axis_count);
   v.array("saturated", s.saturated, s.axis_count);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_SubreflectorState& s) {
@@ -164,6 +165,7 @@ void fields(V& v, const mao_msg_SubreflectorState& s) {
   v.array("p_m", s.p_m, s.axis_count);
   v.array("target_m", s.target_m, s.axis_count);
   v.scalar("holding", s.holding);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_ControllerTelemetry& s) {
@@ -182,6 +184,7 @@ void fields(V& v, const mao_msg_ControllerTelemetry& s) {
   v.array("v_m_s", s.v_m_s, s.axis_count);
   v.array("u_tilde_m", s.u_tilde_m, s.axis_count);
   v.array("u_m", s.u_m, s.axis_count);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_ComponentStatus& s) {
@@ -197,6 +200,9 @@ void fields(V& v, const mao_msg_ComponentStatus& s) {
   v.scalar("samples_out", s.samples_out);
   v.scalar("rejected", s.rejected);
   v.label("detail", text(s.detail));
+  v.label("host", text(s.host));
+  v.scalar("pid", s.pid);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_OperatorCommand& s) {

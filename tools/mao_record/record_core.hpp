@@ -2,10 +2,13 @@
 // mao-record's files, without DDS.
 //
 // - TopicCsv<T>: one CSV per topic, a header line then one row per sample:
-//   receive_time_ns, then every field of the IDL struct in order; arrays give
+//   receive_time_ns, then the fields of the IDL struct in order; arrays give
 //   as many columns as the first sample's count (epl_m1..epl_mm, ...);
 //   strings are quoted when they need it, enums by name. Lengths as on the
-//   wire: SI metres.
+//   wire: SI metres. The writer's identity comes last where a judge of the
+//   whole run needs it (mao-campaign: restarts, second instances): commands,
+//   states and telemetry end with writer_incarnation, a status with host,
+//   pid, writer_incarnation.
 // - RunJoiner: DIR/run.csv in mao-sim's column layout
 //     t,w1..wm,y1..ym,g1..gm,q1..qm,xi1..xin,v1..vn,ut1..utn,u1..un,p1..pn
 //   one row per EPL sample, written when the ControllerTelemetry with that
