@@ -143,6 +143,20 @@ TEST(CampaignCheckers, JumpAcrossAResumeAndARestartIsMeasured) {
   const auto changed = check_jump(feeds, e);
   EXPECT_FALSE(changed.pass);
   EXPECT_NEAR(changed.measured, 0.03, 1e-12);
+  // Across a resume in a transient the loop moves as the batch simulator
+  // does: u from 5.0 to 5.5 over a 0.1 s hold while the reference ramps at
+  // 5 per s (0.5 in 0.1 s): no jump; 0.04 more than the reference is
+  // measured as 0.04.
+  Record transient;
+  for (int k = 0; k <= 300; ++k) transient.sim.push_back({k * kT, {5.0 * k * kT}});
+  transient.commands.push_back({1.001, 1.0, 1, 1, 7, {5.0}});
+  transient.commands.push_back({1.101, 1.1, 2, 2, 7, {5.5}});
+  const auto moved = check_jump(transient, e);
+  EXPECT_TRUE(moved.pass) << moved.detail;
+  EXPECT_NEAR(moved.measured, 0.0, 1e-9);
+  transient.commands.back().u = {5.54};
+  EXPECT_NEAR(check_jump(transient, e).measured, 0.04, 1e-9);
+  EXPECT_FALSE(check_jump(transient, e).pass);
 }
 
 TEST(CampaignCheckers, RecoveryTimeAgainstTheBatchSimulator) {

@@ -8,6 +8,7 @@
 
 #include "campaign_file.hpp"
 #include "config/config_error.hpp"
+#include "config/loader.hpp"
 
 namespace mao::campaign {
 namespace {
@@ -40,6 +41,16 @@ TEST(CampaignFile, TheShippedCampaignsParse) {
   for (const auto& s : standard.scenarios) {
     EXPECT_TRUE(fs::is_regular_file(s.scenario_file)) << s.scenario_file;
     EXPECT_TRUE(fs::is_regular_file(s.profile)) << s.profile;
+  }
+}
+
+TEST(CampaignFile, EveryShippedScenarioLoadsWithItsProfileAndHasItsFault) {
+  for (const char* file : {"short.toml", "standard.toml"}) {
+    for (const auto& s : load_campaign(kCampaigns / file).scenarios) {
+      const auto profile = config::load_profile(s.profile);
+      const auto scenario = config::load_scenario(s.scenario_file.string(), profile);
+      EXPECT_EQ(scenario.faults().size(), 1u) << s.scenario_file;
+    }
   }
 }
 

@@ -17,7 +17,10 @@ std::string seconds(double s) {
 
 std::string recovery_text(const ScenarioOutcome& o) {
   std::string out;
-  for (const double t : o.recovery_times_s) out += (out.empty() ? "" : ", ") + seconds(t);
+  for (const double t : o.recovery_times_s) {
+    if (!out.empty()) out += ", ";
+    out += seconds(t);
+  }
   return out.empty() ? "-" : out;
 }
 
@@ -120,7 +123,10 @@ std::string csv_report(const std::vector<ScenarioOutcome>& outcomes) {
           << number(v.bound);
     }
     std::string rec;
-    for (const double t : o.recovery_times_s) rec += (rec.empty() ? "" : ";") + number(t);
+    for (const double t : o.recovery_times_s) {
+      if (!rec.empty()) rec += ";";
+      rec += number(t);
+    }
     csv << "," << csv_field(rec) << "\n";
   }
   return csv.str();

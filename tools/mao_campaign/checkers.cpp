@@ -265,16 +265,24 @@ Verdict check_jump(const Record& r, const Expectations& e) {
     }
     if (why.empty()) continue;
     ++events;
-    double du = 0.0;
-    for (std::size_t i = 0; i < a.u.size() && i < b.u.size(); ++i) du = std::max(du, std::abs(b.u[i] - a.u[i]));
+    // The step beyond the reference's own motion over the same interval: the
+    // loop may move (a disturbance step) across a hold; it may not jump.
+    double du = 0.0, raw = 0.0;
+    for (std::size_t i = 0; i < a.u.size() && i < b.u.size(); ++i) {
+      const double reference =
+          r.sim.empty() ? 0.0 : interpolate_sim(r.sim, b.t_src, i) - interpolate_sim(r.sim, a.t_src, i);
+      du = std::max(du, std::abs(b.u[i] - a.u[i] - reference));
+      raw = std::max(raw, std::abs(b.u[i] - a.u[i]));
+    }
     if (du >= worst) {
       worst = du;
-      where = why + " at t = " + num(b.t_rx) + " s";
+      where = why + " at t = " + num(b.t_rx) + " s (|du| " + num(raw) + " m, of which the batch simulator moved " +
+              num(raw - du) + " m or more)";
     }
   }
   if (events == 0) return not_applicable("jump", "no hold / resume, restart or feed-set change in the record");
   return judged("jump", worst, e.jump_max_m, " m", worst <= e.jump_max_m,
-                std::to_string(events) + " events; largest |du|: " + where);
+                std::to_string(events) + " events; largest |du - du_sim|: " + where);
 }
 
 Verdict check_recovery(const Record& r, const Expectations& e, std::vector<double>* times) {
@@ -450,7 +458,10 @@ Verdict check_end_state(const Record& r, const Expectations& e) {
         problem = "never reported a status";
       } else if (std::find(allowed.begin(), allowed.end(), last->state) == allowed.end()) {
         std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : "|") + a;
+        for (const auto& a : allowed) {
+          if (!list.empty()) list += "|";
+          list += a;
+        }
         problem = "ended in " + last->state + " (allowed " + list + ")" +
                   (last->reason.empty() ? "" : ": " + last->reason);
       }

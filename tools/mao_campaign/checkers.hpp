@@ -17,10 +17,12 @@
 //               command received later than onset + bound until the fault
 //               ends; the actuator publishes holding states from onset +
 //               bound until the fault ends
-//   jump        |du| between consecutive commands across every hold / resume
-//               (a gap over the EPL deadline), restart (a new controller
+//   jump        |du - du_sim| between consecutive commands across every hold /
+//               resume (a gap over the EPL deadline), restart (a new controller
 //               incarnation) and feed-set change (the valid flags of their EPL
-//               samples differ) stays within the bound
+//               samples differ) stays within the bound; du_sim is the batch
+//               simulator's change over the same interval (a loop resuming in
+//               a transient moves as the reference does; 0 without a reference)
 //   recovery    after each fault ends, u (commands, on their EPL time) is back
 //               within tolerance of the batch simulator's u within the stated
 //               time, and stays there until the next fault or the end

@@ -83,7 +83,10 @@ struct RunnerAction {
 
 std::string fault_list(const std::vector<scenario::Fault>& faults) {
   std::string s;
-  for (const auto& f : faults) s += (s.empty() ? "" : "; ") + f.summary();
+  for (const auto& f : faults) {
+    if (!s.empty()) s += "; ";
+    s += f.summary();
+  }
   return s.empty() ? "none" : s;
 }
 
