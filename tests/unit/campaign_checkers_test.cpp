@@ -133,6 +133,12 @@ TEST(CampaignCheckers, JumpAcrossAResumeAndARestartIsMeasured) {
   const auto fail = check_jump(sut, e);
   EXPECT_FALSE(fail.pass);
   EXPECT_NEAR(fail.measured, 0.5004, 1e-12);
+  // Judged from the first fault's onset: a fault from 1.8 s keeps the restart
+  // (2.0 s), not the resume (1.5 s).
+  sut.faults.push_back({"process-kill", "service:controller", 1.8, 2.0, true});
+  EXPECT_NEAR(check_jump(sut, e).measured, 0.5004, 1e-12);
+  sut.faults.back().start_s = 2.1;
+  EXPECT_FALSE(check_jump(sut, e).applicable);
   // A feed-set change without a gap: EPL valid flags differ between two commands.
   Record feeds;
   add_commands(feeds, 0.0, 0.05, {0.1});
@@ -226,13 +232,15 @@ TEST(CampaignCheckers, AccountingSumsIncarnationsAndFailsOnAnUncountedSample) {
   // A counter never reported is a failure, not a zero.
   sut.statuses[0].detail = "source=simulated";
   EXPECT_FALSE(check_accounting(sut, e).pass);
-  // The recorder's count of EPL sequence numbers never seen: 2..3 and 7 of
-  // 1..8 missing; then a restarted writer from 1 (no gap).
+  // The recorder's count of EPL periods without a sample (T = 0.01): samples
+  // at 0, 0.03 (2 missing), 0.04, 0.061 (1: a late one rounds to 2 periods),
+  // 0.07, then a restarted writer from 1 at 0.5 (no gap), 0.51.
   Record seen;
-  for (const std::uint64_t seq : {1, 4, 5, 6, 8, 1, 2}) {
-    seen.epl.push_back({static_cast<double>(seen.epl.size()), 0.0, seq, {}});
-  }
-  EXPECT_EQ(counter_value(seen, parse_counter("recorder.epl_missing")), 3);
+  seen.period_s = kT;
+  const std::vector<std::pair<std::uint64_t, double>> samples{{1, 0.0},  {2, 0.03}, {3, 0.04}, {4, 0.061},
+                                                              {5, 0.07}, {1, 0.5},  {2, 0.51}};
+  for (const auto& [seq, t] : samples) seen.epl.push_back({t, t, seq, {}});
+  EXPECT_EQ(counter_value(seen, parse_counter("recorder.epl_gaps")), 3);
   EXPECT_THROW(parse_counter("recorder.samples_in"), std::invalid_argument);
   EXPECT_THROW(parse_counter("controller"), std::invalid_argument);
   EXPECT_THROW(parse_counter("controller.samples"), std::invalid_argument);

@@ -91,6 +91,7 @@ struct Record {
   std::vector<FaultWindow> faults;
   std::vector<ProcessEnd> processes;
   double duration_s = 0.0;  // the scenario's
+  double period_s = 0.0;    // the loop's T
 };
 
 // Reads DIR/mao_command.csv, mao_state.csv, mao_telemetry.csv, mao_epl.csv,

@@ -78,8 +78,8 @@ CounterRef parse_counter(const std::string& text) {
   }
   CounterRef c{text.substr(0, dot), text.substr(dot + 1)};
   if (c.component == "recorder") {
-    if (c.field != "epl_missing") {
-      throw std::invalid_argument("counter '" + text + "': the recorder counts only epl_missing");
+    if (c.field != "epl_gaps") {
+      throw std::invalid_argument("counter '" + text + "': the recorder counts only epl_gaps");
     }
     return c;
   }
@@ -93,18 +93,19 @@ CounterRef parse_counter(const std::string& text) {
 }
 
 long long counter_value(const Record& r, const CounterRef& ref) {
-  if (ref.component == "recorder") {  // epl_missing: sequence numbers never seen
+  if (ref.component == "recorder") {
+    // epl_gaps: sample periods of the EPL stream the recorder saw no sample
+    // for, within one writer (a sequence that does not increase starts anew).
     std::vector<const EplSample*> epl;
     for (const auto& s : r.epl) epl.push_back(&s);
     std::stable_sort(epl.begin(), epl.end(), [](auto* a, auto* b) { return a->t_rx < b->t_rx; });
-    long long missing = 0;
+    if (!(r.period_s > 0.0)) return -1;
+    long long gaps = 0;
     for (std::size_t k = 1; k < epl.size(); ++k) {
-      // A sequence that does not increase is a new writer (restart, reset): no gap.
-      if (epl[k]->sequence > epl[k - 1]->sequence) {
-        missing += static_cast<long long>(epl[k]->sequence - epl[k - 1]->sequence - 1);
-      }
+      if (epl[k]->sequence <= epl[k - 1]->sequence) continue;
+      gaps += std::max(0LL, std::llround((epl[k]->t_src - epl[k - 1]->t_src) / r.period_s) - 1);
     }
-    return missing;
+    return gaps;
   }
   // A second instance of a role (the runner's fault) receives the same
   // samples as the first: it is not part of the chain being accounted.
@@ -247,12 +248,20 @@ Verdict check_jump(const Record& r, const Expectations& e) {
     return it == epl_at.end() ? nullptr : &it->second->valid;
   };
   const auto cmds = commands_by_arrival(r);
+  // From the first fault's onset on: before it the loop has no fault to ride
+  // through (a host-load hold in the start-up transient is not the fault's).
+  double from = -std::numeric_limits<double>::infinity();
+  if (!r.faults.empty()) {
+    from = r.faults.front().start_s;
+    for (const auto& f : r.faults) from = std::min(from, f.start_s);
+  }
   double worst = 0.0;
   std::size_t events = 0;
   std::string where;
   for (std::size_t k = 1; k < cmds.size(); ++k) {
     const auto& a = *cmds[k - 1];
     const auto& b = *cmds[k];
+    if (b.t_src < from) continue;
     std::string why;
     if (a.incarnation != b.incarnation) {
       why = "a new controller incarnation";

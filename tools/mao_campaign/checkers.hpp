@@ -22,14 +22,17 @@
 //               incarnation) and feed-set change (the valid flags of their EPL
 //               samples differ) stays within the bound; du_sim is the batch
 //               simulator's change over the same interval (a loop resuming in
-//               a transient moves as the reference does; 0 without a reference)
+//               a transient moves as the reference does; 0 without a reference);
+//               events from the first fault's onset on (before it a hold is
+//               the host's, not the fault's)
 //   recovery    after each fault ends, u (commands, on their EPL time) is back
 //               within tolerance of the batch simulator's u within the stated
 //               time, and stays there until the next fault or the end
 //   accounting  for each stated equation: sent = received + sum(counted),
 //               within the tolerance, from each component's last status per
 //               incarnation (summed over incarnations; a second instance of a
-//               role is not in the chain). A process killed by kill -9 last
+//               role is not in the chain; recorder.epl_gaps counts the EPL
+//               periods without a sample). A process killed by kill -9 last
 //               reported up to one heartbeat before: its tolerance says so
 //   honesty     every status of each named component received in [onset +
 //               grace, end) matches its pattern ("says what is wrong")
@@ -63,8 +66,9 @@ struct AxisLimits {
 
 // A counter: "component.samples_out" (samples_in, samples_out, rejected,
 // deadline_misses), "component.detail.KEY" (a key=N in the status detail),
-// or "recorder.epl_missing": the EPL sequence numbers the recorder never saw
-// (gaps within one writer; a sequence that does not increase starts anew).
+// or "recorder.epl_gaps": the sample periods T of the EPL stream for which
+// the recorder saw no sample (between consecutive samples of one writer:
+// round(dt / T) - 1; a sequence that does not increase starts anew).
 struct CounterRef {
   std::string component, field;
   std::string text() const { return component + "." + field; }

@@ -364,6 +364,7 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
     return outcome;
   }
   record.duration_s = duration;
+  record.period_s = T;
   const auto to_t = [&](std::int64_t ns) { return (static_cast<double>(ns) - offset_ns) * 1e-9; };
   for (const auto& f : scenario.faults()) {
     FaultWindow w{scenario::to_string(f.kind), f.target.text(), f.start_s, std::min(f.end_s, duration), false};
