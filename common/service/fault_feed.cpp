@@ -33,7 +33,6 @@ FaultFeed::FaultFeed(ServiceShell& shell, const control::TelescopeProfile& profi
 void FaultFeed::on_data() {
   bool changed = false;
   reader_.take_each([&](const mao_msg_Fault& m) {
-    if (!shell_.ours(m.telescope_id)) return;
     std::string why;
     const FaultBook::Heard heard = book_.accept(m, &why);
     if (heard == FaultBook::Heard::kRefused) {

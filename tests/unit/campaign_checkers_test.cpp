@@ -316,7 +316,7 @@ TEST(CampaignRecord, ReadsMaoRecordsCsvsOntoTheScenarioClock) {
       << "6501000000,nobeyama45m,4,6500000000,9,2,0.25,-1e-3,0.25,-1e-3,0,0,77\n"
       << "6501000000,other,4,6500000000,9,2,9,9,9,9,0,0,77\n";
     std::ofstream s(dir / "mao_status.csv");
-    s << "receive_time_ns,telescope_id,component,sequence_number,source_time_ns,state,reason,input_late,"
+    s << "receive_time_ns,telescope_id,service,sequence_number,source_time_ns,state,reason,input_late,"
          "deadline_misses,samples_in,samples_out,rejected,detail,host,pid,writer_incarnation\n"
       << "7000000000,nobeyama45m,controller,3,7000000000,ENABLED,\"late, very\",1,2,30,20,1,"
          "\"hold=\"\"x\"\" lost=3\",h,4242,5\n";

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -138,6 +139,34 @@ std::vector<double> numbers(const std::vector<std::string>& row, const std::vect
   return out;
 }
 
+// One row of a Table, its fields by column name; times onto the scenario clock.
+class Row {
+ public:
+  Row(const Table& t, const std::vector<std::string>& row, double offset_ns) : t_(t), row_(row), offset_ns_(offset_ns) {}
+  const std::string& text(const std::string& column) const { return at(row_, t_.column(column), t_); }
+  std::uint64_t u64(const std::string& column) const { return unsigned_integer(text(column)); }
+  std::int64_t i64(const std::string& column) const { return integer(text(column)); }
+  double time(const std::string& column) const { return (static_cast<double>(i64(column)) - offset_ns_) * 1e-9; }
+  std::vector<double> numbers(const std::string& array) const { return campaign::numbers(row_, t_.array(array), t_); }
+
+ private:
+  const Table& t_;
+  const std::vector<std::string>& row_;
+  double offset_ns_;
+};
+
+// Calls `each` for every row of `file` of telescope `telescope_id`; a file
+// that is absent or empty (a topic never published) has none.
+void each_row(const fs::path& file, const std::string& telescope_id, double offset_ns,
+              const std::function<void(const Row&)>& each) {
+  const Table t(file);
+  if (!t.present() || t.rows().empty()) return;
+  const auto tel = t.column("telescope_id");
+  for (const auto& row : t.rows()) {
+    if (at(row, tel, t) == telescope_id) each(Row(t, row, offset_ns));
+  }
+}
+
 }  // namespace
 
 Record read_record(const fs::path& dir, const std::string& telescope_id, double& offset_ns) {
@@ -160,82 +189,42 @@ Record read_record(const fs::path& dir, const std::string& telescope_id, double&
   std::nth_element(offsets.begin(), offsets.begin() + static_cast<long>(offsets.size() / 2), offsets.end());
   offset_ns = offsets[offsets.size() / 2];
   const double off = offset_ns;
-  const auto t_of = [off](const std::string& ns) { return (static_cast<double>(integer(ns)) - off) * 1e-9; };
 
-  if (const Table t(dir / "mao_command.csv"); t.present() && !t.rows().empty()) {
-    const auto rx = t.column("receive_time_ns"), src = t.column("source_time_ns"), seq = t.column("sequence_number"),
-               eseq = t.column("epl_sequence"), inc = t.column("writer_incarnation"), tel = t.column("telescope_id");
-    const auto u = t.array("u_m");
-    for (const auto& row : t.rows()) {
-      if (at(row, tel, t) != telescope_id) continue;
-      r.commands.push_back({t_of(at(row, rx, t)), t_of(at(row, src, t)), unsigned_integer(at(row, seq, t)),
-                            unsigned_integer(at(row, eseq, t)), unsigned_integer(at(row, inc, t)), numbers(row, u, t)});
-    }
-  }
-  if (const Table t(dir / "mao_state.csv"); t.present() && !t.rows().empty()) {
-    const auto rx = t.column("receive_time_ns"), src = t.column("source_time_ns"), cseq = t.column("command_sequence"),
-               inc = t.column("writer_incarnation"), hold = t.column("holding"), tel = t.column("telescope_id");
-    const auto p = t.array("p_m"), target = t.array("target_m");
-    for (const auto& row : t.rows()) {
-      if (at(row, tel, t) != telescope_id) continue;
-      StateSample s;
-      s.t_rx = t_of(at(row, rx, t));
-      s.t_src = t_of(at(row, src, t));
-      s.command_sequence = unsigned_integer(at(row, cseq, t));
-      s.incarnation = unsigned_integer(at(row, inc, t));
-      s.p = numbers(row, p, t);
-      s.target = numbers(row, target, t);
-      s.holding = at(row, hold, t) == "1";
-      r.states.push_back(std::move(s));
-    }
-  }
-  if (const Table t(dir / "mao_telemetry.csv"); t.present() && !t.rows().empty()) {
-    const auto rx = t.column("receive_time_ns"), src = t.column("source_time_ns"), eseq = t.column("epl_sequence"),
-               inc = t.column("writer_incarnation"), mode = t.column("mode"), tel = t.column("telescope_id");
-    const auto u = t.array("u_m");
-    for (const auto& row : t.rows()) {
-      if (at(row, tel, t) != telescope_id) continue;
-      r.telemetry.push_back({t_of(at(row, rx, t)), t_of(at(row, src, t)), unsigned_integer(at(row, eseq, t)),
-                             unsigned_integer(at(row, inc, t)), at(row, mode, t), numbers(row, u, t)});
-    }
-  }
-  if (const Table t(dir / "mao_epl.csv"); t.present() && !t.rows().empty()) {
-    const auto rx = t.column("receive_time_ns"), src = t.column("source_time_ns"), seq = t.column("sequence_number"),
-               tel = t.column("telescope_id");
-    const auto valid = t.array("valid");
-    for (const auto& row : t.rows()) {
-      if (at(row, tel, t) != telescope_id) continue;
-      EplSample e{t_of(at(row, rx, t)), t_of(at(row, src, t)), unsigned_integer(at(row, seq, t)), {}};
-      for (const auto c : valid) e.valid.push_back(at(row, c, t) == "1");
-      r.epl.push_back(std::move(e));
-    }
-  }
-  if (const Table t(dir / "mao_status.csv"); t.present() && !t.rows().empty()) {
-    const auto rx = t.column("receive_time_ns"), src = t.column("source_time_ns"), comp = t.column("component"),
-               state = t.column("state"), reason = t.column("reason"), late = t.column("input_late"),
-               misses = t.column("deadline_misses"), in = t.column("samples_in"), out = t.column("samples_out"),
-               rej = t.column("rejected"), detail = t.column("detail"), host = t.column("host"), pid = t.column("pid"),
-               inc = t.column("writer_incarnation"), tel = t.column("telescope_id");
-    for (const auto& row : t.rows()) {
-      if (at(row, tel, t) != telescope_id) continue;
-      StatusSample s;
-      s.t_rx = t_of(at(row, rx, t));
-      s.t_src = t_of(at(row, src, t));
-      s.component = at(row, comp, t);
-      s.state = at(row, state, t);
-      s.reason = at(row, reason, t);
-      s.input_late = at(row, late, t) == "1";
-      s.deadline_misses = unsigned_integer(at(row, misses, t));
-      s.samples_in = unsigned_integer(at(row, in, t));
-      s.samples_out = unsigned_integer(at(row, out, t));
-      s.rejected = unsigned_integer(at(row, rej, t));
-      s.detail = at(row, detail, t);
-      s.host = at(row, host, t);
-      s.pid = integer(at(row, pid, t));
-      s.incarnation = unsigned_integer(at(row, inc, t));
-      r.statuses.push_back(std::move(s));
-    }
-  }
+  each_row(dir / "mao_command.csv", telescope_id, off, [&](const Row& x) {
+    r.commands.push_back({x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("sequence_number"),
+                          x.u64("epl_sequence"), x.u64("writer_incarnation"), x.numbers("u_m")});
+  });
+  each_row(dir / "mao_state.csv", telescope_id, off, [&](const Row& x) {
+    r.states.push_back({x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("command_sequence"),
+                        x.u64("writer_incarnation"), x.numbers("p_m"), x.numbers("target_m"), x.text("holding") == "1"});
+  });
+  each_row(dir / "mao_telemetry.csv", telescope_id, off, [&](const Row& x) {
+    r.telemetry.push_back({x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("epl_sequence"),
+                           x.u64("writer_incarnation"), x.text("mode"), x.numbers("u_m")});
+  });
+  each_row(dir / "mao_epl.csv", telescope_id, off, [&](const Row& x) {
+    EplSample e{x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("sequence_number"), {}};
+    for (const double v : x.numbers("valid")) e.valid.push_back(v == 1.0);
+    r.epl.push_back(std::move(e));
+  });
+  each_row(dir / "mao_status.csv", telescope_id, off, [&](const Row& x) {
+    StatusSample s;
+    s.t_rx = x.time("receive_time_ns");
+    s.t_src = x.time("source_time_ns");
+    s.component = x.text("service");
+    s.state = x.text("state");
+    s.reason = x.text("reason");
+    s.input_late = x.text("input_late") == "1";
+    s.deadline_misses = x.u64("deadline_misses");
+    s.samples_in = x.u64("samples_in");
+    s.samples_out = x.u64("samples_out");
+    s.rejected = x.u64("rejected");
+    s.detail = x.text("detail");
+    s.host = x.text("host");
+    s.pid = x.i64("pid");
+    s.incarnation = x.u64("writer_incarnation");
+    r.statuses.push_back(std::move(s));
+  });
   return r;
 }
 

@@ -216,7 +216,8 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
     int cosmos_port = 0;
     if (sc.drive == "cosmos") {
       cosmos_port = free_port(SOCK_STREAM);
-      start("cosmos-emulator", {bin("mao-cosmos-emulator"), "--port", std::to_string(cosmos_port)});
+      start("cosmos-emulator", {bin("mao-cosmos-emulator"), "--port", std::to_string(cosmos_port), "--faults-domain",
+                                std::to_string(domain), "--telescope", o.telescope});
     }
     start("homology", with({bin("mao-homology")}, common));
     if (sc.drive == "cosmos") {

@@ -72,7 +72,6 @@ class Listener {
   void take(std::ostream& out) {
     bool changed = false;
     faults_.take_each([&](const mao_msg_Fault& m) {
-      if (!ours(m.telescope_id, telescope_)) return;
       std::string why;
       const auto heard = book_.accept(m, &why);
       if (heard == service::FaultBook::Heard::kRefused) {

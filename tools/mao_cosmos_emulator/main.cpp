@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
     };
     if (faults_domain >= 0) {
       std::cout << mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(faults_domain), dds_config) << std::endl;
-      participant.emplace(static_cast<dds_domainid_t>(faults_domain));
+      participant.emplace(static_cast<dds_domainid_t>(faults_domain), telescope);  // its partition: this telescope only
       fault_topic.emplace(*participant, mao_msg_Fault_desc, mao::dds_layer::kTopicFault);
       fault_reader.emplace(*participant, *fault_topic, mao::service::fault_qos().get());
       poll_faults();
