@@ -189,6 +189,12 @@ TEST(CampaignCheckers, RecoveryTimeAgainstTheBatchSimulator) {
   const auto slow = check_recovery(sut, e);
   EXPECT_FALSE(slow.pass);
   EXPECT_NEAR(slow.measured, 0.3, 1e-9);
+  // An instant fault (end = start) is judged from its instant on.
+  Record instant = sut;
+  instant.faults = {{"timestamp-jump", "sensor", 1.5, 1.5, false}};
+  e.recovery_time_s = 0.5;
+  EXPECT_NEAR(check_recovery(instant, e).measured, 0.3, 1e-9) << check_recovery(instant, e).detail;
+  e.recovery_time_s = 0.2;
   // Off by 0.1 at the end: never back.
   sut.commands.back().u = {1.1};
   e.recovery_time_s = 0.5;

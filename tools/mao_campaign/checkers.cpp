@@ -307,7 +307,7 @@ Verdict check_recovery(const Record& r, const Expectations& e, std::vector<doubl
   for (const auto* f : faults) {
     double next = r.duration_s;
     for (const auto& g : r.faults) {
-      if (g.start_s >= f->end_s && g.start_s < next) next = g.start_s;
+      if (&g != f && g.start_s >= f->end_s && g.start_s < next) next = g.start_s;  // an instant one starts at its end
     }
     // Commands with EPL time in [end, next): the first after which every one
     // stays within tolerance.
