@@ -291,7 +291,10 @@ TEST(CampaignCheckers, EndStateFailsOnACrashAndOnAnUnexpectedFault) {
   player.ends_by_itself = true;
   player.exited = true;
   player.exit_code = 0;
-  sut.processes = {controller, second, actuator, player};
+  ProcessEnd emulator{"correlator-emulator", "correlator-emulator", 104};  // no status: judged by its end
+  emulator.reports_status = false;
+  emulator.exit_code = 0;
+  sut.processes = {controller, second, actuator, player, emulator};
   const auto pass = check_end_state(sut, e);
   EXPECT_TRUE(pass.pass) << pass.detail;
   // The actuator crashed (exited by itself with 1) and the controller ended in FAULT.

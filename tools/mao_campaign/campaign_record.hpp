@@ -76,6 +76,7 @@ struct ProcessEnd {
   bool killed_by_fault = false;  // the runner's kill -9: not a crash
   bool second_instance = false;
   bool ends_by_itself = false;  // the scenario player: exit 0 at the scenario's end is expected
+  bool reports_status = true;   // a service (mao_status); the emulators are judged by how they ended only
   bool exited = false;   // it ended by itself before the runner stopped it
   int exit_code = -1;    // when it exited (-1: by a signal)
   int signal = 0;        // the signal that ended it (0: none)

@@ -456,7 +456,7 @@ Verdict check_end_state(const Record& r, const Expectations& e) {
     } else if (!p.exited && p.signal != 0) {
       problem = "did not stop on SIGTERM (killed, signal " + std::to_string(p.signal) + ")";
     }
-    if (problem.empty() && !p.ends_by_itself) {
+    if (problem.empty() && !p.ends_by_itself && p.reports_status) {
       const StatusSample* last = nullptr;
       for (const auto& s : r.statuses) {
         if (s.pid != p.pid || s.component != p.component || s.state == "SHUTDOWN") continue;

@@ -203,6 +203,8 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
     argv_of[component] = argv;
     primary[component] = sup.start(component, component, std::move(argv), dir / "logs" / (component + ".log"),
                                    ends_by_itself);
+    // The emulators publish no mao_status: judged by how they ended only.
+    sup.child(primary[component]).end.reports_status = component.find("emulator") == std::string::npos;
   };
   bool interrupted = false;
   std::vector<RunnerAction> actions;
