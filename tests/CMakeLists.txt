@@ -44,6 +44,9 @@ if(MAO_BUILD_TESTS)
   mao_add_test(config_test LABEL unit SOURCES unit/config_test.cpp LIBS mao_config)
   # [[fault]] entries: parsing and errors, the fault semantics and the batch simulator under faults.
   mao_add_test(fault_test LABEL unit SOURCES unit/fault_parse_test.cpp unit/fault_injector_test.cpp LIBS mao_config mao_sim)
+  # The site description and mao-site (deploy/sites/).
+  mao_add_test(site_test LABEL unit SOURCES unit/site_test.cpp LIBS mao_config)
+  add_dependencies(site_test mao_site)
   mao_add_test(simulation_test LABEL unit
     SOURCES unit/paper_scenario_test.cpp unit/convergence_test.cpp unit/general_configuration_test.cpp
     LIBS mao_sim mao_config)
@@ -62,6 +65,8 @@ if(MAO_BUILD_TESTS)
   add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
+  # Every mao type rebuilt from its discovered type information (what generic DDS tools need; domain 142).
+  mao_add_test(dynamic_types_test LABEL integration SOURCES integration/dynamic_types_test.cpp LIBS mao_dds)
   mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
 
   # The distributed system: services as processes on the loopback DDS configuration.
@@ -69,6 +74,17 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # Several hosts: network namespaces made from deploy/sites/netns-test.toml (root and ip(8), else skipped).
+  mao_add_test(hosts_test LABEL system SERIAL
+    SOURCES integration/hosts_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(hosts_test mao_site mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
+                   maoctl mao_monitor mao_record)
+  # The .deb: CPack, dpkg -x into a fresh root, the loop from the unpacked binaries and /etc/mao.
+  mao_add_test(install_test LABEL system SERIAL
+    SOURCES integration/install_test.cpp
+    LIBS mao_dds mao_sim mao_config)
+  add_dependencies(install_test mao_default_etc ${MAO_INSTALLED_PROGRAMS})
   # Safety under faults: future samples, second writers, a restarted controller (processes, loopback DDS).
   mao_add_test(safety_test LABEL integration SERIAL
     SOURCES integration/safety_test.cpp
@@ -115,6 +131,16 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
+  add_subdirectory(fastdds)
+  # tshark decodes a capture of mao's traffic on lo as RTPS with the shipped
+  # profile deploy/wireshark/profiles/mao (domain 143; skipped, saying why,
+  # without tshark or capture rights).
+  add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
+                       LABELS system TIMEOUT 60 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endif()
 
 if(MAO_BUILD_BENCHMARKS)
