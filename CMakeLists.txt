@@ -74,6 +74,7 @@ add_subdirectory(tools/mao_spy)
 add_subdirectory(tools/mao_cosmos_emulator)
 add_subdirectory(tools/mao_vdif)
 add_subdirectory(tools/mao_correlator_emulator)
+add_subdirectory(tools/mao_campaign)
 add_subdirectory(tools/mao_site)
 
 # Folders being brought up (developers' builds): -DMAO_EXTRA_SUBDIRS="a;b".
