@@ -5,10 +5,18 @@
 # Needs `bin` (the build's bin folder). Keeps the PIDs it starts in the
 # caller's array `pids` and their names in `pid_names`, in the order homology,
 # actuator, controller, sensor-bridge, scenario-player.
+# With MAO_KEYSTORE set (a keystore made by deploy/mao-keystore), each service
+# runs secured under its own identity: CYCLONEDDS_URI plus
+# $MAO_KEYSTORE/<service>.xml (README, "DDS Security").
 
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/cyclonedds-loopback.xml}"
 pids=()
 pid_names=()
+
+# The CYCLONEDDS_URI for identity $1.
+mao_uri() {
+  if [ -n "${MAO_KEYSTORE:-}" ]; then echo "$CYCLONEDDS_URI,file://$MAO_KEYSTORE/$1.xml"; else echo "$CYCLONEDDS_URI"; fi
+}
 
 # Every process in `pids` gets SIGTERM, then is waited for.
 mao_loop_stop() {
@@ -29,13 +37,13 @@ mao_loop_start() {
   local common=() path=()
   while [ $# -gt 0 ] && [ "$1" != -- ]; do common+=("$1"); shift; done
   if [ $# -gt 0 ]; then shift; path=("$@"); fi
-  "$bin/mao-homology" "${common[@]}" > "$dir/homology$suffix.log" 2>&1 &
+  CYCLONEDDS_URI="$(mao_uri homology)" "$bin/mao-homology" "${common[@]}" > "$dir/homology$suffix.log" 2>&1 &
   pids+=($!); pid_names+=(homology)
   local service
   for service in actuator controller sensor-bridge; do
-    "$bin/mao-$service" "${common[@]}" "${path[@]}" > "$dir/$service$suffix.log" 2>&1 &
+    CYCLONEDDS_URI="$(mao_uri "$service")" "$bin/mao-$service" "${common[@]}" "${path[@]}" > "$dir/$service$suffix.log" 2>&1 &
     pids+=($!); pid_names+=("$service")
   done
-  "$bin/mao-scenario-player" "${common[@]}" --scenario paper --loop > "$dir/scenario-player$suffix.log" 2>&1 &
+  CYCLONEDDS_URI="$(mao_uri scenario-player)" "$bin/mao-scenario-player" "${common[@]}" --scenario paper --loop > "$dir/scenario-player$suffix.log" 2>&1 &
   pids+=($!); pid_names+=(scenario-player)
 }

@@ -78,6 +78,7 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_service)
   add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator mao_scenario_player mao_monitor mao_record)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/security.cmake)
 
   mao_add_test(correlator_test LABEL unit SOURCES unit/correlator_test.cpp LIBS mao_correlator)
   mao_add_test(correlator_udp_test LABEL integration SERIAL

@@ -17,6 +17,7 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
@@ -161,6 +162,9 @@ int run_service_main(const char* program, const std::function<int()>& body) {
     return body();
   } catch (const config::ConfigError& e) {
     std::cerr << program << ": configuration error: " << e.what() << "\n";
+  } catch (const dds_layer::DdsError& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    if (dds_layer::refused_by_security(e)) return kExitRefusedBySecurity;
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
   }

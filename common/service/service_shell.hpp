@@ -137,7 +137,9 @@ void require_positive(double value, const char* option);
 
 // A service's main after option parsing: runs `body` (load configuration,
 // build the shell and the service, run) and turns every error into a message
-// "<program>: ..." on stderr and exit code 2.
+// "<program>: ..." on stderr and exit code 2; a refusal by DDS Security (the
+// participant's identity, or an endpoint its permissions do not grant) exit
+// code kExitRefusedBySecurity.
 int run_service_main(const char* program, const std::function<int()>& body);
 
 // Copies text into a fixed-size IDL string, truncating.
@@ -150,8 +152,9 @@ void copy_name(char (&dst)[N], const std::string& src) {
 
 // Exit codes of a service (README, "Every service has the same shell"):
 // 0 stopped cleanly, 2 refused at start (bad option or configuration), 3
-// its lifecycle was in FAULT when it stopped.
+// its lifecycle was in FAULT when it stopped, 4 refused by DDS Security.
 inline constexpr int kExitFault = 3;
+inline constexpr int kExitRefusedBySecurity = 4;
 
 class ServiceShell {
  public:

@@ -1,0 +1,345 @@
+// DDS Security (issue 11; README, "DDS Security"): the keystore tool and its
+// policy, then the services as processes, each under its own identity from a
+// keystore generated here into a temporary directory (no key is committed),
+// against forged participants (tests/integration/forger.cpp): none, another
+// CA's, an expired one, and valid identities without the grant. Domains
+// 130-139.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <string>
+
+#include "../unit/tool_run.hpp"
+#include "loop_helpers.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSource = MAO_SOURCE_DIR;
+const std::string kKeystoreTool = kSource + "/deploy/mao-keystore";
+const std::string kPolicy = kSource + "/deploy/security/policy.toml";
+
+// CYCLONEDDS_URI for a process under `identity` of `keystore`: the loopback
+// network configuration, then the identity's Security fragment (Cyclone
+// merges the two).
+std::string secured_uri(const fs::path& keystore, const std::string& identity) {
+  return loopback_config_uri() + ",file://" + (keystore / (identity + ".xml")).string();
+}
+
+// `mao-keystore ARGS`, its output in dir/<log>; the exit code and output.
+Outcome keystore(const std::string& args, const fs::path& dir, const std::string& log = "keystore.log") {
+  return run_command_logged(kKeystoreTool, args, dir / log, 120);
+}
+
+// A keystore for domains 130-139 in dir/name with the repository's policy
+// (only the listed identities when `only` is given: quicker).
+fs::path make_keystore(const fs::path& dir, const std::string& name, const std::string& only = "") {
+  const fs::path ks = dir / name;
+  const auto r = keystore("create '" + ks.string() + "' --domains 130-139" + (only.empty() ? "" : " --only " + only),
+                          dir, name + "-create.log");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return ks;
+}
+
+// A built tool run under CYCLONEDDS_URI = uri, output in dir/log.
+Outcome run_as(const std::string& uri, const std::string& tool, const std::string& args, const fs::path& log,
+               int bound_s = 30) {
+  return run_command_logged("env CYCLONEDDS_URI='" + uri + "' " + std::string(MAO_BINARY_DIR) + "/bin/" + tool,
+                            args, log, bound_s);
+}
+
+// A service started with CYCLONEDDS_URI = uri (this process's own value is
+// restored: its participant, if any, was configured when it was created).
+std::unique_ptr<ServiceProcess> start_as(const std::string& uri, const std::string& binary,
+                                         const std::vector<std::string>& args, const fs::path& log) {
+  const std::string saved = std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "";
+  ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  auto p = std::make_unique<ServiceProcess>(binary, args, log);
+  ::setenv("CYCLONEDDS_URI", saved.c_str(), 1);
+  return p;
+}
+
+std::vector<std::string> service_args(int domain, const std::string& profile) {
+  return {"--domain", std::to_string(domain), "--profile", profile, "--sample-interval", "0.01",
+          "--enable",  "--heartbeat", "0.2"};
+}
+
+std::set<std::string> topics_in(const std::string& text) {
+  std::set<std::string> out;
+  const std::regex topic("<topic>([a-z_]+)</topic>");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), topic); it != std::sregex_iterator(); ++it) {
+    out.insert((*it)[1]);
+  }
+  return out;
+}
+
+// The <publish> or <subscribe> topics of a permissions document.
+std::set<std::string> granted(const fs::path& permissions_xml, const std::string& kind) {
+  const std::string text = slurp(permissions_xml);
+  const auto a = text.find("<" + kind + ">"), b = text.find("</" + kind + ">");
+  if (a == std::string::npos || b == std::string::npos) return {};
+  return topics_in(text.substr(a, b - a));
+}
+
+TEST(Keystore, ThePolicyNamesExactlyTheTopicsOfTheCode) {
+  // Every kTopic* of common/dds_layer/topics.hpp is in the policy's topic
+  // list and the other way round: a topic added to the code without a grant
+  // would be refused to every service under DDS Security.
+  const std::string code = slurp(kSource + "/common/dds_layer/topics.hpp");
+  std::set<std::string> from_code;
+  const std::regex constant("kTopic[A-Za-z]+ = \"([a-z_]+)\"");
+  for (auto it = std::sregex_iterator(code.begin(), code.end(), constant); it != std::sregex_iterator(); ++it) {
+    from_code.insert((*it)[1]);
+  }
+  const std::string policy = slurp(kPolicy);
+  const auto a = policy.find("\ntopics = ["), b = policy.find(']', a);
+  ASSERT_NE(a, std::string::npos);
+  std::set<std::string> from_policy;
+  const std::regex quoted("\"([a-z_]+)\"");
+  const std::string list = policy.substr(a, b - a);
+  for (auto it = std::sregex_iterator(list.begin(), list.end(), quoted); it != std::sregex_iterator(); ++it) {
+    from_policy.insert((*it)[1]);
+  }
+  EXPECT_GE(from_code.size(), 11U);
+  EXPECT_EQ(from_policy, from_code);
+}
+
+TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
+  const auto dir = fresh_dir("mao-security", "permissions");
+  const auto ks = make_keystore(dir, "ks");
+  // By the policy table (README, "DDS Security"): only the controller may
+  // publish mao_command, only operators mao_operator_command; each service
+  // publishes its own status.
+  const std::set<std::string> services{"controller", "actuator", "sensor-bridge", "homology", "scenario-player"};
+  for (const auto& entry : fs::directory_iterator(ks / "identities")) {
+    const std::string name = entry.path().filename();
+    const auto publish = granted(entry.path() / "permissions.xml", "publish");
+    EXPECT_EQ(publish.count("mao_command"), name == "controller" ? 1U : 0U) << name;
+    EXPECT_EQ(publish.count("mao_operator_command"), name.rfind("operator-", 0) == 0 ? 1U : 0U) << name;
+    EXPECT_EQ(publish.count("mao_status"), services.count(name)) << name;
+    // Signed by the keystore's CA (S/MIME, clear text), and the certificate too.
+    const auto verify = run_command_logged(
+        "openssl", "smime -verify -text -CAfile '" + (ks / "ca/ca.cert.pem").string() + "' -in '" +
+                       (entry.path() / "permissions.p7s").string() + "' -out /dev/null",
+        dir / "verify.log");
+    EXPECT_EQ(verify.exit_code, 0) << name << ": " << verify.output;
+    const auto subject = run_command_logged(
+        "openssl", "x509 -noout -subject -in '" + (entry.path() / "cert.pem").string() + "'", dir / "subject.log");
+    EXPECT_NE(subject.output.find("CN = " + name), std::string::npos) << subject.output;
+  }
+  EXPECT_EQ(granted(ks / "identities/controller/permissions.xml", "publish"),
+            (std::set<std::string>{"mao_command", "mao_telemetry", "mao_status", "mao_operator_ack"}));
+  EXPECT_EQ(granted(ks / "identities/actuator/permissions.xml", "subscribe"),
+            (std::set<std::string>{"mao_command", "mao_status", "mao_operator_command"}));
+  const std::string permissions = slurp(ks / "identities/controller/permissions.xml");
+  EXPECT_NE(permissions.find("<partitions><partition>*</partition></partitions>"), std::string::npos);
+  EXPECT_NE(permissions.find("<min>130</min><max>139</max>"), std::string::npos);
+  const std::string governance = slurp(ks / "governance.xml");
+  EXPECT_NE(governance.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  EXPECT_NE(governance.find("<data_protection_kind>ENCRYPT"), std::string::npos);
+  EXPECT_NE(governance.find("<discovery_protection_kind>ENCRYPT"), std::string::npos);
+  // The Cyclone fragment holds only Domain/Security, naming this keystore's files.
+  const std::string fragment = slurp(ks / "controller.xml");
+  EXPECT_NE(fragment.find("file:" + (ks / "identities/controller/permissions.p7s").string()), std::string::npos);
+  EXPECT_EQ(fragment.find("<General>"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Keystore, ABadPolicyOrAMissingCaIsRefusedNamingIt) {
+  const auto dir = fresh_dir("mao-security", "bad-policy");
+  const std::string base = slurp(kPolicy);
+  const auto refused = [&](const std::string& label, const std::string& policy_text, const std::string& expected) {
+    const fs::path policy = dir / (label + ".toml");
+    std::ofstream(policy) << policy_text;
+    const auto r = keystore("create '" + (dir / label).string() + "' --policy '" + policy.string() + "'", dir,
+                            label + ".log");
+    EXPECT_EQ(r.exit_code, 2) << label << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << label << ": " << r.output;
+    EXPECT_FALSE(fs::exists(dir / label / "ca")) << label << ": a CA was made from a refused policy";
+  };
+  refused("unknown-topic", base + "\n[identity.spy]\nsubscribe = [\"mao_secrets\"]\n",
+          "identity.spy.subscribe: unknown topic 'mao_secrets'");
+  refused("unknown-role", base + "\n[identity.spy]\nroles = [\"admin\"]\n", "identity.spy.roles: unknown role 'admin'");
+  refused("unknown-key", base + "\n[identity.spy]\nwrite = [\"mao_command\"]\n", "identity.spy.write: unknown key");
+  refused("grants-nothing", base + "\n[identity.spy]\n", "identity.spy: grants nothing");
+  // An identity not in the policy, and a keystore without its CA.
+  const auto ks = make_keystore(dir, "ks", "monitor");
+  auto r = keystore("identity '" + ks.string() + "' operator-mallory", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("identity 'operator-mallory' is not in the policy"), std::string::npos) << r.output;
+  r = keystore("identity '" + (dir / "nowhere").string() + "' monitor", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no CA"), std::string::npos) << r.output;
+  r = keystore("identity '" + ks.string() + "' monitor --not-before 2026-01-02T00:00:00 --not-after 2026-01-01T00:00:00",
+               dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("is not after --not-before"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(DdsSecurity, AServiceWhoseIdentityLacksAGrantExitsFourNamingTheTopic) {
+  // mao-controller run under the homology model's identity: its writer on
+  // mao_command is refused (-13); the service says so and exits 4, not 2.
+  const auto dir = fresh_dir("mao-security", "no-grant");
+  const auto ks = make_keystore(dir, "ks", "homology");
+  const auto r = run_as(secured_uri(ks, "homology"), "mao-controller",
+                        "--domain 132 --profile nobeyama45m-paper --enable", dir / "controller.log");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("refused by DDS Security (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("mao_command"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+// A forger's output and exit code (tests/integration/forger.cpp).
+Outcome forge(const std::string& uri, int domain, const std::string& args, const fs::path& log) {
+  return run_as(uri, "mao-test-forger", "--domain " + std::to_string(domain) + " " + args, log);
+}
+
+const mao_msg_ComponentStatus* fresh_status(TestBus& bus, const std::string& component) {
+  bus.statuses.clear();
+  bus.poll_until([&] { return bus.latest_status(component) != nullptr; }, 3.0);
+  return bus.latest_status(component);
+}
+
+TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedCommand) {
+  // The actuator (simulated drive) runs secured, alone: every mao_command
+  // that reaches it counts in samples_in (the positive control at the end
+  // shows it). The test's participant is the operator identity.
+  const int domain = 131;
+  const auto dir = fresh_dir("mao-security", "forgers");
+  const auto logs = log_dir("security-forgers");
+  const auto ks = make_keystore(dir, "ks");
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  TestBus bus(domain);
+  auto actuator = start_as(secured_uri(ks, "actuator"), "mao-actuator", service_args(domain, "nobeyama45m-paper"),
+                           logs / "actuator.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("actuator") != nullptr; }, 20.0))
+      << "the secured actuator did not report; log in " << logs;
+  const auto commands_in = [&] {
+    const auto* s = fresh_status(bus, "actuator");
+    return s == nullptr ? ~0ULL : s->samples_in + s->rejected;
+  };
+
+  // 1. No certificate (the plain loopback configuration): it sees nothing,
+  //    and its commands, operator commands and status reach no one.
+  const std::string plain = loopback_config_uri();
+  for (const std::string topic : {"mao_command", "mao_operator_command", "mao_status"}) {
+    const auto r = forge(plain, domain, "--write " + topic + " --count 100 --read-s 1.5", logs / ("plain-" + topic));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("wrote 100"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("seen mao_status=0 mao_state=0"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(commands_in(), 0U);
+  const auto* s = fresh_status(bus, "actuator");
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->state, mao_msg_STATE_ENABLED) << "a forged DISABLE reached the actuator";
+  for (const auto& a : bus.acks) EXPECT_NE(text(a.issuer, sizeof a.issuer), "forger");
+
+  // 2. A valid identity without the grant: the monitor may read mao_command
+  //    but not write it; the operator may not write status; the monitor may
+  //    not send operator commands (maoctl under its identity neither).
+  auto r = forge(secured_uri(ks, "monitor"), domain, "--write mao_command", logs / "monitor-command");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("writer on mao_command: creating writer on mao_command: refused by DDS Security"),
+            std::string::npos)
+      << r.output;
+  r = forge(secured_uri(ks, "operator-observer"), domain, "--write mao_status", logs / "operator-status");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("creating writer on mao_status: refused by DDS Security"), std::string::npos) << r.output;
+  r = run_as(secured_uri(ks, "monitor"), "maoctl", "disable actuator --domain 131", logs / "maoctl-as-monitor");
+  EXPECT_EQ(r.exit_code, 5) << r.output;  // "DDS could not be set up"
+  EXPECT_NE(r.output.find("mao_operator_command: refused by DDS Security"), std::string::npos) << r.output;
+  EXPECT_EQ(commands_in(), 0U);
+
+  // 3. Another CA's identity, valid in its own keystore: never authenticated.
+  const auto foreign = make_keystore(dir, "foreign", "controller");
+  r = forge(secured_uri(foreign, "controller"), domain, "--write mao_command --count 100 --read-s 1.5",
+            logs / "foreign-controller");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("seen mao_status=0 mao_state=0"), std::string::npos) << r.output;
+  EXPECT_EQ(commands_in(), 0U);
+
+  // 4. An expired certificate of the right CA: refused when it joins.
+  fs::copy(ks, dir / "expired", fs::copy_options::recursive);
+  const auto x = keystore("identity '" + (dir / "expired").string() +
+                              "' controller --not-before 2025-01-01T00:00:00 --not-after 2025-06-01T00:00:00",
+                          dir, "expired.log");
+  ASSERT_EQ(x.exit_code, 0) << x.output;
+  r = forge(secured_uri(dir / "expired", "controller"), domain, "--write mao_command --count 100",
+            logs / "expired-controller");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("participant: creating participant: refused by DDS Security"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(commands_in(), 0U);
+
+  // The positive control: the controller's own identity is heard.
+  r = forge(secured_uri(ks, "controller"), domain, "--write mao_command --count 100 --read-s 1.5",
+            logs / "controller");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(commands_in(), 0U) << "the controller's commands did not reach the actuator: the refusals above prove "
+                                  "nothing; logs in "
+                               << logs;
+  EXPECT_EQ(actuator->stop(), 0);
+  fs::remove_all(dir);
+}
+
+TEST(DdsSecurity, TheSecuredLoopConvergesWithEveryServiceUnderItsOwnIdentity) {
+  // The five services, each under its own identity (authenticated,
+  // discovery and data encrypted), the test's participant the operator's.
+  // One segment of the paper-fast scenario: 10 w1 from 1 s to 3.5 s.
+  const int domain = 130;
+  const auto dir = fresh_dir("mao-security", "loop");
+  const auto logs = log_dir("security-loop");
+  const auto ks = make_keystore(dir, "ks");
+  std::ofstream(dir / "w1.toml") << "name = \"w1\"\ndescription = \"10 w1 from 1 s to 3.5 s\"\n"
+                                     "length_unit = \"arbitrary\"\nduration_s = 4.0\nradiator_count = 5\n"
+                                     "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
+                                     "[[disturbance]]\nkind = \"constant\"\nstart_s = 1.0\nend_s = 3.5\n"
+                                     "direction = \"w1\"\namplitude = 10.0\n[elevation]\nconstant_deg = 45.0\n";
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  TestBus bus(domain);
+  const auto args = service_args(domain, "nobeyama45m-paper-fast");
+  std::vector<std::unique_ptr<ServiceProcess>> services;
+  for (const std::string name : {"homology", "actuator", "controller", "sensor-bridge"}) {
+    services.push_back(start_as(secured_uri(ks, name), "mao-" + name, args, logs / (name + ".log")));
+  }
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      30.0))
+      << "the secured services did not all report within 30 s; logs in " << logs;
+  auto player = start_as(secured_uri(ks, "scenario-player"), "mao-scenario-player",
+                         plus(args, {"--scenario", (dir / "w1.toml").string(), "--start-delay", "0.5"}),
+                         logs / "scenario-player.log");
+  bus.poll_until([&] { return !player->running(); }, 20.0);
+  bus.poll_for(0.3);
+  const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
+  ASSERT_GT(run.size(), 300U) << "closed-loop telemetry samples (100 Hz for 4 s); logs in " << logs;
+  // Settled at the end of the segment (as DistributedLoop.PaperScenario...:
+  // numpy's u = -M+ 10 w1, tolerance 2e-3).
+  EXPECT_LT(mean_over(run, 3.15, 3.45, &Point::xi).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_LT((mean_over(run, 3.15, 3.45, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), 2e-3);
+  for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+    const auto* st = bus.latest_status(c);
+    ASSERT_NE(st, nullptr) << c;
+    EXPECT_EQ(st->state, mao_msg_STATE_ENABLED) << c << ": " << st->reason;
+  }
+  for (auto& p : services) EXPECT_EQ(p->stop(), 0) << p->log();
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mao::testing
