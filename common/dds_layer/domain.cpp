@@ -18,32 +18,82 @@ namespace {
 // The domain entity lives as long as the process: participants created later
 // on the same domain id use its configuration.
 dds_entity_t g_domain = 0;
+// The configuration holds a Domain/Security section: a participant that
+// cannot be created was then refused by DDS Security (the network part was
+// already accepted when the domain was created).
+bool g_secured = false;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read DDS configuration file " + path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Whether a configuration (XML text, or Cyclone's comma-separated list of
+// file:// URIs and XML fragments) has a Security section.
+bool has_security(const std::string& config) {
+  if (config.find("<Security") != std::string::npos) return true;
+  std::size_t start = 0;
+  while (start < config.size()) {
+    const std::size_t comma = config.find(',', start);
+    std::string item = config.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    start = comma == std::string::npos ? config.size() : comma + 1;
+    const auto first = item.find_first_not_of(" \t\n");
+    if (first == std::string::npos) continue;
+    item.erase(0, first);
+    if (item.rfind("file://", 0) == 0) {
+      std::ifstream in(item.substr(7));
+      std::ostringstream text;
+      text << in.rdbuf();
+      if (text.str().find("<Security") != std::string::npos) return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 std::string configure_domain(dds_domainid_t domain_id, const std::string& config_file) {
   std::string config;
   std::string description;
+  bool from_uri = false;
   if (!config_file.empty()) {
-    std::ifstream in(config_file);
-    if (!in) throw std::runtime_error("cannot read DDS configuration file " + config_file);
-    std::ostringstream text;
-    text << in.rdbuf();
-    config = text.str();
+    config = read_file(config_file);
     description = "DDS configuration from " + config_file;
   } else if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
-    return "DDS configuration from CYCLONEDDS_URI=" + std::string(uri) + ", domain " +
-           std::to_string(domain_id);
+    // Created here rather than with the first participant, so that a bad
+    // network configuration fails here and a refused identity there.
+    config = uri;
+    from_uri = true;
+    description = "DDS configuration from CYCLONEDDS_URI=" + std::string(uri);
   } else {
     config = kEmbeddedLoopbackConfig;
     description = "embedded loopback-only DDS configuration (deploy/cyclonedds-loopback.xml)";
   }
-  g_domain = check(dds_create_domain(domain_id, config.c_str()),
-                   "creating DDS domain " + std::to_string(domain_id));
-  return description + ", domain " + std::to_string(domain_id);
+  const dds_entity_t domain = dds_create_domain(domain_id, config.c_str());
+  // From CYCLONEDDS_URI the domain may exist already (a participant created
+  // before, or a tool configured twice in one process): it has this configuration.
+  if (!(from_uri && domain == DDS_RETCODE_PRECONDITION_NOT_MET)) {
+    g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id));
+  }
+  g_secured = has_security(config);
+  return description + ", domain " + std::to_string(domain_id) + (g_secured ? ", DDS Security on" : "");
 }
 
-Participant::Participant(dds_domainid_t domain_id)
-    : Entity(check(dds_create_participant(domain_id, nullptr, nullptr), "creating participant")),
-      domain_id_(domain_id) {}
+namespace {
+dds_entity_t create_participant(dds_domainid_t domain_id) {
+  const dds_entity_t p = dds_create_participant(domain_id, nullptr, nullptr);
+  if (p < 0 && g_secured) {
+    throw DdsError("creating participant: refused by DDS Security: this participant's identity was not accepted "
+                   "(its certificate, private key, CA, governance or permissions; Cyclone's log line before this "
+                   "one says which)",
+                   DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+  }
+  return check(p, "creating participant");
+}
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain_id) : Entity(create_participant(domain_id)), domain_id_(domain_id) {}
 
 }  // namespace mao::dds_layer

@@ -97,7 +97,12 @@ struct Forger {
   std::function<void()> make(const dds_topic_descriptor_t& desc, const std::string& name,
                              dds_layer::QosProfile profile, Fill fill) {
     auto topic = std::make_shared<dds_layer::Topic>(participant, desc, name);
-    auto writer = std::make_shared<dds_layer::Writer<T>>(participant, *topic, dds_layer::make_qos(profile).get());
+    // The loop's streams offer a deadline (12 ms: within the 15 and 20 ms
+    // the controller and the actuator request at T = 10 ms), as their writers do.
+    const bool periodic = profile == dds_layer::QosProfile::kCommand || profile == dds_layer::QosProfile::kSensorStream;
+    auto writer = std::make_shared<dds_layer::Writer<T>>(
+        participant, *topic,
+        dds_layer::make_qos(profile, periodic ? std::chrono::milliseconds(12) : std::chrono::nanoseconds{0}).get());
     return [this, topic, writer, fill] {
       T sample{};
       put(sample.telescope_id, "nobeyama45m");

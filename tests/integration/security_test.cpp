@@ -112,6 +112,18 @@ TEST(Keystore, ThePolicyNamesExactlyTheTopicsOfTheCode) {
   EXPECT_EQ(from_policy, from_code);
 }
 
+TEST(Keystore, TheReadmeShowsThePolicyAsItIs) {
+  // README "DDS Security" renders the policy (topics x identities); it must
+  // be the tool's rendering of the policy in the repository, to the byte.
+  const auto dir = fresh_dir("mao-security", "table");
+  const auto r = keystore("table", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("| `mao_command` | W | R |"), std::string::npos) << r.output;
+  EXPECT_NE(slurp(kSource + "/README.md").find(r.output), std::string::npos)
+      << "README's policy table differs from `deploy/mao-keystore table`:\n" << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
   const auto dir = fresh_dir("mao-security", "permissions");
   const auto ks = make_keystore(dir, "ks");
@@ -185,9 +197,10 @@ TEST(Keystore, ABadPolicyOrAMissingCaIsRefusedNamingIt) {
   fs::remove_all(dir);
 }
 
-TEST(DdsSecurity, AServiceWhoseIdentityLacksAGrantExitsFourNamingTheTopic) {
-  // mao-controller run under the homology model's identity: its writer on
-  // mao_command is refused (-13); the service says so and exits 4, not 2.
+TEST(DdsSecurity, AServiceUnderAnIdentityWithoutItsGrantsExitsFourNamingTheTopic) {
+  // mao-controller run under the homology model's identity: its shell's
+  // topics are granted (every service's), its first own topic, mao_epl, is
+  // refused (-13); the service says so and exits 4, not 2.
   const auto dir = fresh_dir("mao-security", "no-grant");
   const auto ks = make_keystore(dir, "ks", "homology");
   const auto r = run_as(secured_uri(ks, "homology"), "mao-controller",
@@ -195,7 +208,7 @@ TEST(DdsSecurity, AServiceWhoseIdentityLacksAGrantExitsFourNamingTheTopic) {
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("refused by DDS Security (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)"), std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("mao_command"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("creating topic mao_epl: refused"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 
@@ -267,6 +280,11 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("seen mao_status=0 mao_state=0"), std::string::npos) << r.output;
   EXPECT_EQ(commands_in(), 0U);
+  // The actuator's Cyclone says why (its handshake with the stranger).
+  EXPECT_NE(slurp(logs / "actuator.log")
+                .find("handshake reply failed: Certificate not valid: error: unable to get local issuer certificate; "
+                      "subject: /CN=controller"),
+            std::string::npos);
 
   // 4. An expired certificate of the right CA: refused when it joins.
   fs::copy(ks, dir / "expired", fs::copy_options::recursive);
@@ -278,6 +296,9 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
             logs / "expired-controller");
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("participant: creating participant: refused by DDS Security"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("Certificate not valid: error: certificate has expired; subject: /CN=controller"),
+            std::string::npos)
       << r.output;
   EXPECT_EQ(commands_in(), 0U);
 
