@@ -148,9 +148,10 @@ int main(int argc, char** argv) {
                                                              mao::dds_layer::kTopicStatus);
       state_topic = std::make_unique<mao::dds_layer::Topic>(forger->participant, mao_msg_SubreflectorState_desc,
                                                             mao::dds_layer::kTopicState);
-      status = std::make_unique<Reader<mao_msg_ComponentStatus>>(
-          forger->participant, *status_topic,
-          mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kLatchedState).get());
+      // What others send: its own forged status is no news.
+      auto status_qos = mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kLatchedState);
+      dds_qset_ignorelocal(status_qos.get(), DDS_IGNORELOCAL_PARTICIPANT);
+      status = std::make_unique<Reader<mao_msg_ComponentStatus>>(forger->participant, *status_topic, status_qos.get());
       state = std::make_unique<Reader<mao_msg_SubreflectorState>>(
           forger->participant, *state_topic,
           mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kSensorStream).get());
@@ -165,9 +166,9 @@ int main(int argc, char** argv) {
       }
       std::cout << "writer on " << topic << ": created" << std::endl;
     }
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(read_s, count * 0.01));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(read_s);
     int written = 0, seen_status = 0, seen_state = 0;
-    while (std::chrono::steady_clock::now() < end) {
+    while ((write && written < count) || std::chrono::steady_clock::now() < end) {
       if (write && written < count) {
         write();
         ++written;

@@ -345,8 +345,19 @@ TEST(DdsSecurity, TheSecuredLoopConvergesWithEveryServiceUnderItsOwnIdentity) {
   auto player = start_as(secured_uri(ks, "scenario-player"), "mao-scenario-player",
                          plus(args, {"--scenario", (dir / "w1.toml").string(), "--start-delay", "0.5"}),
                          logs / "scenario-player.log");
+  // Meanwhile a participant without a certificate writes EPL samples (1 mm
+  // on every feed) and operator commands (DISABLE, SET_DRY_RUN 0) to every
+  // component: none may reach a service.
+  bus.poll_for(1.0);
+  const std::string plain = loopback_config_uri();
+  auto epl_forger = start_as(plain, "mao-test-forger", {"--domain", "130", "--write", "mao_epl", "--count", "200"},
+                             logs / "forger-epl.log");
+  auto command_forger = start_as(plain, "mao-test-forger",
+                                 {"--domain", "130", "--write", "mao_operator_command", "--count", "100"},
+                                 logs / "forger-operator-command.log");
   bus.poll_until([&] { return !player->running(); }, 20.0);
   bus.poll_for(0.3);
+  EXPECT_NE(slurp(logs / "forger-epl.log").find("wrote 200"), std::string::npos) << "the forger did not write";
   const auto run = trajectory(bus.telemetry, scenario_offset_ns(bus.disturbances));
   ASSERT_GT(run.size(), 300U) << "closed-loop telemetry samples (100 Hz for 4 s); logs in " << logs;
   // Settled at the end of the segment (as DistributedLoop.PaperScenario...:
@@ -358,6 +369,12 @@ TEST(DdsSecurity, TheSecuredLoopConvergesWithEveryServiceUnderItsOwnIdentity) {
     ASSERT_NE(st, nullptr) << c;
     EXPECT_EQ(st->state, mao_msg_STATE_ENABLED) << c << ": " << st->reason;
   }
+  // A forged EPL sample that reached the controller would be refused as a
+  // second writer's and reported (README, Safety): it never got there.
+  const std::string detail = bus.latest_status("controller")->detail;
+  EXPECT_EQ(detail.find("second_epl_writer"), std::string::npos) << detail;
+  EXPECT_FALSE(std::regex_search(detail, std::regex("second_writer=[1-9]"))) << detail;
+  for (const auto& a : bus.acks) EXPECT_NE(text(a.issuer, sizeof a.issuer), "forger");
   for (auto& p : services) EXPECT_EQ(p->stop(), 0) << p->log();
   fs::remove_all(dir);
 }
