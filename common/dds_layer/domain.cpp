@@ -1,7 +1,9 @@
 #include "dds_layer/domain.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,9 +17,12 @@ extern const char* const kEmbeddedLoopbackConfig;
 const char* embedded_loopback_config() noexcept { return kEmbeddedLoopbackConfig; }
 
 namespace {
-// The domain entity lives as long as the process: participants created later
-// on the same domain id use its configuration.
+// The configured domain: participants created later on the same domain id
+// use its configuration; the last of them deletes it (~Participant).
+std::mutex g_lock;
 dds_entity_t g_domain = 0;
+dds_domainid_t g_domain_id = 0;
+int g_participants = 0;
 // The configuration holds a Domain/Security section: a participant that
 // cannot be created was then refused by DDS Security (the network part was
 // already accepted when the domain was created).
@@ -58,7 +63,19 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
   std::string config;
   std::string description;
   bool from_uri = false;
-  if (!config_file.empty()) {
+  if (config_file.find(',') != std::string::npos) {
+    // Several files, merged in order as Cyclone merges CYCLONEDDS_URI's
+    // (e.g. the host's network configuration, then an identity's Security).
+    std::size_t start = 0;
+    while (start <= config_file.size()) {
+      const std::size_t comma = std::min(config_file.find(',', start), config_file.size());
+      const std::string path = config_file.substr(start, comma - start);
+      read_file(path);  // names a missing file before Cyclone does
+      config += (config.empty() ? "file://" : ",file://") + path;
+      start = comma + 1;
+    }
+    description = "DDS configuration from " + config_file;
+  } else if (!config_file.empty()) {
     config = read_file(config_file);
     description = "DDS configuration from " + config_file;
   } else if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
@@ -71,11 +88,14 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
     config = kEmbeddedLoopbackConfig;
     description = "embedded loopback-only DDS configuration (deploy/cyclonedds-loopback.xml)";
   }
+  const std::lock_guard lock(g_lock);
   const dds_entity_t domain = dds_create_domain(domain_id, config.c_str());
   // From CYCLONEDDS_URI the domain may exist already (a participant created
   // before, or a tool configured twice in one process): it has this configuration.
   if (!(from_uri && domain == DDS_RETCODE_PRECONDITION_NOT_MET)) {
     g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id));
+    g_domain_id = domain_id;
+    g_participants = 0;
   }
   g_secured = has_security(config);
   return description + ", domain " + std::to_string(domain_id) + (g_secured ? ", DDS Security on" : "");
@@ -94,6 +114,19 @@ dds_entity_t create_participant(dds_domainid_t domain_id) {
 }
 }  // namespace
 
-Participant::Participant(dds_domainid_t domain_id) : Entity(create_participant(domain_id)), domain_id_(domain_id) {}
+Participant::Participant(dds_domainid_t domain_id) : Entity(create_participant(domain_id)), domain_id_(domain_id) {
+  const std::lock_guard lock(g_lock);
+  if (g_domain > 0 && domain_id == g_domain_id) ++g_participants;
+}
+
+Participant::~Participant() {
+  if (!*this) return;  // moved from
+  reset();
+  const std::lock_guard lock(g_lock);
+  if (g_domain > 0 && domain_id_ == g_domain_id && --g_participants == 0) {
+    dds_delete(g_domain);
+    g_domain = 0;
+  }
+}
 
 }  // namespace mao::dds_layer

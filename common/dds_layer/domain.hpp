@@ -1,6 +1,8 @@
 #pragma once
 // Which Cyclone DDS configuration a participant uses, in this order:
 //  1. an explicit configuration file (a service's --dds-config / dds_config),
+//     or several separated by commas, merged in order (the network's, then an
+//     identity's DDS Security fragment),
 //  2. the CYCLONEDDS_URI environment variable (Cyclone's usual way),
 //  3. the loopback-only configuration built into the binary
 //     (deploy/cyclonedds-loopback.xml): never multicast by default.

@@ -44,9 +44,15 @@ class Entity {
 };
 
 // A domain participant on `domain_id`, configured as domain.hpp describes.
+// When the domain was configured explicitly (configure_domain), the last
+// participant on it deletes it too, so that no Cyclone thread (nor a DDS
+// Security plugin's, using OpenSSL) outlives main() into the exit handlers.
 class Participant : public Entity {
  public:
   explicit Participant(dds_domainid_t domain_id);
+  Participant(Participant&&) noexcept = default;
+  Participant& operator=(Participant&&) = delete;
+  ~Participant();
   dds_domainid_t domain_id() const noexcept { return domain_id_; }
 
  private:

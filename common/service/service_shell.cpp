@@ -124,8 +124,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--telescope", o.telescope_id, "telescope id (DDS key)")->capture_default_str();
   app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
   app.add_option("--dds-config", o.dds_config,
-                 "Cyclone DDS XML configuration file (default: CYCLONEDDS_URI, else the built-in "
-                 "loopback-only configuration)");
+                 "Cyclone DDS XML configuration file, or several separated by commas, merged in order "
+                 "(the network's, then a DDS Security identity's); default: CYCLONEDDS_URI, else the built-in "
+                 "loopback-only configuration");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
   app.add_option("--heartbeat", o.heartbeat_s, "status heartbeat period, s")
       ->capture_default_str()

@@ -330,9 +330,15 @@ TEST(DdsSecurity, TheSecuredLoopConvergesWithEveryServiceUnderItsOwnIdentity) {
   TestBus bus(domain);
   const auto args = service_args(domain, "nobeyama45m-paper-fast");
   std::vector<std::unique_ptr<ServiceProcess>> services;
-  for (const std::string name : {"homology", "actuator", "controller", "sensor-bridge"}) {
+  for (const std::string name : {"actuator", "controller", "sensor-bridge"}) {
     services.push_back(start_as(secured_uri(ks, name), "mao-" + name, args, logs / (name + ".log")));
   }
+  // The homology model gets its identity from --dds-config (two files, merged
+  // as CYCLONEDDS_URI's are), its environment naming the plain configuration.
+  services.push_back(start_as(loopback_config_uri(), "mao-homology",
+                              plus(args, {"--dds-config", kSource + "/deploy/cyclonedds-loopback.xml," +
+                                                              (ks / "homology.xml").string()}),
+                              logs / "homology.log"));
   ASSERT_TRUE(bus.poll_until(
       [&] {
         for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
