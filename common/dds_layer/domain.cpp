@@ -112,15 +112,28 @@ dds_entity_t create_participant(dds_domainid_t domain_id) {
   }
   return check(p, "creating participant");
 }
+
+QosPtr partition_qos(const std::string& partition) {
+  QosPtr qos(dds_create_qos(), &dds_delete_qos);
+  dds_qset_partition1(qos.get(), partition.c_str());
+  return qos;
+}
 }  // namespace
 
-Participant::Participant(dds_domainid_t domain_id) : Entity(create_participant(domain_id)), domain_id_(domain_id) {
-  const std::lock_guard lock(g_lock);
+Participant::Participant(dds_domainid_t domain_id, const std::string& telescope_id)
+    : Entity(create_participant(domain_id)), domain_id_(domain_id), partition_(telescope_id) {
+  if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
+  const QosPtr qos = partition_qos(partition_);
+  publisher_ = Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
+  subscriber_ = Entity(check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
+  const std::lock_guard lock(g_lock);  // last: a constructor that threw has no destructor to count down
   if (g_domain > 0 && domain_id == g_domain_id) ++g_participants;
 }
 
 Participant::~Participant() {
   if (!*this) return;  // moved from
+  publisher_.reset();
+  subscriber_.reset();
   reset();
   const std::lock_guard lock(g_lock);
   if (g_domain > 0 && domain_id_ == g_domain_id && --g_participants == 0) {

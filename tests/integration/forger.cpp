@@ -6,7 +6,7 @@
 //                   samples at 100 Hz, each plausible enough that a service
 //                   would act on it (a command of +1 mm, a status claiming to
 //                   be the controller, ENABLE / SET_DRY_RUN 0 to every
-//                   component, an EPL sample);
+//                   service, an EPL sample);
 //   --read-s S      meanwhile reads mao_status and mao_state for S seconds
 //                   and prints how many samples it saw.
 // Output lines: "participant: created", "writer on T: created" or the
@@ -39,7 +39,7 @@ void put(char (&dst)[N], const char* src) {
 }
 
 struct Forger {
-  explicit Forger(dds_domainid_t domain) : participant(domain) {}
+  explicit Forger(dds_domainid_t domain) : participant(domain, "nobeyama45m") {}
   dds_layer::Participant participant;
   std::uint64_t sequence = 0;
   const std::uint64_t incarnation = 0xF0F0F0F0ULL;
@@ -59,7 +59,7 @@ struct Forger {
     if (topic == dds_layer::kTopicStatus) {
       return make<mao_msg_ComponentStatus>(mao_msg_ComponentStatus_desc, topic, QosProfile::kLatchedState,
                                            [](mao_msg_ComponentStatus& s) {
-                                             put(s.component, "controller");
+                                             put(s.service, "controller");
                                              s.state = mao_msg_STATE_ENABLED;
                                              put(s.reason, "forged");
                                              put(s.host, "forger");
@@ -69,7 +69,7 @@ struct Forger {
     if (topic == dds_layer::kTopicOperatorCommand) {
       return make<mao_msg_OperatorCommand>(mao_msg_OperatorCommand_desc, topic, QosProfile::kOperatorCommand,
                                            [this](mao_msg_OperatorCommand& c) {
-                                             put(c.component, "*");
+                                             put(c.service, "*");
                                              c.command_id = sequence;
                                              put(c.issuer, "forger");
                                              c.kind = sequence % 2 ? mao_msg_CMD_DISABLE : mao_msg_CMD_SET_DRY_RUN;
