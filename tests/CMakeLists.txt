@@ -102,6 +102,7 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_service)
   add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator mao_scenario_player mao_monitor mao_record)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/security.cmake)
 
   # mao-campaign's checkers and record reader on synthetic records (no DDS).
   mao_add_test(campaign_checkers_test LABEL unit

@@ -48,9 +48,15 @@ class Entity {
 // every Writer and Reader made from it is in that partition only, so
 // telescopes sharing a domain never match each other's endpoints (idl/mao.idl,
 // "Telescopes are separated by DDS partitions").
+// When the domain was configured explicitly (configure_domain), the last
+// participant on it deletes it too, so that no Cyclone thread (nor a DDS
+// Security plugin's, using OpenSSL) outlives main() into the exit handlers.
 class Participant : public Entity {
  public:
   Participant(dds_domainid_t domain_id, const std::string& telescope_id);
+  Participant(Participant&&) noexcept = default;
+  Participant& operator=(Participant&&) = delete;
+  ~Participant();
   dds_domainid_t domain_id() const noexcept { return domain_id_; }
   const std::string& partition() const noexcept { return partition_; }
   dds_entity_t publisher() const noexcept { return publisher_.get(); }

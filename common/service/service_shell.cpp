@@ -17,6 +17,7 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
@@ -123,8 +124,9 @@ void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--telescope", o.telescope_id, "telescope id (its DDS partition)")->capture_default_str();
   app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
   app.add_option("--dds-config", o.dds_config,
-                 "Cyclone DDS XML configuration file (default: CYCLONEDDS_URI, else the built-in "
-                 "loopback-only configuration)");
+                 "Cyclone DDS XML configuration file, or several separated by commas, merged in order "
+                 "(the network's, then a DDS Security identity's); default: CYCLONEDDS_URI, else the built-in "
+                 "loopback-only configuration");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
   app.add_option("--heartbeat", o.heartbeat_s, "status heartbeat period, s")
       ->capture_default_str()
@@ -161,6 +163,9 @@ int run_service_main(const char* program, const std::function<int()>& body) {
     return body();
   } catch (const config::ConfigError& e) {
     std::cerr << program << ": configuration error: " << e.what() << "\n";
+  } catch (const dds_layer::DdsError& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    if (dds_layer::refused_by_security(e)) return kExitRefusedBySecurity;
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
   }
