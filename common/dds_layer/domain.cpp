@@ -93,7 +93,7 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
   // From CYCLONEDDS_URI the domain may exist already (a participant created
   // before, or a tool configured twice in one process): it has this configuration.
   if (!(from_uri && domain == DDS_RETCODE_PRECONDITION_NOT_MET)) {
-    g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id));
+    g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id) + " (" + description + ")");
     g_domain_id = domain_id;
     g_participants = 0;
   }

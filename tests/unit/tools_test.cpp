@@ -223,7 +223,11 @@ TEST(ServiceSettings, ABadSettingIsRefusedBeforeTheServiceJoinsTheDdsDomain) {
   // The control: good settings do reach DDS, which refuses the unreadable configuration.
   const auto r = run("mao-controller", "");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("creating participant"), std::string::npos) << r.output;
+  // The domain is created from CYCLONEDDS_URI before any participant; mao's
+  // message names the configuration it was given.
+  const auto at = r.output.find("creating DDS domain");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no-such-dds.xml", at), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 
