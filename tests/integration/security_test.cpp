@@ -150,7 +150,7 @@ TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
   EXPECT_EQ(granted(ks / "identities/controller/permissions.xml", "publish"),
             (std::set<std::string>{"mao_command", "mao_telemetry", "mao_status", "mao_operator_ack"}));
   EXPECT_EQ(granted(ks / "identities/actuator/permissions.xml", "subscribe"),
-            (std::set<std::string>{"mao_command", "mao_status", "mao_operator_command"}));
+            (std::set<std::string>{"mao_command", "mao_status", "mao_operator_command", "mao_fault"}));
   const std::string permissions = slurp(ks / "identities/controller/permissions.xml");
   EXPECT_NE(permissions.find("<partitions><partition>*</partition></partitions>"), std::string::npos);
   EXPECT_NE(permissions.find("<min>130</min><max>139</max>"), std::string::npos);
