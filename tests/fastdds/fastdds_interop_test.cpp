@@ -183,7 +183,10 @@ TEST(FastDds, ReadsEveryTopicOfTheRunningLoopAsMaoRecordDoesAndDrivesAServiceCom
   // The Fast DDS writer: DISABLE the controller (kind from the generated C enum).
   ServiceProcess commander("fastdds_peer",
                            {"command", "--domain", std::to_string(kDomain), "--service", "controller", "--kind",
-                            std::to_string(static_cast<int>(mao_msg_CMD_DISABLE)), "--id", "4242", "--seconds", "15", "--participant-id", "57"},
+                            std::to_string(static_cast<int>(mao_msg_CMD_DISABLE)), "--id", "4242", "--seconds", "15", "--participant-id", "57",
+                            // every reader of the command: the five services' shells,
+                            // mao-record and the Fast DDS reader (which must see it too)
+                            "--min-readers", "7"},
                            logs / "fastdds-command.log", 30);
   std::this_thread::sleep_for(500ms);
   const auto reader_sockets = udp_locals(reader.service_pid());

@@ -14,8 +14,9 @@
 //     round-trip form).
 //   fastdds_peer command --domain D --telescope T --service S --kind K
 //                        --id N [--value X ...] --seconds S [--participant-id N]
-//     writes one OperatorCommand (issuer "fastdds-peer") once a reader has
-//     matched, re-sends it each second until S's ack COMPLETED or REJECTED
+//                        [--min-readers R]
+//     writes one OperatorCommand (issuer "fastdds-peer") once R readers
+//     (default 1) have matched, re-sends it each second until S's ack COMPLETED or REJECTED
 //     arrives, prints every ack as a line as above; exit 0 on COMPLETED,
 //     3 on REJECTED, 4 on no answer in time, 2 on a bad argument.
 //
@@ -362,7 +363,7 @@ int run_read(Peer& peer, double seconds) {
 }
 
 int run_command(Peer& peer, const std::string& telescope, const std::string& service, int kind, unsigned long long id,
-                const std::vector<double>& values, double seconds) {
+                const std::vector<double>& values, double seconds, int min_readers) {
   std::mutex mutex;
   int result = -1;  // AckResult of the final ack, -1 none yet
   peer.read<m::OperatorAck, m::OperatorAckPubSubType>("mao_operator_ack", true, [&](const m::OperatorAck& a) {
@@ -393,7 +394,7 @@ int run_command(Peer& peer, const std::string& telescope, const std::string& ser
     return result >= 0;
   };
   while (!g_stop && std::chrono::steady_clock::now() < end && !answered()) {
-    if (match.matched > 0) writer->write(&c);  // re-sent with the same id: done once
+    if (match.matched >= min_readers) writer->write(&c);  // re-sent with the same id: done once
     sleep_until(std::min(end, std::chrono::steady_clock::now() + std::chrono::seconds(1)), answered);
   }
   std::lock_guard<std::mutex> lock(mutex);
@@ -414,7 +415,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  int domain = 0, kind = -1, participant_id = -1;
+  int domain = 0, kind = -1, participant_id = -1, min_readers = 1;
   unsigned long long id = 1;
   double seconds = 10.0;
   std::string telescope = "nobeyama45m", service;
@@ -430,6 +431,7 @@ int main(int argc, char** argv) {
       else if (a == "--service") service = v;
       else if (a == "--kind") kind = std::stoi(v);
       else if (a == "--participant-id") participant_id = std::stoi(v);
+      else if (a == "--min-readers") min_readers = std::stoi(v);
       else if (a == "--id") id = std::stoull(v);
       else if (a == "--value") values.push_back(std::stod(v));
       else throw std::invalid_argument("unknown option " + a);
@@ -442,7 +444,7 @@ int main(int argc, char** argv) {
   }
   try {
     Peer peer(domain, telescope, participant_id);
-    return mode == "read" ? run_read(peer, seconds) : run_command(peer, telescope, service, kind, id, values, seconds);
+    return mode == "read" ? run_read(peer, seconds) : run_command(peer, telescope, service, kind, id, values, seconds, min_readers);
   } catch (const std::exception& e) {
     std::cerr << "fastdds_peer: " << e.what() << "\n";
     return 5;
