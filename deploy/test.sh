@@ -12,7 +12,10 @@
 #                           (whole-system runs: campaigns, several hosts,
 #                           DDS Security) run in the Release tree only: they
 #                           judge the system's promises, not the code's
-#                           memory or threads, and take minutes each
+#                           memory or threads, and take minutes each.
+#                           Tests labelled `rate` (a test instrument must
+#                           sustain a real-time data rate: the correlator
+#                           emulator's VDIF) are not run under TSan
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -56,7 +59,7 @@ echo "== build-tsan: Debug, -fsanitize=thread (Cyclone's own races suppressed: d
 deploy/setup.sh build-tsan -DCMAKE_BUILD_TYPE=Debug -DMAO_SANITIZE=thread -DMAO_BUILD_BENCHMARKS=OFF \
   > build-tsan.log 2>&1 || { tail -80 build-tsan.log; exit 1; }
 TSAN_OPTIONS="suppressions=$root/deploy/tsan.supp halt_on_error=1" \
-  ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600 -LE system
+  ctest --test-dir build-tsan -j "$jobs" --output-on-failure --timeout 600 -LE 'system|rate'
 
 echo "== fuzzing (libFuzzer + ASan + UBSan): the VDIF and COSMOS parsers, 30 s each"
 deploy/fuzz.sh 30

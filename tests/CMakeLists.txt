@@ -5,6 +5,11 @@ if(MAO_BUILD_TESTS)
 
   # mao_add_test(<name> LABEL <label> [SERIAL] SOURCES <files...> LIBS <libs...>)
   # SERIAL: timing-sensitive, never run beside other tests.
+  # Labels (one per test): unit, integration, system (whole-system runs,
+  # Release tree only in deploy/test.sh --full), rate (integration tests whose premise is a data rate a test
+  # instrument must sustain in real time, e.g. the correlator emulator's 200
+  # spectra/s of VDIF: not run under ThreadSanitizer, whose 5-15x slowdown
+  # makes the emulator skip spectra, which the loop then rightly reports).
   function(mao_add_test name)
     cmake_parse_arguments(T "SERIAL" "LABEL" "SOURCES;LIBS" ${ARGN})
     set(serial FALSE)
@@ -127,7 +132,7 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/correlator_safety_test.cpp LIBS mao_dds mao_config)
   add_dependencies(correlator_safety_test mao_sensor_bridge mao_vdif)
   # The loop closed through the correlator path: emulator -> VDIF -> bridge -> controller.
-  mao_add_test(correlator_loop_test LABEL integration SERIAL
+  mao_add_test(correlator_loop_test LABEL rate SERIAL
     SOURCES integration/correlator_loop_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
