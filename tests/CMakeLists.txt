@@ -54,6 +54,11 @@ if(MAO_BUILD_TESTS)
   mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
   add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller mao_actuator mao_sensor_bridge mao_scenario_player)
 
+  # The services' logic as pure nodes (ControllerNode, ActuatorNode): late,
+  # invalid, offset, limit, restart and refused-input cases with a scripted clock, no DDS.
+  mao_add_test(node_test LABEL unit
+    SOURCES unit/controller_node_test.cpp unit/actuator_node_test.cpp LIBS mao_node)
+
   mao_add_test(cosmos_protocol_test LABEL unit SOURCES unit/cosmos_protocol_test.cpp LIBS mao_cosmos)
   # The actuator's slew limit (CommandLimiter), the profile key and the COSMOS state file, no DDS.
   mao_add_test(actuator_limits_test LABEL unit

@@ -1,7 +1,7 @@
 #pragma once
 // The per-axis limits on what mao sends to COSMOS, checked before anything is
 // formatted (pure, standard library only). Same semantics as the actuator's
-// CommandLimiter (services/mao_actuator/command_limiter.hpp), on the COSMOS
+// CommandLimiter (node/command_limiter.hpp), on the COSMOS
 // axes X and Z in millimetres:
 //   1. the request is rounded to the wire resolution (4 decimals, 0.1 um),
 //      so the limits hold for the value actually transmitted;

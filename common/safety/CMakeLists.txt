@@ -3,5 +3,6 @@
 # incarnation, one writer per stream.
 add_library(mao_safety
   sample_gate.cpp
+  reported_gate.cpp
 )
 target_include_directories(mao_safety PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -3,7 +3,7 @@
 // drive backend (the simulated first-order drive, integrated in real time:
 // exactly, between every tick of its own rate and every command; or COSMOS,
 // cosmos_backend.hpp),
-// enforcing the travel, step and slew limits itself (command_limiter.hpp), and publishes the drive state. When commands stop (application watchdog, and
+// enforcing the travel, step and slew limits itself (node/command_limiter.hpp), and publishes the drive state. When commands stop (application watchdog, and
 // Cyclone's requested-deadline-missed) or the service is not ENABLED, it
 // holds the current position and says so in its state and status.
 //
@@ -30,26 +30,20 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "mao.h"
+#include "node/actuator_node.hpp"
 #include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
+#include "service/node_clock.hpp"
 #include "service/service_shell.hpp"
 #include "stats/latency.hpp"
-#include "services/mao_actuator/command_limiter.hpp"
-#include "services/mao_actuator/drive_backend.hpp"
 
 namespace mao::services {
 
-struct ActuatorSettings {
-  double drive_rate_hz = 250.0;      // tick rate: drive integration and the command watchdog
-  double state_rate_hz = 250.0;      // state publication rate (and on every command)
-  double command_deadline_s = 0.0;   // 0: 2 x the profile's sample interval
-  bool publish_elevation = false;    // the drive's elevation reports on "mao_elevation"
-};
-
-// The settings with their defaults resolved against the profile; throws
-// std::invalid_argument naming the option. Called before the service joins
-// the DDS domain (and again by the service).
-ActuatorSettings validated(ActuatorSettings settings, const control::TelescopeProfile& profile);
+// The settings and their validation are the node's (common/node).
+using ActuatorSettings = node::ActuatorSettings;
+using node::validated;
+using node::DriveBackend;
+using node::SimulatedDrive;
 
 class ActuatorService {
  public:
@@ -61,42 +55,27 @@ class ActuatorService {
  private:
   void on_commands();
   void tick();
-  void hold(const std::string& why);
   void publish_state(std::int64_t now);
   void on_weather(const cosmos::Weather& w);
-  void refresh_input();
   std::optional<service::CommandOutcome> on_operator(const mao_msg_OperatorCommand& c);
   std::string detail() const;
+  bool enabled() const { return shell_.lifecycle().state() == service::State::kEnabled; }
 
   service::ServiceShell& shell_;
   control::TelescopeProfile profile_;
-  ActuatorSettings settings_;
-  double metres_per_unit_;
+  ActuatorSettings settings_;  // validated: deadlines and rates for the entities and the tick
   std::unique_ptr<DriveBackend> drive_;
-  CommandLimiter limiter_;
   // Each applied command's latency from its EPL sample's source time: the
   // loop's own figure, logged at shutdown.
   stats::LatencyRecorder latency_;
-  Eigen::VectorXd requested_;
-  // Every command passes it: fresh (its EPL time within the command deadline
-  // of this host's clock), newer within one controller incarnation, from the
-  // one live controller (README, "Safety").
-  service::InputGate command_gate_;
-  bool holding_ = true;
-  std::uint64_t last_command_sequence_ = 0;
-  std::uint64_t last_epl_sequence_ = 0;
-  std::int64_t last_applied_ns_ = 0;
-  std::chrono::steady_clock::time_point last_command_arrival_;
-  std::chrono::steady_clock::time_point last_limited_;  // of the previous limiter_.apply (slew limit)
+  service::SpdlogSink log_sink_;
+  // The logic (command checks, the gate, limits, hold, the watchdog's rule):
+  // this service adapts topics to it.
+  node::ActuatorNode node_;
+  node::ActuatorState state_;  // the last state published (its storage reused)
   std::chrono::steady_clock::time_point next_tick_;
-  std::chrono::steady_clock::time_point last_tick_;
-  int ticks_per_state_ = 1;
-  int tick_count_ = 0;
   std::uint64_t state_sequence_ = 0;
   std::uint64_t weather_sequence_ = 0, elevation_sequence_ = 0;
-  std::string command_trouble_;  // commands late ("" = none)
-  std::string drive_trouble_;    // the drive's link ("" = none)
-  std::string last_confirm_key_, last_confirm_reason_;  // the last CONFIRM_OFFSETS done (issuer#id)
 
   dds_layer::Topic command_topic_, state_topic_, weather_topic_;
   std::optional<dds_layer::Topic> elevation_topic_;
@@ -107,7 +86,6 @@ class ActuatorService {
   std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
   service::FaultFeed fault_feed_;
-  std::uint64_t commands_lost_ = 0;
 };
 
 }  // namespace mao::services

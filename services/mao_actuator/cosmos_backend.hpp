@@ -65,7 +65,7 @@
 #include "control/telescope_profile.hpp"
 #include "cosmos/limits.hpp"
 #include "cosmos_net/cosmos_client.hpp"
-#include "services/mao_actuator/drive_backend.hpp"
+#include "node/drive_backend.hpp"
 
 namespace mao::services {
 
@@ -108,7 +108,7 @@ struct CosmosDriveStatus {
   std::optional<TimedWeather> weather;
 };
 
-class CosmosDrive final : public DriveBackend {
+class CosmosDrive final : public node::DriveBackend {
  public:
   // metres_per_unit: of profile.length_unit (config::metres_per_unit). Throws
   // std::invalid_argument unless the profile has exactly the axes X and Z, for

@@ -1,6 +1,6 @@
 add_library(mao_controller_service controller_service.cpp)
 target_include_directories(mao_controller_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mao_controller_service PUBLIC mao_service mao_control mao_config mao_stats)
+target_link_libraries(mao_controller_service PUBLIC mao_service mao_node mao_control mao_config mao_stats)
 add_executable(mao_controller main.cpp)
 set_target_properties(mao_controller PROPERTIES OUTPUT_NAME mao-controller)
 target_link_libraries(mao_controller PRIVATE mao_controller_service)

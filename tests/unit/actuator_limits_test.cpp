@@ -1,5 +1,5 @@
 // The actuator's limits in time and the COSMOS state file, without DDS:
-// CommandLimiter (services/mao_actuator/command_limiter.hpp) on scripted
+// CommandLimiter (node/command_limiter.hpp) on scripted
 // command sequences with the clock injected, the profile's slew_limit_per_s
 // key and its default, and the state file's format, refusals and atomic write.
 //
@@ -18,10 +18,11 @@
 #include <string>
 
 #include "config/loader.hpp"
-#include "services/mao_actuator/command_limiter.hpp"
+#include "node/command_limiter.hpp"
 #include "services/mao_actuator/cosmos_offsets_file.hpp"
 
 namespace mao::services {
+using node::CommandLimiter;
 namespace {
 
 namespace fs = std::filesystem;

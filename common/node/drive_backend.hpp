@@ -16,7 +16,7 @@
 #include "cosmos/protocol.hpp"
 #include "scenario/fault_injector.hpp"
 
-namespace mao::services {
+namespace mao::node {
 
 class DriveBackend {
  public:
@@ -106,4 +106,4 @@ class SimulatedDrive final : public DriveBackend {
   Eigen::VectorXd p_;
 };
 
-}  // namespace mao::services
+}  // namespace mao::node

@@ -28,7 +28,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace mao::services {
+namespace mao::node {
 
 struct LimitCounts {
   std::uint64_t travel_clamped = 0;
@@ -107,4 +107,4 @@ class CommandLimiter {
   LimitCounts counts_;
 };
 
-}  // namespace mao::services
+}  // namespace mao::node
