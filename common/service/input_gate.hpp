@@ -32,17 +32,16 @@ class SpdlogSink final : public safety::LogSink {
   spdlog::logger& log_;
 };
 
-namespace detail {
-struct SinkHolder {
-  explicit SinkHolder(spdlog::logger& log) : sink_(log) {}
+// The sink an InputGate owns (a base, so that it exists before the gate).
+struct OwnedSpdlogSink {
+  explicit OwnedSpdlogSink(spdlog::logger& log) : sink_(log) {}
   SpdlogSink sink_;
 };
-}  // namespace detail
 
-class InputGate : private detail::SinkHolder, public safety::ReportedGate {
+class InputGate : private OwnedSpdlogSink, public safety::ReportedGate {
  public:
   InputGate(std::string what, std::string key, safety::GateLimits limits, spdlog::logger& log)
-      : SinkHolder(log), ReportedGate(std::move(what), std::move(key), limits, sink_) {}
+      : OwnedSpdlogSink(log), ReportedGate(std::move(what), std::move(key), limits, sink_) {}
   InputGate(const InputGate&) = delete;
   InputGate& operator=(const InputGate&) = delete;
 };

@@ -33,6 +33,15 @@
 //     actuator holds, its target becomes the drive's position (as
 //     mao-actuator's hold with the simulated drive), until the next command.
 // Without faults none of this runs: the loop is the plain one above.
+// The services' logic, node::ControllerNode (common/node), is not run here:
+// it starts every closed loop bumplessly from the actuator's reported target
+// (AwpiController::track) and holds on homology age and a stale actuator
+// state, inputs this loop does not have. Run from v = 0 as here, its first
+// command would differ (0 against -K_p xi_hat(0)) whenever xi_hat(0) != 0 -
+// noise, a disturbance at t = 0 - and the integrator would carry that;
+// and advance() does not allocate, while the node's holds build their reason
+// text. What both run is the same: safety::SampleGate and AwpiController
+// (use_radiators, hold, step).
 
 #include <Eigen/Dense>
 #include <cstddef>

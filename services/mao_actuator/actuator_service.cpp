@@ -28,7 +28,6 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       log_sink_(shell.log()),
       node_(profile_, settings_, shell.options().max_clock_skew_s, config::metres_per_unit(profile.length_unit), *drive_,
             service::node_now(), log_sink_,
-            // The drive's trouble is the more urgent: commands cannot reach it.
             [this](const std::string& why) { shell_.set_input_late(!why.empty(), why, /*update_reason=*/true); }),
       command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
       state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),

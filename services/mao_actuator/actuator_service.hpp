@@ -19,6 +19,9 @@
 // does (the status says faults_seen=N, not applied). A command the drive
 // loses (commands-lost) was received: it counts as arrived, so the actuator
 // does not hold, and the drive keeps following the previous one.
+//
+// The logic is node::ActuatorNode (common/node/actuator_node.hpp) over the
+// DriveBackend this service owns: this class adapts the topics to it.
 
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>

@@ -20,6 +20,10 @@
 // controller does not jump; fewer valid radiators than min_radiators hold.
 // A production path: it never applies a fault (mao_fault); it reports
 // faults_seen=N, not applied.
+//
+// The logic is node::ControllerNode (common/node/controller_node.hpp): this
+// class adapts the topics to it - takes a sample, calls the node with the
+// clocks, publishes what it returns, and logs and counts.
 
 #include <Eigen/Dense>
 #include <boost/asio/steady_timer.hpp>
@@ -61,6 +65,7 @@ class ControllerService {
   std::optional<service::CommandOutcome> on_command(const mao_msg_OperatorCommand& cmd);
   void publish(const mao_msg_EplMeasurement& epl, const node::ControllerOutput& out);
   node::ControllerContext context() const;
+  std::string detail() const;
 
   service::ServiceShell& shell_;
   // From each EPL sample's source time to its arrival here (the first hop),

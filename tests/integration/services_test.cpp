@@ -77,13 +77,25 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   const double period = 0.01;
   const auto logs = log_dir("deadlines");
   TestBus bus(domain);
+  // The paper's 10 w1 (as in its 10 .. 20 s segment) from 0.5 s to 60 s:
+  // the loop is stopped 1 s into it, and w stays constant until the bridge
+  // is back, so a bumpless resume means u continues exactly. (The node's
+  // own cases - the watchdog's reason, v exact across a restarted writer,
+  // du = -k_p dxi - are ControllerNodeTest.LateEpl...; this test keeps what
+  // needs the processes: detection in time, holds on the bus, restarts.)
+  const auto scenario = logs / "constant-w1.toml";
+  {
+    std::ofstream out(scenario);
+    out << "name = \"constant-w1\"\ndescription = \"10 w1 from 0.5 s\"\nlength_unit = \"arbitrary\"\n"
+           "duration_s = 60.0\nradiator_count = 5\n[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
+           "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = 60.0\ndirection = \"w1\"\n"
+           "amplitude = 10.0\n[elevation]\nconstant_deg = 45.0\n";
+  }
   auto loop = start_loop(bus, domain, "nobeyama45m-paper", period, logs);
   loop.player = std::make_unique<ServiceProcess>(
-      "mao-scenario-player", plus(common_args(domain, "nobeyama45m-paper", period), {"--scenario", "paper"}),
+      "mao-scenario-player", plus(common_args(domain, "nobeyama45m-paper", period), {"--scenario", scenario.string()}),
       logs / "scenario-player.log");
-  // Stop 1 s into the 10 w1 segment (10 .. 20 s): w stays constant until the
-  // bridge is back, so a bumpless resume means u continues exactly.
-  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 11.0; }, 40.0));
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 1.5; }, 40.0));
   // Stop the sensor bridge: the controller must report late EPL within two periods.
   loop.bridge->stop();
   bus.drain();
@@ -133,7 +145,7 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
     if (bus.telemetry[i].mode == mao_msg_MODE_CLOSED_LOOP) resumed = &bus.telemetry[i];
   }
   ASSERT_NE(resumed, nullptr);
-  ASSERT_LT(bus.disturbances.back().scenario_time_s, 19.9) << "the bridge came back after w changed: premise lost";
+  ASSERT_LT(bus.disturbances.back().scenario_time_s, 59.9) << "the bridge came back after w changed: premise lost";
   const Eigen::VectorXd u_after = Eigen::Map<const Eigen::VectorXd>(resumed->u_m, 2);
   const Eigen::VectorXd v_after = Eigen::Map<const Eigen::VectorXd>(resumed->v_m_times_s, 2);
   const Eigen::VectorXd xi_after = Eigen::Map<const Eigen::VectorXd>(resumed->xi_hat_m, 2);
@@ -161,9 +173,8 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
 
 TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) {
   // y = M xi (metres) for xi = [1, 2] mm; then radiator r2 invalid (its value
-  // NaN); then only r3 and r5 valid (both [1.607, 0]: rank 1). Expected:
-  // xi_hat = [1, 2] mm from the other four rows (exact, so 1e-12 m), then a
-  // hold naming the invalid radiators.
+  // NaN) through the IDL's valid flags. Expected: xi_hat = [1, 2] mm from the
+  // other four rows (exact, so 1e-12 m), reported in the status detail.
   use_loopback_dds();
   const int domain = 14;
   const auto logs = log_dir("invalid-radiator");
@@ -191,17 +202,10 @@ TEST(DistributedLoop, InvalidRadiatorIsLeftOutWhileTheOthersDetermineEveryAxis) 
       2.0))
       << bus.latest_status("controller")->detail;
 
-  feed.publish(y, {false, false, true, false, true}, 30);
-  bus.poll_for(0.1);
-  t = bus.telemetry.back();
-  EXPECT_EQ(t.mode, mao_msg_MODE_HOLD);
-  EXPECT_TRUE(bus.poll_until(
-      [&] {
-        return std::string(bus.latest_status("controller")->detail)
-                   .find("invalid radiators r1,r2,r4 leave an axis undetermined") != std::string::npos;
-      },
-      2.0))
-      << bus.latest_status("controller")->detail;
+  // The undetermined set (r3 and r5 only) holding and naming the invalid
+  // radiators, and the feed-set change keeping xi_hat, are the node's:
+  // ControllerNodeTest.AnInvalidRadiator... and AFeedSetChange...; HOLD on
+  // the bus is checked by the paper-fast run's late window.
 }
 
 std::string utc_text(std::int64_t t_ns) {
@@ -213,21 +217,21 @@ std::string utc_text(std::int64_t t_ns) {
   return buffer;
 }
 
-TEST(DistributedLoop, ScheduledEplOffsetsApplyFromTheirTimes) {
-  // A schedule written now: entry 1 from t1 (r1 +0.5e-3, r5 -0.25e-3),
-  // entry 2 from t2 = t1 + 2 s (none). Each telemetry sample reports the
-  // offset in effect at its source time, and q_hat = y - g - offset with
-  // y = 0, g = 0.
+TEST(DistributedLoop, ScheduledEplOffsetsFromTheFileReachTheTelemetry) {
+  // A schedule file with one entry in effect since a whole second before now
+  // (r1 +0.5e-3, r5 -0.25e-3): mao-controller loads it (--epl-offset-schedule)
+  // and every telemetry sample reports it, with q_hat = y - g - offset for
+  // y = 0, g = 0. When entries take effect (before, from, after) is
+  // ControllerNodeTest.ScheduledEplOffsets...
   use_loopback_dds();
   const int domain = 15;
   const auto logs = log_dir("offset-schedule");
-  const std::int64_t t1 = (dds_layer::now_ns() / 1'000'000'000 + 3) * 1'000'000'000;  // whole seconds
-  const std::int64_t t2 = t1 + 2'000'000'000;
+  const std::int64_t t1 = (dds_layer::now_ns() / 1'000'000'000 - 1) * 1'000'000'000;  // whole seconds
   const auto file = logs / "offsets.toml";
   {
     std::ofstream out(file);
     out << "length_unit = \"arbitrary\"\n[[offset]]\nfrom = " << utc_text(t1)
-        << "\nepl = { r1 = 0.5e-3, r5 = -0.25e-3 }\n[[offset]]\nfrom = " << utc_text(t2) << "\nepl = {}\n";
+        << "\nepl = { r1 = 0.5e-3, r5 = -0.25e-3 }\n";
   }
   TestBus bus(domain);
   ServiceProcess controller("mao-controller",
@@ -236,28 +240,17 @@ TEST(DistributedLoop, ScheduledEplOffsetsApplyFromTheirTimes) {
                             logs / "controller.log");
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
   EplFeeder feed(bus);
-  const std::int64_t deadline = t2 + 1'000'000'000;
-  while (dds_layer::now_ns() < deadline) feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 10);
-  int before = 0, during = 0, after = 0;
+  feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 20);
+  bus.poll_for(0.1);
+  int during = 0;
   for (const auto& s : bus.telemetry) {
-    const double r1 = s.epl_offset_m[0], r5 = s.epl_offset_m[4];
-    if (s.source_time_ns < t1) {
-      ++before;
-      EXPECT_EQ(r1, 0.0);
-    } else if (s.source_time_ns < t2) {
-      ++during;
-      EXPECT_DOUBLE_EQ(r1, 0.5e-3);
-      EXPECT_DOUBLE_EQ(r5, -0.25e-3);
-      EXPECT_DOUBLE_EQ(s.q_hat_m[0], -0.5e-3);  // q = y - g - offset
-    } else {
-      ++after;
-      EXPECT_EQ(r1, 0.0);
-      EXPECT_EQ(r5, 0.0);
-    }
+    ASSERT_GE(s.source_time_ns, t1);
+    ++during;
+    EXPECT_DOUBLE_EQ(s.epl_offset_m[0], 0.5e-3);
+    EXPECT_DOUBLE_EQ(s.epl_offset_m[4], -0.25e-3);
+    EXPECT_DOUBLE_EQ(s.q_hat_m[0], -0.5e-3);  // q = y - g - offset
   }
-  EXPECT_GT(before, 10);
-  EXPECT_GT(during, 50);
-  EXPECT_GT(after, 10);
+  EXPECT_GT(during, 10);
 }
 
 TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {

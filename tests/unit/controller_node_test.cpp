@@ -104,13 +104,24 @@ TEST_F(ControllerNodeTest, LateEplHoldsSaysWhyAndResumesWithoutIntegratingTheGap
   w = sut->watchdog(at(0.07), true, true);
   EXPECT_FALSE(w.late);
   EXPECT_EQ(w.next_steady_ns, at(0.07).steady_ns + 5'000'000);
-  // Resume 0.25 s later with the same y: v resumes exactly (hold froze it and
-  // the gap is not integrated), and u with it (xi_hat unchanged).
-  const auto& r = epl(0.3, y);
+  // A restarted bridge (new incarnation, sequence from 1) 0.25 s later, with
+  // y moved by M dp (the drive moved dp = [0.1, -0.05] mm during the gap):
+  // v resumes exactly (hold froze it, the gap and the new writer's first
+  // sample are not integrated), and u moves only by the proportional
+  // response: du = -k_p dxi = -0.316 dp.
+  const Eigen::VectorXd dp = v2(1e-4, -5e-5);
+  Epl restarted;
+  restarted.incarnation = kBridge + 1;
+  restarted.sequence = 1;
+  restarted.source_ns = host_ns(0.3);
+  const Eigen::VectorXd y2 = y + paper_measurement_matrix() * dp;
+  for (int i = 0; i < 5; ++i) restarted.y[static_cast<std::size_t>(i)] = y2(i);
+  const auto& r = sut->on_epl(restarted.input(), {.now = at(0.3), .may_act = true, .fault = false});
   EXPECT_TRUE(r.accepted);
   ASSERT_EQ(r.mode, ControllerMode::kClosedLoop) << sut->hold_reason();
   EXPECT_LT((r.v_m_times_s - v_before).cwiseAbs().maxCoeff(), 1e-15);
-  EXPECT_LT((r.u_m - u_before).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((r.u_m - (u_before - 0.316 * dp)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(log.has("EPL samples: writer 000000000000002b took over from 000000000000002a (silent for more than 0.015 s)"));
   // Cyclone's deadline-missed holds with its reason until the next sample.
   sut->deadline_missed();
   EXPECT_TRUE(sut->core().holding());
