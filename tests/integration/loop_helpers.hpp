@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "mao.h"
 
 namespace mao::testing {
@@ -22,6 +24,17 @@ inline std::filesystem::path log_dir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(MAO_BINARY_DIR) / "test-logs" / name;
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// A scenario file: 10 w1 from 0.5 s on, for `duration_s`.
+inline std::filesystem::path constant_w1_scenario(const std::filesystem::path& dir, double duration_s) {
+  const std::filesystem::path path = dir / "constant-w1.toml";
+  std::ofstream out(path);
+  out << "name = \"constant-w1\"\nlength_unit = \"arbitrary\"\nduration_s = " << duration_s
+      << "\nradiator_count = 5\n\n[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n\n"
+         "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = "
+      << duration_s << "\ndirection = \"w1\"\namplitude = 10.0\n\n[elevation]\nconstant_deg = 45.0\n";
+  return path;
 }
 
 inline std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {

@@ -251,17 +251,6 @@ TEST(Safety, DroppingFeedsDoesNotMoveTheControllersEstimate) {
   }
 }
 
-// A scenario file: 10 w1 from 0.5 s on, for `duration_s`.
-fs::path constant_w1_scenario(const fs::path& dir, double duration_s) {
-  const fs::path path = dir / "constant-w1.toml";
-  std::ofstream out(path);
-  out << "name = \"constant-w1\"\nlength_unit = \"arbitrary\"\nduration_s = " << duration_s
-      << "\nradiator_count = 5\n\n[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n\n"
-         "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = "
-      << duration_s << "\ndirection = \"w1\"\namplitude = 10.0\n\n[elevation]\nconstant_deg = 45.0\n";
-  return path;
-}
-
 TEST(Safety, ARestartedControllerStartsFromTheDriveAndIsNotLockedOut) {
   // On main: after kill -9 of the controller and a restart, the actuator
   // refused the new controller for 14.6 s (sequence numbers from 1 again),

@@ -83,14 +83,7 @@ TEST(DistributedLoop, LateEplHoldsTheControllerAndStoppedCommandsHoldTheActuator
   // own cases - the watchdog's reason, v exact across a restarted writer,
   // du = -k_p dxi - are ControllerNodeTest.LateEpl...; this test keeps what
   // needs the processes: detection in time, holds on the bus, restarts.)
-  const auto scenario = logs / "constant-w1.toml";
-  {
-    std::ofstream out(scenario);
-    out << "name = \"constant-w1\"\ndescription = \"10 w1 from 0.5 s\"\nlength_unit = \"arbitrary\"\n"
-           "duration_s = 60.0\nradiator_count = 5\n[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
-           "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = 60.0\ndirection = \"w1\"\n"
-           "amplitude = 10.0\n[elevation]\nconstant_deg = 45.0\n";
-  }
+  const auto scenario = constant_w1_scenario(logs, 60.0);
   auto loop = start_loop(bus, domain, "nobeyama45m-paper", period, logs);
   loop.player = std::make_unique<ServiceProcess>(
       "mao-scenario-player", plus(common_args(domain, "nobeyama45m-paper", period), {"--scenario", scenario.string()}),
