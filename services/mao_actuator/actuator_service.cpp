@@ -290,6 +290,7 @@ void ActuatorService::on_commands() {
 void ActuatorService::tick() {
   const auto now = std::chrono::steady_clock::now();
   drive_->advance(std::chrono::duration<double>(now - last_tick_).count());
+  stall_.observe(std::chrono::duration<double>(now - last_tick_).count(), drive_->position(), drive_->target());
   last_tick_ = now;
   if (!holding_ && std::chrono::duration<double>(now - last_command_arrival_).count() > settings_.command_deadline_s) {
     std::ostringstream why;
@@ -299,6 +300,7 @@ void ActuatorService::tick() {
     hold(why.str());
   }
   std::string trouble = drive_->trouble();
+  if (trouble.empty()) trouble = stall_.text(profile_.axis_names);
   if (trouble != drive_trouble_) {
     if (trouble.empty()) shell_.log().info("drive: recovered ({})", drive_trouble_);
     drive_trouble_ = std::move(trouble);

@@ -36,6 +36,7 @@
 #include "stats/latency.hpp"
 #include "services/mao_actuator/command_limiter.hpp"
 #include "services/mao_actuator/drive_backend.hpp"
+#include "services/mao_actuator/stall_monitor.hpp"
 
 namespace mao::services {
 
@@ -108,6 +109,7 @@ class ActuatorService {
   boost::asio::steady_timer timer_;
   service::FaultFeed fault_feed_;
   std::uint64_t commands_lost_ = 0;
+  StallMonitor stall_{profile_.time_constant_s};  // an axis not following: shown as the drive's trouble
 };
 
 }  // namespace mao::services

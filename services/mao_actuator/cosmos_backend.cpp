@@ -71,6 +71,10 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
     throw std::invalid_argument("COSMOS drive: weather interval " + std::to_string(options_.weather_interval_s) +
                                 " s must be >= 0");
   }
+  if (!(options_.late_reply_s > 0.0)) {  // NaN too
+    throw std::invalid_argument("COSMOS drive: late-reply bound " + std::to_string(options_.late_reply_s) +
+                                " s must be > 0");
+  }
   if (options_.state_file.empty()) {
     throw std::invalid_argument("COSMOS drive: no state file for COSMOS's offsets (--cosmos-state-file)");
   }
@@ -285,6 +289,7 @@ void CosmosDrive::pump() {
   }
   ++counts_.commands_sent;
   in_flight_ = pushsub_in_flight_ = true;
+  exchange_started_ = std::chrono::steady_clock::now();
   client_.send_offsets(x, z, locked([this](const cosmos_net::OffsetsResult& result) { on_sent(result); }));
 }
 
@@ -298,11 +303,13 @@ void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
   if (confirmed_x_mm_ != before_x || confirmed_z_mm_ != before_z) persist();
   if (result.ok) {
     ++counts_.commands_confirmed;
-    exchange_error_.clear();
+    command_error_.clear();
   } else {
     ++counts_.commands_failed;
     counts_.last_error = "command failed: " + result.error;
-    exchange_error_ = counts_.last_error;
+    // Until a command is confirmed: a pullwte answered meanwhile does not
+    // make a refused command well (README, "Fault campaigns").
+    command_error_ = counts_.last_error;
     limiter_.rebase(confirmed_x_mm_, confirmed_z_mm_);
   }
   pump();
@@ -325,6 +332,7 @@ void CosmosDrive::advance(double dt_s) {
                             std::chrono::duration<double>(options_.weather_interval_s));
   ++counts_.weather_polls;
   in_flight_ = true;
+  exchange_started_ = now;
   client_.poll_weather(locked([this](const cosmos_net::WeatherResult& result) {
     in_flight_ = false;
     if (result.weather) {
@@ -359,7 +367,16 @@ std::string CosmosDrive::trouble() const {
     if (!link.last_error.empty()) t += ": " + link.last_error;
     return t;
   }
+  if (!command_error_.empty()) return "COSMOS " + command_error_;
   if (!exchange_error_.empty()) return "COSMOS " + exchange_error_;
+  if (in_flight_ && !dry_run_) {
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - exchange_started_).count();
+    if (waited > options_.late_reply_s) {
+      return "COSMOS reply late: " + std::string(pushsub_in_flight_ ? "pushsub" : "pullwte") + " unanswered for " +
+             std::to_string(std::lround(waited * 1e3)) + " ms (late after " +
+             std::to_string(std::lround(options_.late_reply_s * 1e3)) + " ms)";
+    }
+  }
   return {};
 }
 

@@ -73,6 +73,8 @@ struct CosmosDriveOptions {
   cosmos_net::ClientOptions client;  // host, port, timeouts, backoff, set tolerance
   bool dry_run = false;
   double weather_interval_s = 1.0;   // pullwte period, s; 0: never poll
+  // An exchange unanswered this long is trouble (shown before it times out).
+  double late_reply_s = 0.2;
   // Runs f under the service's lock (the shell's Dispatcher); empty: runs f
   // directly (single-threaded use).
   std::function<void(const std::function<void()>&)> run_locked;
@@ -170,7 +172,9 @@ class CosmosDrive final : public DriveBackend {
   control::FirstOrderPlant plant_;  // the modelled drive, profile unit
   Eigen::VectorXd target_;          // confirmed offsets, profile unit
   cosmos_net::LinkStatus link_;     // copy taken on the io thread
-  std::string exchange_error_;      // of the last exchange; "" if it succeeded
+  std::string exchange_error_;      // of the last pullwte; "" if it succeeded
+  std::string command_error_;       // of the last pushsub; "" once one is confirmed
+  std::chrono::steady_clock::time_point exchange_started_{};  // of the exchange in flight
   bool pump_posted_ = false;
   WeatherSink weather_sink_;
   bool dry_run_;

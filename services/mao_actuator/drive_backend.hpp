@@ -15,6 +15,7 @@
 #include "control/first_order_plant.hpp"
 #include "cosmos/protocol.hpp"
 #include "scenario/fault_injector.hpp"
+#include "services/mao_actuator/simulated_drive_file.hpp"
 
 namespace mao::services {
 
@@ -73,20 +74,32 @@ class SimulatedDrive final : public DriveBackend {
  public:
   explicit SimulatedDrive(const Eigen::VectorXd& time_constants_s)
       : plant_(time_constants_s), target_(Eigen::VectorXd::Zero(time_constants_s.size())) {}
+  // Starts where the mechanics were (`position`, `target`) and keeps them in
+  // `state_file` (simulated_drive_file.hpp) at most every 10 ms of drive time.
+  SimulatedDrive(const Eigen::VectorXd& time_constants_s, const Eigen::VectorXd& position,
+                 const Eigen::VectorXd& target, std::string state_file)
+      : plant_(time_constants_s), target_(target), state_file_(std::move(state_file)) {
+    plant_.reset(position);
+  }
   void set_target(const Eigen::VectorXd& target) override { target_ = target; }
   void advance(double dt_s) override {
     if (faults_.empty()) {
       plant_.step(target_, dt_s);
-      return;
+    } else {
+      p_ = plant_.position();
+      faults_.step(clock_(), p_, target_, dt_s);
+      plant_.reset(p_);
     }
-    p_ = plant_.position();
-    faults_.step(clock_(), p_, target_, dt_s);
-    plant_.reset(p_);
+    if (!state_file_.empty() && (since_save_s_ += dt_s) >= 0.01) {
+      since_save_s_ = 0.0;
+      save_error_ = save_simulated_drive_state(state_file_, plant_.position(), target_);
+    }
   }
   const Eigen::VectorXd& position() const override { return plant_.position(); }
   const Eigen::VectorXd& target() const override { return target_; }
   const char* kind() const noexcept override { return "simulated first-order drive"; }
   std::string trouble() const override {
+    if (!save_error_.empty()) return "simulated drive state not kept: " + save_error_;
     if (faults_.empty()) return {};
     const std::string fault = faults_.drive_fault(clock_());
     return fault.empty() ? std::string() : "drive in FAULT (" + fault + ")";
@@ -104,6 +117,8 @@ class SimulatedDrive final : public DriveBackend {
   scenario::DriveFaultInjector faults_;
   std::function<double()> clock_;
   Eigen::VectorXd p_;
+  std::string state_file_, save_error_;
+  double since_save_s_ = 0.0;
 };
 
 }  // namespace mao::services

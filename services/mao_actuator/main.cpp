@@ -21,6 +21,7 @@ struct BackendOptions {
   double weather_interval_s = 1.0;
   bool dry_run = false;
   std::string state_file;  // "": kDefaultStateDir/<telescope>-cosmos-offsets
+  std::string sim_state_file;  // "": the simulated drive starts at 0
   bool assume_zero = false;
   bool publish_elevation = false, no_publish_elevation = false;
 };
@@ -50,6 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--state-rate", settings.state_rate_hz, "state publication rate, Hz")->capture_default_str();
   app.add_option("--command-deadline", settings.command_deadline_s,
                  "hold position when no command arrives within this, s (default 2 x the profile's interval)");
+  app.add_option("--sim-state-file", b.sim_state_file,
+                 "simulated drive: keep its position and target in this file and resume from it after a restart "
+                 "(as a real drive holds its position); default: start at 0");
   app.add_option("--backend", b.backend, "drive: simulated (first-order model) or cosmos (pushsub to COSMOS over TCP)")
       ->capture_default_str()
       ->check(CLI::IsMember({"simulated", "cosmos"}));
@@ -114,7 +118,17 @@ int main(int argc, char** argv) {
       drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
                                                            mao::config::metres_per_unit(profile.length_unit), o);
     } else {
-      drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s);
+      if (b.sim_state_file.empty()) {
+        drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s);
+      } else {
+        // The simulated mechanics hold their position across a restart, as a real drive does.
+        const Eigen::Index n = profile.axis_count();
+        Eigen::VectorXd p = Eigen::VectorXd::Zero(n), t = Eigen::VectorXd::Zero(n);
+        const std::string why = mao::services::load_simulated_drive_state(b.sim_state_file, n, p, t);
+        std::cout << (why.empty() ? "simulated drive resumes from " + b.sim_state_file : why + ": starting at 0")
+                  << std::endl;
+        drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s, p, t, b.sim_state_file);
+      }
     }
     mao::service::ServiceShell shell(io, shell_options);
     shell_ptr = &shell;

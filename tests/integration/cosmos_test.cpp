@@ -463,6 +463,27 @@ TEST(CosmosDrive, DropIsReportedAndTheNextTargetGoesOut) {
             (std::vector<std::string>{"pushsub z 0.3000", "pushsub z 0.6000", "pushsub z 0.6000"}));
 }
 
+// A reply slower than late_reply_s (0.2 s by default) is trouble while it is
+// awaited, before the exchange times out (1 s here): the actuator's status
+// says COSMOS is late instead of "ok" (the campaign's cosmos-late). Replies
+// come 600 ms late: "late" from 200 ms, confirmed at 600 ms, well again.
+TEST(CosmosDrive, AReplyAwaitedLongerThanTheLateBoundIsTroubleUntilItComes) {
+  Emulator emu("drive-late", {"--delay-ms", "600"});
+  DriveFixture f(emu.port);
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  EXPECT_EQ(f.sut->trouble(), "");
+  const auto sent = std::chrono::steady_clock::now();
+  f.target(0.3, 0.0);
+  ASSERT_TRUE(f.until([&] { return !f.sut->trouble().empty(); }, 2000ms));
+  const double late_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  EXPECT_EQ(f.sut->trouble().rfind("COSMOS reply late: pushsub unanswered for ", 0), 0u) << f.sut->trouble();
+  EXPECT_GE(late_after, 0.2);
+  EXPECT_LT(late_after, 0.55) << "shown before the reply came";
+  ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 1; }, 2000ms));
+  EXPECT_EQ(f.sut->trouble(), "");
+  EXPECT_EQ(f.sut->status().link.counters.timeouts, 0u);
+}
+
 TEST(CosmosDrive, PositionIsTheFirstOrderModelOfTheConfirmedOffsets) {
   Emulator emu("drive-model");
   DriveFixture f(emu.port);

@@ -5,7 +5,7 @@
 // and the batch simulator, given the same file, predicts the run: the
 // controller holds through a silent sensor exactly where mao-sim holds, and
 // a stalled axis stalls in both; and the emulators apply theirs. Services as
-// processes, loopback DDS, domains 101-103.
+// processes, loopback DDS, domains 101-103 and 190.
 
 #include <gtest/gtest.h>
 
@@ -225,6 +225,343 @@ TEST(FaultsThroughTheServices, TheBatchSimulatorPredictsAStallASilentSensorAndAD
             << " during the dropout, " << worst_settled << " settled; X stalled at " << x_ref << " (batch "
             << batch.p[201](1) << "), held command vs batch "
             << (held_target - batch_at(batch.u, 3.0)).cwiseAbs().maxCoeff() << "\n";
+}
+
+// Ten more kinds through the processes (each unit-tested in fault_test, and
+// one scenario each in the standard campaign): the simulated EPL source and
+// the simulated drive apply them, each only to its target, one scenario,
+// windows apart, at 10 w1 from 0.5 s (settled by 1.5 s). The EPL checks use
+// the insuppressible part r = (I - Pi) y, Pi = M M^+: y = M p + w (homology
+// zero), the loop moves y only within Image(M), so at constant w a change of
+// r is the fault's own, (I - Pi) times the change it made to y, exactly,
+// whatever the loop does.
+std::string ten_kinds_scenario() {
+  return R"(name = "ten-kinds"
+length_unit = "arbitrary"
+duration_s = 5.2
+radiator_count = 5
+
+[directions]
+w1 = [0.435, 0.302, 0.302, 0.376, 0.698]
+
+[[disturbance]]
+kind = "step"
+start_s = 0.5
+direction = "w1"
+amplitude = 10.0
+
+[elevation]
+constant_deg = 45.0
+
+[[fault]]
+id = "bias-r3"
+kind = "feed-bias"
+target = "radiator:r3"
+start_s = 1.5
+end_s = 1.8
+bias = 0.5
+
+[[fault]]
+id = "slow-z"
+kind = "drive-slow"
+target = "axis:Z"
+start_s = 1.5
+end_s = 1.8
+factor = 20
+
+[[fault]]
+id = "drift-r4"
+kind = "feed-drift"
+target = "radiator:r4"
+start_s = 2.0
+end_s = 2.3
+rate_per_s = 2.0
+
+[[fault]]
+id = "frozen-r5"
+kind = "feed-frozen"
+target = "radiator:r5"
+start_s = 2.0
+end_s = 2.3
+
+[[fault]]
+id = "nan-r2"
+kind = "feed-nonfinite"
+target = "radiator:r2"
+start_s = 2.5
+end_s = 2.6
+
+[[fault]]
+id = "spikes-r1"
+kind = "feed-spikes"
+target = "radiator:r1"
+start_s = 2.8
+end_s = 3.0
+amplitude = 1.0
+every = 4
+
+[[fault]]
+id = "travel-z"
+kind = "travel-reduced"
+target = "axis:Z"
+start_s = 3.2
+end_s = 3.5
+limit = 1.0
+
+[[fault]]
+id = "skew"
+kind = "timestamp-skew"
+start_s = 3.7
+end_s = 3.8
+offset_s = 0.5
+
+[[fault]]
+id = "jump"
+kind = "timestamp-jump"
+start_s = 3.95
+offset_s = 1000
+
+[[fault]]
+id = "drive-fault"
+kind = "drive-fault"
+start_s = 4.1
+end_s = 4.4
+
+[[fault]]
+id = "lost"
+kind = "commands-lost"
+start_s = 4.5
+end_s = 4.65
+fraction = 1.0
+
+[[fault]]
+id = "reset"
+kind = "sequence-reset"
+start_s = 4.8
+)";
+}
+
+long long after_key(const std::string& text, const std::string& key) {
+  const auto at = text.find(key);
+  if (at == std::string::npos) return -1;
+  return std::atoll(text.c_str() + at + key.size());
+}
+
+TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
+  use_loopback_dds();
+  const int domain = 190;
+  const auto logs = log_dir("faults-ten-kinds");
+  const fs::path scenario_file = logs / "ten-kinds.toml";
+  std::ofstream(scenario_file) << ten_kinds_scenario();
+  TestBus bus(domain);
+  const auto args = common_args(domain);
+  ServiceProcess homology("mao-homology", args, logs / "homology.log");
+  ServiceProcess actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}),
+                          logs / "actuator.log");
+  ServiceProcess controller("mao-controller", args, logs / "controller.log");
+  ServiceProcess bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log");
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      20.0))
+      << "services did not report; logs in " << logs;
+  ServiceProcess player("mao-scenario-player", plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
+                        logs / "scenario-player.log");
+  // The drive in FAULT: the actuator says so while it lasts.
+  bool drive_fault_said = false;
+  ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 4.15; }, 30.0))
+      << "logs in " << logs;
+  drive_fault_said = bus.poll_until(
+      [&] {
+        const auto* s = bus.latest_status("actuator");
+        return s != nullptr && s->input_late && std::string(s->reason).find("drive in FAULT") != std::string::npos;
+      },
+      0.3);
+  bus.poll_until([&] { return !player.running(); }, 20.0);
+  bus.poll_for(0.3);
+  EXPECT_TRUE(drive_fault_said) << "the actuator did not say the drive was in FAULT; logs in " << logs;
+
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  const auto scenario_t = [&](std::int64_t ns) { return (static_cast<double>(ns) - offset_ns) * 1e-9; };
+  const auto profile = config::load_profile("nobeyama45m-paper-fast");
+  const Eigen::MatrixXd& M = profile.measurement_matrix;
+  const Eigen::MatrixXd I_Pi =
+      Eigen::MatrixXd::Identity(5, 5) - M * (M.transpose() * M).ldlt().solve(M.transpose());
+  struct Epl {
+    double t;
+    Eigen::VectorXd y;
+    bool valid2;
+    std::uint64_t sequence, incarnation;
+  };
+  std::vector<Epl> epl;
+  for (const auto& e : bus.epls) {
+    epl.push_back({scenario_t(e.source_time_ns), Eigen::Map<const Eigen::VectorXd>(e.epl_m, 5), e.valid[1] != 0,
+                   e.sequence_number, e.writer_incarnation});
+  }
+  ASSERT_GT(epl.size(), 400U) << "logs in " << logs;
+  const auto last_before = [&](double t) {
+    const Epl* best = nullptr;
+    for (const auto& e : epl) {
+      if (e.t < t && e.t > t - 0.05 && (best == nullptr || e.t > best->t)) best = &e;
+    }
+    return best;
+  };
+  const auto first_from = [&](double t) {
+    const Epl* best = nullptr;
+    for (const auto& e : epl) {
+      if (e.t >= t && e.t < t + 0.05 && (best == nullptr || e.t < best->t)) best = &e;
+    }
+    return best;
+  };
+  const Eigen::VectorXd e3 = Eigen::VectorXd::Unit(5, 2), e4 = Eigen::VectorXd::Unit(5, 3);
+
+  // feed-bias r3 +0.5 on [1.5, 1.8): r jumps by (I - Pi) 0.5 e3 at the onset
+  // and back at the end (the loop answers within Image(M) only).
+  {
+    // 5 ms from each edge: the bridge judges the edge on the player's clock,
+    // this test on the disturbance samples' (within a millisecond).
+    const auto *a = last_before(1.495), *b = first_from(1.505), *c = last_before(1.795), *d = first_from(1.805);
+    ASSERT_TRUE(a && b && c && d) << "EPL samples around the bias window";
+    EXPECT_LT((I_Pi * (b->y - a->y) - I_Pi * e3 * 0.5).cwiseAbs().maxCoeff(), 1e-9) << "bias onset";
+    EXPECT_LT((I_Pi * (d->y - c->y) + I_Pi * e3 * 0.5).cwiseAbs().maxCoeff(), 1e-9) << "bias end";
+  }
+  // feed-drift r4 at 2/s on [2.0, 2.3): r moves by (I - Pi) e4 x 2 x dt;
+  // feed-frozen r5 on the same window: its value exactly the one before, while
+  // r1 (free) moves with the loop.
+  {
+    const Epl *first = nullptr, *last = nullptr;
+    double r1_min = INFINITY, r1_max = -INFINITY;
+    for (const auto& e : epl) {
+      if (e.t < 2.005 || e.t >= 2.295) continue;
+      if (first == nullptr || e.t < first->t) first = &e;
+      if (last == nullptr || e.t > last->t) last = &e;
+      EXPECT_EQ(e.y(4), first->y(4)) << "r5 not frozen at t = " << e.t;
+      r1_min = std::min(r1_min, e.y(0));
+      r1_max = std::max(r1_max, e.y(0));
+    }
+    ASSERT_TRUE(first && last && last->t - first->t > 0.2);
+    // r5 frozen is a change of y too: take it out of the drift's equation.
+    const Eigen::VectorXd y_change = last->y - first->y;
+    Eigen::VectorXd expected = e4 * 2.0 * (last->t - first->t);
+    expected(4) = y_change(4);  // 0: frozen
+    EXPECT_LT((I_Pi * y_change - I_Pi * expected).cwiseAbs().maxCoeff(), 2e-3)
+        << "drift: the samples' times are the measurement times, within the publication's jitter";
+    EXPECT_GT(r1_max - r1_min, 1e-3) << "r1 should move with the loop while r5 is frozen";
+  }
+  // feed-nonfinite r2 on [2.5, 2.6): NaN, still marked valid, others finite;
+  // the controller leaves r2 out and goes on commanding.
+  int nan_samples = 0, commands_nan = 0;
+  for (const auto& e : epl) {
+    if (e.t < 2.505 || e.t >= 2.595) continue;
+    ++nan_samples;
+    EXPECT_TRUE(std::isnan(e.y(1)) && e.valid2) << "r2 at t = " << e.t;
+    EXPECT_TRUE(std::isfinite(e.y(0)) && std::isfinite(e.y(2)) && std::isfinite(e.y(3)) && std::isfinite(e.y(4)));
+  }
+  const auto commands_in = [&](double t0, double t1) {
+    int n = 0;
+    for (const auto& t : bus.telemetry) {
+      const double ts = scenario_t(t.source_time_ns);
+      n += t.mode == mao_msg_MODE_CLOSED_LOOP && ts >= t0 && ts < t1 ? 1 : 0;
+    }
+    return n;
+  };
+  commands_nan = commands_in(2.5, 2.6);
+  EXPECT_GE(nan_samples, 8);
+  EXPECT_GE(commands_nan, 8) << "the controller should leave r2 out, not hold";
+  // feed-spikes r1 +1.0 on every 4th sample of [2.8, 3.0): r steps by
+  // (I - Pi) e1 up at each spike and down after it: 20 samples, 5 spikes.
+  {
+    int spikes = 0;
+    const Eigen::VectorXd e1 = Eigen::VectorXd::Unit(5, 0);
+    const Epl* previous = nullptr;
+    for (const auto& e : epl) {
+      if (e.t < 2.75 || e.t >= 3.05) continue;
+      if (previous != nullptr && (I_Pi * (e.y - previous->y) - I_Pi * e1).cwiseAbs().maxCoeff() < 1e-9) ++spikes;
+      previous = &e;
+    }
+    EXPECT_GE(spikes, 4);
+    EXPECT_LE(spikes, 6);
+  }
+  // travel-reduced Z to 1.0 on [3.2, 3.5): the position stays within it; it
+  // is beyond it before (about 2.3 at 10 w1), X unlimited.
+  double z_before = 0.0, z_worst = 0.0;
+  for (const auto& s : bus.states) {
+    const double t = scenario_t(s.source_time_ns);
+    if (t > 3.05 && t < 3.15) z_before = std::max(z_before, std::abs(s.p_m[0]));
+    if (t > 3.21 && t < 3.49) z_worst = std::max(z_worst, std::abs(s.p_m[0]));
+  }
+  EXPECT_GT(z_before, 1.5);
+  EXPECT_LE(z_worst, 1.0 + 1e-9);
+  // drive-slow Z x 20 on [1.5, 1.8): between two drive states with the same
+  // target, (p2 - target) = (p1 - target) exp(-dt / tau): tau = 0.8 s in the
+  // window (0.04 x 20), 0.04 s after it while Z catches up.
+  {
+    std::vector<double> in, after;
+    const mao_msg_SubreflectorState* prev = nullptr;
+    for (const auto& s : bus.states) {
+      if (prev != nullptr && s.target_m[0] == prev->target_m[0]) {
+        const double t = scenario_t(s.source_time_ns);
+        const double a = prev->p_m[0] - prev->target_m[0], b = s.p_m[0] - s.target_m[0];
+        const double dt = static_cast<double>(s.source_time_ns - prev->source_time_ns) * 1e-9;
+        if (std::abs(a) > 1e-3 && std::abs(b) > 1e-3 && a * b > 0 && b != a && dt > 2e-4) {
+          const double tau = -dt / std::log(b / a);
+          if (t > 1.52 && t < 1.78) in.push_back(tau);
+          if (t > 1.81 && t < 1.9) after.push_back(tau);
+        }
+      }
+      prev = &s;
+    }
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return NAN;
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    // The states' stamps are taken after the drive steps, within the tick's jitter: 25 %.
+    EXPECT_NEAR(median(in), 0.8, 0.2) << in.size() << " pairs";
+    EXPECT_NEAR(median(after), 0.04, 0.01) << after.size() << " pairs";
+  }
+  // drive-fault on [4.1, 4.4): no axis moves.
+  {
+    const mao_msg_SubreflectorState* first = nullptr;
+    for (const auto& s : bus.states) {
+      const double t = scenario_t(s.source_time_ns);
+      if (t < 4.12 || t >= 4.39) continue;
+      if (first == nullptr) first = &s;
+      EXPECT_EQ(s.p_m[0], first->p_m[0]);
+      EXPECT_EQ(s.p_m[1], first->p_m[1]);
+    }
+    EXPECT_NE(first, nullptr);
+  }
+  // timestamp-skew +0.5 s on [3.7, 3.8) and the +1000 s jump at 3.95: the
+  // controller refuses each as from the future (10 + 1) and goes on.
+  const auto* c = bus.latest_status("controller");
+  ASSERT_NE(c, nullptr);
+  const std::string cdetail(c->detail);
+  const long long future = after_key(cdetail.substr(cdetail.find("epl_refused=")), "future=");
+  EXPECT_GE(future, 10) << cdetail;
+  EXPECT_LE(future, 12) << cdetail;
+  EXPECT_GE(commands_in(3.97, 4.05), 6) << "the loop goes on after the jump";
+  // commands-lost (all) on [4.5, 4.65): 15 commands received and lost.
+  const auto* a = bus.latest_status("actuator");
+  ASSERT_NE(a, nullptr);
+  const long long lost = after_key(a->detail, "commands_lost=");
+  EXPECT_GE(lost, 13) << a->detail;
+  EXPECT_LE(lost, 17) << a->detail;
+  // sequence-reset at 4.8: a new writer incarnation, sequence from 1, and
+  // the controller follows it.
+  {
+    const auto *before = last_before(4.8), *after = first_from(4.8);
+    ASSERT_TRUE(before && after);
+    EXPECT_NE(after->incarnation, before->incarnation);
+    EXPECT_EQ(after->sequence, 1U);
+    EXPECT_GE(commands_in(4.85, 5.1), 20) << "the controller should accept the new writer";
+  }
+  std::cout << "ten kinds: " << nan_samples << " NaN samples with " << commands_nan << " commands, future refused "
+            << future << ", commands lost " << lost << ", Z within " << z_worst << " (before " << z_before << ")\n";
 }
 
 // mao-cosmos-emulator follows mao_fault (--faults-domain) and applies the

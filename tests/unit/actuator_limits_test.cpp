@@ -9,6 +9,7 @@
 // doubles).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -20,6 +21,8 @@
 #include "config/loader.hpp"
 #include "services/mao_actuator/command_limiter.hpp"
 #include "services/mao_actuator/cosmos_offsets_file.hpp"
+#include "services/mao_actuator/drive_backend.hpp"
+#include "services/mao_actuator/stall_monitor.hpp"
 
 namespace mao::services {
 namespace {
@@ -275,6 +278,74 @@ TEST(CosmosStateFile, MissingUnreadableAndCorruptFilesAreRefusedNamingTheFileAnd
     EXPECT_EQ(r.problem.rfind("state file " + path + " is corrupt: ", 0), 0u) << r.problem;
     EXPECT_NE(r.problem.find(c.why), std::string::npos) << r.problem;
   }
+}
+
+// A drive that follows moves every step; one whose position does not move
+// for 3 tau while its target is away is not following. By hand, tau = 0.04 s,
+// steps of 10 ms: a first-order drive moves 22 % of the way each step.
+TEST(StallMonitor, AnAxisWhosePositionStaysAwayFromItsTargetFor3TauIsNotFollowing) {
+  StallMonitor sut(Eigen::Vector2d(0.04, 0.04));
+  const std::vector<std::string> names{"Z", "X"};
+  SimulatedDrive drive(Eigen::Vector2d(0.04, 0.04));
+  drive.set_target(Eigen::Vector2d(1.0, 1.0));
+  for (int k = 0; k < 100; ++k) {  // both follow, slowly or not: never flagged
+    drive.advance(0.01);
+    sut.observe(0.01, drive.position(), drive.target());
+    EXPECT_FALSE(sut.any()) << "step " << k;
+  }
+  // At its target: not judged (a settled axis does not move either).
+  for (int k = 0; k < 100; ++k) sut.observe(0.01, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(1.0, 1.0));
+  EXPECT_FALSE(sut.any());
+  // Z held at 0.5 while its target is 1 (the first observation there is a move):
+  // flagged after 3 tau = 0.12 s unchanged, not at 0.10 s.
+  for (int k = 1; k <= 11; ++k) {
+    sut.observe(0.01, Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d(1.0, 1.0));
+    EXPECT_FALSE(sut.stalled(0)) << "after " << k * 10 << " ms";
+  }
+  for (int k = 0; k < 3; ++k) sut.observe(0.01, Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d(1.0, 1.0));
+  EXPECT_TRUE(sut.stalled(0));  // 0.13 s unchanged
+  EXPECT_FALSE(sut.stalled(1));
+  EXPECT_EQ(sut.text(names), "axis Z not following its target (position unchanged for 3 time constants)");
+  // It moves again: cleared at once.
+  sut.observe(0.01, Eigen::Vector2d(0.6, 1.0), Eigen::Vector2d(1.0, 1.0));
+  EXPECT_FALSE(sut.any());
+  EXPECT_EQ(sut.text(names), "");
+  // An unknown position (COSMOS offsets unknown) is not judged.
+  for (int k = 0; k < 50; ++k) sut.observe(0.01, Eigen::Vector2d(NAN, NAN), Eigen::Vector2d(1.0, 1.0));
+  EXPECT_FALSE(sut.any());
+}
+
+// The simulated mechanics outlive the actuator process: a drive restarted
+// from its state file is where the first one was, and moves on from there
+// exactly as the first would have.
+TEST(SimulatedDriveState, ARestartedDriveResumesWhereTheMechanicsWere) {
+  const fs::path file = fs::temp_directory_path() / ("mao-sim-drive-" + std::to_string(::getpid()));
+  fs::remove(file);
+  Eigen::VectorXd p, t;
+  EXPECT_NE(load_simulated_drive_state(file.string(), 2, p, t).find("no simulated drive state"), std::string::npos);
+  const Eigen::Vector2d tau(0.04, 0.04);
+  SimulatedDrive first(tau, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), file.string());
+  first.set_target(Eigen::Vector2d(2.5, -1.25));
+  for (int k = 0; k < 10; ++k) first.advance(0.01);  // saved every 10 ms
+  ASSERT_EQ(load_simulated_drive_state(file.string(), 2, p, t), "");
+  EXPECT_EQ(p, first.position());  // 17 digits: exact
+  EXPECT_EQ(t, Eigen::Vector2d(2.5, -1.25));
+  // By hand: 0.1 s at tau 0.04 s, 1 - exp(-2.5) = 0.917915 of the way.
+  EXPECT_NEAR(p(0), 2.5 * (1.0 - std::exp(-2.5)), 1e-12);
+  SimulatedDrive second(tau, p, t, file.string());
+  EXPECT_EQ(second.position(), first.position());
+  first.advance(0.05);
+  second.advance(0.05);
+  EXPECT_LT((second.position() - first.position()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(second.trouble(), "");
+  // A wrong file is refused with the reason.
+  std::ofstream(file) << "1 2 ; 3\n";
+  EXPECT_NE(load_simulated_drive_state(file.string(), 2, p, t).find("2 positions and 1 targets, expected 2"),
+            std::string::npos);
+  std::ofstream(file) << "garbage\n";
+  EXPECT_NE(load_simulated_drive_state(file.string(), 2, p, t).find("expected \"p1 .. pn ; t1 .. tn\""),
+            std::string::npos);
+  fs::remove(file);
 }
 
 }  // namespace

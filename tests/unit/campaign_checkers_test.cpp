@@ -252,6 +252,60 @@ TEST(CampaignCheckers, AccountingSumsIncarnationsAndFailsOnAnUncountedSample) {
   EXPECT_THROW(parse_counter("controller.samples"), std::invalid_argument);
 }
 
+TEST(CampaignCheckers, AccountingTakesAKilledControllersLastHeartbeatAndItsDeadWindowFromTheRecord) {
+  // The bridge publishes EPL samples 1..300 at t = seq x T. Controller
+  // incarnation 1 (pid 200, killed by the runner at 1.505 s) accepted 1..150
+  // (one telemetry and one command each) but last reported at 1.305 s:
+  // samples_in = samples_out = 130. Its restart (incarnation 2, pid 201)
+  // accepted 201..300 and reported 100. Samples 151..200 (50) came while no
+  // controller ran. By hand: 300 = 130 + 20 (telemetry after 1.305 s) + 100 + 50.
+  auto e = expectations();
+  e.accounting.push_back({parse_counter("sensor-bridge.samples_out"), parse_counter("controller.samples_in"),
+                          {parse_counter("recorder.epl_unheard")}, 0.0});
+  e.accounting.push_back({parse_counter("controller.samples_out"), parse_counter("actuator.samples_in"), {}, 0.0});
+  Record sut;
+  sut.period_s = kT;
+  for (std::uint64_t seq = 1; seq <= 300; ++seq) {
+    const double t = static_cast<double>(seq) * kT;
+    sut.epl.push_back({t + 0.001, t, seq, {}, 9});
+    const std::uint64_t inc = seq <= 150 ? 1 : (seq > 200 ? 2 : 0);
+    if (inc == 0) continue;
+    sut.telemetry.push_back({t + 0.002, t, seq, inc, "CLOSED_LOOP", {0.0, 0.0}});
+    sut.commands.push_back({t + 0.002, t, seq, seq, inc, {0.0, 0.0}});
+  }
+  auto bridge = status("sensor-bridge", 3.0, "ENABLED", false, "", 100, 9);
+  bridge.samples_out = 300;
+  auto c1 = status("controller", 1.305, "ENABLED", false, "", 200, 1);
+  c1.samples_in = c1.samples_out = 130;
+  auto c2 = status("controller", 3.0, "ENABLED", false, "", 201, 2);
+  c2.samples_in = c2.samples_out = 100;
+  auto actuator = status("actuator", 3.0, "ENABLED", false, "", 300, 5);
+  actuator.samples_in = 250;
+  sut.statuses = {bridge, c1, c2, actuator};
+  // Not marked killed: the stale heartbeat is 20 unaccounted in each equation.
+  EXPECT_EQ(counter_value(sut, parse_counter("recorder.epl_unheard")), 50);
+  auto stale = check_accounting(sut, e);
+  EXPECT_FALSE(stale.pass);
+  EXPECT_EQ(stale.measured, 20.0) << stale.detail;
+  ProcessEnd killed{"controller", "controller", 200};
+  killed.killed_by_fault = true;
+  sut.processes.push_back(killed);
+  const auto pass = check_accounting(sut, e);
+  EXPECT_TRUE(pass.pass) << pass.detail;
+  EXPECT_EQ(pass.measured, 0.0) << pass.detail;
+  // Without the dead window the equation misses exactly its 50 samples.
+  auto no_window = e;
+  no_window.accounting[0].counted.clear();
+  EXPECT_EQ(check_accounting(sut, no_window).measured, 50.0);
+  // A restarted EPL writer between the two incarnations (its sequence from
+  // 1): the dead window is counted from the recorded samples' times.
+  for (auto& t : sut.telemetry) {
+    if (t.incarnation == 2) t.epl_sequence -= 200;
+  }
+  EXPECT_EQ(counter_value(sut, parse_counter("recorder.epl_unheard")), 50);
+  EXPECT_THROW(parse_counter("recorder.epl_heard"), std::invalid_argument);
+}
+
 TEST(CampaignCheckers, HonestyFailsOnAnOkStatusWhileTheFaultLasts) {
   auto e = expectations();
   e.honesty.push_back({"controller", "input_late=1|holding=1"});

@@ -203,9 +203,22 @@ Record read_record(const fs::path& dir, const std::string& telescope_id, double&
                            x.u64("writer_incarnation"), x.text("mode"), x.numbers("u_m")});
   });
   each_row(dir / "mao_epl.csv", telescope_id, off, [&](const Row& x) {
-    EplSample e{x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("sequence_number"), {}};
+    EplSample e{x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("sequence_number"), {},
+                x.u64("writer_incarnation")};
     for (const double v : x.numbers("valid")) e.valid.push_back(v == 1.0);
     r.epl.push_back(std::move(e));
+  });
+  each_row(dir / "mao_fault.csv", telescope_id, off, [&](const Row& x) {
+    FaultAnnouncement a;
+    a.t_rx = x.time("receive_time_ns");
+    a.scenario_time_s = number(x.text("scenario_time_s"));
+    a.id = x.text("fault_id");
+    a.kind = x.text("kind");
+    a.target = x.text("target");
+    a.state = x.text("fault_state");
+    a.start_s = number(x.text("start_s"));
+    a.end_s = number(x.text("end_s"));
+    r.announcements.push_back(std::move(a));
   });
   each_row(dir / "mao_status.csv", telescope_id, off, [&](const Row& x) {
     StatusSample s;

@@ -42,6 +42,7 @@ struct EplSample {  // mao_epl
   double t_rx = 0.0, t_src = 0.0;
   std::uint64_t sequence = 0;
   std::vector<bool> valid;
+  std::uint64_t incarnation = 0;  // the writer's (the sensor bridge's)
 };
 
 struct StatusSample {  // mao_status
@@ -68,6 +69,15 @@ struct FaultWindow {
   bool applied_by_runner = false;  // a process fault (kill, stop, second instance)
 };
 
+// One mao_fault sample as the runner's listener recorded it
+// (record/mao_fault.csv): when the player announced a fault in which state.
+struct FaultAnnouncement {
+  double t_rx = 0.0;             // received, scenario clock
+  double scenario_time_s = 0.0;  // the player's clock in the sample
+  std::string id, kind, target, state;  // state: PENDING, ACTIVE, CLEARED
+  double start_s = 0.0, end_s = 0.0;    // the published schedule
+};
+
 // How a process the runner started ended.
 struct ProcessEnd {
   std::string label;      // "controller", "controller (restart 1)", "controller (second instance)"
@@ -90,13 +100,15 @@ struct Record {
   std::vector<StatusSample> statuses;
   std::vector<SimPoint> sim;
   std::vector<FaultWindow> faults;
+  std::vector<FaultAnnouncement> announcements;  // empty: no mao_fault.csv
   std::vector<ProcessEnd> processes;
   double duration_s = 0.0;  // the scenario's
   double period_s = 0.0;    // the loop's T
 };
 
 // Reads DIR/mao_command.csv, mao_state.csv, mao_telemetry.csv, mao_epl.csv,
-// mao_status.csv and mao_disturbance.csv (mao-record's layout) onto the
+// mao_status.csv and mao_disturbance.csv (mao-record's layout) and
+// mao_fault.csv (the campaign runner's FaultListener) onto the
 // scenario clock, keeping the rows of `telescope_id`. A missing topic file
 // gives no samples of it; a file without the columns needed, or no
 // disturbance sample to fix the clock, throws std::runtime_error naming the

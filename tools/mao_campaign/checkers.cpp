@@ -78,8 +78,8 @@ CounterRef parse_counter(const std::string& text) {
   }
   CounterRef c{text.substr(0, dot), text.substr(dot + 1)};
   if (c.component == "recorder") {
-    if (c.field != "epl_gaps") {
-      throw std::invalid_argument("counter '" + text + "': the recorder counts only epl_gaps");
+    if (c.field != "epl_gaps" && c.field != "epl_unheard") {
+      throw std::invalid_argument("counter '" + text + "': the recorder counts only epl_gaps and epl_unheard");
     }
     return c;
   }
@@ -92,7 +92,56 @@ CounterRef parse_counter(const std::string& text) {
   return c;
 }
 
+namespace {
+
+// The EPL samples published while no controller ran: between each
+// controller incarnation's last telemetry and the next incarnation's first,
+// where the earlier one was killed (it ended before the later one began).
+long long epl_unheard(const Record& r) {
+  struct Span {
+    const TelemetrySample *first = nullptr, *last = nullptr;
+  };
+  std::unordered_map<std::uint64_t, Span> spans;
+  for (const auto& t : r.telemetry) {
+    auto& s = spans[t.incarnation];
+    if (s.first == nullptr || t.t_src < s.first->t_src) s.first = &t;
+    if (s.last == nullptr || t.t_src > s.last->t_src) s.last = &t;
+  }
+  std::vector<Span> order;
+  for (const auto& [inc, s] : spans) order.push_back(s);
+  std::sort(order.begin(), order.end(), [](const Span& a, const Span& b) { return a.first->t_src < b.first->t_src; });
+  long long unheard = 0;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const auto* before = order[k - 1].last;
+    const auto* after = order[k].first;
+    if (after->t_src <= before->t_src) continue;  // overlapping (a second instance): no dead window
+    if (after->epl_sequence > before->epl_sequence) {
+      unheard += static_cast<long long>(after->epl_sequence - before->epl_sequence - 1);
+    } else {  // a new EPL writer in between: count what the recorder saw
+      for (const auto& e : r.epl) unheard += e.t_src > before->t_src && e.t_src < after->t_src ? 1 : 0;
+    }
+  }
+  return unheard;
+}
+
+// What a killed incarnation did after its last status (t_status, scenario
+// time of its stamp), from the record: see counter_value.
+long long after_last_status(const Record& r, const CounterRef& ref, std::uint64_t incarnation, double t_status) {
+  long long n = 0;
+  if (ref.component == "controller" && ref.field == "samples_in") {
+    for (const auto& t : r.telemetry) n += t.incarnation == incarnation && t.t_src > t_status ? 1 : 0;
+  } else if (ref.component == "controller" && ref.field == "samples_out") {
+    for (const auto& c : r.commands) n += c.incarnation == incarnation && c.t_src > t_status ? 1 : 0;
+  } else if (ref.component == "sensor-bridge" && ref.field == "samples_out") {
+    for (const auto& e : r.epl) n += e.incarnation == incarnation && e.t_src > t_status ? 1 : 0;
+  }
+  return n;
+}
+
+}  // namespace
+
 long long counter_value(const Record& r, const CounterRef& ref) {
+  if (ref.component == "recorder" && ref.field == "epl_unheard") return epl_unheard(r);
   if (ref.component == "recorder") {
     // epl_gaps: sample periods of the EPL stream the recorder saw no sample
     // for, within one writer (a sequence that does not increase starts anew).
@@ -109,9 +158,10 @@ long long counter_value(const Record& r, const CounterRef& ref) {
   }
   // A second instance of a role (the runner's fault) receives the same
   // samples as the first: it is not part of the chain being accounted.
-  std::set<std::int64_t> second_instances;
+  std::set<std::int64_t> second_instances, killed;
   for (const auto& p : r.processes) {
     if (p.second_instance) second_instances.insert(p.pid);
+    if (p.killed_by_fault) killed.insert(p.pid);
   }
   // The last status of each incarnation (the greatest receive time).
   std::unordered_map<std::uint64_t, const StatusSample*> last;
@@ -133,6 +183,7 @@ long long counter_value(const Record& r, const CounterRef& ref) {
       // An incarnation that never had the key counts 0 only if another has it.
       continue;
     }
+    if (killed.count(s->pid) != 0) v += after_last_status(r, ref, inc, s->t_src);
     sum += v;
   }
   // The key must appear in at least one incarnation's last status.

@@ -33,7 +33,10 @@
 //               incarnation (summed over incarnations; a second instance of a
 //               role is not in the chain; recorder.epl_gaps counts the EPL
 //               periods without a sample). A process killed by kill -9 last
-//               reported up to one heartbeat before: its tolerance says so
+//               reported up to one heartbeat before: what it did after that
+//               status is taken from the record (its telemetry, commands or
+//               EPL samples stamped after it); recorder.epl_unheard counts
+//               the EPL samples published while no controller ran
 //   honesty     every status of each named component received in [onset +
 //               grace, end) matches its pattern ("says what is wrong")
 //   end_state   every process ended as expected: none exited or died by
@@ -68,7 +71,17 @@ struct AxisLimits {
 // deadline_misses), "component.detail.KEY" (a key=N in the status detail),
 // or "recorder.epl_gaps": the sample periods T of the EPL stream for which
 // the recorder saw no sample (between consecutive samples of one writer:
-// round(dt / T) - 1; a sequence that does not increase starts anew).
+// round(dt / T) - 1; a sequence that does not increase starts anew), or
+// "recorder.epl_unheard": the EPL samples published while no controller
+// incarnation ran, between a killed incarnation's last telemetry and the
+// next one's first (by EPL sequence; by the recorded samples' times when
+// the sequence does not increase across the two).
+//
+// For an incarnation the runner killed (ProcessEnd::killed_by_fault, by pid)
+// the last status is up to a heartbeat old; the record adds what it did
+// after it: controller.samples_in + its telemetry (one per sample accepted),
+// controller.samples_out + its commands, sensor-bridge.samples_out + its EPL
+// samples, each stamped after that status.
 struct CounterRef {
   std::string component, field;
   std::string text() const { return component + "." + field; }

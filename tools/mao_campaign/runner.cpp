@@ -19,6 +19,7 @@
 
 #include "config/config_error.hpp"
 #include "config/loader.hpp"
+#include "fault_listener.hpp"
 #include "report/fault_figure.hpp"
 #include "report/gnuplot.hpp"
 #include "scenario/fault.hpp"
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::system_clock;
 
 std::atomic<bool> g_interrupted{false};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 namespace {
 
@@ -215,6 +217,10 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
                   {bin("mao-record"), "--domain", std::to_string(domain), "--telescope", o.telescope, "--out",
                    (dir / "record").string()},
                   dir / "logs" / "recorder.log");
+    // The runner's own mao_fault reader: the announcements into the record,
+    // and the player's clock for the runner's faults.
+    fs::create_directories(dir / "record");
+    FaultListener announced(domain, o.dds_config, o.telescope, profile, dir / "record" / "mao_fault.csv");
     int cosmos_port = 0;
     if (sc.drive == "cosmos") {
       cosmos_port = free_port(SOCK_STREAM);
@@ -227,7 +233,9 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
                              {"--backend", "cosmos", "--cosmos-port", std::to_string(cosmos_port),
                               "--cosmos-assume-zero", "--cosmos-state-file", (dir / "cosmos-offsets").string()}));
     } else {
-      start("actuator", with({bin("mao-actuator")}, common));
+      // The simulated mechanics outlive a kill -9 of the actuator, as a real drive's do.
+      start("actuator", with(with({bin("mao-actuator")}, common),
+                             {"--sim-state-file", (dir / "sim-drive-state").string()}));
     }
     start("controller", with({bin("mao-controller")}, common));
     int vdif_port = 0;
@@ -260,14 +268,22 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
     const auto at = [&](double t_s) {
       return steady_t0 + std::chrono::nanoseconds(static_cast<std::int64_t>(t_s * 1e9));
     };
-    // The scenario's clock, with the runner's faults at their times.
+    // The scenario's clock, with the runner's faults at their times: the
+    // player's clock from mao_fault (the simulated parts' clock), or, until
+    // it is heard, the runner's estimate of the player's start.
     const auto end = at(duration + 0.3);
+    bool by_player_clock = false;
+    const auto clock_name = [&] { return by_player_clock ? "the player's clock" : "the runner's estimate (no mao_fault yet)"; };
     while (!interrupted && std::chrono::steady_clock::now() < end) {
       const auto now = std::chrono::steady_clock::now();
+      announced.poll();
+      const double by_player = announced.scenario_time(wall_ns());
+      by_player_clock = !std::isnan(by_player);
+      const double t_now = by_player_clock ? by_player : std::chrono::duration<double>(now - steady_t0).count();
       for (auto& a : actions) {
         const auto& f = *a.fault;
         const bool known = primary.count(a.component) != 0;
-        if (!a.started && now >= at(f.start_s)) {
+        if (!a.started && t_now >= f.start_s) {
           a.started = true;
           a.start_ns = wall_ns();
           if (!known) {
@@ -281,15 +297,22 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
             case scenario::FaultKind::kProcessStop:
             case scenario::FaultKind::kHomologySilent: sup.pause(k); break;
             case scenario::FaultKind::kSecondInstance:
-              a.second = sup.start(a.component + " (second instance)", a.component, argv_of[a.component],
+            {
+              // Its own simulated drive (the first one's file is the first one's mechanics).
+              auto argv = argv_of[a.component];
+              for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
+                if (argv[i] == "--sim-state-file") argv[i + 1] += "-second";
+              }
+              a.second = sup.start(a.component + " (second instance)", a.component, argv,
                                    dir / "logs" / (a.component + "-second.log"));
+            }
               sup.child(a.second).end.second_instance = true;
               break;
             default: break;
           }
-          log << "  t = " << f.start_s << " s: " << f.summary() << " applied\n";
+          log << "  t = " << t_now << " s by " << clock_name() << ": " << f.summary() << " applied\n";
         }
-        if (a.started && !a.ended && std::isfinite(f.end_s) && now >= at(f.end_s)) {
+        if (a.started && !a.ended && std::isfinite(f.end_s) && t_now >= f.end_s) {
           a.ended = true;
           a.end_ns = wall_ns();
           const std::size_t k = primary[a.component];
@@ -305,7 +328,7 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
             case scenario::FaultKind::kSecondInstance: sup.stop(a.second); break;
             default: break;
           }
-          log << "  t = " << f.end_s << " s: " << f.summary() << " cleared\n";
+          log << "  t = " << t_now << " s by " << clock_name() << ": " << f.summary() << " cleared\n";
         }
       }
       sup.poll();
@@ -369,13 +392,34 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
   record.duration_s = duration;
   record.period_s = T;
   const auto to_t = [&](std::int64_t ns) { return (static_cast<double>(ns) - offset_ns) * 1e-9; };
+  // The windows the checkers judge: a runner's fault when the runner applied
+  // it (on the recorder's clock); a simulated part's by the schedule the
+  // player published on mao_fault (what the parts applied), which the record
+  // must show announced.
   for (const auto& f : scenario.faults()) {
     FaultWindow w{scenario::to_string(f.kind), f.target.text(), f.start_s, std::min(f.end_s, duration), false};
+    const FaultAnnouncement* published = nullptr;
+    double active_at = kNaN, cleared_at = kNaN;
+    for (const auto& a : record.announcements) {
+      if (a.id != f.id) continue;
+      published = &a;
+      if (a.state == "ACTIVE" && std::isnan(active_at)) active_at = a.t_rx;
+      if (a.state == "CLEARED" && std::isnan(cleared_at)) cleared_at = a.t_rx;
+    }
+    log << "  " << f.summary() << ": " << (published ? "announced" : "never announced on mao_fault")
+        << (std::isnan(active_at) ? "" : ", active from t = " + std::to_string(active_at) + " s")
+        << (std::isnan(cleared_at) ? "" : ", cleared from t = " + std::to_string(cleared_at) + " s") << " (receipt)\n";
     for (const auto& a : actions) {
       if (a.fault != &f) continue;
       w.applied_by_runner = true;
       if (a.start_ns) w.start_s = to_t(a.start_ns);
       if (a.end_ns) w.end_s = to_t(a.end_ns);
+    }
+    if (!w.applied_by_runner && published != nullptr) {
+      w.start_s = published->start_s;
+      w.end_s = std::min(published->end_s, duration);
+    } else if (!w.applied_by_runner && f.start_s < duration && outcome.error.empty()) {
+      outcome.error = f.summary() + ": never announced on mao_fault (record/mao_fault.csv): no simulated part applied it";
     }
     if (w.start_s < duration) record.faults.push_back(w);
   }
