@@ -372,9 +372,9 @@ std::string CosmosDrive::trouble() const {
   if (in_flight_ && !dry_run_) {
     const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - exchange_started_).count();
     if (waited > options_.late_reply_s) {
-      return "COSMOS reply late: " + std::string(pushsub_in_flight_ ? "pushsub" : "pullwte") + " unanswered for " +
-             std::to_string(std::lround(waited * 1e3)) + " ms (late after " +
-             std::to_string(std::lround(options_.late_reply_s * 1e3)) + " ms)";
+      // Steady while it lasts (the status is republished when its reason changes).
+      return "COSMOS reply late: " + std::string(pushsub_in_flight_ ? "pushsub" : "pullwte") + " unanswered for over " +
+             std::to_string(std::lround(options_.late_reply_s * 1e3)) + " ms";
     }
   }
   return {};

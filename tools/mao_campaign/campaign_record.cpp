@@ -144,6 +144,7 @@ class Row {
  public:
   Row(const Table& t, const std::vector<std::string>& row, double offset_ns) : t_(t), row_(row), offset_ns_(offset_ns) {}
   const std::string& text(const std::string& column) const { return at(row_, t_.column(column), t_); }
+  bool has(const std::string& column) const { return t_.has(column); }
   std::uint64_t u64(const std::string& column) const { return unsigned_integer(text(column)); }
   std::int64_t i64(const std::string& column) const { return integer(text(column)); }
   double time(const std::string& column) const { return (static_cast<double>(i64(column)) - offset_ns_) * 1e-9; }
@@ -203,8 +204,9 @@ Record read_record(const fs::path& dir, const std::string& telescope_id, double&
                            x.u64("writer_incarnation"), x.text("mode"), x.numbers("u_m")});
   });
   each_row(dir / "mao_epl.csv", telescope_id, off, [&](const Row& x) {
+    // mao-record's EPL columns have no writer incarnation (0: not known).
     EplSample e{x.time("receive_time_ns"), x.time("source_time_ns"), x.u64("sequence_number"), {},
-                x.u64("writer_incarnation")};
+                x.has("writer_incarnation") ? x.u64("writer_incarnation") : 0};
     for (const double v : x.numbers("valid")) e.valid.push_back(v == 1.0);
     r.epl.push_back(std::move(e));
   });

@@ -42,7 +42,7 @@ struct EplSample {  // mao_epl
   double t_rx = 0.0, t_src = 0.0;
   std::uint64_t sequence = 0;
   std::vector<bool> valid;
-  std::uint64_t incarnation = 0;  // the writer's (the sensor bridge's)
+  std::uint64_t incarnation = 0;  // the writer's (the sensor bridge's); 0: not recorded
 };
 
 struct StatusSample {  // mao_status

@@ -133,7 +133,17 @@ long long after_last_status(const Record& r, const CounterRef& ref, std::uint64_
   } else if (ref.component == "controller" && ref.field == "samples_out") {
     for (const auto& c : r.commands) n += c.incarnation == incarnation && c.t_src > t_status ? 1 : 0;
   } else if (ref.component == "sensor-bridge" && ref.field == "samples_out") {
-    for (const auto& e : r.epl) n += e.incarnation == incarnation && e.t_src > t_status ? 1 : 0;
+    // Its samples after the status: by writer incarnation where recorded,
+    // else those up to the next sequence reset (the restart's first sample).
+    std::vector<const EplSample*> after;
+    for (const auto& e : r.epl) {
+      if (e.t_src > t_status && (e.incarnation == 0 || e.incarnation == incarnation)) after.push_back(&e);
+    }
+    std::stable_sort(after.begin(), after.end(), [](auto* a, auto* b) { return a->t_src < b->t_src; });
+    for (std::size_t k = 0; k < after.size(); ++k) {
+      if (k > 0 && after[k]->incarnation == 0 && after[k]->sequence <= after[k - 1]->sequence) break;
+      ++n;
+    }
   }
   return n;
 }
