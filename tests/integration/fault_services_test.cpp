@@ -76,6 +76,16 @@ end_s = 3.8
 )";
 }
 
+// The four loop services, the drive and its state at 1 kHz.
+struct LoopProcesses {
+  LoopProcesses(const std::vector<std::string>& args, const fs::path& logs)
+      : homology("mao-homology", args, logs / "homology.log"),
+        actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}), logs / "actuator.log"),
+        controller("mao-controller", args, logs / "controller.log"),
+        bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log") {}
+  ServiceProcess homology, actuator, controller, bridge;
+};
+
 struct Batch {
   std::vector<Eigen::VectorXd> u, p;
   std::vector<bool> stepped;
@@ -107,19 +117,8 @@ TEST(FaultsThroughTheServices, TheBatchSimulatorPredictsAStallASilentSensorAndAD
   std::ofstream(scenario_file) << faulty_scenario();
   TestBus bus(domain);
   const auto args = common_args(domain);
-  ServiceProcess homology("mao-homology", args, logs / "homology.log");
-  ServiceProcess actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}), logs / "actuator.log");
-  ServiceProcess controller("mao-controller", args, logs / "controller.log");
-  ServiceProcess bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log");
-  ASSERT_TRUE(bus.poll_until(
-      [&] {
-        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
-          if (bus.latest_status(c) == nullptr) return false;
-        }
-        return true;
-      },
-      20.0))
-      << "services did not report; logs in " << logs;
+  const LoopProcesses loop(args, logs);
+  ASSERT_TRUE(loop_services_reported(bus, 20.0)) << "services did not report; logs in " << logs;
   ServiceProcess player("mao-scenario-player",
                         plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
                         logs / "scenario-player.log");
@@ -355,20 +354,8 @@ TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
   std::ofstream(scenario_file) << ten_kinds_scenario();
   TestBus bus(domain);
   const auto args = common_args(domain);
-  ServiceProcess homology("mao-homology", args, logs / "homology.log");
-  ServiceProcess actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}),
-                          logs / "actuator.log");
-  ServiceProcess controller("mao-controller", args, logs / "controller.log");
-  ServiceProcess bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log");
-  ASSERT_TRUE(bus.poll_until(
-      [&] {
-        for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
-          if (bus.latest_status(c) == nullptr) return false;
-        }
-        return true;
-      },
-      20.0))
-      << "services did not report; logs in " << logs;
+  const LoopProcesses loop(args, logs);
+  ASSERT_TRUE(loop_services_reported(bus, 20.0)) << "services did not report; logs in " << logs;
   ServiceProcess player("mao-scenario-player", plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
                         logs / "scenario-player.log");
   // The drive in FAULT: the actuator says so while it lasts.
@@ -516,7 +503,7 @@ TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
       prev = &s;
     }
     const auto median = [](std::vector<double> v) {
-      if (v.empty()) return NAN;
+      if (v.empty()) return std::nan("");
       std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
       return v[v.size() / 2];
     };
