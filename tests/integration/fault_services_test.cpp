@@ -280,8 +280,8 @@ rate_per_s = 2.0
 id = "frozen-r5"
 kind = "feed-frozen"
 target = "radiator:r5"
-start_s = 2.0
-end_s = 2.3
+start_s = 3.2
+end_s = 3.5
 
 [[fault]]
 id = "nan-r2"
@@ -416,28 +416,32 @@ TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
     EXPECT_LT((I_Pi * (b->y - a->y) - I_Pi * e3 * 0.5).cwiseAbs().maxCoeff(), 1e-9) << "bias onset";
     EXPECT_LT((I_Pi * (d->y - c->y) + I_Pi * e3 * 0.5).cwiseAbs().maxCoeff(), 1e-9) << "bias end";
   }
-  // feed-drift r4 at 2/s on [2.0, 2.3): r moves by (I - Pi) e4 x 2 x dt;
-  // feed-frozen r5 on the same window: its value exactly the one before, while
-  // r1 (free) moves with the loop.
+  // feed-drift r4 at 2/s on [2.0, 2.3): r moves by (I - Pi) e4 x 2 x dt.
   {
     const Epl *first = nullptr, *last = nullptr;
-    double r1_min = INFINITY, r1_max = -INFINITY;
     for (const auto& e : epl) {
       if (e.t < 2.005 || e.t >= 2.295) continue;
       if (first == nullptr || e.t < first->t) first = &e;
       if (last == nullptr || e.t > last->t) last = &e;
+    }
+    ASSERT_TRUE(first && last && last->t - first->t > 0.2);
+    EXPECT_LT((I_Pi * (last->y - first->y) - I_Pi * e4 * 2.0 * (last->t - first->t)).cwiseAbs().maxCoeff(), 2e-3)
+        << "drift: within the samples' time stamps' jitter (1 ms x 2 / s)";
+  }
+  // feed-frozen r5 on [3.2, 3.5), while Z is limited (below): r5 keeps one
+  // value while r1 (free) moves with the loop.
+  {
+    const Epl* first = nullptr;
+    double r1_min = INFINITY, r1_max = -INFINITY;
+    for (const auto& e : epl) {
+      if (e.t < 3.205 || e.t >= 3.495) continue;
+      if (first == nullptr) first = &e;
       EXPECT_EQ(e.y(4), first->y(4)) << "r5 not frozen at t = " << e.t;
       r1_min = std::min(r1_min, e.y(0));
       r1_max = std::max(r1_max, e.y(0));
     }
-    ASSERT_TRUE(first && last && last->t - first->t > 0.2);
-    // r5 frozen is a change of y too: take it out of the drift's equation.
-    const Eigen::VectorXd y_change = last->y - first->y;
-    Eigen::VectorXd expected = e4 * 2.0 * (last->t - first->t);
-    expected(4) = y_change(4);  // 0: frozen
-    EXPECT_LT((I_Pi * y_change - I_Pi * expected).cwiseAbs().maxCoeff(), 2e-3)
-        << "drift: the samples' times are the measurement times, within the publication's jitter";
-    EXPECT_GT(r1_max - r1_min, 1e-3) << "r1 should move with the loop while r5 is frozen";
+    ASSERT_NE(first, nullptr);
+    EXPECT_GT(r1_max - r1_min, 0.1) << "r1 should move with the loop while r5 is frozen";
   }
   // feed-nonfinite r2 on [2.5, 2.6): NaN, still marked valid, others finite;
   // the controller leaves r2 out and goes on commanding.
@@ -473,16 +477,20 @@ TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
     EXPECT_GE(spikes, 4);
     EXPECT_LE(spikes, 6);
   }
-  // travel-reduced Z to 1.0 on [3.2, 3.5): the position stays within it; it
-  // is beyond it before (about 2.3 at 10 w1), X unlimited.
-  double z_before = 0.0, z_worst = 0.0;
+  // travel-reduced Z to 1.0 on [3.2, 3.5): the drive's goal is clamped to
+  // +-1.0, so |Z| (about 2.5 before) goes to 1.0 with tau = 0.04 s and never
+  // inside it: from 5 tau on within (|Z(3.2)| - 1) exp(-5) of it (+10 % for
+  // the states' stamps).
+  double z_before = 0.0, z_worst = 0.0, z_least = INFINITY;
   for (const auto& s : bus.states) {
     const double t = scenario_t(s.source_time_ns);
     if (t > 3.05 && t < 3.15) z_before = std::max(z_before, std::abs(s.p_m[0]));
-    if (t > 3.21 && t < 3.49) z_worst = std::max(z_worst, std::abs(s.p_m[0]));
+    if (t > 3.40 && t < 3.49) z_worst = std::max(z_worst, std::abs(s.p_m[0]));
+    if (t > 3.21 && t < 3.49) z_least = std::min(z_least, std::abs(s.p_m[0]));
   }
   EXPECT_GT(z_before, 1.5);
-  EXPECT_LE(z_worst, 1.0 + 1e-9);
+  EXPECT_LE(z_worst, 1.0 + 1.1 * (z_before - 1.0) * std::exp(-5.0));
+  EXPECT_GE(z_least, 1.0 - 1e-9);
   // drive-slow Z x 20 on [1.5, 1.8): between two drive states with the same
   // target, (p2 - target) = (p1 - target) exp(-dt / tau): tau = 0.8 s in the
   // window (0.04 x 20), 0.04 s after it while Z catches up.
