@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
         // The simulated mechanics hold their position across a restart, as a real drive does.
         const Eigen::Index n = profile.axis_count();
         Eigen::VectorXd p = Eigen::VectorXd::Zero(n), t = Eigen::VectorXd::Zero(n);
-        const std::string why = mao::services::load_simulated_drive_state(b.sim_state_file, n, p, t);
+        const std::string why = mao::node::load_simulated_drive_state(b.sim_state_file, n, p, t);
         std::cout << (why.empty() ? "simulated drive resumes from " + b.sim_state_file : why + ": starting at 0")
                   << std::endl;
         drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s, p, t, b.sim_state_file);

@@ -1,5 +1,5 @@
 // The actuator's limits in time and the COSMOS state file, without DDS:
-// CommandLimiter (services/mao_actuator/command_limiter.hpp) on scripted
+// CommandLimiter (node/command_limiter.hpp) on scripted
 // command sequences with the clock injected, the profile's slew_limit_per_s
 // key and its default, and the state file's format, refusals and atomic write.
 //
@@ -19,12 +19,17 @@
 #include <string>
 
 #include "config/loader.hpp"
-#include "services/mao_actuator/command_limiter.hpp"
+#include "node/command_limiter.hpp"
 #include "services/mao_actuator/cosmos_offsets_file.hpp"
-#include "services/mao_actuator/drive_backend.hpp"
-#include "services/mao_actuator/stall_monitor.hpp"
+#include "node/drive_backend.hpp"
+#include "node/simulated_drive_file.hpp"
+#include "node/stall_monitor.hpp"
 
 namespace mao::services {
+using node::CommandLimiter;
+using node::load_simulated_drive_state;
+using node::SimulatedDrive;
+using node::StallMonitor;
 namespace {
 
 namespace fs = std::filesystem;

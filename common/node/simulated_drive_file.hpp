@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 #include <string>
 
-namespace mao::services {
+namespace mao::node {
 
 // Reads the state of n axes into position / target. Returns "" on success,
 // else the reason (no file, a bad line, the wrong number of axes).
@@ -19,4 +19,4 @@ std::string load_simulated_drive_state(const std::string& path, Eigen::Index n, 
 std::string save_simulated_drive_state(const std::string& path, const Eigen::VectorXd& position,
                                        const Eigen::VectorXd& target);
 
-}  // namespace mao::services
+}  // namespace mao::node

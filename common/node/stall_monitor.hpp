@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace mao::services {
+namespace mao::node {
 
 class StallMonitor {
  public:
@@ -57,4 +57,4 @@ class StallMonitor {
   Eigen::VectorXd tau_, still_s_, last_;
 };
 
-}  // namespace mao::services
+}  // namespace mao::node

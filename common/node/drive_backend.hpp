@@ -15,9 +15,9 @@
 #include "control/first_order_plant.hpp"
 #include "cosmos/protocol.hpp"
 #include "scenario/fault_injector.hpp"
-#include "services/mao_actuator/simulated_drive_file.hpp"
+#include "node/simulated_drive_file.hpp"
 
-namespace mao::services {
+namespace mao::node {
 
 class DriveBackend {
  public:
@@ -121,4 +121,4 @@ class SimulatedDrive final : public DriveBackend {
   double since_save_s_ = 0.0;
 };
 
-}  // namespace mao::services
+}  // namespace mao::node

@@ -1,4 +1,4 @@
-#include "services/mao_actuator/simulated_drive_file.hpp"
+#include "node/simulated_drive_file.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-namespace mao::services {
+namespace mao::node {
 
 std::string load_simulated_drive_state(const std::string& path, Eigen::Index n, Eigen::VectorXd& position,
                                        Eigen::VectorXd& target) {
@@ -56,4 +56,4 @@ std::string save_simulated_drive_state(const std::string& path, const Eigen::Vec
   return {};
 }
 
-}  // namespace mao::services
+}  // namespace mao::node
