@@ -5,6 +5,7 @@
 add_library(mao_node
   controller_node.cpp
   actuator_node.cpp
+  simulated_drive_file.cpp
 )
 target_include_directories(mao_node PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(mao_node PUBLIC mao_control mao_safety mao_scenario)

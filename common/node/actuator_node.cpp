@@ -183,6 +183,7 @@ CommandVerdict ActuatorNode::on_command(const CommandInput& c, Instant now, bool
 
 bool ActuatorNode::tick(Instant now, bool enabled) {
   drive_.advance(seconds(now.steady_ns - last_tick_ns_));
+  stall_.observe(seconds(now.steady_ns - last_tick_ns_), drive_.position(), drive_.target());
   last_tick_ns_ = now.steady_ns;
   const double silent_s = seconds(now.steady_ns - last_command_arrival_ns_);
   if (!holding_ && silent_s > settings_.command_deadline_s) {
@@ -192,6 +193,7 @@ bool ActuatorNode::tick(Instant now, bool enabled) {
     hold(why.str(), enabled);
   }
   std::string trouble = drive_.trouble();
+  if (trouble.empty()) trouble = stall_.text(profile_.axis_names);
   if (trouble != drive_trouble_) {
     if (trouble.empty()) log_.info("drive: recovered (" + drive_trouble_ + ")");
     drive_trouble_ = std::move(trouble);

@@ -35,6 +35,7 @@
 #include "node/command_limiter.hpp"
 #include "node/drive_backend.hpp"
 #include "node/node_types.hpp"
+#include "node/stall_monitor.hpp"
 #include "safety/log_sink.hpp"
 #include "safety/reported_gate.hpp"
 
@@ -138,6 +139,7 @@ class ActuatorNode {
   std::string drive_trouble_;    // the drive's link ("" = none)
   std::string last_confirm_key_, last_confirm_reason_;  // the last CONFIRM_OFFSETS done (issuer#id)
   std::uint64_t commands_lost_ = 0;
+  StallMonitor stall_{profile_.time_constant_s};  // an axis not following: shown as the drive's trouble
 };
 
 }  // namespace mao::node
