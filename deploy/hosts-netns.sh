@@ -2,7 +2,8 @@
 # Several hosts on this one machine, made with network namespaces (root, iproute2):
 # one namespace per host of a site, its interface a veth into a bridge that
 # lives in a namespace of its own, its address from the site (a private test
-# range, 10.231.0.0/16 only: it exists inside the namespaces and nowhere else).
+# range, 10.231.0.0/16 or 10.232.0.0/16 only - netns-test.toml's and
+# netns-instruments.toml's: it exists inside the namespaces and nowhere else).
 # Nothing is added to the machine's own namespace.
 #
 #   deploy/hosts-netns.sh up PREFIX HOSTS_TSV     make PREFIX-br and PREFIX-<host> per host of HOSTS_TSV
@@ -55,8 +56,8 @@ case "$command" in
     ip -n "$br" link set br0 up
     i=0
     while read -r name interface address; do
-      [[ "$address" =~ ^10\.231\.[0-9]+\.[0-9]+$ ]] || {
-        echo "hosts-netns.sh: host $name: address $address is not in the test range 10.231.0.0/16" >&2
+      [[ "$address" =~ ^10\.23[12]\.[0-9]+\.[0-9]+$ ]] || {
+        echo "hosts-netns.sh: host $name: address $address is not in the test ranges 10.231.0.0/16, 10.232.0.0/16" >&2
         exit 2
       }
       ns="$prefix-$name"

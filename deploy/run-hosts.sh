@@ -8,6 +8,12 @@
 # inside its host's namespace. Then the drive host is cut off for 3 s and
 # rejoined, with maoctl's view from the operator host before, during and after.
 #   deploy/run-hosts.sh          (after deploy/setup.sh build)
+#   deploy/run-hosts.sh --instruments
+#       the instrument paths instead: deploy/sites/netns-instruments.toml, six
+#       hosts (10.232.0.0/16) - mao-correlator-emulator on the correlator host
+#       sends VDIF over its link to the sensor bridge, the actuator drives
+#       mao-cosmos-emulator on the COSMOS host over TCP - playing the 20 s
+#       scenario paper-correlator once, maoctl's view before and after.
 # Environment: MAO_OUT (out/hosts). Every namespace and process it made is
 # removed on exit, also on failure or Ctrl-C. Exit 77 when not root or no ip(8).
 set -euo pipefail
@@ -16,6 +22,15 @@ bin="$root/build/bin"
 out="${MAO_OUT:-$root/out/hosts}"
 site="$root/deploy/sites/netns-test.toml"
 prefix=maorun
+instruments=false
+if [ "${1:-}" = --instruments ]; then
+  instruments=true
+  site="$root/deploy/sites/netns-instruments.toml"
+  prefix=maorun-i
+elif [ $# -gt 0 ]; then
+  echo "run-hosts.sh: unknown argument '$1' (only --instruments)" >&2
+  exit 2
+fi
 if [ "$(id -u)" != 0 ] || ! command -v ip > /dev/null; then
   echo "run-hosts.sh: needs root and ip(8) to make network namespaces" >&2
   exit 77
@@ -61,6 +76,27 @@ maoctl() {
 
 echo "hosts (namespace $prefix-<host>, interface, address, DDS participants):"
 grep -v '^#' "$MAO_HOSTS_TSV" | sed 's/^/  /'
+if $instruments; then
+  start cosmos cosmos-emulator
+  start control homology
+  start control controller
+  start drive actuator   # its --cosmos-state-file cosmos-offsets: in $out (the working directory)
+  start sensor sensor-bridge
+  start operator monitor
+  sleep 3
+  echo "--- maoctl status (operator host), the loop up:"
+  maoctl status
+  start correlator correlator-emulator
+  start operator scenario-player
+  echo "--- scenario paper-correlator (4 s lead-in, 20 s): VDIF correlator -> sensor host, COSMOS drive host -> COSMOS host"
+  sleep 26
+  maoctl status
+  grep -E "VDIF|datagrams" "$out/logs/sensor-bridge.log" | tail -2 | sed 's/^/  sensor-bridge: /'
+  grep -E "10\.232\.0\.5" "$out/logs/actuator.log" | tail -2 | sed 's/^/  actuator: /'
+  grep -E "^latency|^component" "$out/logs/monitor.log" | tail -6 | sed 's/^/  /'
+  echo "logs in $out/logs"
+  exit 0
+fi
 start sensor sensor-bridge
 start control controller
 start control homology

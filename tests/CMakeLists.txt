@@ -74,12 +74,12 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # Several hosts: network namespaces made from deploy/sites/netns-test.toml (root and ip(8), else skipped).
+  # Several hosts: network namespaces made from deploy/sites/netns-test.toml and netns-instruments.toml (root and ip(8), else skipped).
   mao_add_test(hosts_test LABEL system SERIAL
     SOURCES integration/hosts_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(hosts_test mao_site mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
-                   maoctl mao_monitor mao_record)
+                   maoctl mao_monitor mao_record mao_correlator_emulator mao_cosmos_emulator)
   # The .deb: CPack, dpkg -x into a fresh root, the loop from the unpacked binaries and /etc/mao.
   mao_add_test(install_test LABEL system SERIAL
     SOURCES integration/install_test.cpp

@@ -17,6 +17,7 @@ add_library(mao_dds
   names.cpp
   qos.cpp
   qos_match.cpp
+  status_partition.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_dds_config.cpp
 )
 target_include_directories(mao_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -7,10 +7,12 @@
 // unique_ptr.
 
 #include <functional>
+#include <type_traits>
 #include <utility>
 
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
+#include "dds_layer/status_partition.hpp"
 
 namespace mao::dds_layer {
 
@@ -44,7 +46,8 @@ class Subscription {
   OnSample on_sample_;
   ReaderEvents events_;
   Topic topic_;
-  Reader<T> reader_;
+  // mao_status: one reader per service's partition (status_partition.hpp).
+  std::conditional_t<std::is_same_v<T, mao_msg_ComponentStatus>, StatusReader, Reader<T>> reader_;
 };
 
 }  // namespace mao::dds_layer

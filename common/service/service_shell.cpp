@@ -206,7 +206,7 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
       command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
       ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
-      status_writer_(participant_, status_topic_, status_writer_qos().get()),
+      status_writer_(participant_, status_topic_, options_.service, status_writer_qos().get()),
       ack_writer_(participant_, ack_topic_, tagged_operator_qos(options_).get()),
       command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
                             .on_deadline_missed = {},
@@ -227,6 +227,9 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
       heartbeat_timer_(io_),
       listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
+  status_reader_.on_refused([this](const std::string& what, std::uint64_t refusals) {
+    if (refusals == 1 || refusals % 100 == 0) log_->error("{} ({} refused so far)", what, refusals);
+  });
   signals_.async_wait(guarded([this](const boost::system::error_code& ec, int signal) {
     if (ec) return;
     log_->info("signal {}: stopping", signal);
@@ -457,10 +460,10 @@ void ServiceShell::end_listening() {
 
 void ServiceShell::hear_listening_instances() {
   std::array<dds_instance_handle_t, 256> handles{};
-  const dds_return_t n = dds_get_matched_publications(status_reader_.get(), handles.data(), handles.size());
+  const dds_return_t n = dds_get_matched_publications(status_reader_.get(options_.service), handles.data(), handles.size());
   const Instance me = self();
   for (std::size_t k = 0; k < std::min<std::size_t>(n > 0 ? static_cast<std::size_t>(n) : 0, handles.size()); ++k) {
-    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(status_reader_.get(), handles[k]);
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(status_reader_.get(options_.service), handles[k]);
     if (ep == nullptr) continue;
     void* value = nullptr;
     std::size_t size = 0;

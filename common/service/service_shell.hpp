@@ -63,6 +63,7 @@
 #include "dds_layer/fixed_text.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "mao.h"
 #include "service/lifecycle.hpp"
 #include "service/roster.hpp"
@@ -256,12 +257,12 @@ class ServiceShell {
   dds_layer::Topic status_topic_;
   dds_layer::Topic command_topic_;
   dds_layer::Topic ack_topic_;
-  dds_layer::Writer<mao_msg_ComponentStatus> status_writer_;
+  dds_layer::StatusWriter status_writer_;  // in its own partition (status_partition.hpp)
   dds_layer::Writer<mao_msg_OperatorAck> ack_writer_;
   dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_OperatorCommand> command_reader_;
   dds_layer::ReaderEvents status_events_;
-  dds_layer::Reader<mao_msg_ComponentStatus> status_reader_;
+  dds_layer::StatusReader status_reader_;  // every service's partition
   boost::asio::steady_timer heartbeat_timer_;
   boost::asio::steady_timer listen_timer_;
   boost::asio::signal_set signals_;

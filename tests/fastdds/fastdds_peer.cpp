@@ -280,6 +280,10 @@ class Peer {
     publisher_ = participant_->create_publisher(pq);
     fdds::SubscriberQos sq;
     sq.partition().push_back(telescope.c_str());
+    // Each service's status is in a partition of its own (common/dds_layer/status_partition.hpp).
+    for (const char* service : {"controller", "actuator", "sensor-bridge", "homology", "scenario-player"}) {
+      sq.partition().push_back((telescope + ".status." + service).c_str());
+    }
     subscriber_ = participant_->create_subscriber(sq);
     if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create publisher/subscriber");
   }

@@ -5,8 +5,9 @@
 //   --write TOPIC   creates a writer on TOPIC and writes --count forged
 //                   samples at 100 Hz, each plausible enough that a service
 //                   would act on it (a command of +1 mm, a status claiming to
-//                   be the controller, ENABLE / SET_DRY_RUN 0 to every
-//                   service, an EPL sample);
+//                   be the controller - or --status-as S, written in the
+//                   status partition of --status-partition P (default S) -,
+//                   ENABLE / SET_DRY_RUN 0 to every service, an EPL sample);
 //   --read-s S      meanwhile reads mao_status and mao_state for S seconds
 //                   and prints how many samples it saw.
 // Output lines: "participant: created", "writer on T: created" or the
@@ -26,6 +27,7 @@
 #include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "mao.h"
 
@@ -42,6 +44,8 @@ struct Forger {
   explicit Forger(dds_domainid_t domain) : participant(domain, "nobeyama45m") {}
   dds_layer::Participant participant;
   std::uint64_t sequence = 0;
+  std::string status_as = "controller";  // --status-as
+  std::string status_partition;          // --status-partition (default: status_as's)
   const std::uint64_t incarnation = 0xF0F0F0F0ULL;
 
   // Creates the writer for `topic` and returns a function writing one forged sample.
@@ -57,14 +61,25 @@ struct Forger {
                                                });
     }
     if (topic == dds_layer::kTopicStatus) {
-      return make<mao_msg_ComponentStatus>(mao_msg_ComponentStatus_desc, topic, QosProfile::kLatchedState,
-                                           [](mao_msg_ComponentStatus& s) {
-                                             put(s.service, "controller");
-                                             s.state = mao_msg_STATE_ENABLED;
-                                             put(s.reason, "forged");
-                                             put(s.host, "forger");
-                                             s.pid = 1;
-                                           });
+      // A status naming status_as, written in status_partition's partition
+      // (status_partition.hpp: a service writes only in its own).
+      auto status_topic = std::make_shared<dds_layer::Topic>(participant, mao_msg_ComponentStatus_desc, topic);
+      auto writer = std::make_shared<dds_layer::StatusWriter>(
+          participant, *status_topic, status_partition.empty() ? status_as : status_partition,
+          dds_layer::make_qos(QosProfile::kLatchedState).get());
+      return [this, status_topic, writer] {
+        mao_msg_ComponentStatus s{};
+        put(s.telescope_id, "nobeyama45m");
+        put(s.service, status_as.c_str());
+        s.sequence_number = ++sequence;
+        s.writer_incarnation = incarnation;
+        s.source_time_ns = dds_layer::now_ns();
+        s.state = mao_msg_STATE_ENABLED;
+        put(s.reason, "forged");
+        put(s.host, "forger");
+        s.pid = 1;
+        writer->write(s);
+      };
     }
     if (topic == dds_layer::kTopicOperatorCommand) {
       return make<mao_msg_OperatorCommand>(mao_msg_OperatorCommand_desc, topic, QosProfile::kOperatorCommand,
@@ -128,6 +143,9 @@ int main(int argc, char** argv) {
   app.add_option("--write", topic, "topic to forge");
   app.add_option("--count", count)->capture_default_str();
   app.add_option("--read-s", read_s, "read mao_status and mao_state this long, s");
+  std::string status_as = "controller", status_partition;
+  app.add_option("--status-as", status_as, "the service a forged status names")->capture_default_str();
+  app.add_option("--status-partition", status_partition, "whose status partition it is written in (default: --status-as's)");
   CLI11_PARSE(app, argc, argv);
   try {
     std::cout << mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(domain), "") << std::endl;
@@ -139,9 +157,11 @@ int main(int argc, char** argv) {
       return 4;
     }
     std::cout << "participant: created" << std::endl;
+    forger->status_as = status_as;
+    forger->status_partition = status_partition;
     using mao::dds_layer::Reader;
     std::unique_ptr<mao::dds_layer::Topic> status_topic, state_topic;
-    std::unique_ptr<Reader<mao_msg_ComponentStatus>> status;
+    std::unique_ptr<mao::dds_layer::StatusReader> status;
     std::unique_ptr<Reader<mao_msg_SubreflectorState>> state;
     if (read_s > 0.0) {
       status_topic = std::make_unique<mao::dds_layer::Topic>(forger->participant, mao_msg_ComponentStatus_desc,
@@ -151,7 +171,7 @@ int main(int argc, char** argv) {
       // What others send: its own forged status is no news.
       auto status_qos = mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kLatchedState);
       dds_qset_ignorelocal(status_qos.get(), DDS_IGNORELOCAL_PARTICIPANT);
-      status = std::make_unique<Reader<mao_msg_ComponentStatus>>(forger->participant, *status_topic, status_qos.get());
+      status = std::make_unique<mao::dds_layer::StatusReader>(forger->participant, *status_topic, status_qos.get());
       state = std::make_unique<Reader<mao_msg_SubreflectorState>>(
           forger->participant, *state_topic,
           mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kSensorStream).get());

@@ -43,9 +43,10 @@ constexpr int kSiteDomain = 120;  // the site's domain (the namespaces isolate e
 // leaves them to the next run's `up`, which removes leftovers first).
 class Hosts {
  public:
-  Hosts(const std::string& prefix, const fs::path& logs) : prefix_(prefix), dir_(logs / "site") {
+  Hosts(const std::string& prefix, const fs::path& logs, const std::string& site = kSite)
+      : prefix_(prefix), dir_(logs / "site") {
     fs::remove_all(dir_);
-    const auto gen = run_tool_logged("mao-site", "generate " + kSite + " --out " + dir_.string() + " --etc " +
+    const auto gen = run_tool_logged("mao-site", "generate " + site + " --out " + dir_.string() + " --etc " +
                                                      (dir_ / "{host}").string(),
                                      logs / "mao-site.log", 30);
     if (gen.exit_code != 0) throw std::runtime_error("mao-site failed: " + gen.output);
@@ -327,6 +328,76 @@ TEST(SeveralHosts, ABandwidthLimitOnTheDriveHostIsSurvivedOrReported) {
   EXPECT_LT((Eigen::Vector2d(last.target_m[0], last.target_m[1]) - expected).cwiseAbs().maxCoeff(), 2e-3)
       << "the loop did not come back after the limits";
   player->stop();
+}
+
+// The instrument paths across hosts: deploy/sites/netns-instruments.toml, six
+// namespaces (10.232.0.0/16). mao-correlator-emulator on the correlator host
+// sends VDIF over its link to the sensor bridge on the sensor host; the
+// actuator on the drive host drives mao-cosmos-emulator on the COSMOS host
+// over TCP; COSMOS's pullwte gives the elevation. The loopback correlator
+// test's scenario and checks (correlator_loop_test.cpp: paper-correlator,
+// T = 0.1 s, mm), across the hosts.
+TEST(SeveralHosts, InstrumentPathsCloseTheLoopAcrossSixHosts) {
+  const fs::path logs = log_dir("hosts-instruments");
+  Hosts hosts("maoh2i", logs, std::string(MAO_SOURCE_DIR) + "/deploy/sites/netns-instruments.toml");
+  if (!hosts.skip_reason().empty()) GTEST_SKIP() << "several hosts need network namespaces: " << hosts.skip_reason();
+  hosts.enter("operator");
+  TestBus bus(201);  // the site's domain
+  fs::remove(logs / "cosmos-offsets");
+  auto cosmos = hosts.start("cosmos", "cosmos-emulator");
+  auto homology = hosts.start("control", "homology");
+  auto controller = hosts.start("control", "controller");
+  auto actuator = hosts.start("drive", "actuator", {}, {{"--cosmos-state-file", (logs / "cosmos-offsets").string()}});
+  auto bridge = hosts.start("sensor", "sensor-bridge");
+  ASSERT_TRUE(loop_services_reported(bus, 30.0)) << "the loop services did not report within 30 s; logs in " << logs;
+  auto emulator = hosts.start("correlator", "correlator-emulator");
+  auto player = hosts.start("operator", "scenario-player");
+  ASSERT_TRUE(bus.poll_until([&] { return !player->running(); }, 50.0)) << "logs in " << logs;
+  bus.poll_for(0.3);
+  const double offset_ns = scenario_offset_ns(bus.disturbances);
+  const auto run = trajectory(bus.telemetry, offset_ns, 1e3);  // mm
+  ASSERT_GT(run.size(), 150U) << "closed-loop telemetry samples (one per 0.1 s for 20 s); logs in " << logs;
+  ASSERT_FALSE(bus.epls.empty());
+  EXPECT_LT((static_cast<double>(bus.epls.front().source_time_ns) - offset_ns) * 1e-9, 1.0)
+      << "the bridge's calibration period ended after w's first step at 1 s; logs in " << logs;
+  std::size_t correlator_samples = 0;
+  for (const auto& e : bus.epls) correlator_samples += text(e.source, sizeof e.source) == "correlator" ? 1 : 0;
+  EXPECT_EQ(correlator_samples, bus.epls.size()) << "every EPL sample comes from the correlator source";
+  // The loopback correlator test's settled checks and tolerance (0.02 mm:
+  // the estimator's noise at snr 30 and the slowest mode's remainder after
+  // 4 s; the values by numpy, tests/unit/paper_scenario_test.cpp).
+  const double tol = 0.02;
+  EXPECT_LT(mean_over(run, 5.0, 5.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w1";
+  EXPECT_LT((mean_over(run, 5.0, 5.95, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::u) - v2(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol);
+  for (const auto& p : run) {
+    if (p.t > 14.5 && p.t < 17.95) EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "20 w1 saturates u_1 at -u_bar; t = " << p.t;
+  }
+  // COSMOS confirmed the commands: the offsets it set ("set x/z", the
+  // actuator's target_m) at the end of 10 w2 are the controller's u there.
+  Eigen::Vector2d cosmos_sum = Eigen::Vector2d::Zero();
+  int cosmos_n = 0;
+  for (const auto& st : bus.states) {
+    const double t = (static_cast<double>(st.source_time_ns) - offset_ns) * 1e-9;
+    if (t > 11.0 && t < 11.95) {
+      cosmos_sum += Eigen::Vector2d(st.target_m[0], st.target_m[1]) * 1e3;
+      ++cosmos_n;
+    }
+  }
+  ASSERT_GT(cosmos_n, 0) << "no actuator state from the drive host in 11..11.95 s";
+  EXPECT_LT((cosmos_sum / cosmos_n - Eigen::Vector2d(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol)
+      << "the offsets COSMOS confirmed (mm)";
+  // The paths crossed the links: the emulator sent to the sensor host's
+  // address, the bridge received on it, the actuator's COSMOS link was to the COSMOS host.
+  const std::string emulator_log = slurp(emulator->log()), bridge_log = slurp(bridge->log()),
+                    actuator_log = slurp(actuator->log());
+  EXPECT_NE(emulator_log.find("10.232.0.2:11111"), std::string::npos) << emulator_log.substr(0, 2000);
+  EXPECT_NE(bridge_log.find("10.232.0.2:11111"), std::string::npos) << bridge_log.substr(0, 2000);
+  EXPECT_NE(actuator_log.find("10.232.0.5:11111"), std::string::npos) << actuator_log.substr(0, 2000);
+  std::cout << "instruments across hosts: " << bus.epls.size() << " EPL samples (correlator), " << run.size()
+            << " telemetry samples, COSMOS offsets at the end of 10 w2 " << (cosmos_sum / cosmos_n).transpose()
+            << " mm\n";
+  for (auto* p : {&emulator, &bridge, &actuator, &controller, &homology, &cosmos}) (*p)->stop();
 }
 
 }  // namespace

@@ -41,9 +41,10 @@ Outcome keystore(const std::string& args, const fs::path& dir, const std::string
 
 // A keystore for domains 130-139 in dir/name with the repository's policy
 // (only the listed identities when `only` is given: quicker).
-fs::path make_keystore(const fs::path& dir, const std::string& name, const std::string& only = "") {
+fs::path make_keystore(const fs::path& dir, const std::string& name, const std::string& only = "",
+                       const std::string& domains = "130-139") {
   const fs::path ks = dir / name;
-  const auto r = keystore("create '" + ks.string() + "' --domains 130-139" + (only.empty() ? "" : " --only " + only),
+  const auto r = keystore("create '" + ks.string() + "' --domains " + domains + (only.empty() ? "" : " --only " + only),
                           dir, name + "-create.log");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return ks;
@@ -81,12 +82,35 @@ std::set<std::string> topics_in(const std::string& text) {
   return out;
 }
 
-// The <publish> or <subscribe> topics of a permissions document.
-std::set<std::string> granted(const fs::path& permissions_xml, const std::string& kind) {
+// The <publish> or <subscribe> blocks of a permissions document, each as
+// its topics and partition patterns.
+struct Grant {
+  std::set<std::string> topics;
+  std::set<std::string> partitions;
+};
+std::vector<Grant> grants(const fs::path& permissions_xml, const std::string& kind) {
   const std::string text = slurp(permissions_xml);
-  const auto a = text.find("<" + kind + ">"), b = text.find("</" + kind + ">");
-  if (a == std::string::npos || b == std::string::npos) return {};
-  return topics_in(text.substr(a, b - a));
+  std::vector<Grant> out;
+  const std::regex partition("<partition>([^<]*)</partition>");
+  for (std::size_t a = text.find("<" + kind + ">"); a != std::string::npos; a = text.find("<" + kind + ">", a + 1)) {
+    const auto b = text.find("</" + kind + ">", a);
+    if (b == std::string::npos) break;
+    const std::string block = text.substr(a, b - a);
+    Grant g;
+    g.topics = topics_in(block);
+    for (auto it = std::sregex_iterator(block.begin(), block.end(), partition); it != std::sregex_iterator(); ++it) {
+      g.partitions.insert((*it)[1]);
+    }
+    out.push_back(g);
+  }
+  return out;
+}
+
+// Every topic of the <publish> or <subscribe> blocks of a permissions document.
+std::set<std::string> granted(const fs::path& permissions_xml, const std::string& kind) {
+  std::set<std::string> out;
+  for (const auto& g : grants(permissions_xml, kind)) out.insert(g.topics.begin(), g.topics.end());
+  return out;
 }
 
 TEST(Keystore, ThePolicyNamesExactlyTheTopicsOfTheCode) {
@@ -137,6 +161,17 @@ TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
     EXPECT_EQ(publish.count("mao_command"), name == "controller" ? 1U : 0U) << name;
     EXPECT_EQ(publish.count("mao_operator_command"), name.rfind("operator-", 0) == 0 ? 1U : 0U) << name;
     EXPECT_EQ(publish.count("mao_status"), services.count(name)) << name;
+    // mao_status only in the identity's own partition (status_partition.hpp:
+    // "<telescope>.status.<service>"), every other topic in every partition;
+    // each service reads every partition.
+    for (const auto& g : grants(entry.path() / "permissions.xml", "publish")) {
+      const std::set<std::string> own{"*.status." + name};
+      EXPECT_EQ(g.partitions, g.topics.count("mao_status") ? own : std::set<std::string>{"*"}) << name;
+      if (g.topics.count("mao_status")) EXPECT_EQ(g.topics.size(), 1U) << name;
+    }
+    for (const auto& g : grants(entry.path() / "permissions.xml", "subscribe")) {
+      EXPECT_EQ(g.partitions, std::set<std::string>{"*"}) << name;
+    }
     // Signed by the keystore's CA (S/MIME, clear text), and the certificate too.
     const auto verify = run_command_logged(
         "openssl", "smime -verify -text -CAfile '" + (ks / "ca/ca.cert.pem").string() + "' -in '" +
@@ -267,7 +302,10 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
       << r.output;
   r = forge(secured_uri(ks, "operator-observer"), domain, "--write mao_status", logs / "operator-status");
   EXPECT_EQ(r.exit_code, 4) << r.output;
-  EXPECT_NE(r.output.find("creating writer on mao_status: refused by DDS Security"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("creating writer on mao_status in partition nobeyama45m.status.controller: refused by DDS "
+                          "Security"),
+            std::string::npos)
+      << r.output;
   r = run_as(secured_uri(ks, "monitor"), "maoctl", "disable actuator --domain 131", logs / "maoctl-as-monitor");
   EXPECT_EQ(r.exit_code, 5) << r.output;  // "DDS could not be set up"
   EXPECT_NE(r.output.find("mao_operator_command: refused by DDS Security"), std::string::npos) << r.output;
@@ -310,6 +348,77 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
                                   "nothing; logs in "
                                << logs;
   EXPECT_EQ(actuator->stop(), 0);
+  fs::remove_all(dir);
+}
+
+TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
+  // A compromised homology identity tries to pass for the controller. The
+  // secured controller (its shell reads every peer's status) and the test's
+  // bus (the operator's identity, as maoctl and the monitor read) are the
+  // readers. Domain 200.
+  const int domain = 200;
+  const auto dir = fresh_dir("mao-security", "own-status");
+  const auto logs = log_dir("security-own-status");
+  const auto ks = make_keystore(dir, "ks", "controller,homology,operator-observer", "200-209");
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  TestBus bus(domain);
+  auto controller = start_as(secured_uri(ks, "controller"), "mao-controller",
+                             service_args(domain, "nobeyama45m-paper"), logs / "controller.log");
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0))
+      << "the secured controller did not report; log in " << logs;
+  const auto forged_seen = [&] {
+    int n = 0;
+    for (const auto& st : bus.statuses) n += text(st.host, sizeof st.host) == "forger" ? 1 : 0;
+    return n;
+  };
+
+  // 1. In the controller's partition: the writer is refused when it is made
+  //    (Cyclone checks the writer's partition against the grant, *.status.homology).
+  auto r = forge(secured_uri(ks, "homology"), domain, "--write mao_status --status-as controller",
+                 logs / "homology-as-controller");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("creating writer on mao_status in partition nobeyama45m.status.controller: refused by DDS "
+                          "Security (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)"),
+            std::string::npos)
+      << r.output;
+
+  // 2. In its own partition, naming the controller: written, and refused by
+  //    every reader (0 accepted), the refusal logged with its reason; maoctl
+  //    meanwhile shows the real controller only.
+  bus.statuses.clear();
+  auto forger = start_as(secured_uri(ks, "homology"), "mao-test-forger",
+                         {"--domain", std::to_string(domain), "--write", "mao_status", "--status-as", "controller",
+                          "--status-partition", "homology", "--count", "200", "--read-s", "3"},
+                         logs / "homology-own-partition.log");
+  const auto maoctl = run_as(secured_uri(ks, "operator-observer"), "maoctl",
+                             "status --domain " + std::to_string(domain) + " --wait 2", logs / "maoctl-status");
+  EXPECT_EQ(forger->wait_exit(std::chrono::seconds(15)), 0);
+  EXPECT_NE(slurp(logs / "homology-own-partition.log").find("wrote 200"), std::string::npos)
+      << "the forger did not write: the refusals below prove nothing";
+  bus.poll_until([] { return false; }, 0.5);
+  EXPECT_EQ(forged_seen(), 0) << "a status naming the controller from the homology's partition was accepted";
+  EXPECT_GT(bus.status_refusals(), 0U) << "the bus never received the forged statuses: nothing was tested";
+  EXPECT_NE(bus.last_status_refusal().find("mao_status from partition nobeyama45m.status.homology names service "
+                                           "'controller' (host forger, pid 1): not accepted"),
+            std::string::npos)
+      << bus.last_status_refusal();
+  EXPECT_NE(slurp(logs / "controller.log")
+                .find("mao_status from partition nobeyama45m.status.homology names service 'controller' (host "
+                      "forger, pid 1): not accepted, a service's status is accepted only from its own partition"),
+            std::string::npos)
+      << "the controller did not log the refusal; log in " << logs;
+  EXPECT_EQ(maoctl.output.find("forger"), std::string::npos) << maoctl.output;
+  EXPECT_NE(maoctl.output.find("status sample(s) refused"), std::string::npos) << maoctl.output;
+  EXPECT_NE(maoctl.output.find("controller"), std::string::npos) << maoctl.output;
+
+  // 3. The positive control: its own status, in its own partition, is accepted.
+  bus.statuses.clear();
+  r = forge(secured_uri(ks, "homology"), domain, "--write mao_status --status-as homology --count 50",
+            logs / "homology-own-status");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  bus.poll_until([&] { return forged_seen() > 0; }, 3.0);
+  EXPECT_GT(forged_seen(), 0) << "the homology identity's own status was not accepted";
+  EXPECT_EQ(controller->stop(), 0);
   fs::remove_all(dir);
 }
 

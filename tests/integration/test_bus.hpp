@@ -11,6 +11,7 @@
 
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "mao.h"
 
@@ -64,6 +65,9 @@ class TestBus {
     drain();
     return done();
   }
+  // Status samples refused (one naming another service than its partition's).
+  std::uint64_t status_refusals() const { return status_.refusals(); }
+  const std::string& last_status_refusal() const { return status_.last_refusal(); }
   void poll_for(double seconds) {
     poll_until([] { return false; }, seconds);
   }
@@ -134,7 +138,7 @@ class TestBus {
   dds_layer::Reader<mao_msg_SubreflectorState, 64> state_;
   dds_layer::Reader<mao_msg_Disturbance, 64> disturbance_;
   dds_layer::Reader<mao_msg_EplMeasurement, 64> epl_;
-  dds_layer::Reader<mao_msg_ComponentStatus> status_;
+  dds_layer::StatusReader status_;  // every service's partition
   dds_layer::Reader<mao_msg_OperatorAck> ack_;
   dds_layer::Writer<mao_msg_OperatorCommand> command_writer_;
   std::uint64_t command_id_ = 1000;

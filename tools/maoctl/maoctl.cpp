@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iomanip>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -29,6 +30,7 @@
 #include "dds_layer/entity.hpp"
 #include "dds_layer/events.hpp"
 #include "dds_layer/qos.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
 #include "service/roster.hpp"
@@ -301,7 +303,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
   const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 32);
-  dl::Reader<mao_msg_ComponentStatus> reader(participant, topic, qos.get());
+  dl::StatusReader readers(participant, topic, qos.get());  // one per service's partition
   constexpr std::size_t kBatch = 16;
   std::array<mao_msg_ComponentStatus, kBatch> buffer{};
   std::array<void*, kBatch> pointers{};
@@ -309,7 +311,8 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   for (std::size_t i = 0; i < kBatch; ++i) pointers[i] = &buffer[i];
   // Taken with their sample infos: an instance whose writer is gone (kill -9,
   // liveliness lost) arrives as an invalid sample, NOT_ALIVE.
-  auto take = [&] {
+  auto take_part = [&](const dl::StatusReader::Part& part) {
+    const dl::Entity& reader = part.reader;
     for (;;) {
       const dds_return_t n = dds_take(reader.get(), pointers.data(), infos.data(), kBatch, kBatch);
       if (n <= 0) return;
@@ -325,6 +328,10 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
           continue;
         }
         const auto& s = buffer[i];
+        if (!dl::StatusReader::names(s, part.service)) {
+          readers.refuse(part, s);
+          continue;
+        }
         const std::string name = field_string(s.service);
         auto [it, inserted] = latest.try_emplace({name, s.writer_incarnation}, s);
         if (!inserted && s.source_time_ns >= it->second.source_time_ns) it->second = s;
@@ -333,12 +340,19 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
       if (static_cast<std::size_t>(n) < kBatch) return;
     }
   };
+  auto take = [&] {
+    for (const auto& part : readers.parts()) take_part(*part);
+  };
   const auto end = steady_clock::now() + wait;
   while (steady_clock::now() < end) {
     take();
     std::this_thread::sleep_for(kPoll);
   }
   take();
+  if (readers.refusals() > 0) {
+    std::cerr << "maoctl: " << readers.refusals() << " status sample(s) refused; the last: " << readers.last_refusal()
+              << std::endl;
+  }
   if (not_alive != nullptr) *not_alive = gone;
   std::vector<mao_msg_ComponentStatus> out;
   out.reserve(latest.size());
