@@ -167,7 +167,9 @@ TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
     for (const auto& g : grants(entry.path() / "permissions.xml", "publish")) {
       const std::set<std::string> own{"*.status." + name};
       EXPECT_EQ(g.partitions, g.topics.count("mao_status") ? own : std::set<std::string>{"*"}) << name;
-      if (g.topics.count("mao_status")) EXPECT_EQ(g.topics.size(), 1U) << name;
+      if (g.topics.count("mao_status")) {
+        EXPECT_EQ(g.topics.size(), 1U) << name;
+      }
     }
     for (const auto& g : grants(entry.path() / "permissions.xml", "subscribe")) {
       EXPECT_EQ(g.partitions, std::set<std::string>{"*"}) << name;
@@ -388,12 +390,12 @@ TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
   bus.statuses.clear();
   auto forger = start_as(secured_uri(ks, "homology"), "mao-test-forger",
                          {"--domain", std::to_string(domain), "--write", "mao_status", "--status-as", "controller",
-                          "--status-partition", "homology", "--count", "200", "--read-s", "3"},
+                          "--status-partition", "homology", "--count", "300"},  // 3 s at 100 Hz
                          logs / "homology-own-partition.log");
   const auto maoctl = run_as(secured_uri(ks, "operator-observer"), "maoctl",
                              "status --domain " + std::to_string(domain) + " --wait 2", logs / "maoctl-status");
   EXPECT_EQ(forger->wait_exit(std::chrono::seconds(15)), 0);
-  EXPECT_NE(slurp(logs / "homology-own-partition.log").find("wrote 200"), std::string::npos)
+  EXPECT_NE(slurp(logs / "homology-own-partition.log").find("wrote 300"), std::string::npos)
       << "the forger did not write: the refusals below prove nothing";
   bus.poll_until([] { return false; }, 0.5);
   EXPECT_EQ(forged_seen(), 0) << "a status naming the controller from the homology's partition was accepted";
@@ -407,7 +409,7 @@ TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
                       "forger, pid 1): not accepted, a service's status is accepted only from its own partition"),
             std::string::npos)
       << "the controller did not log the refusal; log in " << logs;
-  EXPECT_EQ(maoctl.output.find("forger"), std::string::npos) << maoctl.output;
+  EXPECT_EQ(maoctl.output.find("forged"), std::string::npos) << "a row with the forged status's reason: " << maoctl.output;
   EXPECT_NE(maoctl.output.find("status sample(s) refused"), std::string::npos) << maoctl.output;
   EXPECT_NE(maoctl.output.find("controller"), std::string::npos) << maoctl.output;
 

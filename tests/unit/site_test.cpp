@@ -131,7 +131,7 @@ TEST(Site, EveryMistakeIsRefusedNamingIt) {
 
 TEST(MaoSite, TheShippedSitesGenerateAndABadOneExits2) {
   const auto dir = testing::fresh_dir("mao-site", "shipped");
-  for (const char* site : {"nobeyama45m", "netns-test"}) {
+  for (const char* site : {"nobeyama45m", "netns-test", "netns-instruments"}) {
     const auto r = testing::run_tool_logged("mao-site",
                                             "generate " + std::string(MAO_SOURCE_DIR) + "/deploy/sites/" + site + ".toml --out " +
                                                 (dir / site).string(),

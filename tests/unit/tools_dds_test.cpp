@@ -33,6 +33,7 @@
 
 #include "dds_layer/entity.hpp"
 #include "dds_layer/qos.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "maoctl.hpp"
 #include "monitor.hpp"
@@ -133,7 +134,7 @@ class FakeComponent {
         ack_topic_(participant_, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck),
         status_qos_(dl::make_qos(dl::QosProfile::kLatchedState)),
         operator_qos_(tagged(component_)),
-        status_writer_(participant_, status_topic_, status_qos_.get()),
+        status_writer_(participant_, status_topic_, component_, status_qos_.get()),
         ack_writer_(participant_, ack_topic_, operator_qos_.get()) {
     command_reader_ = std::make_unique<dl::Reader<mao_msg_OperatorCommand>>(
         participant_, command_topic_, operator_qos_.get());
@@ -223,7 +224,7 @@ class FakeComponent {
   dl::Topic ack_topic_;
   dl::QosPtr status_qos_;
   dl::QosPtr operator_qos_;
-  dl::Writer<mao_msg_ComponentStatus> status_writer_;
+  dl::StatusWriter status_writer_;  // in the component's status partition
   dl::Writer<mao_msg_OperatorAck> ack_writer_;
   std::unique_ptr<dl::Reader<mao_msg_OperatorCommand>> command_reader_;
   std::atomic<bool> stop_{false};
