@@ -363,15 +363,20 @@ TEST(SeveralHosts, InstrumentPathsCloseTheLoopAcrossSixHosts) {
   std::size_t correlator_samples = 0;
   for (const auto& e : bus.epls) correlator_samples += text(e.source, sizeof e.source) == "correlator" ? 1 : 0;
   EXPECT_EQ(correlator_samples, bus.epls.size()) << "every EPL sample comes from the correlator source";
-  // The loopback correlator test's settled checks and tolerance (0.02 mm:
-  // the estimator's noise at snr 30 and the slowest mode's remainder after
-  // 4 s; the values by numpy, tests/unit/paper_scenario_test.cpp).
-  const double tol = 0.02;
+  // The loopback correlator-and-COSMOS test's settled checks and tolerance
+  // (correlator_loop_test.cpp; the values by numpy,
+  // tests/unit/paper_scenario_test.cpp): 0.07 mm = the correlator loop's
+  // 0.02 mm (the estimator's noise at snr 30, the slowest mode's remainder
+  // after 4 s) + COSMOS's 0.05 mm (steps below it are not sent, so u rests
+  // up to that from the controller's command).
+  const double tol = 0.07;
   EXPECT_LT(mean_over(run, 5.0, 5.95, &Point::xi).cwiseAbs().maxCoeff(), tol) << "xi_hat -> 0 on 10 w1";
   EXPECT_LT((mean_over(run, 5.0, 5.95, &Point::u) - v2(-2.526419492061, -0.61348807051)).cwiseAbs().maxCoeff(), tol);
   EXPECT_LT((mean_over(run, 11.0, 11.95, &Point::u) - v2(-2.554, -2.552)).cwiseAbs().maxCoeff(), tol);
   for (const auto& p : run) {
-    if (p.t > 14.5 && p.t < 17.95) EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "20 w1 saturates u_1 at -u_bar; t = " << p.t;
+    if (p.t > 14.5 && p.t < 17.95) {
+      EXPECT_NEAR(p.u(0), -4.0, 1e-12) << "20 w1 saturates u_1 at -u_bar; t = " << p.t;
+    }
   }
   // COSMOS confirmed the commands: the offsets it set ("set x/z", the
   // actuator's target_m) at the end of 10 w2 are the controller's u there.
