@@ -236,8 +236,8 @@ TEST(Keystore, ABadPolicyOrAMissingCaIsRefusedNamingIt) {
 
 TEST(DdsSecurity, AServiceUnderAnIdentityWithoutItsGrantsExitsFourNamingTheTopic) {
   // mao-controller run under the homology model's identity: its shell's
-  // topics are granted (every service's), its first own topic, mao_epl, is
-  // refused (-13); the service says so and exits 4, not 2.
+  // status writer, in the controller's status partition, is refused (-13);
+  // the service says so and exits 4, not 2.
   const auto dir = fresh_dir("mao-security", "no-grant");
   const auto ks = make_keystore(dir, "ks", "homology");
   const auto r = run_as(secured_uri(ks, "homology"), "mao-controller",
@@ -245,7 +245,11 @@ TEST(DdsSecurity, AServiceUnderAnIdentityWithoutItsGrantsExitsFourNamingTheTopic
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("refused by DDS Security (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)"), std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("creating topic mao_epl: refused"), std::string::npos) << r.output;
+  // Its shell's status writer is the first refused: the controller's status
+  // partition is not the homology identity's (status_partition.hpp).
+  EXPECT_NE(r.output.find("creating writer on mao_status in partition nobeyama45m.status.controller: refused"),
+            std::string::npos)
+      << r.output;
   fs::remove_all(dir);
 }
 

@@ -179,7 +179,9 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
   for (const auto& t : l["topics"]) {
     for (const auto& w : t["writers"]) {
       if (w["participant"] != homology_guid) continue;
-      EXPECT_EQ(w["qos"]["partitions"], json::array({kTelescope})) << t["name"];
+      // Its status in a partition of its own (status_partition.hpp), the rest in the telescope's.
+      const std::string partition = t["name"] == "mao_status" ? std::string(kTelescope) + ".status.homology" : kTelescope;
+      EXPECT_EQ(w["qos"]["partitions"], json::array({partition})) << t["name"];
       if (t["name"] == "mao_homology") {
         EXPECT_EQ(w["qos"]["reliability"], "best-effort");
         EXPECT_EQ(w["qos"]["durability"], "volatile");
