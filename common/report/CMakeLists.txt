@@ -1,5 +1,6 @@
 # mao_report: CSV output of runs and their figures (gnuplot).
 add_library(mao_report
+  csv_file.cpp
   csv_writer.cpp
   fault_figure.cpp
   gnuplot.cpp

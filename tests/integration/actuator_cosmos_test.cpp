@@ -481,7 +481,8 @@ TEST_F(ActuatorCosmos, RecorderAndMonitorSeeTheWeather) {
   const auto csv = read_lines(dir / "record" / "mao_weather.csv");
   ASSERT_GE(csv.size(), 4u) << "expected a header and >= 3 rows in " << dir / "record";
   EXPECT_EQ(csv[0],
-            "receive_time_ns,telescope_id,sequence_number,source_time_ns,wind_m_per_s,temperature_c,elevation_deg,source");
+            "receive_time_ns,telescope_id,sequence_number,source_time_ns,wind_m_per_s,temperature_c,elevation_deg,source,"
+            "writer_incarnation");
   EXPECT_NE(csv[1].find(",nobeyama45m,"), std::string::npos) << csv[1];
   EXPECT_NE(csv[1].find(",7.25,12.5,41,cosmos"), std::string::npos) << csv[1];
   bool shown = false;

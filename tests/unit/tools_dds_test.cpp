@@ -711,15 +711,15 @@ TEST(RunJoiner, UnknownDisturbanceAndStateAreNaNAndUnmatchedAreDroppedAndCounted
 
 TEST(RecordCsv, NumbersAndTextFields) {
   std::string line;
-  mao::record::append_number(line, 0.1);
+  mao::report::append_number(line, 0.1);
   line += '|';
-  mao::record::append_number(line, -0.0);
+  mao::report::append_number(line, -0.0);
   line += '|';
-  mao::record::append_number(line, 1e-7);
+  mao::report::append_number(line, 1e-7);
   line += '|';
-  mao::record::append_number(line, std::nan(""));
+  mao::report::append_number(line, std::nan(""));
   line += '|';
-  mao::record::append_text(line, "a=1, b=\"x\"");
+  mao::report::append_text(line, "a=1, b=\"x\"");
   EXPECT_EQ(line, "0.1|0|1e-07|nan|\"a=1, b=\"\"x\"\"\"");
 }
 
@@ -825,7 +825,7 @@ TEST(RecorderDds, JoinsPublishedSamplesIntoRunCsvAndWritesEveryTopic) {
   ASSERT_EQ(epl.size(), 4u);
   EXPECT_EQ(epl[0],
             "receive_time_ns,telescope_id,sequence_number,source_time_ns,integration_s,radiator_count,"
-            "epl_m1,epl_m2,epl_m3,valid1,valid2,valid3,quality1,quality2,quality3,source");
+            "epl_m1,epl_m2,epl_m3,valid1,valid2,valid3,quality1,quality2,quality3,source,writer_incarnation");
   EXPECT_NE(epl[1].find(",nobeyama45m,10,"), std::string::npos) << epl[1];
   EXPECT_NE(epl[1].find(",0.001,0.002,0.003,1,1,1,0,0,0,simulated"), std::string::npos) << epl[1];
   const auto telemetry = read_lines(dir / "mao_telemetry.csv");

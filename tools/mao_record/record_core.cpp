@@ -3,14 +3,12 @@
 #include "dds_layer/names.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
 
-#include "report/csv_writer.hpp"
 
 namespace mao::record {
 
@@ -26,13 +24,17 @@ std::string_view text(const char (&field)[N]) {
   return std::string_view(field, strnlen(field, N));
 }
 
+using report::append_number;
+using report::append_text;
+
 template <class I>
 void append_integer(std::string& line, I value) {
-  char buffer[24];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
-  line.append(buffer, r.ptr);
+  if constexpr (std::is_signed_v<I>) {
+    report::append_integer(line, static_cast<std::int64_t>(value));
+  } else {
+    report::append_unsigned(line, static_cast<std::uint64_t>(value));
+  }
 }
-
 
 void append_value(std::string& line, double v) { append_number(line, v); }
 void append_value(std::string& line, bool v) { line.push_back(v ? '1' : '0'); }
@@ -44,6 +46,20 @@ void append_value(std::string& line, I v) {
 }
 
 // Visitors over a sample's fields, in IDL order (fields() below).
+class FieldNameVisitor {
+ public:
+  template <class V>
+  void scalar(const char* field, const V&) {
+    names.emplace_back(field);
+  }
+  void label(const char* field, std::string_view) { names.emplace_back(field); }
+  template <class E, std::size_t N>
+  void array(const char* field, const E (&)[N], std::size_t) {
+    names.emplace_back(field);
+  }
+  std::vector<std::string> names;
+};
+
 class HeaderVisitor {
  public:
   explicit HeaderVisitor(std::vector<std::size_t>& counts) : counts_(counts) {}
@@ -104,6 +120,7 @@ void fields(V& v, const mao_msg_EplMeasurement& s) {
   v.array("valid", s.valid, s.radiator_count);
   v.array("quality", s.quality, s.radiator_count);
   v.label("source", text(s.source));
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_Elevation& s) {
@@ -111,6 +128,7 @@ void fields(V& v, const mao_msg_Elevation& s) {
   v.scalar("sequence_number", s.sequence_number);
   v.scalar("source_time_ns", s.source_time_ns);
   v.scalar("elevation_deg", s.elevation_deg);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_Weather& s) {
@@ -121,6 +139,7 @@ void fields(V& v, const mao_msg_Weather& s) {
   v.scalar("temperature_c", s.temperature_c);
   v.scalar("elevation_deg", s.elevation_deg);
   v.label("source", text(s.source));
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_HomologyCorrection& s) {
@@ -133,6 +152,7 @@ void fields(V& v, const mao_msg_HomologyCorrection& s) {
   v.scalar("radiator_count", s.radiator_count);
   v.array("g_m", s.g_m, s.radiator_count);
   v.scalar("in_range", s.in_range);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_Disturbance& s) {
@@ -142,6 +162,7 @@ void fields(V& v, const mao_msg_Disturbance& s) {
   v.scalar("scenario_time_s", s.scenario_time_s);
   v.scalar("radiator_count", s.radiator_count);
   v.array("w_m", s.w_m, s.radiator_count);
+  v.scalar("writer_incarnation", s.writer_incarnation);
 }
 template <class V>
 void fields(V& v, const mao_msg_SubreflectorCommand& s) {
@@ -232,67 +253,7 @@ void assign(std::vector<double>& out, const double (&values)[N], std::size_t cou
   out.assign(values, values + std::min(count, N));
 }
 
-void append_all(std::string& line, const std::vector<double>& values) {
-  for (double v : values) {
-    line.push_back(',');
-    append_number(line, v);
-  }
-}
-
 }  // namespace
-
-void append_number(std::string& line, double value) {
-  if (std::isnan(value)) {
-    line.append("nan");
-    return;
-  }
-  char buffer[32];
-  // + 0.0 writes -0 as 0.
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value + 0.0);
-  line.append(buffer, r.ptr);
-}
-
-void append_text(std::string& line, std::string_view t) {
-  if (t.find_first_of(",\"\n\r") == std::string_view::npos) {
-    line.append(t);
-    return;
-  }
-  line.push_back('"');
-  for (char c : t) {
-    if (c == '"') line.push_back('"');
-    line.push_back(c);
-  }
-  line.push_back('"');
-}
-
-CsvFile::CsvFile(const std::filesystem::path& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) throw std::runtime_error("cannot create " + path.string());
-  std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
-}
-
-CsvFile::~CsvFile() {
-  if (file_ != nullptr) std::fclose(file_);
-}
-
-void CsvFile::write_line(const std::string& line) {
-  if (file_ == nullptr) return;
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fputc('\n', file_) == EOF) {
-    failed_ = true;
-  }
-}
-
-void CsvFile::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0) failed_ = true;
-}
-
-void CsvFile::close() {
-  if (file_ == nullptr) return;
-  if (std::fflush(file_) != 0 || std::ferror(file_) != 0) failed_ = true;
-  if (std::fclose(file_) != 0) failed_ = true;
-  file_ = nullptr;
-  if (failed_) throw std::runtime_error("error writing " + path_.string());
-}
 
 template <class T>
 std::string CsvColumns<T>::header(const T& first) {
@@ -300,6 +261,13 @@ std::string CsvColumns<T>::header(const T& first) {
   HeaderVisitor v(array_counts);
   fields(v, first);
   return v.line;
+}
+
+template <class T>
+std::vector<std::string> recorded_fields() {
+  FieldNameVisitor v;
+  fields(v, T{});
+  return v.names;
 }
 
 template <class T>
@@ -321,8 +289,9 @@ void TopicCsv<T>::write(const T& sample, std::int64_t receive_ns) {
   ++samples_;
 }
 
-#define MAO_RECORD_INSTANTIATE(T) \
-  template struct CsvColumns<T>;  \
+#define MAO_RECORD_INSTANTIATE(T)                      \
+  template std::vector<std::string> recorded_fields<T>(); \
+  template struct CsvColumns<T>;                       \
   template class TopicCsv<T>;
 MAO_RECORD_INSTANTIATE(mao_msg_EplMeasurement)
 MAO_RECORD_INSTANTIATE(mao_msg_Elevation)
@@ -437,17 +406,8 @@ void RunJoiner::emit(const mao_msg_EplMeasurement& epl, const mao_msg_Controller
 }
 
 void RunCsv::write(const RunRow& row) {
-  if (!file_) {
-    file_.emplace(path_);
-    file_->write_line(report::run_csv_header(static_cast<Eigen::Index>(row.y.size()),
-                                             static_cast<Eigen::Index>(row.u.size())));
-  }
-  line_.clear();
-  append_number(line_, row.t_s);
-  for (const auto* group : {&row.w, &row.y, &row.g, &row.q, &row.xi, &row.v, &row.ut, &row.u, &row.p}) {
-    append_all(line_, *group);
-  }
-  file_->write_line(line_);
+  if (!file_) file_.emplace(path_, static_cast<Eigen::Index>(row.y.size()), static_cast<Eigen::Index>(row.u.size()));
+  file_->write(row);
 }
 
 }  // namespace mao::record

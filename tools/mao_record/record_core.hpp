@@ -2,13 +2,14 @@
 // mao-record's files, without DDS.
 //
 // - TopicCsv<T>: one CSV per topic, a header line then one row per sample:
-//   receive_time_ns, then the fields of the IDL struct in order; arrays give
+//   receive_time_ns, then the fields of the IDL struct in order (see
+//   recorded_fields below); arrays give
 //   as many columns as the first sample's count (epl_m1..epl_mm, ...);
 //   strings are quoted when they need it, enums by name. Lengths as on the
 //   wire: SI metres. The writer's identity comes last where a judge of the
-//   whole run needs it (mao-campaign: restarts, second instances): commands,
-//   states and telemetry end with writer_incarnation, a status with host,
-//   pid, writer_incarnation.
+//   whole run needs it (mao-campaign: restarts, second instances): every
+//   sample that carries writer_incarnation ends with it (a status with host,
+//   pid, writer_incarnation).
 // - RunJoiner: DIR/run.csv in mao-sim's column layout
 //     t,w1..wm,y1..ym,g1..gm,q1..qm,xi1..xin,v1..vn,ut1..utn,u1..un,p1..pn
 //   one row per EPL sample, written when the ControllerTelemetry with that
@@ -24,6 +25,8 @@
 //   m and n are fixed by the first row; rows of another shape are dropped
 //   and counted.
 //   Numbers are written in the shortest form that reads back to the same double.
+//
+// Every file is written through common/report's CsvFile (report/csv_file.hpp).
 
 #include <cstdint>
 #include <cstdio>
@@ -36,34 +39,18 @@
 #include <vector>
 
 #include "mao.h"
+#include "report/csv_file.hpp"
+#include "report/csv_writer.hpp"
 
 namespace mao::record {
 
-// Appends `value` to `line` in the shortest round-trip form ("nan" for NaN).
-void append_number(std::string& line, double value);
-// `text` as one CSV field: quoted (with "" for ") when it holds , " or a newline.
-void append_text(std::string& line, std::string_view text);
-
-// A CSV file written through a buffer; close() reports write errors.
-class CsvFile {
- public:
-  // Throws std::runtime_error naming the path when it cannot be created.
-  explicit CsvFile(const std::filesystem::path& path);
-  ~CsvFile();
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-
-  void write_line(const std::string& line);  // appends '\n'
-  void flush();
-  // Flushes and closes; throws std::runtime_error on a write error.
-  void close();
-  const std::filesystem::path& path() const noexcept { return path_; }
-
- private:
-  std::filesystem::path path_;
-  std::FILE* file_ = nullptr;
-  bool failed_ = false;
-};
+// The fields of T that become columns, in column order, by column name (an
+// array's name before its 1..count suffix): the IDL struct's fields in IDL
+// order, writer_incarnation moved to the end, OperatorCommand.values named
+// "value". tests/unit/record_fields_test.cpp checks this against
+// idl/mao.idl, so a field added to the IDL and not here fails a test.
+template <class T>
+std::vector<std::string> recorded_fields();
 
 // The column header and row of one sample (receive_time_ns first). The header
 // fixes the array column counts from `first`.
@@ -91,17 +78,14 @@ class TopicCsv {
 
  private:
   std::filesystem::path path_;
-  std::optional<CsvFile> file_;
+  std::optional<report::CsvFile> file_;
   CsvColumns<T> columns_;
   std::string line_;
   std::uint64_t samples_ = 0;
 };
 
-// One run.csv row (mao-sim's layout); vectors of m (w, y, g, q) and n entries.
-struct RunRow {
-  double t_s = 0.0;
-  std::vector<double> w, y, g, q, xi, v, ut, u, p;
-};
+// One run.csv row (mao-sim's layout, report/csv_writer.hpp).
+using RunRow = report::RunRow;
 
 class RunJoiner {
  public:
@@ -142,7 +126,8 @@ class RunJoiner {
   std::uint64_t rows_ = 0, unmatched_epl_ = 0, unmatched_telemetry_ = 0, shape_mismatches_ = 0;
 };
 
-// run.csv: opened on the first row (header from its m and n).
+// run.csv through report::RunCsvWriter, opened on the first row (header
+// from its m and n).
 class RunCsv {
  public:
   explicit RunCsv(std::filesystem::path path) : path_(std::move(path)) {}
@@ -158,8 +143,7 @@ class RunCsv {
 
  private:
   std::filesystem::path path_;
-  std::optional<CsvFile> file_;
-  std::string line_;
+  std::optional<report::RunCsvWriter> file_;
 };
 
 }  // namespace mao::record
