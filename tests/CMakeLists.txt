@@ -68,6 +68,9 @@ if(MAO_BUILD_TESTS)
   # Every mao type rebuilt from its discovered type information (what generic DDS tools need; domain 142).
   mao_add_test(dynamic_types_test LABEL integration SOURCES integration/dynamic_types_test.cpp LIBS mao_dds)
   mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
+  # The command client against a real ServiceShell in-process (domains 180-183).
+  mao_add_test(command_client_test LABEL integration
+    SOURCES integration/command_client_test.cpp LIBS mao_command_client mao_service)
 
   # The distributed system: services as processes on the loopback DDS configuration.
   mao_add_test(services_test LABEL integration SERIAL

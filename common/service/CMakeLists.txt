@@ -9,6 +9,12 @@ target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 add_library(mao_roster roster.cpp)
 target_include_directories(mao_roster PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
+# mao_command_client: the operator-command client (maoctl's send_command,
+# read_status), the other half of the shell's command server.
+add_library(mao_command_client command_client.cpp)
+target_include_directories(mao_command_client PUBLIC ${PROJECT_SOURCE_DIR}/common)
+target_link_libraries(mao_command_client PUBLIC mao_dds)
+
 # mao_fault_message: the mao_fault message <-> scenario::Fault, and FaultBook
 # (for the services' FaultFeed and the emulators).
 add_library(mao_fault_message fault_message.cpp)

@@ -145,8 +145,10 @@ TEST(RecordFields, TheIdlParserReadsEveryStructOfMaoIdl) {
   // Spot checks against the IDL as written (arrays, @key, @unit, a typedef'd name).
   const std::vector<std::string> ack = {"telescope_id", "service", "command_id", "issuer", "result", "reason"};
   EXPECT_EQ(idl.at("OperatorAck"), ack);
-  ASSERT_GE(idl.at("EplMeasurement").size(), 6u);
-  EXPECT_EQ(idl.at("EplMeasurement")[5], "epl_m");
+  const std::vector<std::string> epl = {"telescope_id",   "sequence_number", "writer_incarnation", "source_time_ns",
+                                        "integration_s",  "radiator_count",  "epl_m",              "valid",
+                                        "quality",        "source"};
+  EXPECT_EQ(idl.at("EplMeasurement"), epl);
 }
 
 TEST(RecordFields, EveryIdlFieldIsAColumnInIdlOrder) {

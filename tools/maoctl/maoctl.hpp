@@ -10,14 +10,9 @@
 //    component names it in its detail's lost= (its writer is gone, so its
 //    own status no longer arrives); service/roster.hpp.
 //  - `maoctl enable|disable|recover|reset|gains|epl-offset|dry-run|confirm-offsets <component> ...`
-//    publishes an OperatorCommand on mao_operator_command once the TARGET's
-//    own command reader and ack writer have matched (their USER_DATA carries
-//    service/endpoint_tag.hpp's tag; for "*", every component in mao_status),
-//    re-sends it with the same command_id every kResendInterval until
-//    COMPLETED or REJECTED arrives from the target (a service answers a
-//    re-sent command with the same acks and does not do it again) or the
-//    timeout expires, and prints the acks: ACCEPTED, then COMPLETED, or
-//    REJECTED with a reason.
+//    sends an OperatorCommand through service/command_client.hpp (waits for
+//    the target's endpoints, re-sends until answered or timed out) and
+//    prints the acks: ACCEPTED, then COMPLETED, or REJECTED with a reason.
 //
 // Exit codes: 0 COMPLETED (status: every component answered and none is
 // LOST), 1 status: no component answered, 2 bad argument, 3 REJECTED, 4 no
@@ -39,65 +34,24 @@
 #include <vector>
 
 #include "mao.h"
+#include "service/command_client.hpp"
 
 namespace mao::maoctl {
 
 inline constexpr const char* kDefaultTelescope = "nobeyama45m";
 inline constexpr int kExitLost = 6;
-// A command not yet answered is written again this often.
-inline constexpr std::chrono::milliseconds kResendInterval{200};
-inline constexpr std::chrono::milliseconds kPoll{5};
-// For "*": how long mao_status is read to learn the targets (at most half the timeout).
-inline constexpr std::chrono::milliseconds kEveryoneWindow{500};
-
-struct Connection {
-  dds_domainid_t domain_id = 0;
-  std::string telescope_id = kDefaultTelescope;
-};
-
-struct CommandRequest {
-  std::string service;  // target service; "*" addresses every service
-  mao_msg_OperatorCommandKind kind = mao_msg_CMD_STATUS;
-  std::vector<double> values;  // at most 64 (OperatorCommand.values)
-  std::chrono::milliseconds timeout{3000};
-  std::uint64_t command_id = 0;  // 0: next_command_id()
-  std::string issuer;            // empty: default_issuer()
-};
-
-enum class CommandOutcome { kCompleted, kRejected, kTimeout };
-
-struct CommandResult {
-  CommandOutcome outcome = CommandOutcome::kTimeout;
-  std::uint64_t command_id = 0;
-  bool sent = false;                     // false: the target's endpoints did not match in time
-  int resends = 0;                       // writes after the first
-  std::vector<mao_msg_OperatorAck> acks;  // every ack for this command, in arrival order
-  std::string reason;                    // REJECTED: the service's reason; timeout: what was missing
-};
-
-// pid << 32 | a per-process counter (starting at 1): unique per issuer.
-std::uint64_t next_command_id();
-// "maoctl@<host name>".
-std::string default_issuer();
-
-// Publishes the command once the target's command reader and ack writer are
-// matched (so it is not lost at start-up), re-sends it until COMPLETED or
-// REJECTED arrives from `component` or the timeout expires. For component
-// "*" the targets are the components in mao_status, and it waits for each:
-// REJECTED if any rejected, else COMPLETED if any completed. `on_ack` is
-// called for each ack as it arrives (once per component and kind, however
-// often re-sent). Throws dds_layer::DdsError when entities cannot be
-// created; std::invalid_argument for more than 64 values or a name longer
-// than 31.
-CommandResult send_command(const Connection& connection, const CommandRequest& request,
-                           const std::function<void(const mao_msg_OperatorAck&)>& on_ack = {});
-
-// The latest ComponentStatus of every instance (component and writer
-// incarnation: a second live instance is a row of its own) of
-// `connection.telescope_id` seen within `wait`, sorted by component name; `not_alive` (if given) gets
-// the components whose instance is NOT_ALIVE at the end (writer gone).
-std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
-                                                 std::set<std::string>* not_alive = nullptr);
+// The command client lives beside the command server (service/command_client.hpp).
+using service::CommandRequest;
+using service::CommandResult;
+using service::Connection;
+using service::default_issuer;
+using service::kEveryoneWindow;
+using service::kPoll;
+using service::kResendInterval;
+using service::next_command_id;
+using service::read_status;
+using service::send_command;
+using CommandOutcome = service::SendOutcome;
 
 struct StatusRow {
   mao_msg_ComponentStatus status{};  // from_peer: only telescope, component, host, pid
