@@ -1,5 +1,6 @@
-# mao_config: profiles and scenarios from TOML files (toml++), with the
-# deploy/ files embedded at build time.
+# mao_config: profiles, scenarios and offset schedules from TOML files
+# (toml++), one source per format (loader.hpp lists them), with the deploy/
+# files embedded at build time; sites (site.hpp).
 set(MAO_PROFILE_FILES
   ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-paper.toml
   ${PROJECT_SOURCE_DIR}/deploy/profiles/nobeyama45m-2024.toml
@@ -29,7 +30,13 @@ endforeach()
 
 add_library(mao_config
   config_error.cpp
+  disturbance_entry.cpp
+  fault_entry.cpp
   loader.cpp
+  offset_schedule_file.cpp
+  parse_common.cpp
+  profile_file.cpp
+  scenario_file.cpp
   site.cpp
   toml_reader.cpp
   ${MAO_EMBEDDED_SOURCES}

@@ -7,7 +7,7 @@
 #include <vector>
 #include <sstream>
 
-#include "config/loader.hpp"
+#include "config/limits.hpp"
 
 namespace mao::config::detail {
 

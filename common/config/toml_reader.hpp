@@ -42,7 +42,7 @@ class TableReader {
   std::string choice(std::string_view key, const std::vector<std::string>& allowed);
   bool boolean(std::string_view key, bool fallback);
 
-  // A finite number within +-kMaxMagnitude (loader.hpp): NaN, +-inf and
+  // A finite number within +-kMaxMagnitude (limits.hpp): NaN, +-inf and
   // larger numbers are refused with the reason.
   double number(std::string_view key);
   std::optional<double> optional_number(std::string_view key);

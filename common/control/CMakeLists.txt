@@ -3,6 +3,7 @@ add_library(mao_control
   awpi_controller.cpp
   first_order_plant.cpp
   homology.cpp
+  length_unit.cpp
   measurement_model.cpp
   offset_schedule.cpp
   pseudo_inverse.cpp

@@ -12,6 +12,7 @@
 
 #include "control/awpi_controller.hpp"
 #include "control/homology.hpp"
+#include "control/length_unit.hpp"
 
 namespace mao::control {
 
@@ -19,7 +20,7 @@ struct TelescopeProfile {
   std::string name;
   std::string description;
   std::string source;       // where it was read from (file path or "embedded:<name>")
-  std::string length_unit;  // unit of every length: "m", "mm", "um" or "arbitrary"
+  LengthUnit length_unit = LengthUnit::kArbitrary;  // unit of every length (control/length_unit.hpp)
 
   std::vector<std::string> axis_names;      // n, in the column order of M
   std::vector<std::string> radiator_names;  // m, in the row order of M

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "control/length_unit.hpp"
+
 namespace mao::report {
 
 struct FaultWindowBox {
@@ -18,7 +20,7 @@ struct FaultWindowBox {
 
 struct FaultFigure {
   std::string title;
-  std::string length_unit;        // of the values in the data file
+  control::LengthUnit length_unit = control::LengthUnit::kArbitrary;  // of the values in the data file (kArbitrary: no unit shown)
   std::vector<std::string> axis_names;
   std::vector<FaultWindowBox> windows;
   double tolerance = 0.0;         // drawn in panel (2) when > 0

@@ -9,11 +9,16 @@
 
 #include <Eigen/Dense>
 
+#include "control/length_unit.hpp"
+
 namespace mao::report {
+
+// " [mm]" after an axis label; "" for kArbitrary.
+std::string axis_unit(control::LengthUnit unit);
 
 struct RunFigure {
   std::string title;
-  std::string length_unit;
+  control::LengthUnit length_unit = control::LengthUnit::kArbitrary;  // kArbitrary: no unit on the axes
   std::vector<std::string> radiator_names;  // m
   std::vector<std::string> axis_names;      // n
   Eigen::VectorXd saturation_limit;         // u_bar, n

@@ -14,6 +14,7 @@
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
+#include "service/idl_text.hpp"
 
 namespace mao::service {
 
@@ -21,22 +22,6 @@ namespace {
 
 using std::chrono::milliseconds;
 using std::chrono::steady_clock;
-
-template <std::size_t N>
-void copy_name(char (&field)[N], const std::string& value, const char* what) {
-  if (value.size() >= N) {
-    throw std::invalid_argument(std::string(what) + " '" + value + "' is longer than " +
-                                std::to_string(N - 1) + " characters");
-  }
-  std::memset(field, 0, N);
-  std::memcpy(field, value.data(), value.size());
-}
-
-template <std::size_t N>
-std::string field_string(const char (&field)[N]) {
-  return std::string(field, strnlen(field, N));
-}
-
 
 }  // namespace
 

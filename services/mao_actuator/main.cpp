@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     mao::service::ServiceShell* shell_ptr = nullptr;
     std::unique_ptr<mao::services::DriveBackend> drive;
     if (cosmos) {
-      if (profile.length_unit == "arbitrary") {
+      if (profile.length_unit == mao::control::LengthUnit::kArbitrary) {
         throw std::invalid_argument("--backend cosmos: profile " + profile.name +
                                     " has length_unit \"arbitrary\"; COSMOS needs a profile in physical units "
                                     "(e.g. --profile nobeyama45m-2024)");

@@ -46,6 +46,25 @@ void expect_contains(const std::string& message, const std::string& part) {
   EXPECT_NE(message.find(part), std::string::npos) << "message: " << message << "\nwanted: " << part;
 }
 
+// The length unit as a type (control/length_unit.hpp): names as in the
+// files, scales by definition of the units, arbitrary converting only to itself.
+TEST(LengthUnit, NamesScalesAndConversions) {
+  using control::LengthUnit;
+  for (LengthUnit u : control::kLengthUnits) EXPECT_EQ(control::length_unit_from(control::to_string(u)), u);
+  EXPECT_FALSE(control::length_unit_from("inch").has_value());
+  EXPECT_EQ(control::metres_per(LengthUnit::kMillimetre), 1e-3);
+  EXPECT_FALSE(control::metres_per(LengthUnit::kArbitrary).has_value());
+  EXPECT_EQ(control::wire_metres_per(LengthUnit::kArbitrary), 1.0);
+  EXPECT_DOUBLE_EQ(*control::conversion_factor(LengthUnit::kMillimetre, LengthUnit::kMicrometre), 1e3);  // 1 mm = 1000 um
+  EXPECT_DOUBLE_EQ(*control::conversion_factor(LengthUnit::kMetre, LengthUnit::kMillimetre), 1e3);
+  EXPECT_EQ(control::conversion_factor(LengthUnit::kArbitrary, LengthUnit::kArbitrary), 1.0);
+  EXPECT_FALSE(control::conversion_factor(LengthUnit::kArbitrary, LengthUnit::kMetre).has_value());
+  EXPECT_FALSE(control::conversion_factor(LengthUnit::kMillimetre, LengthUnit::kArbitrary).has_value());
+  EXPECT_EQ(metres_per_unit(LengthUnit::kMicrometre), 1e-6);
+  EXPECT_EQ(metres_per_unit("arbitrary"), 1.0);
+  EXPECT_THROW(metres_per_unit("furlong"), ConfigError);
+}
+
 TEST(Profiles, PaperProfileHasThePapersNumbers) {
   const auto sut = load_profile("nobeyama45m-paper");
   EXPECT_EQ(sut.source, "embedded:nobeyama45m-paper");
@@ -65,7 +84,7 @@ TEST(Profiles, PaperProfileHasThePapersNumbers) {
 
 TEST(Profiles, Profile2024HasTheFeedModelAndTelescopeLimits) {
   const auto sut = load_profile("nobeyama45m-2024");
-  EXPECT_EQ(sut.length_unit, "mm");
+  EXPECT_EQ(sut.length_unit, mao::control::LengthUnit::kMillimetre);
   EXPECT_EQ(sut.radiator_names[3], "b");
   EXPECT_DOUBLE_EQ(sut.measurement_matrix(3, 0), 1.587);  // feed b EPL/dZ
   EXPECT_DOUBLE_EQ(sut.measurement_matrix(3, 1), 0.7360);  // feed b EPL/dX

@@ -18,7 +18,7 @@ TEST(GeneralConfiguration, SevenRadiatorsThreeAxesConvergeUnsaturatedAndSaturate
   std::uniform_real_distribution<double> entry(-1.0, 1.0), gain(0.5, 2.0), tau(0.05, 0.4);
   control::TelescopeProfile profile;
   profile.name = "random-7x3";
-  profile.length_unit = "arbitrary";
+  profile.length_unit = mao::control::LengthUnit::kArbitrary;
   profile.measurement_matrix = Eigen::MatrixXd::NullaryExpr(m, n, [&] { return entry(rng); });
   profile.time_constant_s = Eigen::VectorXd::NullaryExpr(n, [&] { return tau(rng); });
   profile.gains.integral = Eigen::VectorXd::NullaryExpr(n, [&] { return gain(rng); });

@@ -65,7 +65,7 @@ TelescopeProfile paper_profile(Discretisation discretisation = Discretisation::k
   TelescopeProfile p;
   p.name = "paper-by-hand";
   p.source = "loop_analysis_test";
-  p.length_unit = "arbitrary";
+  p.length_unit = mao::control::LengthUnit::kArbitrary;
   p.axis_names = {"Z", "X"};
   p.radiator_names = {"c", "t", "r", "b", "l"};
   p.measurement_matrix = paper_m();

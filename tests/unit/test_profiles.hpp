@@ -42,7 +42,7 @@ inline control::AwpiConfig paper_awpi_config(double u_bar = 4.0) {
 inline control::TelescopeProfile paper_profile(double u_bar = 4.0) {
   control::TelescopeProfile p;
   p.name = "paper-in-code";
-  p.length_unit = "arbitrary";
+  p.length_unit = mao::control::LengthUnit::kArbitrary;
   p.axis_names = {"Z", "X"};
   p.radiator_names = {"r1", "r2", "r3", "r4", "r5"};
   p.measurement_matrix = paper_measurement_matrix();

@@ -248,6 +248,26 @@ void fields(V& v, const mao_msg_OperatorAck& s) {
   v.label("reason", text(s.reason));
 }
 
+// Emits `sample` with its partner among `partners` (the first that `is_partner`
+// accepts, taken out), or queues it in `waiting`; beyond `max_pending` the
+// oldest waiting one is dropped and counted in `dropped`.
+template <class Sample, class Partner, class IsPartner, class Emit>
+void join_or_wait(const Sample& sample, std::deque<Partner>& partners, std::deque<Sample>& waiting,
+                  IsPartner is_partner, Emit emit, std::size_t max_pending, std::uint64_t& dropped) {
+  const auto it = std::find_if(partners.begin(), partners.end(), is_partner);
+  if (it != partners.end()) {
+    const Partner partner = *it;
+    partners.erase(it);
+    emit(partner);
+    return;
+  }
+  waiting.push_back(sample);
+  if (waiting.size() > max_pending) {
+    waiting.pop_front();
+    ++dropped;
+  }
+}
+
 template <std::size_t N>
 void assign(std::vector<double>& out, const double (&values)[N], std::size_t count) {
   out.assign(values, values + std::min(count, N));
@@ -316,36 +336,16 @@ bool RunJoiner::mine(const char* telescope_id) const {
 void RunJoiner::on_epl(const mao_msg_EplMeasurement& s) {
   if (!mine(s.telescope_id)) return;
   if (!first_epl_time_ns_) first_epl_time_ns_ = s.source_time_ns;
-  const auto t = std::find_if(pending_telemetry_.begin(), pending_telemetry_.end(),
-                              [&](const auto& x) { return x.epl_sequence == s.sequence_number; });
-  if (t != pending_telemetry_.end()) {
-    const mao_msg_ControllerTelemetry telemetry = *t;
-    pending_telemetry_.erase(t);
-    emit(s, telemetry);
-    return;
-  }
-  pending_epl_.push_back(s);
-  if (pending_epl_.size() > max_pending_) {
-    pending_epl_.pop_front();
-    ++unmatched_epl_;
-  }
+  join_or_wait(
+      s, pending_telemetry_, pending_epl_, [&](const auto& t) { return t.epl_sequence == s.sequence_number; },
+      [&](const auto& t) { emit(s, t); }, max_pending_, unmatched_epl_);
 }
 
 void RunJoiner::on_telemetry(const mao_msg_ControllerTelemetry& s) {
   if (!mine(s.telescope_id)) return;
-  const auto e = std::find_if(pending_epl_.begin(), pending_epl_.end(),
-                              [&](const auto& x) { return x.sequence_number == s.epl_sequence; });
-  if (e != pending_epl_.end()) {
-    const mao_msg_EplMeasurement epl = *e;
-    pending_epl_.erase(e);
-    emit(epl, s);
-    return;
-  }
-  pending_telemetry_.push_back(s);
-  if (pending_telemetry_.size() > max_pending_) {
-    pending_telemetry_.pop_front();
-    ++unmatched_telemetry_;
-  }
+  join_or_wait(
+      s, pending_epl_, pending_telemetry_, [&](const auto& e) { return e.sequence_number == s.epl_sequence; },
+      [&](const auto& e) { emit(e, s); }, max_pending_, unmatched_telemetry_);
 }
 
 void RunJoiner::on_state(const mao_msg_SubreflectorState& s) {

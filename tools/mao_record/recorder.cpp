@@ -311,7 +311,7 @@ int run_mao_record(int argc, const char* const* argv, std::ostream& out, std::os
     }
     report::RunFigure figure;
     figure.title = "mao-record " + options.telescope_id;
-    figure.length_unit = "m";
+    figure.length_unit = control::LengthUnit::kMetre;
     for (std::size_t i = 1; i <= counts.radiators; ++i) figure.radiator_names.push_back(std::to_string(i));
     for (std::size_t i = 1; i <= counts.axes; ++i) figure.axis_names.push_back(std::to_string(i));
     // u_bar is a profile's, not on the wire: no limit lines.

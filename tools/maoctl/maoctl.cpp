@@ -21,6 +21,7 @@
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
+#include "service/idl_text.hpp"
 #include "service/roster.hpp"
 
 namespace mao::maoctl {
@@ -31,22 +32,8 @@ using cli::number_above;
 using dds_layer::now_ns;
 
 using std::chrono::milliseconds;
-
-template <std::size_t N>
-void copy_name(char (&field)[N], const std::string& value, const char* what) {
-  if (value.size() >= N) {
-    throw std::invalid_argument(std::string(what) + " '" + value + "' is longer than " +
-                                std::to_string(N - 1) + " characters");
-  }
-  std::memset(field, 0, N);
-  std::memcpy(field, value.data(), value.size());
-}
-
-template <std::size_t N>
-std::string field_string(const char (&field)[N]) {
-  return std::string(field, strnlen(field, N));
-}
-
+using service::copy_name;
+using service::field_string;
 
 }  // namespace
 
