@@ -625,6 +625,13 @@ delay_s = 0.3
 // to 100 bytes in a truncation window, every one twice in a duplicate
 // window. Received here on a UDP socket of the test's own (1312-byte frames).
 TEST(FaultsThroughTheServices, TheCorrelatorEmulatorAppliesTheScenariosCorrelatorFaults) {
+#if defined(__SANITIZE_THREAD__)
+  // The test's premise is the emulator sending 200 spectra/s on the
+  // scenario's clock, so that each fault's window is where the arrivals say;
+  // under ThreadSanitizer it falls behind real time (the `rate` label's
+  // reason, tests/CMakeLists.txt). It runs in the ASan and Release trees.
+  GTEST_SKIP() << "a real-time rate test: not judged under ThreadSanitizer";
+#endif
   use_loopback_dds();
   const int domain = 103;
   const auto logs = log_dir("faults-correlator");

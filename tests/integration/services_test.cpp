@@ -234,6 +234,9 @@ TEST(DistributedLoop, ScheduledEplOffsetsFromTheFileReachTheTelemetry) {
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
   EplFeeder feed(bus);
   feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 20);
+  // The controller answers each sample; on a slow host (ThreadSanitizer) it
+  // may take longer than the feed: wait for the answers, bounded.
+  bus.poll_until([&] { return bus.telemetry.size() > 10; }, 5.0);
   bus.poll_for(0.1);
   int during = 0;
   for (const auto& s : bus.telemetry) {
