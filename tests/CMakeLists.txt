@@ -145,6 +145,12 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # The correlator emulator applies the scenario's correlator-path faults to
+  # its VDIF (domain 103): a `rate` test, like the loop above.
+  mao_add_test(correlator_fault_test LABEL rate SERIAL
+    SOURCES integration/correlator_fault_test.cpp
+    LIBS mao_dds mao_config)
+  add_dependencies(correlator_fault_test mao_actuator mao_scenario_player mao_correlator_emulator)
   # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
   add_subdirectory(fastdds)
   # tshark decodes a capture of mao's traffic on lo as RTPS with the shipped

@@ -117,7 +117,7 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   std::vector<std::string> targets;
   if (everyone) {
     const auto window = std::min<milliseconds>(kEveryoneWindow, request.timeout / 2);
-    for (const auto& s : read_status(connection, window)) {
+    for (const auto& s : read_status(connection, window, nullptr, request.timeout / 2)) {
       const std::string name = field_string(s.service);
       if (s.state != mao_msg_STATE_SHUTDOWN && std::find(targets.begin(), targets.end(), name) == targets.end()) {
         targets.push_back(name);
@@ -221,13 +221,14 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
 }
 
 std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
-                                                 std::set<std::string>* not_alive) {
+                                                 std::set<std::string>* not_alive, std::chrono::milliseconds limit) {
   namespace dl = dds_layer;
   // Per (component, incarnation): two live instances of one component are
   // two rows (both writers' latched samples are kept: a deeper history,
   // which does not affect matching).
   std::map<std::pair<std::string, std::uint64_t>, mao_msg_ComponentStatus> latest;
   std::set<std::string> gone;
+  std::set<dds_instance_handle_t> delivered;  // status writers a sample came from
   dl::Participant participant(connection.domain_id, connection.telescope_id);
   dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
   const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
@@ -247,6 +248,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
       if (n <= 0) return;
       for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
         const auto& info = infos[i];
+        delivered.insert(info.publication_handle);
         if (!info.valid_data) {
           // Only the keys are valid: find the component by its instance handle.
           mao_msg_ComponentStatus key{};
@@ -272,9 +274,33 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   auto take = [&] {
     for (const auto& part : readers.parts()) take_part(*part);
   };
-  const auto end = steady_clock::now() + wait;
-  while (steady_clock::now() < end) {
+  // Discovery has settled when every matched status writer has delivered and
+  // the matched set has not grown for `wait`.
+  std::set<dds_instance_handle_t> matched;
+  auto settled = [&] {
+    bool all_delivered = true;
+    bool grew = false;
+    for (const auto& part : readers.parts()) {
+      std::array<dds_instance_handle_t, 64> handles{};
+      const dds_return_t n = dds_get_matched_publications(part->reader.get(), handles.data(), handles.size());
+      for (dds_return_t k = 0; k < std::min<dds_return_t>(n, static_cast<dds_return_t>(handles.size())); ++k) {
+        grew = matched.insert(handles[static_cast<std::size_t>(k)]).second || grew;
+        all_delivered = all_delivered && delivered.count(handles[static_cast<std::size_t>(k)]) != 0;
+      }
+    }
+    return std::pair{all_delivered, grew};
+  };
+  const auto start = steady_clock::now();
+  const auto hard_end = start + std::max(wait, limit);
+  auto last_growth = start;
+  for (;;) {
     take();
+    const auto now = steady_clock::now();
+    const auto [all_delivered, grew] = settled();
+    if (grew) last_growth = now;
+    if (now >= hard_end) break;
+    // Nothing matched yet: discovery may be slow, so wait on to the limit.
+    if (now - start >= wait && !matched.empty() && all_delivered && now - last_growth >= wait) break;
     std::this_thread::sleep_for(kPoll);
   }
   take();

@@ -36,8 +36,12 @@ namespace mao::service {
 // A command not yet answered is written again this often.
 inline constexpr std::chrono::milliseconds kResendInterval{200};
 inline constexpr std::chrono::milliseconds kPoll{5};
-// For "*": how long mao_status is read to learn the targets (at most half the timeout).
+// For "*": how long mao_status is read at least to learn the targets; the
+// reading goes on while discovery still brings status writers (read_status),
+// up to half the command's timeout.
 inline constexpr std::chrono::milliseconds kEveryoneWindow{500};
+// read_status's default bound on waiting for discovery to settle.
+inline constexpr std::chrono::milliseconds kStatusSettleLimit{5000};
 
 struct Connection {
   dds_domainid_t domain_id = 0;
@@ -80,10 +84,18 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
 
 // The latest ComponentStatus of every instance (component and writer
 // incarnation: a second live instance is a row of its own) of
-// `connection.telescope_id` seen within `wait`, sorted by component name;
-// `not_alive` (if given) gets the components whose instance is NOT_ALIVE at
-// the end (writer gone).
+// `connection.telescope_id`, sorted by component name; `not_alive` (if
+// given) gets the components whose instance is NOT_ALIVE at the end (writer
+// gone).
+//
+// How long: at least `wait`, and then until discovery has settled - every
+// status writer matched so far has delivered a sample and none newly matched
+// within the last `wait` - but no longer than `limit` (or `wait`, if
+// longer). With no status writer matched at all it reads until the limit. A fixed window alone misses components on a loaded host, where a
+// fresh participant's discovery takes seconds (a sanitizer build with the
+// whole system running).
 std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, std::chrono::milliseconds wait,
-                                                 std::set<std::string>* not_alive = nullptr);
+                                                 std::set<std::string>* not_alive = nullptr,
+                                                 std::chrono::milliseconds limit = kStatusSettleLimit);
 
 }  // namespace mao::service

@@ -42,11 +42,11 @@ double slot_scale(const scenario::Fault& f, std::size_t slot, double metres_per_
 }  // namespace
 
 void to_message(const scenario::Fault& fault, double metres_per_unit, const std::string& telescope_id,
-                double scenario_time_s, double speed, mao_msg_Fault& out) {
+                double scenario_time_s, double speed, std::int64_t stamp_ns, mao_msg_Fault& out) {
   out = mao_msg_Fault{};
   copy_name(out.telescope_id, telescope_id);
   copy_name(out.fault_id, fault.id);
-  out.source_time_ns = dds_layer::now_ns();
+  out.source_time_ns = stamp_ns;
   out.writer_incarnation = dds_layer::process_incarnation();
   out.scenario_time_s = scenario_time_s;
   out.speed = speed;

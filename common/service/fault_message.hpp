@@ -23,9 +23,12 @@ struct FaultContext {
 };
 
 // The message for `fault` (its lengths in metres: the profile's unit times
-// metres_per_unit) with the player's clock and the fault's state at it.
+// metres_per_unit) with the player's clock and the fault's state at it. The
+// clock is one reading: scenario_time_s is the scenario time at the wall-clock
+// instant stamp_ns (a receiver anchors its FaultClock on the pair, so a stamp
+// taken later than the time would shift every fault it times).
 void to_message(const scenario::Fault& fault, double metres_per_unit, const std::string& telescope_id,
-                double scenario_time_s, double speed, mao_msg_Fault& out);
+                double scenario_time_s, double speed, std::int64_t stamp_ns, mao_msg_Fault& out);
 // The fault a message describes, its lengths back in the receiver's unit and
 // its target checked against the receiver's names; throws
 // std::invalid_argument with the reason (an unknown kind, a radiator the

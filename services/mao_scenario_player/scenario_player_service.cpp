@@ -80,7 +80,11 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
 }
 
 void ScenarioPlayerService::tick() {
+  // One reading of the clock per tick: the scenario time t and the wall-clock
+  // stamp every sample of this tick carries (disturbance, elevation, faults)
+  // describe the same instant, however long the writes below take.
   const auto now = std::chrono::steady_clock::now();
+  const std::int64_t stamp = service::now_ns();
   double t = std::max(0.0, settings_.speed * std::chrono::duration<double>(now - start_).count());
   bool wrapped = false;
   if (t > scenario_.duration_s()) {
@@ -96,11 +100,10 @@ void ScenarioPlayerService::tick() {
     const bool running = now >= start_ && (settings_.loop || t < scenario_.duration_s());
     const bool refresh = now >= next_fault_refresh_;
     if (refresh) next_fault_refresh_ = now + std::chrono::seconds(1);
-    publish_faults(t, running ? settings_.speed : 0.0, wrapped || running != clock_running_ || refresh);
+    publish_faults(t, running ? settings_.speed : 0.0, stamp, wrapped || running != clock_running_ || refresh);
     clock_running_ = running;
   }
   if (shell_.lifecycle().state() == service::State::kEnabled) {
-    const std::int64_t stamp = service::now_ns();
     ++sequence_;
     scenario_.disturbance(t, w_);
     mao_msg_Disturbance d{};
@@ -137,13 +140,13 @@ void ScenarioPlayerService::tick() {
   }));
 }
 
-void ScenarioPlayerService::publish_faults(double t, double speed, bool all) {
+void ScenarioPlayerService::publish_faults(double t, double speed, std::int64_t stamp_ns, bool all) {
   const auto& faults = scenario_.faults();
   for (std::size_t k = 0; k < faults.size(); ++k) {
     const int state = static_cast<int>(faults[k].state(t));
     if (!all && state == fault_state_[k]) continue;
     mao_msg_Fault m{};
-    service::to_message(faults[k], metres_per_unit_, shell_.options().telescope_id, t, speed, m);
+    service::to_message(faults[k], metres_per_unit_, shell_.options().telescope_id, t, speed, stamp_ns, m);
     m.sequence_number = ++fault_sequence_;
     if (fault_writer_.write(m) < 0) {
       shell_.log().warn("fault write failed");

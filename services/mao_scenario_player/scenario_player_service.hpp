@@ -44,7 +44,7 @@ class ScenarioPlayerService {
   void tick();
   // Publishes the faults whose state changed (all of them when `all`), with
   // the clock at scenario time t running at `speed`.
-  void publish_faults(double t, double speed, bool all);
+  void publish_faults(double t, double speed, std::int64_t stamp_ns, bool all);
 
   service::ServiceShell& shell_;
   double metres_per_unit_;

@@ -211,7 +211,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
 
   double wait_s = 2.0;
   auto* status = app.add_subcommand("status", "print the latest status of every component");
-  status->add_option("--wait", wait_s, "seconds to collect statuses")
+  status->add_option("--wait", wait_s, "seconds to collect statuses at least (longer, up to 5 s, while discovery still brings status writers)")
       ->capture_default_str()
       ->check(number_above(0.0, true));
 
@@ -315,7 +315,8 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       const auto statuses = read_status(
           connection, milliseconds(static_cast<std::int64_t>(std::llround(wait_s * 1e3))), &not_alive);
       if (statuses.empty()) {
-        err << "maoctl: no component of " << telescope << " answered within " << wait_s
+        err << "maoctl: no component of " << telescope << " answered within "
+            << std::max(wait_s, std::chrono::duration<double>(service::kStatusSettleLimit).count())
             << " s on domain " << domain << "\n";
         return 1;
       }
