@@ -150,4 +150,7 @@ if(MAO_BUILD_BENCHMARKS)
   target_link_libraries(mao_bench PRIVATE mao_sim mao_config mao_report benchmark::benchmark)
   add_executable(mao_correlator_bench bench/correlator_bench.cpp)
   target_link_libraries(mao_correlator_bench PRIVATE mao_correlator benchmark::benchmark)
+  # The two threading models, as a two-process round trip (README, "Threading").
+  add_executable(mao_dispatch_bench bench/dispatch_bench.cpp)
+  target_link_libraries(mao_dispatch_bench PRIVATE mao_dds CLI11::CLI11)
 endif()

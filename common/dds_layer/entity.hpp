@@ -1,12 +1,10 @@
 #pragma once
 // RAII ownership of Cyclone DDS entities (C API). Each type is move-only and
-// deletes its entity in the destructor (never throwing). Declare the
-// participant before topics before readers / writers, so members are
-// destroyed child-first.
+// deletes its entity in the destructor (never throwing). Readers and writers
+// are endpoints.hpp's Reader<T> / Writer<T>, which own their topic.
 
 #include <dds/dds.h>
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -80,55 +78,6 @@ class Topic : public Entity {
 
  private:
   std::string name_;
-};
-
-// A typed writer for the generated C struct T.
-template <class T>
-class Writer : public Entity {
- public:
-  Writer(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
-         const dds_listener_t* listener = nullptr)
-      : Entity(check(dds_create_writer(participant.publisher(), topic.get(), qos, listener),
-                     "creating writer on " + topic.name())) {}
-  // Returns the DDS return code (0 on success); never throws.
-  dds_return_t write(const T& sample) const noexcept { return dds_write(get(), &sample); }
-};
-
-// A typed reader for the fixed-size C struct T. Samples are taken into
-// buffers the reader owns (no loans, no allocation for fixed-size types).
-template <class T, std::size_t kBatch = 16>
-class Reader : public Entity {
- public:
-  Reader(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
-         const dds_listener_t* listener = nullptr)
-      : Entity(check(dds_create_reader(participant.subscriber(), topic.get(), qos, listener),
-                     "creating reader on " + topic.name())) {
-    for (std::size_t i = 0; i < kBatch; ++i) pointers_[i] = &buffer_[i];
-  }
-  Reader(Reader&&) = delete;  // pointers_ point into this object
-
-  // Takes every available sample; calls f(const T&) for each valid one.
-  // Returns the number of valid samples, or a negative DDS return code.
-  template <class F>
-  int take_each(F&& f) {
-    int valid = 0;
-    for (;;) {
-      const dds_return_t n = dds_take(get(), pointers_.data(), infos_.data(), kBatch, kBatch);
-      if (n < 0) return n;
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (infos_[static_cast<std::size_t>(i)].valid_data) {
-          f(buffer_[static_cast<std::size_t>(i)]);
-          ++valid;
-        }
-      }
-      if (n < static_cast<dds_return_t>(kBatch)) return valid;
-    }
-  }
-
- private:
-  std::array<T, kBatch> buffer_{};
-  std::array<void*, kBatch> pointers_{};
-  std::array<dds_sample_info_t, kBatch> infos_{};
 };
 
 }  // namespace mao::dds_layer

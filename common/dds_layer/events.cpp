@@ -10,7 +10,7 @@ template <class Handler, class... Args>
 void post_call(boost::asio::io_context& io, Dispatcher* dispatcher, const Handler& handler, Args... args) {
   if (!handler) return;
   if (dispatcher) {
-    boost::asio::post(io, [dispatcher, &handler, args...] { dispatcher->run_locked([&] { handler(args...); }); });
+    boost::asio::post(io, dispatcher->guarded([&handler, args...] { handler(args...); }));
   } else {
     boost::asio::post(io, [&handler, args...] { handler(args...); });
   }

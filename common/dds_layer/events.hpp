@@ -1,20 +1,30 @@
 #pragma once
-// Cyclone DDS listeners and where their handlers run.
+// Cyclone DDS listeners and where their handlers run: mao's one threading
+// model (README, "Threading", with the measurement that chose it).
 //
-// Tools (monitor, recorder, maoctl) build Events on an io_context: every
-// callback is posted into it and runs on the io_context's thread.
+// A service's state is touched only under its Dispatcher's lock, and the
+// runtime takes it for you at every way in:
+//  - samples: a data-available handler runs at once on the Cyclone thread
+//    that delivered the sample (its receive thread; for a writer in the same
+//    process, the writing thread), under the lock - no thread hand-off on the
+//    loop's path;
+//  - everything else runs on the io_context's one thread under the lock:
+//    timers, signals and posted work (Dispatcher::guarded / run), status
+//    events (deadline missed, incompatible QoS, matched: posted by the
+//    listener), and the completions of a service's own I/O (the COSMOS link,
+//    the VDIF socket), which are given the dispatcher as their executor.
+// The lock is a plain std::mutex that no code outside this class sees:
+// handlers never take it themselves, and must not call a guarded wrapper
+// (they already hold the lock). A handler may write: a service reads none
+// of its own topics (the shell's mao_status reader ignores its own
+// process's writers), so a write never delivers back into the same lock.
 //
-// Services build them on a Dispatcher: data-available handlers run at once on
-// the Cyclone thread that delivered the sample (its receive thread, as
-// ddsperf's listener mode does), under the service's lock; status handlers
-// (deadline missed, matched, ...) are posted into the io_context and run
-// under the same lock, as must every timer handler of the service
-// (Dispatcher::guarded). So a sample costs no thread hand-off on the loop's
-// path, and service state is still touched by one thread at a time.
+// Tools (monitor, recorder, maoctl) make their endpoints on an io_context
+// instead: every callback is posted into it and runs on its thread, no lock.
 //
-// Usage: fill the handlers, then pass listener() when creating the entity.
-// The Events object must outlive the entity (declare it before the entity)
-// and the io_context must not run after the Events object is destroyed.
+// Usage: make Reader<T> / Writer<T> with handlers (endpoints.hpp) on a
+// Context; they own their Events. An Events object must outlive its entity
+// and the io_context must not run after it is destroyed.
 
 #include <dds/dds.h>
 
@@ -22,25 +32,33 @@
 #include <boost/asio/post.hpp>
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <mutex>
 #include <utility>
 #include <vector>
 
 namespace mao::dds_layer {
 
-// The io_context and the lock guarding one service's state.
-class Dispatcher {
+// The io_context's one Dispatcher (an Asio service of it): its lock and
+// whether handlers may run.
+class Dispatcher : public boost::asio::io_context::service {
  public:
-  explicit Dispatcher(boost::asio::io_context& io) : io_(io) {}
+  static inline boost::asio::io_context::id id;  // NOLINT: Asio's service key
+  explicit Dispatcher(boost::asio::io_context& io) : boost::asio::io_context::service(io) {}
   Dispatcher(const Dispatcher&) = delete;
   Dispatcher& operator=(const Dispatcher&) = delete;
 
-  boost::asio::io_context& io() noexcept { return io_; }
-  std::recursive_mutex& mutex() noexcept { return mutex_; }
+  // The dispatcher of `io`, made on first use.
+  static Dispatcher& of(boost::asio::io_context& io) { return boost::asio::use_service<Dispatcher>(io); }
+  boost::asio::io_context& io() noexcept { return get_io_context(); }
 
-  // Wraps a handler so that it runs under the service lock, and only while
-  // the dispatcher is open.
+  // On the io thread: runs f now under the lock, if open.
+  template <class F>
+  void run(F&& f) {
+    std::scoped_lock lock(mutex_);
+    if (state_ == kOpen) f();
+  }
+  // A handler for the io thread (timer, signal, post, I/O completion) that
+  // runs under the lock, and only while open.
   template <class F>
   auto guarded(F f) {
     return [this, f = std::move(f)](auto&&... args) {
@@ -60,12 +78,6 @@ class Dispatcher {
       deferred_.push_back(&f);
     }
   }
-  // Posted status handlers: run under the lock while open.
-  template <class F>
-  void run_locked(const F& f) {
-    std::scoped_lock lock(mutex_);
-    if (state_ == kOpen) f();
-  }
   // Handlers run from now on; data that arrived while the service was being
   // built is taken now. Call before the io_context runs.
   void open() {
@@ -83,25 +95,26 @@ class Dispatcher {
   }
 
  private:
+  void shutdown() override {}
+
   enum State { kNotOpen, kOpen, kClosed };
-  boost::asio::io_context& io_;
-  std::recursive_mutex mutex_;
+  std::mutex mutex_;
   State state_ = kNotOpen;
   std::vector<const std::function<void()>*> deferred_;
 };
 
 struct ReaderHandlers {
-  std::function<void()> on_data;                                   // data available
-  std::function<void(std::uint32_t total)> on_deadline_missed;     // requested deadline missed
-  std::function<void(std::uint32_t policy_id)> on_incompatible_qos;
-  std::function<void(std::uint32_t current_writers)> on_matched;   // subscription matched
-  std::function<void(std::uint32_t alive_writers)> on_liveliness;  // liveliness changed
+  std::function<void()> on_data{};                                   // data available
+  std::function<void(std::uint32_t total)> on_deadline_missed{};     // requested deadline missed
+  std::function<void(std::uint32_t policy_id)> on_incompatible_qos{};
+  std::function<void(std::uint32_t current_writers)> on_matched{};   // subscription matched
+  std::function<void(std::uint32_t alive_writers)> on_liveliness{};  // liveliness changed
 };
 
 struct WriterHandlers {
-  std::function<void(std::uint32_t total)> on_deadline_missed;     // offered deadline missed
-  std::function<void(std::uint32_t policy_id)> on_incompatible_qos;
-  std::function<void(std::uint32_t current_readers)> on_matched;   // publication matched
+  std::function<void(std::uint32_t total)> on_deadline_missed{};     // offered deadline missed
+  std::function<void(std::uint32_t policy_id)> on_incompatible_qos{};
+  std::function<void(std::uint32_t current_readers)> on_matched{};   // publication matched
 };
 
 class ReaderEvents {

@@ -1,9 +1,9 @@
 #include "service/fault_feed.hpp"
 
 #include <sstream>
+#include <utility>
 
 #include "config/loader.hpp"
-#include "dds_layer/topics.hpp"
 #include "service/service_shell.hpp"
 
 namespace mao::service {
@@ -19,54 +19,50 @@ FaultFeed::FaultFeed(ServiceShell& shell, const control::TelescopeProfile& profi
       role_(std::move(role)),
       mine_(mine),
       book_(fault_context(profile)),
-      topic_(shell.participant(), mao_msg_Fault_desc, dds_layer::kTopicFault),
-      events_(shell.dispatcher(), {.on_data = [this] { on_data(); },
-                                   .on_deadline_missed = {},
-                                   .on_incompatible_qos =
-                                       [this](std::uint32_t policy) {
-                                         shell_.log().error("fault reader: incompatible QoS (policy id {})", policy);
-                                       },
-                                   .on_matched = {},
-                                   .on_liveliness = {}}),
-      reader_(shell.participant(), topic_, fault_qos().get(), events_.listener()) {}
+      reader_(shell.dds(), {.sample = [this](const mao_msg_Fault& m) { on_fault(m); },
+                            .taken =
+                                [this] {
+                                  if (std::exchange(changed_, false) && on_change_) on_change_();
+                                },
+                            .incompatible_qos =
+                                [this](std::uint32_t policy) {
+                                  shell_.log().error("fault reader: incompatible QoS (policy id {})", policy);
+                                }},
+              fault_qos()) {}
 
-void FaultFeed::on_data() {
-  bool changed = false;
-  reader_.take_each([&](const mao_msg_Fault& m) {
-    std::string why;
-    const FaultBook::Heard heard = book_.accept(m, &why);
-    if (heard == FaultBook::Heard::kRefused) {
-      if (book_.refused() == 1) {
-        shell_.log().warn("mao_fault \"{}\" refused: {}", std::string(m.fault_id, strnlen(m.fault_id, sizeof m.fault_id)), why);
-      }
-      return;
+void FaultFeed::on_fault(const mao_msg_Fault& m) {
+  std::string why;
+  const FaultBook::Heard heard = book_.accept(m, &why);
+  if (heard == FaultBook::Heard::kRefused) {
+    if (book_.refused() == 1) {
+      shell_.log().warn("mao_fault \"{}\" refused: {}", std::string(m.fault_id, strnlen(m.fault_id, sizeof m.fault_id)), why);
     }
-    if (heard == FaultBook::Heard::kSame) return;
-    const auto it = std::find_if(book_.faults().begin(), book_.faults().end(), [&](const scenario::Fault& f) {
-      return f.id == std::string(m.fault_id, strnlen(m.fault_id, sizeof m.fault_id));
-    });
-    const scenario::Fault& f = *it;
-    if (heard != FaultBook::Heard::kStateChanged) changed = true;
-    if (heard == FaultBook::Heard::kNew) {
-      if (use_ == Use::kObserve) {
-        if (!logged_) {
-          shell_.log().warn("fault {} seen on mao_fault: not applied ({} is a production path; faults are applied by "
-                            "the simulated parts only)",
-                            f.summary(), role_);
-          logged_ = true;
-        }
-      } else if (f.applied_by() == mine_) {
-        shell_.log().info("fault {}: applied here (the {})", f.summary(), role_);
-      } else {
-        shell_.log().info("fault {}: not this part's (applied by the {})", f.summary(), scenario::to_string(f.applied_by()));
-      }
-    } else if (heard == FaultBook::Heard::kStateChanged && use_ == Use::kApply && f.applied_by() == mine_) {
-      shell_.log().info("fault {}: {}", f.id, m.fault_state == mao_msg_FAULT_ACTIVE    ? "active"
-                                               : m.fault_state == mao_msg_FAULT_CLEARED ? "cleared"
-                                                                                   : "pending");
-    }
+    return;
+  }
+  if (heard == FaultBook::Heard::kSame) return;
+  const auto it = std::find_if(book_.faults().begin(), book_.faults().end(), [&](const scenario::Fault& f) {
+    return f.id == std::string(m.fault_id, strnlen(m.fault_id, sizeof m.fault_id));
   });
-  if (changed && on_change_) on_change_();
+  const scenario::Fault& f = *it;
+  if (heard != FaultBook::Heard::kStateChanged) changed_ = true;
+  if (heard == FaultBook::Heard::kNew) {
+    if (use_ == Use::kObserve) {
+      if (!logged_) {
+        shell_.log().warn("fault {} seen on mao_fault: not applied ({} is a production path; faults are applied by "
+                          "the simulated parts only)",
+                          f.summary(), role_);
+        logged_ = true;
+      }
+    } else if (f.applied_by() == mine_) {
+      shell_.log().info("fault {}: applied here (the {})", f.summary(), role_);
+    } else {
+      shell_.log().info("fault {}: not this part's (applied by the {})", f.summary(), scenario::to_string(f.applied_by()));
+    }
+  } else if (heard == FaultBook::Heard::kStateChanged && use_ == Use::kApply && f.applied_by() == mine_) {
+    shell_.log().info("fault {}: {}", f.id, m.fault_state == mao_msg_FAULT_ACTIVE    ? "active"
+                                             : m.fault_state == mao_msg_FAULT_CLEARED ? "cleared"
+                                                                                 : "pending");
+  }
 }
 
 std::string FaultFeed::detail() const {

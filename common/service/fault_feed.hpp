@@ -16,8 +16,7 @@
 #include <vector>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/fault_message.hpp"
 
@@ -48,7 +47,7 @@ class FaultFeed {
   std::size_t seen() const noexcept { return book_.faults().size(); }
 
  private:
-  void on_data();
+  void on_fault(const mao_msg_Fault& m);
 
   ServiceShell& shell_;
   Use use_;
@@ -57,8 +56,7 @@ class FaultFeed {
   FaultBook book_;
   std::function<void()> on_change_;
   bool logged_ = false;
-  dds_layer::Topic topic_;
-  dds_layer::ReaderEvents events_;
+  bool changed_ = false;  // a fault added or changed in this take
   dds_layer::Reader<mao_msg_Fault> reader_;
 };
 

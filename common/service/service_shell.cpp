@@ -198,32 +198,25 @@ control::TelescopeProfile load_service_profile(const ProfileOptions& o) {
 
 ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
     : io_(io),
-      dispatcher_(io),
+      dispatcher_(dds_layer::Dispatcher::of(io)),
       options_(std::move(options)),
       log_(make_logger(options_)),
       started_ns_(now_ns()),
       participant_(make_participant(options_, *log_)),
-      status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
-      command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
-      ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
-      status_writer_(participant_, status_topic_, status_writer_qos().get()),
-      ack_writer_(participant_, ack_topic_, tagged_operator_qos(options_).get()),
-      command_events_(dispatcher_, {.on_data = [this] { on_operator_commands(); },
-                            .on_deadline_missed = {},
-                            .on_incompatible_qos =
-                                [this](std::uint32_t policy) {
-                                  log_->error("operator command reader: incompatible QoS (policy {})", policy);
-                                },
-                            .on_matched = {},
-                            .on_liveliness = {}}),
-      command_reader_(participant_, command_topic_, tagged_operator_qos(options_).get(),
-                      command_events_.listener()),
-      status_events_(dispatcher_, {.on_data = [this] { on_status(); },
-                           .on_deadline_missed = {},
-                           .on_incompatible_qos = {},
-                           .on_matched = {},
-                           .on_liveliness = {}}),
-      status_reader_(participant_, status_topic_, roster_qos().get(), status_events_.listener()),
+      status_writer_(participant_, status_writer_qos()),
+      ack_writer_(participant_, tagged_operator_qos(options_)),
+      command_reader_(dds(), {.sample = [this](const mao_msg_OperatorCommand& c) { on_operator_command(c); },
+                              .incompatible_qos =
+                                  [this](std::uint32_t policy) {
+                                    log_->error("operator command reader: incompatible QoS (policy {})", policy);
+                                  }},
+                      tagged_operator_qos(options_)),
+      status_reader_(dds(), {.sample = [this](const mao_msg_ComponentStatus& st) { on_status(st); },
+                             .taken =
+                                 [this] {
+                                   if (std::exchange(heard_status_, false)) check_roster();
+                                 }},
+                     roster_qos()),
       heartbeat_timer_(io_),
       listen_timer_(io_),
       signals_(io_, SIGINT, SIGTERM) {
@@ -355,12 +348,10 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
   if (ack_writer_.write(ack) < 0) log_->warn("ack write failed for command {}", cmd.command_id);
 }
 
-void ServiceShell::on_operator_commands() {
-  command_reader_.take_each([this](const mao_msg_OperatorCommand& cmd) {
-    const std::string target = field(cmd.service);
-    if (target != options_.service && target != "*") return;  // the telescope: our partition
-    handle_command(cmd);
-  });
+void ServiceShell::on_operator_command(const mao_msg_OperatorCommand& cmd) {
+  const std::string target = field(cmd.service);
+  if (target != options_.service && target != "*") return;  // the telescope: our partition
+  handle_command(cmd);
 }
 
 void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
@@ -511,25 +502,21 @@ bool ServiceShell::may_act() const {
   return lifecycle_.state() == State::kEnabled && !listening_ && refusal_for_other().empty();
 }
 
-void ServiceShell::on_status() {
-  bool any = false;
-  status_reader_.take_each([&](const mao_msg_ComponentStatus& s) {
-    const std::string component = field(s.service);
-    if (component == options_.service && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
-    const ShellKeys keys = parse_shell_keys(field(s.detail));
-    Instance i;
-    i.service = component;
-    i.incarnation = s.writer_incarnation;
-    i.host = field(s.host);
-    i.pid = s.pid;
-    i.started_ns = keys.started_ns;
-    i.heartbeat_s = keys.heartbeat_s;
-    i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
-    i.heard_ns = now_ns();
-    roster_.heard(i);
-    any = true;
-  });
-  if (any) check_roster();
+void ServiceShell::on_status(const mao_msg_ComponentStatus& s) {
+  const std::string component = field(s.service);
+  if (component == options_.service && s.writer_incarnation == dds_layer::process_incarnation()) return;  // own
+  const ShellKeys keys = parse_shell_keys(field(s.detail));
+  Instance i;
+  i.service = component;
+  i.incarnation = s.writer_incarnation;
+  i.host = field(s.host);
+  i.pid = s.pid;
+  i.started_ns = keys.started_ns;
+  i.heartbeat_s = keys.heartbeat_s;
+  i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
+  i.heard_ns = now_ns();
+  roster_.heard(i);
+  heard_status_ = true;
 }
 
 void ServiceShell::check_roster() {

@@ -3,10 +3,10 @@
 // the participant, the lifecycle with its status / heartbeat on "mao_status",
 // operator commands on "mao_operator_command" answered with acknowledgements
 // (ACCEPTED, then COMPLETED or REJECTED with the reason), and a clean stop on
-// SIGINT / SIGTERM. Service state is touched under the shell's Dispatcher
-// lock: samples are handled on Cyclone's receive thread as they arrive (no
-// thread hand-off on the loop's path), timers and status events on the
-// io_context thread; wrap every timer handler in guarded().
+// SIGINT / SIGTERM. Threading: dds_layer/events.hpp (README, "Threading"):
+// samples are handled on the Cyclone thread that delivered them, everything
+// else on the io_context's thread, always under the io_context's Dispatcher
+// lock, which the runtime takes: wrap every timer handler in guarded().
 //
 // A service's main reads: parse options -> load and validate configuration
 // -> ServiceShell -> create its own readers / writers -> shell.run().
@@ -61,8 +61,7 @@
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/fixed_text.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/lifecycle.hpp"
 #include "service/roster.hpp"
@@ -167,7 +166,7 @@ class ServiceShell {
   ~ServiceShell();
 
   boost::asio::io_context& io() noexcept { return io_; }
-  // Build the service's ReaderEvents / WriterEvents on this.
+  // The service's executor, for its own I/O's completions (dds_layer/events.hpp).
   dds_layer::Dispatcher& dispatcher() noexcept { return dispatcher_; }
   // A timer / posted handler that runs under the service lock.
   template <class F>
@@ -175,6 +174,8 @@ class ServiceShell {
     return dispatcher_.guarded(std::move(f));
   }
   dds_layer::Participant& participant() noexcept { return participant_; }
+  // Where the service's Reader<T> / Writer<T> with handlers are made.
+  dds_layer::Context dds() noexcept { return {participant_, dispatcher_}; }
   spdlog::logger& log() noexcept { return *log_; }
   const ShellOptions& options() const noexcept { return options_; }
   Lifecycle& lifecycle() noexcept { return lifecycle_; }
@@ -213,8 +214,8 @@ class ServiceShell {
     std::uint64_t command_id = 0;
     std::vector<std::pair<mao_msg_AckResult, std::string>> acks;
   };
-  void on_operator_commands();
-  void on_status();
+  void on_operator_command(const mao_msg_OperatorCommand& cmd);
+  void on_status(const mao_msg_ComponentStatus& s);
   void handle_command(const mao_msg_OperatorCommand& cmd);
   // Runs a lifecycle command now; "" when done, else why refused.
   std::string lifecycle_command(mao_msg_OperatorCommandKind kind);
@@ -233,7 +234,7 @@ class ServiceShell {
   void transition(State from);
 
   boost::asio::io_context& io_;
-  dds_layer::Dispatcher dispatcher_;
+  dds_layer::Dispatcher& dispatcher_;  // io_'s (Dispatcher::of)
   ShellOptions options_;
   std::shared_ptr<spdlog::logger> log_;
   Lifecycle lifecycle_;
@@ -252,15 +253,12 @@ class ServiceShell {
   std::string other_text_;  // other_instance= as published
   std::deque<Remembered> remembered_;
 
+  bool heard_status_ = false;  // another's status in this take: check the roster after it
+
   dds_layer::Participant participant_;
-  dds_layer::Topic status_topic_;
-  dds_layer::Topic command_topic_;
-  dds_layer::Topic ack_topic_;
   dds_layer::Writer<mao_msg_ComponentStatus> status_writer_;
   dds_layer::Writer<mao_msg_OperatorAck> ack_writer_;
-  dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_OperatorCommand> command_reader_;
-  dds_layer::ReaderEvents status_events_;
   dds_layer::Reader<mao_msg_ComponentStatus> status_reader_;
   boost::asio::steady_timer heartbeat_timer_;
   boost::asio::steady_timer listen_timer_;

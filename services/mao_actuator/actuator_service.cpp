@@ -7,12 +7,10 @@
 #include "config/loader.hpp"
 #include "stats/latency.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
 namespace {
-using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
@@ -72,27 +70,20 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
                      .max_age_s = settings_.command_deadline_s + shell.options().max_clock_skew_s,
                      .writer_silence_s = settings_.command_deadline_s},
                     shell.log()),
-      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      weather_topic_(shell.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
-      command_events_(shell.dispatcher(),
-                      {.on_data = [this] { on_commands(); },
-                       .on_deadline_missed =
+      command_reader_(shell.dds(),
+                      {.sample = [this](const mao_msg_SubreflectorCommand& c) { on_command(c); },
+                       .deadline_missed =
                            [this](std::uint32_t total) {
                              shell_.counters().deadline_misses = total;
                              hold("commands late: DDS deadline missed, holding position");
                            },
-                       .on_incompatible_qos =
+                       .incompatible_qos =
                            [this](std::uint32_t policy) {
                              shell_.log().error("command reader: incompatible QoS with a writer (policy id {})", policy);
-                           },
-                       .on_matched = {},
-                       .on_liveliness = {}}),
-      command_reader_(shell.participant(), command_topic_,
-                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.command_deadline_s)).get(),
-                      command_events_.listener()),
-      state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
-      weather_writer_(shell.participant(), weather_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
+                           }},
+                      dds_layer::topic_qos<mao_msg_SubreflectorCommand>(seconds_ns(settings_.command_deadline_s))),
+      state_writer_(shell.participant()),
+      weather_writer_(shell.participant()),
       timer_(shell.io()),
       fault_feed_(shell, profile, drive_->applies_faults() ? service::FaultFeed::Use::kApply : service::FaultFeed::Use::kObserve,
                   drive_->applies_faults() ? "simulated drive" : std::string(drive_->kind()) + " (a real drive)",
@@ -103,9 +94,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
     });
   }
   if (settings_.publish_elevation) {
-    elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
-    elevation_writer_.emplace(shell.participant(), *elevation_topic_,
-                              dds_layer::make_qos(QosProfile::kSensorStream).get());
+    elevation_writer_.emplace(shell.participant());
   }
   drive_->set_weather_sink([this](const cosmos::Weather& w) { on_weather(w); });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_operator(c); });
@@ -238,53 +227,51 @@ ActuatorService::~ActuatorService() {
   }
 }
 
-void ActuatorService::on_commands() {
-  command_reader_.take_each([this](const mao_msg_SubreflectorCommand& c) {
-    auto& counters = shell_.counters();
-    ++counters.samples_in;
-    const Eigen::Index n = profile_.axis_count();
-    bool ok = c.axis_count == n;
-    for (Eigen::Index i = 0; ok && i < n; ++i) ok = std::isfinite(c.u_m[i]);
-    if (!ok) {
-      ++counters.rejected;
-      shell_.log().warn("command {} refused: {} axes (expected {}) or a value not finite", c.sequence_number,
-                        c.axis_count, n);
-      return;
-    }
-    if (!safety::accepted(command_gate_.admit(c, service::now_ns()))) {
-      ++counters.rejected;
-      return;
-    }
-    // STANDBY / FAULT, still listening for other instances, or another
-    // actuator instance is live: ignored (README, "Safety").
-    if (!shell_.may_act()) return;
-    // A command the (simulated) drive loses: received, but the drive keeps
-    // following the previous target.
-    if (drive_->loses_command()) {
-      ++commands_lost_;
-      last_command_arrival_ = std::chrono::steady_clock::now();
-      return;
-    }
-    for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
-    // The drive followed the old target until now; the new one starts here.
-    const auto now = std::chrono::steady_clock::now();
-    drive_->advance(std::chrono::duration<double>(now - last_tick_).count());
-    last_tick_ = now;
-    if (holding_) {
-      holding_ = false;
-      limiter_.rebase(drive_->hold_point());
-      command_trouble_.clear();
-      refresh_input();
-    }
-    drive_->set_target(limiter_.apply(requested_, std::chrono::duration<double>(now - last_limited_).count()));
-    last_limited_ = now;
-    last_command_sequence_ = c.sequence_number;
-    last_epl_sequence_ = c.epl_sequence;
-    last_applied_ns_ = service::now_ns();
-    latency_.record(last_applied_ns_ - c.source_time_ns);
+void ActuatorService::on_command(const mao_msg_SubreflectorCommand& c) {
+  auto& counters = shell_.counters();
+  ++counters.samples_in;
+  const Eigen::Index n = profile_.axis_count();
+  bool ok = c.axis_count == n;
+  for (Eigen::Index i = 0; ok && i < n; ++i) ok = std::isfinite(c.u_m[i]);
+  if (!ok) {
+    ++counters.rejected;
+    shell_.log().warn("command {} refused: {} axes (expected {}) or a value not finite", c.sequence_number,
+                      c.axis_count, n);
+    return;
+  }
+  if (!safety::accepted(command_gate_.admit(c, service::now_ns()))) {
+    ++counters.rejected;
+    return;
+  }
+  // STANDBY / FAULT, still listening for other instances, or another
+  // actuator instance is live: ignored (README, "Safety").
+  if (!shell_.may_act()) return;
+  // A command the (simulated) drive loses: received, but the drive keeps
+  // following the previous target.
+  if (drive_->loses_command()) {
+    ++commands_lost_;
     last_command_arrival_ = std::chrono::steady_clock::now();
-    publish_state(last_applied_ns_);
-  });
+    return;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) requested_(i) = c.u_m[i] / metres_per_unit_;
+  // The drive followed the old target until now; the new one starts here.
+  const auto now = std::chrono::steady_clock::now();
+  drive_->advance(std::chrono::duration<double>(now - last_tick_).count());
+  last_tick_ = now;
+  if (holding_) {
+    holding_ = false;
+    limiter_.rebase(drive_->hold_point());
+    command_trouble_.clear();
+    refresh_input();
+  }
+  drive_->set_target(limiter_.apply(requested_, std::chrono::duration<double>(now - last_limited_).count()));
+  last_limited_ = now;
+  last_command_sequence_ = c.sequence_number;
+  last_epl_sequence_ = c.epl_sequence;
+  last_applied_ns_ = service::now_ns();
+  latency_.record(last_applied_ns_ - c.source_time_ns);
+  last_command_arrival_ = std::chrono::steady_clock::now();
+  publish_state(last_applied_ns_);
 }
 
 void ActuatorService::tick() {

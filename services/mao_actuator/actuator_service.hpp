@@ -27,8 +27,7 @@
 #include <optional>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
@@ -59,7 +58,7 @@ class ActuatorService {
   ~ActuatorService();
 
  private:
-  void on_commands();
+  void on_command(const mao_msg_SubreflectorCommand& c);
   void tick();
   void hold(const std::string& why);
   void publish_state(std::int64_t now);
@@ -98,9 +97,6 @@ class ActuatorService {
   std::string drive_trouble_;    // the drive's link ("" = none)
   std::string last_confirm_key_, last_confirm_reason_;  // the last CONFIRM_OFFSETS done (issuer#id)
 
-  dds_layer::Topic command_topic_, state_topic_, weather_topic_;
-  std::optional<dds_layer::Topic> elevation_topic_;
-  dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_SubreflectorCommand> command_reader_;
   dds_layer::Writer<mao_msg_SubreflectorState> state_writer_;
   dds_layer::Writer<mao_msg_Weather> weather_writer_;

@@ -134,14 +134,14 @@ const char* CosmosDrive::kind() const noexcept {
 
 template <class F>
 auto CosmosDrive::locked(F f) {
-  return [this, alive = std::weak_ptr<int>(alive_), run = options_.run_locked, f = std::move(f)](const auto& result) {
+  return [this, alive = std::weak_ptr<int>(alive_), dispatcher = options_.dispatcher, f = std::move(f)](const auto& result) {
     const auto body = [&] {
       if (alive.expired()) return;
       f(result);
       link_ = client_.status();
     };
-    if (run) {
-      run(body);
+    if (dispatcher) {
+      dispatcher->run(body);
     } else {
       body();
     }
@@ -149,7 +149,7 @@ auto CosmosDrive::locked(F f) {
 }
 
 bool CosmosDrive::on_link_thread() const {
-  return !options_.run_locked || io_.get_executor().running_in_this_thread();
+  return options_.dispatcher == nullptr || io_.get_executor().running_in_this_thread();
 }
 
 cosmos_net::LinkStatus CosmosDrive::link_status() const { return on_link_thread() ? client_.status() : link_; }
@@ -157,8 +157,8 @@ cosmos_net::LinkStatus CosmosDrive::link_status() const { return on_link_thread(
 void CosmosDrive::post_pump() {
   if (pump_posted_) return;
   pump_posted_ = true;
-  boost::asio::post(io_, [this, alive = std::weak_ptr<int>(alive_), run = options_.run_locked] {
-    run([&] {
+  boost::asio::post(io_, [this, alive = std::weak_ptr<int>(alive_), dispatcher = options_.dispatcher] {
+    dispatcher->run([&] {
       if (alive.expired()) return;
       pump_posted_ = false;
       pump();

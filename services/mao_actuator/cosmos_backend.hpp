@@ -46,12 +46,13 @@
 // After a failed exchange the limiter is re-based on the confirmed offsets
 // (the unconfirmed command may or may not have been applied; the next step is
 // then at most 2 x step_max from what COSMOS holds).
-// Threading. Without run_locked (tests): every call on the io_context's
-// thread, or with that context not running. With run_locked (the actuator):
-// calls may come from any thread under the service lock; the CosmosClient is
-// only touched on the io_context's thread (a target set elsewhere is posted
-// there), every completion of the client runs through run_locked, and the
-// status seen from other threads is the copy taken on the io thread.
+// Threading. Without a dispatcher (tests): every call on the io_context's
+// thread, or with that context not running. With the service's dispatcher
+// (the actuator; dds_layer/events.hpp): calls may come from any thread under
+// its lock (the command handler runs on Cyclone's thread); the CosmosClient
+// is only touched on the io_context's thread (a target set elsewhere is
+// posted there), every completion of the client runs under the dispatcher,
+// and the status seen from other threads is the copy taken on the io thread.
 
 #include <Eigen/Dense>
 #include <boost/asio/io_context.hpp>
@@ -65,6 +66,7 @@
 #include "control/telescope_profile.hpp"
 #include "cosmos/limits.hpp"
 #include "cosmos_net/cosmos_client.hpp"
+#include "dds_layer/events.hpp"
 #include "services/mao_actuator/drive_backend.hpp"
 
 namespace mao::services {
@@ -73,9 +75,9 @@ struct CosmosDriveOptions {
   cosmos_net::ClientOptions client;  // host, port, timeouts, backoff, set tolerance
   bool dry_run = false;
   double weather_interval_s = 1.0;   // pullwte period, s; 0: never poll
-  // Runs f under the service's lock (the shell's Dispatcher); empty: runs f
-  // directly (single-threaded use).
-  std::function<void(const std::function<void()>&)> run_locked;
+  // The service's dispatcher (Dispatcher::of the io_context): completions
+  // run under it. nullptr: single-threaded use.
+  dds_layer::Dispatcher* dispatcher = nullptr;
   std::string state_file;                  // required: the COSMOS offsets (cosmos_offsets_file.hpp)
   std::string telescope_id = "nobeyama45m";  // written into the state file and checked on reading it
   bool assume_zero = false;                // COSMOS holds 0, 0 at start (a fresh emulator): logged, persisted
@@ -157,7 +159,7 @@ class CosmosDrive final : public DriveBackend {
   bool on_link_thread() const;
   cosmos_net::LinkStatus link_status() const;
   void post_pump();
-  // Wraps a client completion: runs under run_locked, and not after destruction.
+  // Wraps a client completion: runs under the dispatcher, and not after destruction.
   template <class F>
   auto locked(F f);
 

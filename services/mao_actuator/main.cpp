@@ -89,9 +89,6 @@ int main(int argc, char** argv) {
     // Everything is checked, and the drive built, before the service joins the DDS domain.
     settings = mao::services::validated(settings, profile);
     boost::asio::io_context io;
-    // The drive's completions run on io's thread, under the shell's lock; io
-    // runs only once the shell below exists.
-    mao::service::ServiceShell* shell_ptr = nullptr;
     std::unique_ptr<mao::services::DriveBackend> drive;
     if (cosmos) {
       if (profile.length_unit == "arbitrary") {
@@ -110,14 +107,13 @@ int main(int argc, char** argv) {
                          ? b.state_file
                          : std::string(kDefaultStateDir) + "/" + shell_options.telescope_id + "-cosmos-offsets";
       o.assume_zero = b.assume_zero;
-      o.run_locked = [&shell_ptr](const std::function<void()>& f) { shell_ptr->guarded([&f] { f(); })(); };
+      o.dispatcher = &mao::dds_layer::Dispatcher::of(io);  // the service's (README, "Threading")
       drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
                                                            mao::config::metres_per_unit(profile.length_unit), o);
     } else {
       drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s);
     }
     mao::service::ServiceShell shell(io, shell_options);
-    shell_ptr = &shell;
     mao::services::ActuatorService service(shell, profile, settings, std::move(drive));
     return shell.run();
   });

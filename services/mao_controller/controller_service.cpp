@@ -7,12 +7,10 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
 namespace {
-using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 
@@ -70,62 +68,38 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                    .writer_silence_s = settings_.actuator_state_max_age_s},
                   shell.log()),
       actuator_target_(Eigen::VectorXd::Zero(profile_.axis_count())),
-      epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-      homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-      telemetry_topic_(shell.participant(), mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
-      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      epl_events_(shell.dispatcher(),
-                  {.on_data = [this] { on_epl(); },
-                   .on_deadline_missed =
+      epl_reader_(shell.dds(),
+                  {.sample = [this](const mao_msg_EplMeasurement& epl) { handle(epl); },
+                   .deadline_missed =
                        [this](std::uint32_t total) {
                          shell_.counters().deadline_misses = total;
                          hold_for("EPL deadline missed (DDS)");
                          shell_.set_input_late(true, "EPL samples late: DDS deadline missed, integrator frozen, command held");
                        },
-                   .on_incompatible_qos =
+                   .incompatible_qos =
                        [this](std::uint32_t policy) {
                          shell_.log().error("EPL reader: incompatible QoS with a writer (policy id {})", policy);
-                       },
-                   .on_matched = {},
-                   .on_liveliness = {}}),
-      homology_events_(shell.dispatcher(),
-                       {.on_data = [this] { on_homology(); },
-                        .on_deadline_missed = {},
-                        .on_incompatible_qos =
+                       }},
+                  dds_layer::topic_qos<mao_msg_EplMeasurement>(seconds_ns(settings_.epl_deadline_s))),
+      homology_reader_(shell.dds(),
+                       {.sample = [this](const mao_msg_HomologyCorrection& h) { on_homology(h); },
+                        .incompatible_qos =
                             [this](std::uint32_t policy) {
                               shell_.log().error("homology reader: incompatible QoS (policy id {})", policy);
-                            },
-                        .on_matched = {},
-                        .on_liveliness = {}}),
-      state_events_(shell.dispatcher(),
-                    {.on_data = [this] { on_state(); },
-                     .on_deadline_missed = {},
-                     .on_incompatible_qos =
+                            }}),
+      state_reader_(shell.dds(),
+                    {.sample = [this](const mao_msg_SubreflectorState& st) { on_state(st); },
+                     .incompatible_qos =
                          [this](std::uint32_t policy) {
                            shell_.log().error("actuator state reader: incompatible QoS (policy id {})", policy);
-                         },
-                     .on_matched = {},
-                     .on_liveliness = {}}),
-      command_events_(shell.dispatcher(),
-                      {.on_deadline_missed = {},
-                       .on_incompatible_qos =
+                         }}),
+      command_writer_(shell.dds(),
+                      {.incompatible_qos =
                            [this](std::uint32_t policy) {
                              shell_.log().error("command writer: incompatible QoS with a reader (policy id {})", policy);
-                           },
-                       .on_matched = {}}),
-      epl_reader_(shell.participant(), epl_topic_,
-                  dds_layer::make_qos(QosProfile::kSensorStream, seconds_ns(settings_.epl_deadline_s)).get(),
-                  epl_events_.listener()),
-      homology_reader_(shell.participant(), homology_topic_,
-                       dds_layer::make_qos(QosProfile::kSensorStream).get(), homology_events_.listener()),
-      state_reader_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
-                    state_events_.listener()),
-      command_writer_(shell.participant(), command_topic_,
-                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.epl_deadline_s)).get(),
-                      command_events_.listener()),
-      telemetry_writer_(shell.participant(), telemetry_topic_,
-                        dds_layer::make_qos(QosProfile::kSensorStream).get()),
+                           }},
+                      dds_layer::topic_qos<mao_msg_SubreflectorCommand>(seconds_ns(settings_.epl_deadline_s))),
+      telemetry_writer_(shell.participant()),
       watchdog_timer_(shell.io()),
       fault_feed_(shell, profile_, service::FaultFeed::Use::kObserve, "controller") {
   if (shell_.lifecycle().state() != service::State::kEnabled) core_.hold();
@@ -216,54 +190,50 @@ void ControllerService::watchdog() {
   }));
 }
 
-void ControllerService::on_homology() {
-  homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
-    if (!safety::accepted(homology_gate_.admit(h, service::now_ns()))) {
+void ControllerService::on_homology(const mao_msg_HomologyCorrection& h) {
+  if (!safety::accepted(homology_gate_.admit(h, service::now_ns()))) {
+    ++shell_.counters().rejected;
+    return;
+  }
+  if (h.radiator_count != profile_.radiator_count()) {
+    ++shell_.counters().rejected;
+    shell_.log().warn("homology correction with {} radiators refused (profile has {})", h.radiator_count,
+                      profile_.radiator_count());
+    return;
+  }
+  for (Eigen::Index i = 0; i < g_.size(); ++i) {
+    if (!std::isfinite(h.g_m[i])) {
       ++shell_.counters().rejected;
+      shell_.log().warn("homology correction with a non-finite value refused");
       return;
     }
-    if (h.radiator_count != profile_.radiator_count()) {
-      ++shell_.counters().rejected;
-      shell_.log().warn("homology correction with {} radiators refused (profile has {})", h.radiator_count,
-                        profile_.radiator_count());
-      return;
-    }
-    for (Eigen::Index i = 0; i < g_.size(); ++i) {
-      if (!std::isfinite(h.g_m[i])) {
-        ++shell_.counters().rejected;
-        shell_.log().warn("homology correction with a non-finite value refused");
-        return;
-      }
-    }
-    for (Eigen::Index i = 0; i < g_.size(); ++i) g_(i) = h.g_m[i] / metres_per_unit_;
-    homology_time_ns_ = h.source_time_ns;
-    have_homology_ = true;
-  });
+  }
+  for (Eigen::Index i = 0; i < g_.size(); ++i) g_(i) = h.g_m[i] / metres_per_unit_;
+  homology_time_ns_ = h.source_time_ns;
+  have_homology_ = true;
 }
 
-void ControllerService::on_state() {
-  state_reader_.take_each([this](const mao_msg_SubreflectorState& st) {
-    const auto now = service::now_ns();
-    const bool had = state_gate_.gate().have_writer();
-    const auto verdict = state_gate_.admit(st, now);
-    if (!safety::accepted(verdict)) return;  // counted in the gate's detail
-    if (verdict == safety::Verdict::kNewWriter && had) {
-      shell_.log().warn("a new actuator incarnation: the next command starts from its target");
-      align_pending_ = true;
-    }
-    if (st.axis_count != profile_.axis_count()) {
-      shell_.log().warn("actuator state with {} axes ignored (profile has {})", st.axis_count, profile_.axis_count());
-      return;
-    }
-    // A target that is not finite: the drive does not know where it is (COSMOS
-    // offsets unknown); nothing to start from until it does.
-    actuator_target_known_ = true;
-    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_known_ &= std::isfinite(st.target_m[i]) != 0;
-    if (actuator_target_known_) {
-      for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_(i) = st.target_m[i] / metres_per_unit_;
-    }
-    actuator_state_ns_ = now;
-  });
+void ControllerService::on_state(const mao_msg_SubreflectorState& st) {
+  const auto now = service::now_ns();
+  const bool had = state_gate_.gate().have_writer();
+  const auto verdict = state_gate_.admit(st, now);
+  if (!safety::accepted(verdict)) return;  // counted in the gate's detail
+  if (verdict == safety::Verdict::kNewWriter && had) {
+    shell_.log().warn("a new actuator incarnation: the next command starts from its target");
+    align_pending_ = true;
+  }
+  if (st.axis_count != profile_.axis_count()) {
+    shell_.log().warn("actuator state with {} axes ignored (profile has {})", st.axis_count, profile_.axis_count());
+    return;
+  }
+  // A target that is not finite: the drive does not know where it is (COSMOS
+  // offsets unknown); nothing to start from until it does.
+  actuator_target_known_ = true;
+  for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_known_ &= std::isfinite(st.target_m[i]) != 0;
+  if (actuator_target_known_) {
+    for (Eigen::Index i = 0; i < actuator_target_.size(); ++i) actuator_target_(i) = st.target_m[i] / metres_per_unit_;
+  }
+  actuator_state_ns_ = now;
 }
 
 std::string ControllerService::invalid_radiators() const {
@@ -297,10 +267,6 @@ bool ControllerService::align_to_actuator() {
   s << "starting from the actuator's target [" << (actuator_target_ * metres_per_unit_).transpose() << "] m";
   shell_.log().info("{}", s.str());
   return true;
-}
-
-void ControllerService::on_epl() {
-  epl_reader_.take_each([this](const mao_msg_EplMeasurement& epl) { handle(epl); });
 }
 
 void ControllerService::handle(const mao_msg_EplMeasurement& epl) {

@@ -29,8 +29,7 @@
 #include "control/awpi_controller.hpp"
 #include "control/offset_schedule.hpp"
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
@@ -69,9 +68,8 @@ class ControllerService {
   ControllerService& operator=(const ControllerService&) = delete;
 
  private:
-  void on_epl();
-  void on_homology();
-  void on_state();
+  void on_homology(const mao_msg_HomologyCorrection& h);
+  void on_state(const mao_msg_SubreflectorState& st);
   // Whether the first command can start from the actuator's target now;
   // holds with the reason if not.
   bool align_to_actuator();
@@ -113,9 +111,6 @@ class ControllerService {
   bool align_pending_ = true;            // the next command starts from actuator_target_
   std::uint64_t refused_at_last_accept_ = 0;  // epl_gate_'s refusals when the last sample was accepted
 
-  dds_layer::Topic epl_topic_, homology_topic_, command_topic_, telemetry_topic_, state_topic_;
-  dds_layer::ReaderEvents epl_events_, homology_events_, state_events_;
-  dds_layer::WriterEvents command_events_;
   dds_layer::Reader<mao_msg_EplMeasurement> epl_reader_;
   dds_layer::Reader<mao_msg_HomologyCorrection> homology_reader_;
   dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;

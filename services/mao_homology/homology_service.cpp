@@ -5,7 +5,6 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
@@ -15,20 +14,13 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       g_(Eigen::VectorXd::Zero(profile.radiator_count())),
       elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
-      elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
-      homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-      elevation_events_(shell.dispatcher(), {.on_data = [this] { on_elevation(); },
-                                     .on_deadline_missed = {},
-                                     .on_incompatible_qos =
-                                         [this](std::uint32_t policy) {
-                                           shell_.log().error("elevation reader: incompatible QoS (policy id {})", policy);
-                                         },
-                                     .on_matched = {},
-                                     .on_liveliness = {}}),
-      elevation_reader_(shell.participant(), elevation_topic_,
-                        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get(), elevation_events_.listener()),
-      homology_writer_(shell.participant(), homology_topic_,
-                       dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()),
+      elevation_reader_(shell.dds(),
+                        {.sample = [this](const mao_msg_Elevation& e) { on_elevation(e); },
+                         .incompatible_qos =
+                             [this](std::uint32_t policy) {
+                               shell_.log().error("elevation reader: incompatible QoS (policy id {})", policy);
+                             }}),
+      homology_writer_(shell.participant()),
       fault_feed_(shell, profile, service::FaultFeed::Use::kObserve, "homology model") {
   shell_.set_detail([this] {
     std::string d = "model=" + profile_.homology_id + " kind=" + profile_.homology->kind();
@@ -40,38 +32,36 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
                     profile_.radiator_count());
 }
 
-void HomologyService::on_elevation() {
-  elevation_reader_.take_each([this](const mao_msg_Elevation& e) {
-    ++shell_.counters().samples_in;
-    if (!safety::accepted(elevation_gate_.admit(e, service::now_ns()))) {
-      ++shell_.counters().rejected;
-      return;
-    }
-    if (!std::isfinite(e.elevation_deg) || e.elevation_deg < -5.0 || e.elevation_deg > 95.0) {
-      ++shell_.counters().rejected;
-      shell_.log().warn("elevation {} deg (sample {}) refused: not a telescope elevation", e.elevation_deg,
-                        e.sequence_number);
-      return;
-    }
-    if (shell_.lifecycle().state() != service::State::kEnabled) return;
-    const bool in_range = profile_.homology->evaluate(control::deg_to_rad(e.elevation_deg), g_);
-    mao_msg_HomologyCorrection h{};
-    std::memcpy(h.telescope_id, e.telescope_id, sizeof h.telescope_id);
-    h.sequence_number = ++sequence_;
-    h.writer_incarnation = dds_layer::process_incarnation();
-    h.source_time_ns = e.source_time_ns;
-    h.elevation_sequence = e.sequence_number;
-    h.elevation_deg = e.elevation_deg;
-    service::copy_name(h.model_id, profile_.homology_id);
-    h.radiator_count = static_cast<std::uint16_t>(g_.size());
-    for (Eigen::Index i = 0; i < g_.size(); ++i) h.g_m[i] = g_(i) * metres_per_unit_;
-    h.in_range = in_range;
-    if (homology_writer_.write(h) < 0) {
-      shell_.log().warn("homology write failed");
-    } else {
-      ++shell_.counters().samples_out;
-    }
-  });
+void HomologyService::on_elevation(const mao_msg_Elevation& e) {
+  ++shell_.counters().samples_in;
+  if (!safety::accepted(elevation_gate_.admit(e, service::now_ns()))) {
+    ++shell_.counters().rejected;
+    return;
+  }
+  if (!std::isfinite(e.elevation_deg) || e.elevation_deg < -5.0 || e.elevation_deg > 95.0) {
+    ++shell_.counters().rejected;
+    shell_.log().warn("elevation {} deg (sample {}) refused: not a telescope elevation", e.elevation_deg,
+                      e.sequence_number);
+    return;
+  }
+  if (shell_.lifecycle().state() != service::State::kEnabled) return;
+  const bool in_range = profile_.homology->evaluate(control::deg_to_rad(e.elevation_deg), g_);
+  mao_msg_HomologyCorrection h{};
+  std::memcpy(h.telescope_id, e.telescope_id, sizeof h.telescope_id);
+  h.sequence_number = ++sequence_;
+  h.writer_incarnation = dds_layer::process_incarnation();
+  h.source_time_ns = e.source_time_ns;
+  h.elevation_sequence = e.sequence_number;
+  h.elevation_deg = e.elevation_deg;
+  service::copy_name(h.model_id, profile_.homology_id);
+  h.radiator_count = static_cast<std::uint16_t>(g_.size());
+  for (Eigen::Index i = 0; i < g_.size(); ++i) h.g_m[i] = g_(i) * metres_per_unit_;
+  h.in_range = in_range;
+  if (homology_writer_.write(h) < 0) {
+    shell_.log().warn("homology write failed");
+  } else {
+    ++shell_.counters().samples_out;
+  }
 }
 
 }  // namespace mao::services

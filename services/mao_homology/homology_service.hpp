@@ -6,8 +6,7 @@
 // campaign runner's SIGSTOP; homology-wrong-model is the simulated world's).
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/fault_feed.hpp"
 #include "service/input_gate.hpp"
@@ -20,7 +19,7 @@ class HomologyService {
   HomologyService(service::ServiceShell& shell, const control::TelescopeProfile& profile);
 
  private:
-  void on_elevation();
+  void on_elevation(const mao_msg_Elevation& e);
 
   service::ServiceShell& shell_;
   control::TelescopeProfile profile_;
@@ -28,8 +27,6 @@ class HomologyService {
   Eigen::VectorXd g_;
   service::InputGate elevation_gate_;  // freshness, order, one writer (README, "Safety")
   std::uint64_t sequence_ = 0;
-  dds_layer::Topic elevation_topic_, homology_topic_;
-  dds_layer::ReaderEvents elevation_events_;
   dds_layer::Reader<mao_msg_Elevation> elevation_reader_;
   dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
   service::FaultFeed fault_feed_;

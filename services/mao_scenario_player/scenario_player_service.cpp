@@ -6,7 +6,6 @@
 #include "config/loader.hpp"
 #include "control/homology.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 #include "scenario/fault_injector.hpp"
 #include "service/fault_message.hpp"
 
@@ -38,21 +37,17 @@ ScenarioPlayerService::ScenarioPlayerService(service::ServiceShell& shell, const
       scenario_(std::move(scenario)),
       settings_(validated(settings)),
       w_(Eigen::VectorXd::Zero(scenario_.radiator_count())),
-      disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
-      disturbance_writer_(shell.participant(), disturbance_topic_,
-                          dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get()),
+      disturbance_writer_(shell.participant(),
+                          dds_layer::topic_qos<mao_msg_Disturbance>(seconds_ns(2.0 / settings_.rate_hz))),
       timer_(shell.io()),
-      fault_topic_(shell.participant(), mao_msg_Fault_desc, dds_layer::kTopicFault),
-      fault_writer_(shell.participant(), fault_topic_, service::fault_qos().get()),
+      fault_writer_(shell.participant(), service::fault_qos()),
       fault_state_(scenario_.faults().size(), -1) {
   for (const auto& f : scenario_.faults()) {
     shell_.log().info("fault {} (applied by the {})", f.summary(), scenario::to_string(f.applied_by()));
   }
   if (settings_.publish_elevation) {
-    elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
-    elevation_writer_.emplace(
-        shell.participant(), *elevation_topic_,
-        dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, seconds_ns(2.0 / settings_.rate_hz)).get());
+    elevation_writer_.emplace(shell.participant(),
+                              dds_layer::topic_qos<mao_msg_Elevation>(seconds_ns(2.0 / settings_.rate_hz)));
   } else {
     shell_.log().info("elevation not published (--no-elevation): another source, e.g. COSMOS, publishes it");
   }

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "scenario/scenario.hpp"
 #include "service/service_shell.hpp"
@@ -54,12 +54,9 @@ class ScenarioPlayerService {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point next_;
   std::uint64_t sequence_ = 0;
-  dds_layer::Topic disturbance_topic_;
-  std::optional<dds_layer::Topic> elevation_topic_;
   dds_layer::Writer<mao_msg_Disturbance> disturbance_writer_;
   std::optional<dds_layer::Writer<mao_msg_Elevation>> elevation_writer_;
   boost::asio::steady_timer timer_;
-  dds_layer::Topic fault_topic_;
   dds_layer::Writer<mao_msg_Fault> fault_writer_;
   std::vector<int> fault_state_;  // per fault: the state last published (-1: none)
   bool clock_running_ = false;

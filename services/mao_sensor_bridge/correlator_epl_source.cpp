@@ -189,9 +189,9 @@ CorrelatorSourceConfig make_correlator_config(const CorrelatorSourceSettings& s,
 
 CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const CorrelatorSourceConfig& config,
                                          const control::TelescopeProfile& profile, Sink sink,
-                                         std::recursive_mutex* lock, UtcClock clock)
+                                         dds_layer::Dispatcher* dispatcher, UtcClock clock)
     : sink_(std::move(sink)),
-      lock_(lock),
+      dispatcher_(dispatcher),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       period_s_(config.period_s),
       stale_after_ns_(config.time_gate.max_ahead_of_clock_ns),
@@ -210,7 +210,9 @@ CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const Corr
       quiet_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(config.end_of_stream_quiet_s))),
       quiet_timer_(io),
-      listener_(io, config.receiver.listen, [this](const std::uint8_t* data, std::size_t size) { on_datagram(data, size); }) {
+      listener_(io, config.receiver.listen, [this](const std::uint8_t* data, std::size_t size) {
+        entered([&] { on_datagram(data, size); });
+      }) {
   const auto m = static_cast<Eigen::Index>(names_.size());
   reading_.epl = Eigen::VectorXd::Zero(m);
   reading_.valid.setConstant(m, false);
@@ -238,16 +240,18 @@ void CorrelatorEplSource::arm_quiet_timer() {
   quiet_timer_.expires_after(quiet_ / 2);
   quiet_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (ec || !running_) return;  // cancelled (or destroyed: `this` is not touched then)
-    const auto now = std::chrono::steady_clock::now();
-    const std::uint64_t frames = assembler_.counters().frames_accepted;
-    if (frames != datagrams_at_tick_) {
-      datagrams_at_tick_ = frames;
-      last_datagram_ = now;
-      quiet_handled_ = false;
-    } else if (!quiet_handled_ && now - last_datagram_ >= quiet_) {
-      quiet_handled_ = true;
-      end_of_stream();
-    }
+    entered([this] {
+      const auto now = std::chrono::steady_clock::now();
+      const std::uint64_t frames = assembler_.counters().frames_accepted;
+      if (frames != datagrams_at_tick_) {
+        datagrams_at_tick_ = frames;
+        last_datagram_ = now;
+        quiet_handled_ = false;
+      } else if (!quiet_handled_ && now - last_datagram_ >= quiet_) {
+        quiet_handled_ = true;
+        end_of_stream();
+      }
+    });
     arm_quiet_timer();
   });
 }
@@ -272,8 +276,6 @@ void CorrelatorEplSource::on_spectrum(const correlator::SpectrumView& spectrum) 
 }
 
 void CorrelatorEplSource::end_of_stream() {
-  std::unique_lock<std::recursive_mutex> guard;
-  if (lock_) guard = std::unique_lock<std::recursive_mutex>(*lock_);
   ++ends_;
   // The spectra still in flight will not complete: use what arrived of them.
   while (const correlator::SpectrumView* s = assembler_.deliver_oldest()) on_spectrum(*s);
@@ -285,8 +287,6 @@ void CorrelatorEplSource::end_of_stream() {
 }
 
 void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
-  std::unique_lock<std::recursive_mutex> guard;
-  if (lock_) guard = std::unique_lock<std::recursive_mutex>(*lock_);
   ++periods_;
   std::vector<std::string> new_reference;
   std::int64_t new_reference_ns = 0;

@@ -43,17 +43,16 @@
 // jump (by k_p M_S^+ (I - Pi) w, up to several mm for two feeds). The
 // controller holds one period longer instead.
 //
-// Threading: datagrams are handled on the io_context's thread. With a
-// `lock` (the service's Dispatcher mutex) the period handler - the sink and
-// every update of the counters snapshot - runs under it, so status() may be
-// called from any thread that holds the lock.
+// Threading: datagrams and the quiet timer are handled on the io_context's
+// thread. With the service's `dispatcher` (dds_layer/events.hpp) they run
+// under it - the sink and every update of the counters snapshot too - so
+// counters() may be read from any of the service's handlers.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,6 +62,7 @@
 #include "correlator/spectrum_assembler.hpp"
 #include "correlator/stream_time_gate.hpp"
 #include "correlator_net/udp.hpp"
+#include "dds_layer/events.hpp"
 #include "services/mao_sensor_bridge/epl_source.hpp"
 
 namespace mao::services {
@@ -141,7 +141,7 @@ class CorrelatorEplSource {
   // Binds the socket (throws std::runtime_error / std::invalid_argument naming
   // --vdif-listen / --vdif-group). Does not receive until start().
   CorrelatorEplSource(boost::asio::io_context& io, const CorrelatorSourceConfig& config,
-                      const control::TelescopeProfile& profile, Sink sink, std::recursive_mutex* lock = nullptr,
+                      const control::TelescopeProfile& profile, Sink sink, dds_layer::Dispatcher* dispatcher = nullptr,
                       UtcClock clock = {});
 
   // The correlator's EPL is relative to its bandpass calibration (FACTS:
@@ -192,6 +192,15 @@ class CorrelatorEplSource {
   double period_s() const noexcept { return period_s_; }
 
  private:
+  // Runs f now, under the dispatcher if there is one (an io-thread entry).
+  template <class F>
+  void entered(F&& f) {
+    if (dispatcher_) {
+      dispatcher_->run(std::forward<F>(f));
+    } else {
+      f();
+    }
+  }
   void on_datagram(const std::uint8_t* data, std::size_t size);
   void on_spectrum(const correlator::SpectrumView& spectrum);
   void on_period(const correlator::EplPeriod& period);
@@ -200,7 +209,7 @@ class CorrelatorEplSource {
   std::int64_t now_ns() const;
 
   Sink sink_;
-  std::recursive_mutex* lock_;
+  dds_layer::Dispatcher* dispatcher_;  // nullptr: single-threaded use (tests)
   double metres_per_unit_;
   double period_s_;
   std::int64_t stale_after_ns_;

@@ -7,12 +7,10 @@
 #include "control/homology.hpp"
 #include "correlator/utc_time.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
 namespace {
-using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
@@ -46,31 +44,15 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
       elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
       disturbance_gate_("disturbance", "disturbance", service::follow_limits(shell.options().max_clock_skew_s),
                         shell.log()),
-      epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      elevation_topic_(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
-      disturbance_topic_(shell.participant(), mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
-      epl_events_(shell.dispatcher(),
-                  {.on_deadline_missed = {},
-                   .on_incompatible_qos =
+      epl_writer_(shell.dds(),
+                  {.incompatible_qos =
                        [this](std::uint32_t policy) {
                          shell_.log().error("EPL writer: incompatible QoS with a reader (policy id {})", policy);
-                       },
-                   .on_matched = {}}),
-      input_events_(shell.dispatcher(), {.on_data = [this] { on_inputs(); },
-                                 .on_deadline_missed = {},
-                                 .on_incompatible_qos = {},
-                                 .on_matched = {},
-                                 .on_liveliness = {}}),
-      epl_writer_(shell.participant(), epl_topic_,
-                  dds_layer::make_qos(QosProfile::kSensorStream, seconds_ns(1.25 * profile.sample_interval_s)).get(),
-                  epl_events_.listener()),
-      state_reader_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
-                    input_events_.listener()),
-      elevation_reader_(shell.participant(), elevation_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
-                        input_events_.listener()),
-      disturbance_reader_(shell.participant(), disturbance_topic_,
-                          dds_layer::make_qos(QosProfile::kSensorStream).get(), input_events_.listener()),
+                       }},
+                  dds_layer::topic_qos<mao_msg_EplMeasurement>(seconds_ns(1.25 * profile.sample_interval_s))),
+      state_reader_(shell.dds(), {.sample = [this](const mao_msg_SubreflectorState& s) { on_state(s); }}),
+      elevation_reader_(shell.dds(), {.sample = [this](const mao_msg_Elevation& e) { on_elevation(e); }}),
+      disturbance_reader_(shell.dds(), {.sample = [this](const mao_msg_Disturbance& d) { on_disturbance(d); }}),
       timer_(shell.io()),
       incarnation_(dds_layer::process_incarnation()),
       fault_feed_(shell, profile, settings_.source == EplSourceKind::kSimulated ? service::FaultFeed::Use::kApply
@@ -98,7 +80,7 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
           [this](const EplReading& r, std::int64_t start_ns, std::int64_t end_ns) {
             publish_reading(r, end_ns, static_cast<double>(end_ns - start_ns) * 1e-9, "correlator");
           },
-          &shell.dispatcher().mutex());
+          &shell.dispatcher());
       correlator_->set_reference_observer([this](const std::vector<std::string>& feeds, std::int64_t reference_ns) {
         std::string names;
         for (const auto& f : feeds) {
@@ -245,33 +227,37 @@ void SensorBridgeService::write_sample(const mao_msg_EplMeasurement& e) {
   }
 }
 
+void SensorBridgeService::on_state(const mao_msg_SubreflectorState& s) {
+  if (s.axis_count != profile_.axis_count()) return;
+  if (!safety::accepted(state_gate_.admit(s, service::now_ns()))) return;
+  for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
+    if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
+  }
+  world_.have_p = true;
+}
+
+void SensorBridgeService::on_elevation(const mao_msg_Elevation& e) {
+  if (std::isfinite(e.elevation_deg) && safety::accepted(elevation_gate_.admit(e, service::now_ns()))) {
+    world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
+    world_.have_elevation = true;
+  }
+}
+
+void SensorBridgeService::on_disturbance(const mao_msg_Disturbance& d) {
+  if (d.radiator_count != profile_.radiator_count() || !safety::accepted(disturbance_gate_.admit(d, service::now_ns()))) {
+    ++shell_.counters().rejected;
+    return;
+  }
+  for (Eigen::Index i = 0; i < world_.w.size(); ++i) {
+    if (std::isfinite(d.w_m[i])) world_.w(i) = d.w_m[i] / metres_per_unit_;
+  }
+  world_.have_w = true;
+}
+
 void SensorBridgeService::on_inputs() {
-  const auto now = service::now_ns();
-  state_reader_.take_each([&](const mao_msg_SubreflectorState& s) {
-    if (s.axis_count != profile_.axis_count()) return;
-    if (!safety::accepted(state_gate_.admit(s, now))) return;
-    for (Eigen::Index i = 0; i < world_.p.size(); ++i) {
-      if (std::isfinite(s.p_m[i])) world_.p(i) = s.p_m[i] / metres_per_unit_;
-    }
-    world_.have_p = true;
-  });
-  elevation_reader_.take_each([&](const mao_msg_Elevation& e) {
-    if (std::isfinite(e.elevation_deg) && safety::accepted(elevation_gate_.admit(e, now))) {
-      world_.elevation_rad = control::deg_to_rad(e.elevation_deg);
-      world_.have_elevation = true;
-    }
-  });
-  disturbance_reader_.take_each([&](const mao_msg_Disturbance& d) {
-    if (d.radiator_count != profile_.radiator_count() ||
-        !safety::accepted(disturbance_gate_.admit(d, now))) {
-      ++shell_.counters().rejected;
-      return;
-    }
-    for (Eigen::Index i = 0; i < world_.w.size(); ++i) {
-      if (std::isfinite(d.w_m[i])) world_.w(i) = d.w_m[i] / metres_per_unit_;
-    }
-    world_.have_w = true;
-  });
+  state_reader_.take();
+  elevation_reader_.take();
+  disturbance_reader_.take();
 }
 
 void SensorBridgeService::publish() {

@@ -24,8 +24,7 @@
 #include <memory>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "scenario/fault_injector.hpp"
 #include "service/fault_feed.hpp"
@@ -69,7 +68,10 @@ class SensorBridgeService {
   void write_sample(const mao_msg_EplMeasurement& e);
   void publish_with_faults(std::int64_t now, double integration_s);
   void watch_vdif();  // correlator: watchdog and counters, every period
-  void on_inputs();
+  void on_state(const mao_msg_SubreflectorState& s);
+  void on_elevation(const mao_msg_Elevation& e);
+  void on_disturbance(const mao_msg_Disturbance& d);
+  void on_inputs();  // takes every input now (before a sample is made)
   std::string detail() const;
   std::string source_detail() const;  // the source's own part of detail()
 
@@ -91,9 +93,6 @@ class SensorBridgeService {
   std::int64_t previous_ns_ = 0;
   std::chrono::steady_clock::time_point next_;
 
-  dds_layer::Topic epl_topic_, state_topic_, elevation_topic_, disturbance_topic_;
-  dds_layer::WriterEvents epl_events_;
-  dds_layer::ReaderEvents input_events_;
   dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
   dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;
   dds_layer::Reader<mao_msg_Elevation> elevation_reader_;

@@ -38,7 +38,7 @@
 #include <vector>
 
 #include "dds_layer/clock.hpp"
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/service_shell.hpp"
 #include "cosmos_emulator_process.hpp"
@@ -113,14 +113,10 @@ struct Bus {
   // command_deadline: offered by the command writer; the actuator must request at least as long.
   explicit Bus(std::chrono::nanoseconds command_deadline = std::chrono::seconds(10))
       : bus(kDomain),
-        command_topic(bus.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-        elevation_topic(bus.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation),
-        weather_topic(bus.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
         // Offers 10 s by default: within the actuator's requested 30 s (--command-deadline).
-        command_writer(bus.participant(), command_topic,
-                       dds_layer::make_qos(dds_layer::QosProfile::kCommand, command_deadline).get()),
-        elevation_reader(bus.participant(), elevation_topic, deep().get()),
-        weather_reader(bus.participant(), weather_topic, deep().get()) {}
+        command_writer(bus.participant(), dds_layer::topic_qos<mao_msg_SubreflectorCommand>(command_deadline)),
+        elevation_reader(bus.participant(), deep()),
+        weather_reader(bus.participant(), deep()) {}
 
   static dds_layer::QosPtr deep() {
     auto q = dds_layer::make_qos(dds_layer::QosProfile::kSensorStream);
@@ -153,9 +149,7 @@ struct Bus {
   // for re-sending one, as maoctl's retries do.
   void operator_command(std::uint64_t id, mao_msg_OperatorCommandKind kind, const std::vector<double>& values) {
     if (!operator_writer) {
-      operator_topic.emplace(bus.participant(), mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand);
-      operator_writer.emplace(bus.participant(), *operator_topic,
-                              dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get());
+      operator_writer.emplace(bus.participant());
       bus.poll_for(1.0);  // discovery
     }
     mao_msg_OperatorCommand c{};
@@ -194,14 +188,12 @@ struct Bus {
   }
 
   TestBus bus;
-  dds_layer::Topic command_topic, elevation_topic, weather_topic;
   dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer;
   dds_layer::Reader<mao_msg_Elevation, 64> elevation_reader;
   dds_layer::Reader<mao_msg_Weather, 64> weather_reader;
   std::vector<mao_msg_Elevation> elevations;
   std::vector<mao_msg_Weather> weathers;
   std::uint64_t sequence = 0;
-  std::optional<dds_layer::Topic> operator_topic;
   std::optional<dds_layer::Writer<mao_msg_OperatorCommand>> operator_writer;
 };
 

@@ -1,7 +1,8 @@
-// Tests of the thin Cyclone DDS layer: the QoS profiles, RAII ownership,
-// taking into owned buffers, and that listener events (incompatible QoS,
-// deadline missed, data) arrive on the io_context thread. Loopback-only
-// configuration, a domain id per test.
+// Tests of the thin Cyclone DDS layer: the QoS profiles, the topic table
+// against the IDL, typed readers / writers (RAII ownership, owned buffers,
+// the name, type and QoS each is created with), and where handlers run
+// (the io_context thread for tools; for services the delivering thread
+// under the Dispatcher's lock). Loopback-only configuration, a domain id per test.
 
 #include <gtest/gtest.h>
 
@@ -9,12 +10,14 @@
 #include <atomic>
 #include <boost/asio/steady_timer.hpp>
 #include <cstring>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
 #include <thread>
 
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service_process.hpp"
 
@@ -67,22 +70,33 @@ TEST(QosProfiles, EachProfileHasItsPolicies) {
   EXPECT_FALSE(dds_qget_deadline(none.get(), &deadline) && deadline != DDS_INFINITY);
 }
 
+// Waits until `writer` has matched a reader.
+bool wait_matched(dds_entity_t writer) {
+  for (int i = 0; i < 400; ++i) {
+    dds_publication_matched_status_t s;
+    dds_get_publication_matched_status(writer, &s);
+    if (s.current_count > 0) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+QosPtr deep_command_qos() {
+  auto qos = make_qos(QosProfile::kCommand);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10);
+  return qos;
+}
+
 TEST(DdsLayer, OwnsEntitiesAndTakesIntoItsBuffers) {
   testing::use_loopback_dds();
   Participant participant(21, "t");
-  Topic topic(participant, mao_msg_Elevation_desc, "test_elevation");
-  auto qos = make_qos(QosProfile::kCommand);
-  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10);
-  Reader<mao_msg_Elevation, 4> reader(participant, topic, qos.get());
-  Writer<mao_msg_Elevation> writer(participant, topic, qos.get());
+  Reader<mao_msg_Elevation, 4> reader(participant, deep_command_qos(), "test_elevation");
+  Writer<mao_msg_Elevation> writer(participant, deep_command_qos(), "test_elevation");
+  EXPECT_EQ(reader.topic_name(), "test_elevation");
   const dds_entity_t writer_handle = writer.get();
+  const dds_entity_t topic_handle = dds_get_topic(writer_handle);
   // Wait for the local match, then write 6 samples (more than the batch of 4).
-  for (int i = 0; i < 200; ++i) {
-    dds_publication_matched_status_t s;
-    dds_get_publication_matched_status(writer.get(), &s);
-    if (s.current_count > 0) break;
-    std::this_thread::sleep_for(5ms);
-  }
+  ASSERT_TRUE(wait_matched(writer.get()));
   for (int k = 1; k <= 6; ++k) {
     mao_msg_Elevation e{};
     std::strcpy(e.telescope_id, "t");
@@ -98,15 +112,14 @@ TEST(DdsLayer, OwnsEntitiesAndTakesIntoItsBuffers) {
   ASSERT_EQ(got.size(), 6U);
   EXPECT_EQ(got.front(), 10.0);
   EXPECT_EQ(got.back(), 60.0);
-  // Moving transfers ownership; destruction deletes the entity.
+  // Moving transfers ownership; destruction deletes the writer and its topic.
   {
     Writer<mao_msg_Elevation> moved = std::move(writer);
     EXPECT_EQ(writer.get(), 0);
     EXPECT_EQ(moved.get(), writer_handle);
   }
-  dds_entity_t parent = 0;
-  parent = dds_get_parent(writer_handle);
-  EXPECT_LT(parent, 0) << "the writer outlived its owner";
+  EXPECT_LT(dds_get_parent(writer_handle), 0) << "the writer outlived its owner";
+  EXPECT_LT(dds_get_parent(topic_handle), 0) << "the writer's topic outlived it";
 }
 
 // Telescopes are separated by partitions (idl/mao.idl): a participant's
@@ -119,13 +132,9 @@ TEST(DdsLayer, ATelescopesPartitionSeparatesItsTopicsFromAnotherTelescopes) {
   Participant same(140, "scope-a");
   Participant other(140, "scope-b");
   ASSERT_EQ(writer_side.partition(), "scope-a");
-  const auto qos = make_qos(QosProfile::kCommand);
-  Topic wt(writer_side, mao_msg_Elevation_desc, kTopicElevation);
-  Topic st(same, mao_msg_Elevation_desc, kTopicElevation);
-  Topic ot(other, mao_msg_Elevation_desc, kTopicElevation);
-  Writer<mao_msg_Elevation> writer(writer_side, wt, qos.get());
-  Reader<mao_msg_Elevation> same_reader(same, st, qos.get());
-  Reader<mao_msg_Elevation> other_reader(other, ot, qos.get());
+  Writer<mao_msg_Elevation> writer(writer_side, make_qos(QosProfile::kCommand));
+  Reader<mao_msg_Elevation> same_reader(same, make_qos(QosProfile::kCommand));
+  Reader<mao_msg_Elevation> other_reader(other, make_qos(QosProfile::kCommand));
   dds_publication_matched_status_t matched{};
   for (int i = 0; i < 400 && matched.current_count < 1; ++i) {
     std::this_thread::sleep_for(5ms);
@@ -155,26 +164,19 @@ TEST(DdsLayer, IncompatibleQosIsReportedOnTheIoContext) {
   testing::use_loopback_dds();
   boost::asio::io_context io;
   Participant participant(22, "t");
-  Topic topic(participant, mao_msg_Elevation_desc, "test_incompatible");
   std::uint32_t reader_policy = 0, writer_policy = 0;
   std::thread::id handler_thread;
-  ReaderEvents reader_events(io, {.on_data = {},
-                                  .on_deadline_missed = {},
-                                  .on_incompatible_qos =
-                                      [&](std::uint32_t p) {
-                                        reader_policy = p;
-                                        handler_thread = std::this_thread::get_id();
-                                      },
-                                  .on_matched = {},
-                                  .on_liveliness = {}});
-  WriterEvents writer_events(io, {.on_deadline_missed = {},
-                                  .on_incompatible_qos = [&](std::uint32_t p) { writer_policy = p; },
-                                  .on_matched = {}});
   // The reader requests a 10 ms deadline, the writer offers only 100 ms.
-  Reader<mao_msg_Elevation> reader(participant, topic, make_qos(QosProfile::kSensorStream, 10ms).get(),
-                                   reader_events.listener());
-  Writer<mao_msg_Elevation> writer(participant, topic, make_qos(QosProfile::kSensorStream, 100ms).get(),
-                                   writer_events.listener());
+  Reader<mao_msg_Elevation> reader(Context(participant, io),
+                                   {.incompatible_qos =
+                                        [&](std::uint32_t p) {
+                                          reader_policy = p;
+                                          handler_thread = std::this_thread::get_id();
+                                        }},
+                                   topic_qos<mao_msg_Elevation>(10ms));
+  Writer<mao_msg_Elevation> writer(Context(participant, io),
+                                   {.incompatible_qos = [&](std::uint32_t p) { writer_policy = p; }},
+                                   topic_qos<mao_msg_Elevation>(100ms));
   ASSERT_TRUE(run_until(io, [&] { return reader_policy != 0 && writer_policy != 0; }, 3000ms));
   EXPECT_EQ(reader_policy, static_cast<std::uint32_t>(DDS_DEADLINE_QOS_POLICY_ID));
   EXPECT_EQ(writer_policy, static_cast<std::uint32_t>(DDS_DEADLINE_QOS_POLICY_ID));
@@ -185,54 +187,54 @@ TEST(DdsLayer, DeadlineMissedAfterTheFirstSampleAndDataEventsArePosted) {
   testing::use_loopback_dds();
   boost::asio::io_context io;
   Participant participant(23, "t");
-  Topic topic(participant, mao_msg_Elevation_desc, "test_deadline");
-  int data_events = 0;
+  int samples = 0, takes = 0;
   std::uint32_t misses = 0;
-  ReaderEvents events(io, {.on_data = [&] { ++data_events; },
-                           .on_deadline_missed = [&](std::uint32_t total) { misses = total; },
-                           .on_incompatible_qos = {},
-                           .on_matched = {},
-                           .on_liveliness = {}});
-  Reader<mao_msg_Elevation> reader(participant, topic, make_qos(QosProfile::kCommand, 50ms).get(), events.listener());
-  Writer<mao_msg_Elevation> writer(participant, topic, make_qos(QosProfile::kCommand, 50ms).get());
-  for (int i = 0; i < 200; ++i) {
-    dds_publication_matched_status_t s;
-    dds_get_publication_matched_status(writer.get(), &s);
-    if (s.current_count > 0) break;
-    std::this_thread::sleep_for(5ms);
-  }
+  std::thread::id sample_thread;
+  Reader<mao_msg_Elevation> reader(Context(participant, io),
+                                   {.sample =
+                                        [&](const mao_msg_Elevation& e) {
+                                          EXPECT_EQ(e.elevation_deg, 33.0);
+                                          sample_thread = std::this_thread::get_id();
+                                          ++samples;
+                                        },
+                                    .taken = [&] { ++takes; },
+                                    .deadline_missed = [&](std::uint32_t total) { misses = total; }},
+                                   make_qos(QosProfile::kCommand, 50ms));
+  Writer<mao_msg_Elevation> writer(participant, make_qos(QosProfile::kCommand, 50ms));
+  ASSERT_TRUE(wait_matched(writer.get()));
   // Cyclone 0.10 reports a missed deadline only after a first sample.
   mao_msg_Elevation e{};
   std::strcpy(e.telescope_id, "t");
+  e.elevation_deg = 33.0;
   ASSERT_EQ(writer.write(e), DDS_RETCODE_OK);
-  ASSERT_TRUE(run_until(io, [&] { return data_events > 0 && misses > 0; }, 3000ms))
-      << "data events " << data_events << ", deadline misses " << misses;
+  ASSERT_TRUE(run_until(io, [&] { return samples > 0 && misses > 0; }, 3000ms))
+      << "samples " << samples << ", deadline misses " << misses;
+  EXPECT_EQ(samples, 1);
+  EXPECT_EQ(takes, 1);  // after the take that had the sample
+  EXPECT_EQ(sample_thread, std::this_thread::get_id());  // the io_context's
 }
 
 TEST(DdsLayer, DispatcherRunsDataHandlersOnTheDeliveringThreadUnderTheLockOnlyWhileOpen) {
-  // A service's Events: data handlers run at once on the thread that
-  // delivers the sample (never posted to the io_context, which this test
-  // never runs), holding the dispatcher's lock; a sample that arrives before
-  // open() is handled at open(); none after close(). The writer is in this
-  // process, so Cyclone delivers on the writing thread: a thread of its own.
+  // A service's Reader<T>: each sample is handled at once on the thread that
+  // delivers it (never posted to the io_context, which this test never
+  // runs), under the io_context's Dispatcher lock; a sample that arrives
+  // before open() is handled at open(); none after close(). The writer is in
+  // this process, so Cyclone delivers on the writing thread: a thread of its own.
   testing::use_loopback_dds();
   boost::asio::io_context io;
-  Dispatcher dispatcher(io);
+  Dispatcher& dispatcher = Dispatcher::of(io);
+  EXPECT_EQ(&dispatcher, &Dispatcher::of(io));  // one per io_context
   Participant participant(26, "t");
-  Topic topic(participant, mao_msg_Elevation_desc, "test_dispatcher");
   std::atomic<int> calls{0};
   std::thread::id handler_thread;
-  ReaderEvents events(dispatcher, {.on_data =
-                                       [&] {
-                                         handler_thread = std::this_thread::get_id();
-                                         ++calls;
-                                       },
-                                   .on_deadline_missed = {},
-                                   .on_incompatible_qos = {},
-                                   .on_matched = {},
-                                   .on_liveliness = {}});
-  Reader<mao_msg_Elevation> reader(participant, topic, make_qos(QosProfile::kCommand).get(), events.listener());
-  Writer<mao_msg_Elevation> writer(participant, topic, make_qos(QosProfile::kCommand).get());
+  Reader<mao_msg_Elevation> reader(Context(participant, dispatcher), {.sample =
+                                                                          [&](const mao_msg_Elevation&) {
+                                                                            handler_thread = std::this_thread::get_id();
+                                                                            ++calls;
+                                                                          }},
+                                   make_qos(QosProfile::kCommand));
+  Writer<mao_msg_Elevation> writer(participant, make_qos(QosProfile::kCommand));
+  ASSERT_TRUE(wait_matched(writer.get()));
   mao_msg_Elevation e{};
   std::strcpy(e.telescope_id, "t");
   std::thread::id writer_thread;
@@ -252,18 +254,142 @@ TEST(DdsLayer, DispatcherRunsDataHandlersOnTheDeliveringThreadUnderTheLockOnlyWh
   write_on_a_thread().join();
   EXPECT_EQ(calls, 2);
   EXPECT_EQ(handler_thread, writer_thread);
-  // The handler takes the lock: while this thread holds it, delivery waits.
-  dispatcher.mutex().lock();
+  // The handler takes the lock: while an io-thread handler runs, delivery waits.
+  std::atomic<bool> holding{false}, release{false};
+  std::thread io_thread([&] {
+    dispatcher.run([&] {
+      holding = true;
+      while (!release) std::this_thread::sleep_for(1ms);
+    });
+  });
+  while (!holding) std::this_thread::sleep_for(1ms);
   auto blocked = write_on_a_thread();
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(calls, 2);
-  dispatcher.mutex().unlock();
+  release = true;
+  io_thread.join();
   blocked.join();
   EXPECT_EQ(calls, 3);
-  // Closed: dropped.
+  // Closed: dropped, and io-thread handlers no longer run.
   dispatcher.close();
   write_on_a_thread().join();
   EXPECT_EQ(calls, 3);
+  bool ran = false;
+  dispatcher.guarded([&] { ran = true; })();
+  EXPECT_FALSE(ran);
+}
+
+// The topic table (topic_traits.hpp) is the IDL's: every struct of
+// idl/mao.idl is a topic, named in its comment ('Topic "mao_epl"'), and the
+// table has each once with that name and that type. No DDS.
+TEST(TopicTable, IsTheIdlsTopics) {
+  std::ifstream in(std::string(MAO_SOURCE_DIR) + "/idl/mao.idl");
+  ASSERT_TRUE(in) << "idl/mao.idl";
+  std::map<std::string, std::string> idl;  // type name -> topic name
+  std::string comment, line;
+  const std::regex struct_line(R"(^\s*(?:@\w+\s+)*struct\s+(\w+)\s*\{)");
+  const std::regex topic_named(R"(Topic\s+\"(\w+)\")");
+  while (std::getline(in, line)) {
+    std::smatch m;
+    const auto first = line.find_first_not_of(' ');
+    if (first != std::string::npos && line.compare(first, 2, "//") == 0) {
+      comment += " " + line.substr(first + 2);
+    } else if (std::regex_search(line, m, struct_line)) {
+      std::smatch t;
+      EXPECT_TRUE(std::regex_search(comment, t, topic_named)) << "struct " << m[1] << ": no Topic \"...\" in its comment";
+      idl["mao::msg::" + m[1].str()] = t[1].str();
+      comment.clear();
+    } else {
+      comment.clear();
+    }
+  }
+  ASSERT_EQ(idl.size(), 12U) << "the IDL's structs";
+  ASSERT_EQ(kTopicTable.size(), idl.size());
+  std::set<std::string> names;
+  for (const auto& t : kTopicTable) {
+    const std::string type = t.descriptor->m_typename;
+    ASSERT_EQ(idl.count(type), 1U) << type << " is in the table, not in the IDL";
+    EXPECT_EQ(t.name, idl[type]) << type;
+    EXPECT_TRUE(names.insert(t.name).second) << t.name << " twice";
+  }
+}
+
+// Every topic's Reader<T> and Writer<T> are created on the topic the IDL
+// names, with the type, and with the QoS of the README's table (worked out
+// here by hand, not from the traits), read back from the entities
+// (dds_get_qos). Domain 173.
+template <class T>
+void expect_created_with(const Participant& p, const char* topic, const char* type,
+                         dds_reliability_kind_t reliability, dds_durability_kind_t durability, int32_t depth) {
+  const Reader<T> reader(p);
+  const Writer<T> writer(p);
+  for (const dds_entity_t e : {reader.get(), writer.get()}) {
+    char name[64] = {};
+    char type_name[64] = {};
+    ASSERT_GT(dds_get_name(dds_get_topic(e), name, sizeof name), 0);  // the name's length
+    ASSERT_GT(dds_get_type_name(dds_get_topic(e), type_name, sizeof type_name), 0);
+    EXPECT_STREQ(name, topic);
+    EXPECT_STREQ(type_name, type);
+    QosPtr qos(dds_create_qos(), &dds_delete_qos);
+    ASSERT_EQ(dds_get_qos(e, qos.get()), DDS_RETCODE_OK);
+    dds_reliability_kind_t r;
+    dds_duration_t blocking;
+    dds_durability_kind_t d;
+    dds_history_kind_t h;
+    int32_t n;
+    ASSERT_TRUE(dds_qget_reliability(qos.get(), &r, &blocking));
+    ASSERT_TRUE(dds_qget_durability(qos.get(), &d));
+    ASSERT_TRUE(dds_qget_history(qos.get(), &h, &n));
+    EXPECT_EQ(r, reliability) << topic;
+    EXPECT_EQ(d, durability) << topic;
+    EXPECT_EQ(h, DDS_HISTORY_KEEP_LAST) << topic;
+    EXPECT_EQ(n, depth) << topic;
+    dds_duration_t deadline = 0;
+    EXPECT_TRUE(!dds_qget_deadline(qos.get(), &deadline) || deadline == DDS_INFINITY) << topic << ": a deadline by default";
+    // The telescope's partition is the publisher's / subscriber's.
+    QosPtr parent(dds_create_qos(), &dds_delete_qos);
+    ASSERT_EQ(dds_get_qos(dds_get_parent(e), parent.get()), DDS_RETCODE_OK);
+    char** partitions = nullptr;
+    uint32_t count = 0;
+    ASSERT_TRUE(dds_qget_partition(parent.get(), &count, &partitions));
+    ASSERT_EQ(count, 1U);
+    EXPECT_STREQ(partitions[0], "scope-t") << topic;
+    for (uint32_t k = 0; k < count; ++k) dds_free(partitions[k]);
+    dds_free(partitions);
+  }
+}
+
+TEST(DdsLayer, EveryTopicIsCreatedWithItsNameTypeAndQos) {
+  testing::use_loopback_dds();
+  Participant p(173, "scope-t");
+  constexpr auto kBestEffort = DDS_RELIABILITY_BEST_EFFORT;
+  constexpr auto kReliable = DDS_RELIABILITY_RELIABLE;
+  constexpr auto kVolatile = DDS_DURABILITY_VOLATILE;
+  constexpr auto kLatched = DDS_DURABILITY_TRANSIENT_LOCAL;
+  expect_created_with<mao_msg_EplMeasurement>(p, "mao_epl", "mao::msg::EplMeasurement", kBestEffort, kVolatile, 1);
+  expect_created_with<mao_msg_Elevation>(p, "mao_elevation", "mao::msg::Elevation", kBestEffort, kVolatile, 1);
+  expect_created_with<mao_msg_HomologyCorrection>(p, "mao_homology", "mao::msg::HomologyCorrection", kBestEffort,
+                                                  kVolatile, 1);
+  expect_created_with<mao_msg_Disturbance>(p, "mao_disturbance", "mao::msg::Disturbance", kBestEffort, kVolatile, 1);
+  expect_created_with<mao_msg_SubreflectorCommand>(p, "mao_command", "mao::msg::SubreflectorCommand", kReliable,
+                                                   kVolatile, 1);
+  expect_created_with<mao_msg_SubreflectorState>(p, "mao_state", "mao::msg::SubreflectorState", kBestEffort, kVolatile,
+                                                 1);
+  expect_created_with<mao_msg_Weather>(p, "mao_weather", "mao::msg::Weather", kBestEffort, kVolatile, 1);
+  expect_created_with<mao_msg_ControllerTelemetry>(p, "mao_telemetry", "mao::msg::ControllerTelemetry", kBestEffort,
+                                                   kVolatile, 1);
+  expect_created_with<mao_msg_ComponentStatus>(p, "mao_status", "mao::msg::ComponentStatus", kReliable, kLatched, 1);
+  expect_created_with<mao_msg_OperatorCommand>(p, "mao_operator_command", "mao::msg::OperatorCommand", kReliable,
+                                               kVolatile, 32);
+  expect_created_with<mao_msg_OperatorAck>(p, "mao_operator_ack", "mao::msg::OperatorAck", kReliable, kVolatile, 32);
+  expect_created_with<mao_msg_Fault>(p, "mao_fault", "mao::msg::Fault", kReliable, kLatched, 1);
+  // An endpoint's own deadline is on top of its topic's profile.
+  const Reader<mao_msg_EplMeasurement> epl(p, topic_qos<mao_msg_EplMeasurement>(15ms));
+  QosPtr qos(dds_create_qos(), &dds_delete_qos);
+  ASSERT_EQ(dds_get_qos(epl.get(), qos.get()), DDS_RETCODE_OK);
+  dds_duration_t deadline = 0;
+  ASSERT_TRUE(dds_qget_deadline(qos.get(), &deadline));
+  EXPECT_EQ(deadline, DDS_MSECS(15));
 }
 
 TEST(DdsLayer, BadConfigurationFileIsNamed) {

@@ -26,7 +26,7 @@
 #include "../unit/read_file.hpp"
 #include "cosmos_emulator_process.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/topics.hpp"
 #include "loop_helpers.hpp"
 #include "service/fault_feed.hpp"
@@ -124,9 +124,8 @@ TEST(FaultsThroughTheServices, TheBatchSimulatorPredictsAStallASilentSensorAndAD
                         plus(args, {"--scenario", scenario_file.string(), "--start-delay", "0.5"}),
                         logs / "scenario-player.log");
   // A late joiner on mao_fault (transient-local) sees every fault of the scenario.
-  dds_layer::Topic fault_topic(bus.participant(), mao_msg_Fault_desc, dds_layer::kTopicFault);
   ASSERT_TRUE(bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s > 2.95; }, 30.0));
-  dds_layer::Reader<mao_msg_Fault> late(bus.participant(), fault_topic, service::fault_qos().get());
+  dds_layer::Reader<mao_msg_Fault> late(bus.participant(), service::fault_qos());
   // While the sensor is silent: the controller says why (input_late, "EPL samples late").
   const bool late_reported = bus.poll_until(
       [&] {

@@ -25,7 +25,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/topics.hpp"
 #include "mao.h"
 
@@ -46,47 +46,42 @@ struct Forger {
 
   // Creates the writer for `topic` and returns a function writing one forged sample.
   std::function<void()> writer_for(const std::string& topic) {
-    using dds_layer::QosProfile;
     if (topic == dds_layer::kTopicCommand) {
-      return make<mao_msg_SubreflectorCommand>(mao_msg_SubreflectorCommand_desc, topic, QosProfile::kCommand,
-                                               [this](mao_msg_SubreflectorCommand& c) {
-                                                 c.epl_sequence = sequence;
-                                                 c.axis_count = 2;
-                                                 c.u_m[0] = c.u_tilde_m[0] = 1e-3;
-                                                 c.u_m[1] = c.u_tilde_m[1] = -1e-3;
-                                               });
+      return make<mao_msg_SubreflectorCommand>([this](mao_msg_SubreflectorCommand& c) {
+        c.epl_sequence = sequence;
+        c.axis_count = 2;
+        c.u_m[0] = c.u_tilde_m[0] = 1e-3;
+        c.u_m[1] = c.u_tilde_m[1] = -1e-3;
+      });
     }
     if (topic == dds_layer::kTopicStatus) {
-      return make<mao_msg_ComponentStatus>(mao_msg_ComponentStatus_desc, topic, QosProfile::kLatchedState,
-                                           [](mao_msg_ComponentStatus& s) {
-                                             put(s.service, "controller");
-                                             s.state = mao_msg_STATE_ENABLED;
-                                             put(s.reason, "forged");
-                                             put(s.host, "forger");
-                                             s.pid = 1;
-                                           });
+      return make<mao_msg_ComponentStatus>([](mao_msg_ComponentStatus& s) {
+        put(s.service, "controller");
+        s.state = mao_msg_STATE_ENABLED;
+        put(s.reason, "forged");
+        put(s.host, "forger");
+        s.pid = 1;
+      });
     }
     if (topic == dds_layer::kTopicOperatorCommand) {
-      return make<mao_msg_OperatorCommand>(mao_msg_OperatorCommand_desc, topic, QosProfile::kOperatorCommand,
-                                           [this](mao_msg_OperatorCommand& c) {
-                                             put(c.service, "*");
-                                             c.command_id = sequence;
-                                             put(c.issuer, "forger");
-                                             c.kind = sequence % 2 ? mao_msg_CMD_DISABLE : mao_msg_CMD_SET_DRY_RUN;
-                                             c.value_count = 1;
-                                             c.values[0] = 0.0;
-                                           });
+      return make<mao_msg_OperatorCommand>([this](mao_msg_OperatorCommand& c) {
+        put(c.service, "*");
+        c.command_id = sequence;
+        put(c.issuer, "forger");
+        c.kind = sequence % 2 ? mao_msg_CMD_DISABLE : mao_msg_CMD_SET_DRY_RUN;
+        c.value_count = 1;
+        c.values[0] = 0.0;
+      });
     }
     if (topic == dds_layer::kTopicEpl) {
-      return make<mao_msg_EplMeasurement>(mao_msg_EplMeasurement_desc, topic, QosProfile::kSensorStream,
-                                          [](mao_msg_EplMeasurement& e) {
-                                            e.integration_s = 0.01;
-                                            e.radiator_count = 5;
-                                            for (int i = 0; i < 5; ++i) {
-                                              e.valid[i] = true;
-                                              e.epl_m[i] = 1e-3;
-                                            }
-                                          });
+      return make<mao_msg_EplMeasurement>([](mao_msg_EplMeasurement& e) {
+        e.integration_s = 0.01;
+        e.radiator_count = 5;
+        for (int i = 0; i < 5; ++i) {
+          e.valid[i] = true;
+          e.epl_m[i] = 1e-3;
+        }
+      });
     }
     throw std::invalid_argument("--write " + topic +
                                 ": one of mao_command, mao_status, mao_operator_command, mao_epl");
@@ -94,16 +89,14 @@ struct Forger {
 
  private:
   template <class T, class Fill>
-  std::function<void()> make(const dds_topic_descriptor_t& desc, const std::string& name,
-                             dds_layer::QosProfile profile, Fill fill) {
-    auto topic = std::make_shared<dds_layer::Topic>(participant, desc, name);
+  std::function<void()> make(Fill fill) {
     // The loop's streams offer a deadline (12 ms: within the 15 and 20 ms
     // the controller and the actuator request at T = 10 ms), as their writers do.
+    const auto profile = dds_layer::TopicTraits<T>::kProfile;
     const bool periodic = profile == dds_layer::QosProfile::kCommand || profile == dds_layer::QosProfile::kSensorStream;
     auto writer = std::make_shared<dds_layer::Writer<T>>(
-        participant, *topic,
-        dds_layer::make_qos(profile, periodic ? std::chrono::milliseconds(12) : std::chrono::nanoseconds{0}).get());
-    return [this, topic, writer, fill] {
+        participant, dds_layer::topic_qos<T>(periodic ? std::chrono::milliseconds(12) : std::chrono::nanoseconds{0}));
+    return [this, writer, fill] {
       T sample{};
       put(sample.telescope_id, "nobeyama45m");
       ++sequence;
@@ -140,21 +133,14 @@ int main(int argc, char** argv) {
     }
     std::cout << "participant: created" << std::endl;
     using mao::dds_layer::Reader;
-    std::unique_ptr<mao::dds_layer::Topic> status_topic, state_topic;
     std::unique_ptr<Reader<mao_msg_ComponentStatus>> status;
     std::unique_ptr<Reader<mao_msg_SubreflectorState>> state;
     if (read_s > 0.0) {
-      status_topic = std::make_unique<mao::dds_layer::Topic>(forger->participant, mao_msg_ComponentStatus_desc,
-                                                             mao::dds_layer::kTopicStatus);
-      state_topic = std::make_unique<mao::dds_layer::Topic>(forger->participant, mao_msg_SubreflectorState_desc,
-                                                            mao::dds_layer::kTopicState);
       // What others send: its own forged status is no news.
-      auto status_qos = mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kLatchedState);
+      auto status_qos = mao::dds_layer::topic_qos<mao_msg_ComponentStatus>();
       dds_qset_ignorelocal(status_qos.get(), DDS_IGNORELOCAL_PARTICIPANT);
-      status = std::make_unique<Reader<mao_msg_ComponentStatus>>(forger->participant, *status_topic, status_qos.get());
-      state = std::make_unique<Reader<mao_msg_SubreflectorState>>(
-          forger->participant, *state_topic,
-          mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kSensorStream).get());
+      status = std::make_unique<Reader<mao_msg_ComponentStatus>>(forger->participant, std::move(status_qos));
+      state = std::make_unique<Reader<mao_msg_SubreflectorState>>(forger->participant);
     }
     std::function<void()> write;
     if (!topic.empty()) {

@@ -15,8 +15,7 @@
 #include <vector>
 
 #include "dds_layer/clock.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "test_bus.hpp"
 
@@ -27,12 +26,8 @@ class EplFeeder {
   explicit EplFeeder(TestBus& bus, std::uint64_t incarnation = 0x1111)
       : bus_(bus),
         incarnation_(incarnation),
-        epl_topic_(bus.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-        homology_topic_(bus.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-        epl_writer_(bus.participant(), epl_topic_,
-                    dds_layer::make_qos(dds_layer::QosProfile::kSensorStream, std::chrono::milliseconds(12)).get()),
-        homology_writer_(bus.participant(), homology_topic_,
-                         dds_layer::make_qos(dds_layer::QosProfile::kSensorStream).get()) {
+        epl_writer_(bus.participant(), dds_layer::topic_qos<mao_msg_EplMeasurement>(std::chrono::milliseconds(12))),
+        homology_writer_(bus.participant()) {
     bus_.poll_for(0.5);  // discovery
   }
   // `samples` samples of y (metres), radiators with valid[i] false sent as
@@ -76,7 +71,6 @@ class EplFeeder {
  private:
   TestBus& bus_;
   std::uint64_t incarnation_;
-  dds_layer::Topic epl_topic_, homology_topic_;
   dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;
   dds_layer::Writer<mao_msg_HomologyCorrection> homology_writer_;
   std::uint64_t sequence_ = 0;
@@ -89,8 +83,7 @@ class CommandWriter {
  public:
   CommandWriter(TestBus& bus, std::uint64_t incarnation, std::chrono::nanoseconds deadline)
       : incarnation_(incarnation),
-        topic_(bus.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-        writer_(bus.participant(), topic_, dds_layer::make_qos(dds_layer::QosProfile::kCommand, deadline).get()) {}
+        writer_(bus.participant(), dds_layer::topic_qos<mao_msg_SubreflectorCommand>(deadline)) {}
   // u per axis, metres; stamped now + time_offset_ns.
   void write(const std::vector<double>& u_m, std::int64_t time_offset_ns = 0) {
     mao_msg_SubreflectorCommand c{};
@@ -107,7 +100,6 @@ class CommandWriter {
 
  private:
   std::uint64_t incarnation_;
-  dds_layer::Topic topic_;
   dds_layer::Writer<mao_msg_SubreflectorCommand> writer_;
   std::uint64_t sequence_ = 0;
 };

@@ -10,8 +10,7 @@
 #include <vector>
 
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 
 namespace mao::testing {
@@ -22,20 +21,13 @@ class TestBus {
  public:
   explicit TestBus(int domain)
       : participant_(static_cast<dds_domainid_t>(domain), "nobeyama45m"),
-        telemetry_topic_(participant_, mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
-        state_topic_(participant_, mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-        disturbance_topic_(participant_, mao_msg_Disturbance_desc, dds_layer::kTopicDisturbance),
-        epl_topic_(participant_, mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-        status_topic_(participant_, mao_msg_ComponentStatus_desc, dds_layer::kTopicStatus),
-        command_topic_(participant_, mao_msg_OperatorCommand_desc, dds_layer::kTopicOperatorCommand),
-        ack_topic_(participant_, mao_msg_OperatorAck_desc, dds_layer::kTopicOperatorAck),
-        telemetry_(participant_, telemetry_topic_, stream().get()),
-        state_(participant_, state_topic_, stream().get()),
-        disturbance_(participant_, disturbance_topic_, stream().get()),
-        epl_(participant_, epl_topic_, stream().get()),
-        status_(participant_, status_topic_, deep(dds_layer::QosProfile::kLatchedState).get()),
-        ack_(participant_, ack_topic_, deep(dds_layer::QosProfile::kOperatorCommand).get()),
-        command_writer_(participant_, command_topic_, dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get()) {}
+        telemetry_(participant_, deep<mao_msg_ControllerTelemetry>()),
+        state_(participant_, deep<mao_msg_SubreflectorState>()),
+        disturbance_(participant_, deep<mao_msg_Disturbance>()),
+        epl_(participant_, deep<mao_msg_EplMeasurement>()),
+        status_(participant_, deep<mao_msg_ComponentStatus>()),
+        ack_(participant_, deep<mao_msg_OperatorAck>()),
+        command_writer_(participant_) {}
 
   std::vector<mao_msg_ControllerTelemetry> telemetry;
   std::vector<mao_msg_SubreflectorState> states;
@@ -120,16 +112,14 @@ class TestBus {
  private:
   // The services' QoS with a deep history, so polling loses nothing
   // (history depth does not affect writer / reader compatibility).
-  static dds_layer::QosPtr deep(dds_layer::QosProfile profile) {
-    auto q = dds_layer::make_qos(profile);
+  template <class T>
+  static dds_layer::QosPtr deep() {
+    auto q = dds_layer::topic_qos<T>();
     dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1000);
     return q;
   }
-  static dds_layer::QosPtr stream() { return deep(dds_layer::QosProfile::kSensorStream); }
 
   dds_layer::Participant participant_;
-  dds_layer::Topic telemetry_topic_, state_topic_, disturbance_topic_, epl_topic_, status_topic_, command_topic_,
-      ack_topic_;
   dds_layer::Reader<mao_msg_ControllerTelemetry, 64> telemetry_;
   dds_layer::Reader<mao_msg_SubreflectorState, 64> state_;
   dds_layer::Reader<mao_msg_Disturbance, 64> disturbance_;

@@ -31,7 +31,7 @@
 #include <thread>
 #include <vector>
 
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
 #include "maoctl.hpp"
@@ -128,15 +128,9 @@ class FakeComponent {
       : component_(std::move(component)),
         mode_(mode),
         participant_(domain, kTelescope),
-        status_topic_(participant_, mao_msg_ComponentStatus_desc, dl::kTopicStatus),
-        command_topic_(participant_, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand),
-        ack_topic_(participant_, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck),
-        status_qos_(dl::make_qos(dl::QosProfile::kLatchedState)),
-        operator_qos_(tagged(component_)),
-        status_writer_(participant_, status_topic_, status_qos_.get()),
-        ack_writer_(participant_, ack_topic_, operator_qos_.get()) {
-    command_reader_ = std::make_unique<dl::Reader<mao_msg_OperatorCommand>>(
-        participant_, command_topic_, operator_qos_.get());
+        status_writer_(participant_),
+        ack_writer_(participant_, tagged(component_)) {
+    command_reader_ = std::make_unique<dl::Reader<mao_msg_OperatorCommand>>(participant_, tagged(component_));
     mao_msg_ComponentStatus status{};
     set_name(status.telescope_id, kTelescope);
     set_name(status.service, component_);
@@ -218,11 +212,6 @@ class FakeComponent {
   FakeMode mode_;
   std::set<std::uint64_t> dropped_;
   dl::Participant participant_;
-  dl::Topic status_topic_;
-  dl::Topic command_topic_;
-  dl::Topic ack_topic_;
-  dl::QosPtr status_qos_;
-  dl::QosPtr operator_qos_;
   dl::Writer<mao_msg_ComponentStatus> status_writer_;
   dl::Writer<mao_msg_OperatorAck> ack_writer_;
   std::unique_ptr<dl::Reader<mao_msg_OperatorCommand>> command_reader_;
@@ -379,9 +368,7 @@ TEST(MaoctlDds, CommandLineResetCompletes) {
 // appears 400 ms after maoctl starts: the command must still arrive.
 TEST(MaoctlDds, WaitsForTheTargetsOwnReaderNotAnyReader) {
   dl::Participant bystander(81, kTelescope);
-  dl::Topic topic(bystander, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
-  dl::Reader<mao_msg_OperatorCommand> recorder_like(bystander, topic,
-                                                    dl::make_qos(dl::QosProfile::kOperatorCommand).get());
+  dl::Reader<mao_msg_OperatorCommand> recorder_like(bystander);
   FakeComponent other(81, "actuator", FakeMode::kComplete);  // another service's tagged reader too
   CommandRequest request;
   request.service = "controller";
@@ -729,15 +716,10 @@ TEST(RecordCsv, NumbersAndTextFields) {
 struct Publisher {
   explicit Publisher(dds_domainid_t domain)
       : participant(domain, kTelescope),
-        epl_topic(participant, mao_msg_EplMeasurement_desc, dl::kTopicEpl),
-        telemetry_topic(participant, mao_msg_ControllerTelemetry_desc, dl::kTopicTelemetry),
-        state_topic(participant, mao_msg_SubreflectorState_desc, dl::kTopicState),
-        disturbance_topic(participant, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
-        qos(dl::make_qos(dl::QosProfile::kSensorStream)),
-        epl(participant, epl_topic, qos.get()),
-        telemetry(participant, telemetry_topic, qos.get()),
-        state(participant, state_topic, qos.get()),
-        disturbance(participant, disturbance_topic, qos.get()) {}
+        epl(participant),
+        telemetry(participant),
+        state(participant),
+        disturbance(participant) {}
 
   bool matched() {
     return wait_matched(epl.get(), 5000ms) && wait_matched(telemetry.get(), 5000ms) &&
@@ -765,8 +747,6 @@ struct Publisher {
   }
 
   dl::Participant participant;
-  dl::Topic epl_topic, telemetry_topic, state_topic, disturbance_topic;
-  dl::QosPtr qos;
   dl::Writer<mao_msg_EplMeasurement> epl;
   dl::Writer<mao_msg_ControllerTelemetry> telemetry;
   dl::Writer<mao_msg_SubreflectorState> state;

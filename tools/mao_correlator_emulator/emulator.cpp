@@ -24,7 +24,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/qos.hpp"
 #include "dds_layer/topics.hpp"
 #include "mao.h"
@@ -54,14 +54,10 @@ class Listener {
   Listener(dds_domainid_t domain, const std::string& telescope, const control::TelescopeProfile& profile)
       : metres_per_unit_(config::metres_per_unit(profile.length_unit)),
         participant_(domain, telescope),
-        state_topic_(participant_, mao_msg_SubreflectorState_desc, dl::kTopicState),
-        elevation_topic_(participant_, mao_msg_Elevation_desc, dl::kTopicElevation),
-        disturbance_topic_(participant_, mao_msg_Disturbance_desc, dl::kTopicDisturbance),
-        fault_topic_(participant_, mao_msg_Fault_desc, dl::kTopicFault),
-        state_(participant_, state_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
-        elevation_(participant_, elevation_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
-        disturbance_(participant_, disturbance_topic_, dl::make_qos(dl::QosProfile::kSensorStream).get()),
-        faults_(participant_, fault_topic_, service::fault_qos().get()),
+        state_(participant_),
+        elevation_(participant_),
+        disturbance_(participant_),
+        faults_(participant_, service::fault_qos()),
         book_({profile.radiator_names, profile.axis_names, config::metres_per_unit(profile.length_unit)}) {
     world.p = Eigen::VectorXd::Zero(profile.axis_count());
     world.w = Eigen::VectorXd::Zero(profile.radiator_count());
@@ -113,7 +109,6 @@ class Listener {
  private:
   double metres_per_unit_;
   dl::Participant participant_;
-  dl::Topic state_topic_, elevation_topic_, disturbance_topic_, fault_topic_;
   dl::Reader<mao_msg_SubreflectorState> state_;
   dl::Reader<mao_msg_Elevation> elevation_;
   dl::Reader<mao_msg_Disturbance> disturbance_;

@@ -15,8 +15,7 @@
 #include "cli/number_check.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "emulator.hpp"
 #include "service/fault_message.hpp"
 
@@ -68,7 +67,6 @@ int main(int argc, char** argv) {
     }
     // Scenario faults from mao_fault, polled every 10 ms (Cyclone's threads never touch the server).
     std::optional<mao::dds_layer::Participant> participant;
-    std::optional<mao::dds_layer::Topic> fault_topic;
     std::optional<mao::dds_layer::Reader<mao_msg_Fault>> fault_reader;
     mao::service::FaultBook book({});
     boost::asio::steady_timer poll(io);
@@ -90,8 +88,7 @@ int main(int argc, char** argv) {
     if (faults_domain >= 0) {
       std::cout << mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(faults_domain), dds_config) << std::endl;
       participant.emplace(static_cast<dds_domainid_t>(faults_domain), telescope);
-      fault_topic.emplace(*participant, mao_msg_Fault_desc, mao::dds_layer::kTopicFault);
-      fault_reader.emplace(*participant, *fault_topic, mao::service::fault_qos().get());
+      fault_reader.emplace(*participant, mao::service::fault_qos());
       poll_faults();
     }
     io.run();

@@ -16,10 +16,8 @@
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/qos.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "monitor_core.hpp"
-#include "dds_layer/subscription.hpp"
 
 namespace mao::monitor {
 
@@ -45,45 +43,28 @@ struct Monitor::Impl {
         report_timer(io),
         end_timer(io),
         signals(io) {
-    namespace dl = dds_layer;
     const auto deadline = o.deadline_ms ? std::chrono::nanoseconds(static_cast<std::int64_t>(
                                               std::llround(*o.deadline_ms * 1e6)))
                                         : std::chrono::nanoseconds{0};
-    add<mao_msg_EplMeasurement>(TopicId::kEpl, mao_msg_EplMeasurement_desc, dl::kTopicEpl,
-                                dl::QosProfile::kSensorStream, deadline,
-                                [this](const auto& s) { state.on_epl(s, now_ns()); });
-    add<mao_msg_Elevation>(TopicId::kElevation, mao_msg_Elevation_desc, dl::kTopicElevation,
-                           dl::QosProfile::kSensorStream, deadline,
-                           [this](const auto& s) { state.on_elevation(s, now_ns()); });
-    add<mao_msg_HomologyCorrection>(TopicId::kHomology, mao_msg_HomologyCorrection_desc,
-                                    dl::kTopicHomology, dl::QosProfile::kSensorStream, deadline,
+    add<mao_msg_EplMeasurement>(TopicId::kEpl, deadline, [this](const auto& s) { state.on_epl(s, now_ns()); });
+    add<mao_msg_Elevation>(TopicId::kElevation, deadline, [this](const auto& s) { state.on_elevation(s, now_ns()); });
+    add<mao_msg_HomologyCorrection>(TopicId::kHomology, deadline,
                                     [this](const auto& s) { state.on_homology(s, now_ns()); });
-    add<mao_msg_Disturbance>(TopicId::kDisturbance, mao_msg_Disturbance_desc, dl::kTopicDisturbance,
-                             dl::QosProfile::kSensorStream, deadline,
+    add<mao_msg_Disturbance>(TopicId::kDisturbance, deadline,
                              [this](const auto& s) { state.on_disturbance(s, now_ns()); });
-    add<mao_msg_SubreflectorCommand>(TopicId::kCommand, mao_msg_SubreflectorCommand_desc,
-                                     dl::kTopicCommand, dl::QosProfile::kCommand, deadline,
+    add<mao_msg_SubreflectorCommand>(TopicId::kCommand, deadline,
                                      [this](const auto& s) { state.on_command(s, now_ns()); });
-    add<mao_msg_SubreflectorState>(TopicId::kState, mao_msg_SubreflectorState_desc, dl::kTopicState,
-                                   dl::QosProfile::kSensorStream, deadline,
-                                   [this](const auto& s) { state.on_state(s, now_ns()); });
-    add<mao_msg_ControllerTelemetry>(TopicId::kTelemetry, mao_msg_ControllerTelemetry_desc,
-                                     dl::kTopicTelemetry, dl::QosProfile::kSensorStream, deadline,
+    add<mao_msg_SubreflectorState>(TopicId::kState, deadline, [this](const auto& s) { state.on_state(s, now_ns()); });
+    add<mao_msg_ControllerTelemetry>(TopicId::kTelemetry, deadline,
                                      [this](const auto& s) { state.on_telemetry(s, now_ns()); });
     // Status and operator traffic are not periodic: no deadline.
     const std::chrono::nanoseconds none{0};
-    add<mao_msg_ComponentStatus>(TopicId::kStatus, mao_msg_ComponentStatus_desc, dl::kTopicStatus,
-                                 dl::QosProfile::kLatchedState, none,
-                                 [this](const auto& s) { state.on_status(s, now_ns()); });
-    add<mao_msg_OperatorCommand>(TopicId::kOperatorCommand, mao_msg_OperatorCommand_desc,
-                                 dl::kTopicOperatorCommand, dl::QosProfile::kOperatorCommand, none,
+    add<mao_msg_ComponentStatus>(TopicId::kStatus, none, [this](const auto& s) { state.on_status(s, now_ns()); });
+    add<mao_msg_OperatorCommand>(TopicId::kOperatorCommand, none,
                                  [this](const auto& s) { state.on_operator_command(s, now_ns()); });
-    add<mao_msg_OperatorAck>(TopicId::kOperatorAck, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck,
-                             dl::QosProfile::kOperatorCommand, none,
-                             [this](const auto& s) { state.on_operator_ack(s, now_ns()); });
+    add<mao_msg_OperatorAck>(TopicId::kOperatorAck, none, [this](const auto& s) { state.on_operator_ack(s, now_ns()); });
     // Weather comes at the pullwte period (1 s by default), not the loop's: no deadline.
-    add<mao_msg_Weather>(TopicId::kWeather, mao_msg_Weather_desc, dl::kTopicWeather, dl::QosProfile::kSensorStream,
-                         none, [this](const auto& s) { state.on_weather(s, now_ns()); });
+    add<mao_msg_Weather>(TopicId::kWeather, none, [this](const auto& s) { state.on_weather(s, now_ns()); });
   }
 
   ~Impl() {
@@ -92,20 +73,16 @@ struct Monitor::Impl {
   }
 
   template <class T, class F>
-  void add(TopicId topic, const dds_topic_descriptor_t& descriptor, const char* name,
-           dds_layer::QosProfile profile, std::chrono::nanoseconds deadline, F on_sample) {
-    auto qos = dds_layer::make_qos(profile, deadline);
+  void add(TopicId topic, std::chrono::nanoseconds deadline, F on_sample) {
+    auto qos = dds_layer::topic_qos<T>(deadline);
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
-    dds_layer::ReaderHandlers handlers;
+    dds_layer::ReaderOn<T> on{.sample = std::move(on_sample)};
     if (deadline.count() > 0) {
-      handlers.on_deadline_missed = [this, topic](std::uint32_t total) {
-        state.on_deadline_missed(topic, total);
-      };
+      on.deadline_missed = [this, topic](std::uint32_t total) { state.on_deadline_missed(topic, total); };
     }
-    handlers.on_incompatible_qos = [this, topic](std::uint32_t) { state.on_incompatible_qos(topic); };
-    subscriptions.push_back(std::make_shared<dds_layer::Subscription<T>>(io, participant, descriptor, name,
-                                                              qos.get(), std::move(on_sample),
-                                                              std::move(handlers)));
+    on.incompatible_qos = [this, topic](std::uint32_t) { state.on_incompatible_qos(topic); };
+    subscriptions.push_back(
+        std::make_shared<dds_layer::Reader<T>>(dds_layer::Context(participant, io), std::move(on), std::move(qos)));
   }
 
   void schedule_report() {
@@ -161,7 +138,7 @@ struct Monitor::Impl {
   boost::asio::io_context io;
   MonitorState state;
   dds_layer::Participant participant;
-  std::vector<std::shared_ptr<void>> subscriptions;  // Subscription<T>, type-erased
+  std::vector<std::shared_ptr<void>> subscriptions;  // Reader<T>, type-erased
   boost::asio::steady_timer report_timer;
   boost::asio::steady_timer end_timer;
   boost::asio::signal_set signals;

@@ -17,12 +17,10 @@
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/qos.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "record_core.hpp"
 #include "report/gnuplot.hpp"
 #include "report/run_figure.hpp"
-#include "dds_layer/subscription.hpp"
 
 namespace mao::record {
 
@@ -62,60 +60,48 @@ struct Recorder::Impl {
         flush_timer(io),
         end_timer(io),
         signals(io) {
-    using P = dl::QosProfile;
-    add<mao_msg_EplMeasurement>(mao_msg_EplMeasurement_desc, dl::kTopicEpl, P::kSensorStream,
-                                [this](const auto& s) {
-                                  epl.write(s, now_ns());
-                                  joiner.on_epl(s);
-                                });
-    add<mao_msg_Elevation>(mao_msg_Elevation_desc, dl::kTopicElevation, P::kSensorStream,
-                           [this](const auto& s) { elevation.write(s, now_ns()); });
-    add<mao_msg_Weather>(mao_msg_Weather_desc, dl::kTopicWeather, P::kSensorStream,
-                         [this](const auto& s) { weather.write(s, now_ns()); });
-    add<mao_msg_HomologyCorrection>(mao_msg_HomologyCorrection_desc, dl::kTopicHomology,
-                                    P::kSensorStream,
-                                    [this](const auto& s) { homology.write(s, now_ns()); });
-    add<mao_msg_Disturbance>(mao_msg_Disturbance_desc, dl::kTopicDisturbance, P::kSensorStream,
-                             [this](const auto& s) {
-                               disturbance.write(s, now_ns());
-                               joiner.on_disturbance(s);
-                             });
-    add<mao_msg_SubreflectorCommand>(mao_msg_SubreflectorCommand_desc, dl::kTopicCommand,
-                                     P::kCommand, [this](const auto& s) { command.write(s, now_ns()); });
-    add<mao_msg_SubreflectorState>(mao_msg_SubreflectorState_desc, dl::kTopicState, P::kSensorStream,
-                                   [this](const auto& s) {
-                                     state.write(s, now_ns());
-                                     joiner.on_state(s);
-                                   });
-    add<mao_msg_ControllerTelemetry>(mao_msg_ControllerTelemetry_desc, dl::kTopicTelemetry,
-                                     P::kSensorStream, [this](const auto& s) {
-                                       telemetry.write(s, now_ns());
-                                       joiner.on_telemetry(s);
-                                     });
-    add<mao_msg_ComponentStatus>(mao_msg_ComponentStatus_desc, dl::kTopicStatus, P::kLatchedState,
-                                 [this](const auto& s) { status.write(s, now_ns()); });
-    add<mao_msg_OperatorCommand>(mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand,
-                                 P::kOperatorCommand,
-                                 [this](const auto& s) { operator_command.write(s, now_ns()); });
-    add<mao_msg_OperatorAck>(mao_msg_OperatorAck_desc, dl::kTopicOperatorAck, P::kOperatorCommand,
-                             [this](const auto& s) { operator_ack.write(s, now_ns()); });
+    add<mao_msg_EplMeasurement>([this](const auto& s) {
+      epl.write(s, now_ns());
+      joiner.on_epl(s);
+    });
+    add<mao_msg_Elevation>([this](const auto& s) { elevation.write(s, now_ns()); });
+    add<mao_msg_Weather>([this](const auto& s) { weather.write(s, now_ns()); });
+    add<mao_msg_HomologyCorrection>([this](const auto& s) { homology.write(s, now_ns()); });
+    add<mao_msg_Disturbance>([this](const auto& s) {
+      disturbance.write(s, now_ns());
+      joiner.on_disturbance(s);
+    });
+    add<mao_msg_SubreflectorCommand>([this](const auto& s) { command.write(s, now_ns()); });
+    add<mao_msg_SubreflectorState>([this](const auto& s) {
+      state.write(s, now_ns());
+      joiner.on_state(s);
+    });
+    add<mao_msg_ControllerTelemetry>([this](const auto& s) {
+      telemetry.write(s, now_ns());
+      joiner.on_telemetry(s);
+    });
+    add<mao_msg_ComponentStatus>([this](const auto& s) { status.write(s, now_ns()); });
+    add<mao_msg_OperatorCommand>([this](const auto& s) { operator_command.write(s, now_ns()); });
+    add<mao_msg_OperatorAck>([this](const auto& s) { operator_ack.write(s, now_ns()); });
   }
 
   ~Impl() { close_readers(); }
 
   template <class T, class F>
-  void add(const dds_topic_descriptor_t& descriptor, const char* name, dl::QosProfile profile,
-           F on_sample) {
-    auto qos = dl::make_qos(profile);  // an observer: no deadline
+  void add(F on_sample) {
+    auto qos = dl::topic_qos<T>();  // an observer: no deadline
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
-    dl::ReaderHandlers handlers;
-    handlers.on_incompatible_qos = [this, name](std::uint32_t policy) {
-      log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
-    };
-    auto subscription = std::make_shared<dds_layer::Subscription<T>>(io, participant, descriptor, name, qos.get(),
-                                                          std::move(on_sample), std::move(handlers));
-    takers.push_back([s = subscription.get()] { s->take(); });
-    subscriptions.push_back(std::move(subscription));
+    const char* name = dl::TopicTraits<T>::kName;
+    auto reader = std::make_shared<dl::Reader<T>>(
+        dl::Context(participant, io),
+        dl::ReaderOn<T>{.sample = std::move(on_sample),
+                        .incompatible_qos =
+                            [this, name](std::uint32_t policy) {
+                              log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
+                            }},
+        std::move(qos));
+    takers.push_back([r = reader.get()] { r->take(); });
+    subscriptions.push_back(std::move(reader));
   }
 
   void close_readers() {
@@ -228,7 +214,7 @@ struct Recorder::Impl {
   RunJoiner joiner;
   boost::asio::io_context io;
   dl::Participant participant;
-  std::vector<std::shared_ptr<void>> subscriptions;  // Subscription<T>, type-erased
+  std::vector<std::shared_ptr<void>> subscriptions;  // Reader<T>, type-erased
   std::vector<std::function<void()>> takers;         // take() of each
   boost::asio::steady_timer flush_timer;
   boost::asio::steady_timer end_timer;

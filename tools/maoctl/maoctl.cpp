@@ -26,9 +26,7 @@
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
-#include "dds_layer/qos.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
 #include "service/roster.hpp"
@@ -173,13 +171,10 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   const auto end = start + request.timeout;
 
   dl::Participant participant(connection.domain_id, connection.telescope_id);
-  dl::Topic command_topic(participant, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
-  dl::Topic ack_topic(participant, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck);
-  const auto qos = dl::make_qos(dl::QosProfile::kOperatorCommand);
   // The ack reader first: it is announced no later than the command writer,
   // so a service that sees the command already knows where to send the ack.
-  dl::Reader<mao_msg_OperatorAck> ack_reader(participant, ack_topic, qos.get());
-  dl::Writer<mao_msg_OperatorCommand> writer(participant, command_topic, qos.get());
+  dl::Reader<mao_msg_OperatorAck> ack_reader(participant);
+  dl::Writer<mao_msg_OperatorCommand> writer(participant);
 
   // The targets: the one named, or (for "*") every component of the
   // telescope in mao_status, collected for kEveryoneWindow first.
@@ -298,10 +293,9 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   std::map<std::pair<std::string, std::uint64_t>, mao_msg_ComponentStatus> latest;
   std::set<std::string> gone;
   dl::Participant participant(connection.domain_id, connection.telescope_id);
-  dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
-  const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
+  auto qos = dl::topic_qos<mao_msg_ComponentStatus>();
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 32);
-  dl::Reader<mao_msg_ComponentStatus> reader(participant, topic, qos.get());
+  dl::Reader<mao_msg_ComponentStatus> reader(participant, std::move(qos));
   constexpr std::size_t kBatch = 16;
   std::array<mao_msg_ComponentStatus, kBatch> buffer{};
   std::array<void*, kBatch> pointers{};
