@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <ostream>
 #include <regex>
 #include <set>
 #include <thread>
@@ -36,6 +37,27 @@ bool run_until(boost::asio::io_context& io, const std::function<bool()>& pred, s
   return pred();
 }
 
+// The policies every profile sets, as read from a QoS.
+struct Policies {
+  dds_reliability_kind_t reliability{};
+  dds_durability_kind_t durability{};
+  dds_history_kind_t history{};
+  int32_t depth = 0;
+  bool operator==(const Policies&) const = default;
+};
+void PrintTo(const Policies& p, std::ostream* os) {
+  *os << "reliability " << p.reliability << " durability " << p.durability << " history " << p.history << " depth "
+      << p.depth;
+}
+Policies policies_of(const dds_qos_t* qos) {
+  Policies p;
+  dds_duration_t blocking = 0;
+  EXPECT_TRUE(dds_qget_reliability(qos, &p.reliability, &blocking));
+  EXPECT_TRUE(dds_qget_durability(qos, &p.durability));
+  EXPECT_TRUE(dds_qget_history(qos, &p.history, &p.depth));
+  return p;
+}
+
 TEST(QosProfiles, EachProfileHasItsPolicies) {
   struct Expect {
     QosProfile profile;
@@ -48,20 +70,10 @@ TEST(QosProfiles, EachProfileHasItsPolicies) {
                         Expect{QosProfile::kLatchedState, DDS_RELIABILITY_RELIABLE, DDS_DURABILITY_TRANSIENT_LOCAL, 1},
                         Expect{QosProfile::kOperatorCommand, DDS_RELIABILITY_RELIABLE, DDS_DURABILITY_VOLATILE, 32}}) {
     const auto sut = make_qos(e.profile, 25ms);
-    dds_reliability_kind_t reliability;
-    dds_duration_t blocking;
-    dds_durability_kind_t durability;
-    dds_history_kind_t history;
-    int32_t depth;
-    dds_duration_t deadline;
-    ASSERT_TRUE(dds_qget_reliability(sut.get(), &reliability, &blocking));
-    ASSERT_TRUE(dds_qget_durability(sut.get(), &durability));
-    ASSERT_TRUE(dds_qget_history(sut.get(), &history, &depth));
+    EXPECT_EQ(policies_of(sut.get()), (Policies{e.reliability, e.durability, DDS_HISTORY_KEEP_LAST, e.depth}))
+        << to_string(e.profile);
+    dds_duration_t deadline = 0;
     ASSERT_TRUE(dds_qget_deadline(sut.get(), &deadline));
-    EXPECT_EQ(reliability, e.reliability) << to_string(e.profile);
-    EXPECT_EQ(durability, e.durability) << to_string(e.profile);
-    EXPECT_EQ(history, DDS_HISTORY_KEEP_LAST) << to_string(e.profile);
-    EXPECT_EQ(depth, e.depth) << to_string(e.profile);
     EXPECT_EQ(deadline, DDS_MSECS(25)) << to_string(e.profile);
   }
   // No deadline asked: none set (never a deadline of 0).
@@ -332,18 +344,7 @@ void expect_created_with(const Participant& p, const char* topic, const char* ty
     EXPECT_STREQ(type_name, type);
     QosPtr qos(dds_create_qos(), &dds_delete_qos);
     ASSERT_EQ(dds_get_qos(e, qos.get()), DDS_RETCODE_OK);
-    dds_reliability_kind_t r;
-    dds_duration_t blocking;
-    dds_durability_kind_t d;
-    dds_history_kind_t h;
-    int32_t n;
-    ASSERT_TRUE(dds_qget_reliability(qos.get(), &r, &blocking));
-    ASSERT_TRUE(dds_qget_durability(qos.get(), &d));
-    ASSERT_TRUE(dds_qget_history(qos.get(), &h, &n));
-    EXPECT_EQ(r, reliability) << topic;
-    EXPECT_EQ(d, durability) << topic;
-    EXPECT_EQ(h, DDS_HISTORY_KEEP_LAST) << topic;
-    EXPECT_EQ(n, depth) << topic;
+    EXPECT_EQ(policies_of(qos.get()), (Policies{reliability, durability, DDS_HISTORY_KEEP_LAST, depth})) << topic;
     dds_duration_t deadline = 0;
     EXPECT_TRUE(!dds_qget_deadline(qos.get(), &deadline) || deadline == DDS_INFINITY) << topic << ": a deadline by default";
     // The telescope's partition is the publisher's / subscriber's.
