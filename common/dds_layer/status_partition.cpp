@@ -1,8 +1,5 @@
 #include "dds_layer/status_partition.hpp"
 
-#include "dds_layer/dds_error.hpp"
-#include "dds_layer/qos.hpp"
-
 namespace mao::dds_layer {
 
 std::string status_partition(const std::string& telescope_id, const std::string& service) {
@@ -10,33 +7,52 @@ std::string status_partition(const std::string& telescope_id, const std::string&
 }
 
 namespace {
-QosPtr in_partition(const std::string& partition) {
-  QosPtr qos(dds_create_qos(), &dds_delete_qos);
-  dds_qset_partition1(qos.get(), partition.c_str());
-  return qos;
+QosPtr copy_of(const QosPtr& qos) {
+  QosPtr copy(dds_create_qos(), &dds_delete_qos);
+  dds_copy_qos(copy.get(), qos.get());
+  return copy;
 }
 }  // namespace
 
-StatusWriter::StatusWriter(const Participant& participant, const Topic& topic, const std::string& service,
-                           const dds_qos_t* qos) {
-  const std::string partition = status_partition(participant.partition(), service);
-  publisher_ = Entity(check(dds_create_publisher(participant.get(), in_partition(partition).get(), nullptr),
-                            "creating publisher in partition " + partition));
-  writer_ = Entity(check(dds_create_writer(publisher_.get(), topic.get(), qos, nullptr),
-                         "creating writer on " + topic.name() + " in partition " + partition));
-}
+StatusWriter::StatusWriter(const Participant& participant, const std::string& service, QosPtr qos)
+    : writer_(participant, std::move(qos), Partition{status_partition(participant.partition(), service)}) {}
 
-StatusReader::StatusReader(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
-                           const dds_listener_t* listener) {
-  for (std::size_t i = 0; i < kBatch; ++i) pointers_[i] = &buffer_[i];
+StatusReader::StatusReader(const Participant& participant, QosPtr qos) {
   for (const char* service : kStatusServices) {
     auto part = std::make_unique<Part>();
     part->service = service;
-    part->partition = status_partition(participant.partition(), service);
-    part->subscriber = Entity(check(dds_create_subscriber(participant.get(), in_partition(part->partition).get(), nullptr),
-                                    "creating subscriber in partition " + part->partition));
-    part->reader = Entity(check(dds_create_reader(part->subscriber.get(), topic.get(), qos, listener),
-                                "creating reader on " + topic.name() + " in partition " + part->partition));
+    part->reader = std::make_unique<Reader<Sample, 8>>(participant, copy_of(qos),
+                                                       Partition{status_partition(participant.partition(), service)});
+    parts_.push_back(std::move(part));
+  }
+}
+
+StatusReader::StatusReader(const Context& context, ReaderOn<Sample> on, QosPtr qos, OnRefused on_refused)
+    : on_(std::move(on)), on_refused_(std::move(on_refused)) {
+  for (const char* service : kStatusServices) {
+    auto part = std::make_unique<Part>();
+    part->service = service;
+    const Part* p = part.get();
+    ReaderOn<Sample> filtered{.sample =
+                                  [this, p](const Sample& s) {
+                                    if (!names(s, p->service)) {
+                                      refuse(*p, s);
+                                      return;
+                                    }
+                                    accepted_ = true;
+                                    if (on_.sample) on_.sample(s);
+                                  },
+                              .taken =
+                                  [this] {
+                                    if (std::exchange(accepted_, false) && on_.taken) on_.taken();
+                                  },
+                              .deadline_missed = on_.deadline_missed,
+                              .incompatible_qos = on_.incompatible_qos,
+                              .matched = on_.matched,
+                              .liveliness = on_.liveliness};
+    part->reader = std::make_unique<Reader<Sample, 8>>(
+        context, std::move(filtered), copy_of(qos),
+        Partition{status_partition(context.participant().partition(), service)});
     parts_.push_back(std::move(part));
   }
 }
@@ -44,7 +60,7 @@ StatusReader::StatusReader(const Participant& participant, const Topic& topic, c
 void StatusReader::refuse(const Part& part, const mao_msg_ComponentStatus& s) {
   ++refusals_;
   std::string named(s.service, strnlen(s.service, sizeof s.service));
-  last_refusal_ = "mao_status from partition " + part.partition + " names service '" + named + "' (host " +
+  last_refusal_ = "mao_status from partition " + part.partition() + " names service '" + named + "' (host " +
                   std::string(s.host, strnlen(s.host, sizeof s.host)) + ", pid " + std::to_string(s.pid) +
                   "): not accepted, a service's status is accepted only from its own partition";
   if (on_refused_) on_refused_(last_refusal_, refusals_);
@@ -52,7 +68,7 @@ void StatusReader::refuse(const Part& part, const mao_msg_ComponentStatus& s) {
 
 dds_entity_t StatusReader::get(const std::string& service) const noexcept {
   for (const auto& part : parts_) {
-    if (part->service == service) return part->reader.get();
+    if (part->service == service) return part->reader->get();
   }
   return 0;
 }

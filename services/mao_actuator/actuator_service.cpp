@@ -7,12 +7,10 @@
 #include "config/loader.hpp"
 #include "stats/latency.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
 namespace {
-using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 using service::seconds_ns;
@@ -29,27 +27,20 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       node_(profile_, settings_, shell.options().max_clock_skew_s, config::metres_per_unit(profile.length_unit), *drive_,
             service::node_now(), log_sink_,
             [this](const std::string& why) { shell_.set_input_late(!why.empty(), why, /*update_reason=*/true); }),
-      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      weather_topic_(shell.participant(), mao_msg_Weather_desc, dds_layer::kTopicWeather),
-      command_events_(shell.dispatcher(),
-                      {.on_data = [this] { on_commands(); },
-                       .on_deadline_missed =
+      command_reader_(shell.dds(),
+                      {.sample = [this](const mao_msg_SubreflectorCommand& c) { on_command(c); },
+                       .deadline_missed =
                            [this](std::uint32_t total) {
                              shell_.counters().deadline_misses = total;
                              node_.hold("commands late: DDS deadline missed, holding position", enabled());
                            },
-                       .on_incompatible_qos =
+                       .incompatible_qos =
                            [this](std::uint32_t policy) {
                              shell_.log().error("command reader: incompatible QoS with a writer (policy id {})", policy);
-                           },
-                       .on_matched = {},
-                       .on_liveliness = {}}),
-      command_reader_(shell.participant(), command_topic_,
-                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.command_deadline_s)).get(),
-                      command_events_.listener()),
-      state_writer_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
-      weather_writer_(shell.participant(), weather_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get()),
+                           }},
+                      dds_layer::topic_qos<mao_msg_SubreflectorCommand>(seconds_ns(settings_.command_deadline_s))),
+      state_writer_(shell.participant()),
+      weather_writer_(shell.participant()),
       timer_(shell.io()),
       fault_feed_(shell, profile, drive_->applies_faults() ? service::FaultFeed::Use::kApply : service::FaultFeed::Use::kObserve,
                   drive_->applies_faults() ? "simulated drive" : std::string(drive_->kind()) + " (a real drive)",
@@ -60,9 +51,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
     });
   }
   if (settings_.publish_elevation) {
-    elevation_topic_.emplace(shell.participant(), mao_msg_Elevation_desc, dds_layer::kTopicElevation);
-    elevation_writer_.emplace(shell.participant(), *elevation_topic_,
-                              dds_layer::make_qos(QosProfile::kSensorStream).get());
+    elevation_writer_.emplace(shell.participant());
   }
   drive_->set_weather_sink([this](const cosmos::Weather& w) { on_weather(w); });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_operator(c); });
@@ -137,29 +126,27 @@ ActuatorService::~ActuatorService() {
   }
 }
 
-void ActuatorService::on_commands() {
-  command_reader_.take_each([this](const mao_msg_SubreflectorCommand& c) {
-    auto& counters = shell_.counters();
-    ++counters.samples_in;
-    const node::CommandInput in{{c.writer_incarnation, c.sequence_number, c.source_time_ns},
-                                c.epl_sequence,
-                                c.axis_count,
-                                std::span<const double>(c.u_m)};
-    switch (node_.on_command(in, service::node_now(), shell_.may_act())) {
-      case node::CommandVerdict::kRefusedShape:
-      case node::CommandVerdict::kRefusedGate:
-        ++counters.rejected;
-        return;
-      case node::CommandVerdict::kIgnored:
-      case node::CommandVerdict::kLost:
-        return;
-      case node::CommandVerdict::kApplied:
-        break;
-    }
-    node_.state(state_);
-    latency_.record(state_.command_applied_time_ns - c.source_time_ns);
-    publish_state(state_.command_applied_time_ns);
-  });
+void ActuatorService::on_command(const mao_msg_SubreflectorCommand& c) {
+  auto& counters = shell_.counters();
+  ++counters.samples_in;
+  const node::CommandInput in{{c.writer_incarnation, c.sequence_number, c.source_time_ns},
+                              c.epl_sequence,
+                              c.axis_count,
+                              std::span<const double>(c.u_m)};
+  switch (node_.on_command(in, service::node_now(), shell_.may_act())) {
+    case node::CommandVerdict::kRefusedShape:
+    case node::CommandVerdict::kRefusedGate:
+      ++counters.rejected;
+      return;
+    case node::CommandVerdict::kIgnored:
+    case node::CommandVerdict::kLost:
+      return;
+    case node::CommandVerdict::kApplied:
+      break;
+  }
+  node_.state(state_);
+  latency_.record(state_.command_applied_time_ns - c.source_time_ns);
+  publish_state(state_.command_applied_time_ns);
 }
 
 void ActuatorService::tick() {

@@ -31,8 +31,7 @@
 #include <string>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "node/controller_node.hpp"
 #include "service/fault_feed.hpp"
@@ -57,9 +56,8 @@ class ControllerService {
   ControllerService& operator=(const ControllerService&) = delete;
 
  private:
-  void on_epl();
-  void on_homology();
-  void on_state();
+  void on_homology(const mao_msg_HomologyCorrection& h);
+  void on_state(const mao_msg_SubreflectorState& st);
   void handle(const mao_msg_EplMeasurement& epl);
   void watchdog();
   std::optional<service::CommandOutcome> on_command(const mao_msg_OperatorCommand& cmd);
@@ -81,9 +79,6 @@ class ControllerService {
   std::uint64_t command_sequence_ = 0;
   std::uint64_t telemetry_sequence_ = 0;
 
-  dds_layer::Topic epl_topic_, homology_topic_, command_topic_, telemetry_topic_, state_topic_;
-  dds_layer::ReaderEvents epl_events_, homology_events_, state_events_;
-  dds_layer::WriterEvents command_events_;
   dds_layer::Reader<mao_msg_EplMeasurement> epl_reader_;
   dds_layer::Reader<mao_msg_HomologyCorrection> homology_reader_;
   dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;

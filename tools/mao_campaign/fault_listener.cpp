@@ -7,8 +7,7 @@
 
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/topics.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "service/fault_message.hpp"
 
@@ -56,8 +55,7 @@ struct FaultListener::Impl {
        const control::TelescopeProfile& profile, const std::filesystem::path& csv_path)
       : configured(dds_layer::configure_domain(static_cast<dds_domainid_t>(domain), dds_config.string())),
         participant(static_cast<dds_domainid_t>(domain), telescope),
-        topic(participant, mao_msg_Fault_desc, dds_layer::kTopicFault),
-        reader(participant, topic, service::fault_qos().get()),
+        reader(participant, service::fault_qos()),
         book(context(profile)),
         csv(csv_path) {
     if (!csv) throw std::runtime_error("cannot create " + csv_path.string());
@@ -74,7 +72,6 @@ struct FaultListener::Impl {
 
   std::string configured;
   dds_layer::Participant participant;
-  dds_layer::Topic topic;
   dds_layer::Reader<mao_msg_Fault> reader;
   service::FaultBook book;
   std::ofstream csv;
