@@ -47,7 +47,15 @@ StatusReader::StatusReader(const Context& context, ReaderOn<Sample> on, QosPtr q
                                     if (std::exchange(accepted_, false) && on_.taken) on_.taken();
                                   },
                               .deadline_missed = on_.deadline_missed,
-                              .incompatible_qos = on_.incompatible_qos,
+                              // Every other service's status writer is in a partition this
+                              // part does not read: Cyclone reports that as an incompatible
+                              // PARTITION policy. By design here, so not passed on.
+                              .incompatible_qos =
+                                  [this](std::uint32_t policy) {
+                                    if (policy != DDS_PARTITION_QOS_POLICY_ID && on_.incompatible_qos) {
+                                      on_.incompatible_qos(policy);
+                                    }
+                                  },
                               .matched = on_.matched,
                               .liveliness = on_.liveliness};
     part->reader = std::make_unique<Reader<Sample, 8>>(
