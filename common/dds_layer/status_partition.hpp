@@ -18,18 +18,26 @@
 // counted and reported (refusals()). Readers list the services by name
 // (kStatusServices) rather than use a wildcard partition: the partition a
 // sample came from is then known without asking Cyclone per sample.
+//
+// Both are typed endpoints (endpoints.hpp): a StatusWriter is a
+// Writer<mao_msg_ComponentStatus> in its own Partition, a StatusReader one
+// Reader<mao_msg_ComponentStatus> per service's Partition, polled or with
+// handlers on a Context.
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
-#include "dds_layer/entity.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 
 namespace mao::dds_layer {
@@ -45,30 +53,39 @@ std::string status_partition(const std::string& telescope_id, const std::string&
 // A status writer of `service`, in its own partition (a publisher of its own).
 class StatusWriter {
  public:
-  StatusWriter(const Participant& participant, const Topic& topic, const std::string& service, const dds_qos_t* qos);
-  dds_return_t write(const mao_msg_ComponentStatus& sample) const noexcept { return dds_write(writer_.get(), &sample); }
+  StatusWriter(const Participant& participant, const std::string& service,
+               QosPtr qos = topic_qos<mao_msg_ComponentStatus>());
+  dds_return_t write(const mao_msg_ComponentStatus& sample) const noexcept { return writer_.write(sample); }
   dds_entity_t get() const noexcept { return writer_.get(); }
+  const std::string& partition() const noexcept { return writer_.partition(); }
 
  private:
-  Entity publisher_;  // declared first: the writer is deleted before it
-  Entity writer_;
+  Writer<mao_msg_ComponentStatus> writer_;
 };
 
-// Reads every service's status partition (one subscriber and reader per
-// service of kStatusServices, all with `qos` and `listener`). Not movable.
+// Reads every service's status partition: one Reader (with a subscriber of
+// its own) per service of kStatusServices, all with the same QoS. A sample
+// is accepted only from the reader of the service it names; any other is
+// refused: counted, kept as last_refusal() and handed to on_refused. Not
+// movable.
 class StatusReader {
  public:
+  using Sample = mao_msg_ComponentStatus;
   struct Part {
     std::string service;
-    std::string partition;
-    Entity subscriber;
-    Entity reader;  // deleted before its subscriber (members in reverse)
+    std::unique_ptr<Reader<Sample, 8>> reader;  // in status_partition(telescope, service)
+    const std::string& partition() const noexcept { return reader->partition(); }
   };
   // Called on each refused sample with what it was and the refusals so far.
   using OnRefused = std::function<void(const std::string& what, std::uint64_t refusals)>;
 
-  StatusReader(const Participant& participant, const Topic& topic, const dds_qos_t* qos,
-               const dds_listener_t* listener = nullptr);
+  // Polled: call take_each.
+  explicit StatusReader(const Participant& participant, QosPtr qos = topic_qos<Sample>());
+  // With handlers: on.sample gets each accepted sample, on.taken follows a
+  // take that accepted one; the status handlers (deadline, incompatible QoS,
+  // matched, liveliness) are each part's (matched: that partition's writers).
+  StatusReader(const Context& context, ReaderOn<Sample> on, QosPtr qos = topic_qos<Sample>(),
+               OnRefused on_refused = {});
   StatusReader(StatusReader&&) = delete;
 
   // Takes every available sample of every part; calls f(const
@@ -78,23 +95,25 @@ class StatusReader {
   int take_each(F&& f) {
     int accepted = 0;
     for (const auto& part : parts_) {
-      for (;;) {
-        const dds_return_t n = dds_take(part->reader.get(), pointers_.data(), infos_.data(), kBatch, kBatch);
-        if (n < 0) return n;
-        for (dds_return_t i = 0; i < n; ++i) {
-          const auto k = static_cast<std::size_t>(i);
-          if (!infos_[k].valid_data) continue;
-          if (!names(buffer_[k], part->service)) {
-            refuse(*part, buffer_[k]);
-            continue;
-          }
-          f(buffer_[k]);
-          ++accepted;
+      const int n = part->reader->take_each([&](const Sample& s) {
+        if (!names(s, part->service)) {
+          refuse(*part, s);
+          return;
         }
-        if (n < static_cast<dds_return_t>(kBatch)) break;
-      }
+        f(s);
+        ++accepted;
+      });
+      if (n < 0) return n;
     }
     return accepted;
+  }
+
+  // With handlers: takes every available sample of every part into them;
+  // returns how many were valid (accepted or refused).
+  int take() {
+    int valid = 0;
+    for (const auto& part : parts_) valid += std::max(part->reader->take(), 0);
+    return valid;
   }
 
   // Whether a status sample names `service` (its key).
@@ -110,17 +129,22 @@ class StatusReader {
   dds_entity_t get(const std::string& service) const noexcept;
   std::uint64_t refusals() const noexcept { return refusals_; }
   const std::string& last_refusal() const noexcept { return last_refusal_; }
+  // Set before samples can arrive (or pass it to the constructor): the
+  // handlers read it on Cyclone's thread.
   void on_refused(OnRefused f) { on_refused_ = std::move(f); }
 
  private:
-  static constexpr std::size_t kBatch = 8;
-  std::vector<std::unique_ptr<Part>> parts_;
-  std::array<mao_msg_ComponentStatus, kBatch> buffer_{};
-  std::array<void*, kBatch> pointers_{};
-  std::array<dds_sample_info_t, kBatch> infos_{};
+  ReaderOn<Sample> on_;
+  OnRefused on_refused_;
   std::uint64_t refusals_ = 0;
   std::string last_refusal_;
-  OnRefused on_refused_;
+  bool accepted_ = false;                    // in the current take (handlers)
+  std::vector<std::unique_ptr<Part>> parts_;  // last: deleted first
 };
+
+// The reader of T's topic for a tool observing every topic (monitor,
+// recorder): Reader<T>, and for mao_status a StatusReader (same constructors).
+template <class T>
+using ObserverReader = std::conditional_t<std::is_same_v<T, mao_msg_ComponentStatus>, StatusReader, Reader<T>>;
 
 }  // namespace mao::dds_layer

@@ -11,8 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "dds_layer/entity.hpp"
-#include "dds_layer/qos.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/endpoint_tag.hpp"
@@ -104,13 +103,10 @@ CommandResult send_command(const Connection& connection, const CommandRequest& r
   const auto end = start + request.timeout;
 
   dl::Participant participant(connection.domain_id, connection.telescope_id);
-  dl::Topic command_topic(participant, mao_msg_OperatorCommand_desc, dl::kTopicOperatorCommand);
-  dl::Topic ack_topic(participant, mao_msg_OperatorAck_desc, dl::kTopicOperatorAck);
-  const auto qos = dl::make_qos(dl::QosProfile::kOperatorCommand);
   // The ack reader first: it is announced no later than the command writer,
   // so a service that sees the command already knows where to send the ack.
-  dl::Reader<mao_msg_OperatorAck> ack_reader(participant, ack_topic, qos.get());
-  dl::Writer<mao_msg_OperatorCommand> writer(participant, command_topic, qos.get());
+  dl::Reader<mao_msg_OperatorAck> ack_reader(participant);
+  dl::Writer<mao_msg_OperatorCommand> writer(participant);
 
   // The targets: the one named, or (for "*") every component of the
   // telescope in mao_status, collected for kEveryoneWindow first.
@@ -230,10 +226,9 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   std::set<std::string> gone;
   std::set<dds_instance_handle_t> delivered;  // status writers a sample came from
   dl::Participant participant(connection.domain_id, connection.telescope_id);
-  dl::Topic topic(participant, mao_msg_ComponentStatus_desc, dl::kTopicStatus);
-  const auto qos = dl::make_qos(dl::QosProfile::kLatchedState);
+  auto qos = dl::topic_qos<mao_msg_ComponentStatus>();
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 32);
-  dl::StatusReader readers(participant, topic, qos.get());  // one per service's partition
+  dl::StatusReader readers(participant, std::move(qos));  // one per service's partition
   constexpr std::size_t kBatch = 16;
   std::array<mao_msg_ComponentStatus, kBatch> buffer{};
   std::array<void*, kBatch> pointers{};
@@ -242,9 +237,9 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
   // Taken with their sample infos: an instance whose writer is gone (kill -9,
   // liveliness lost) arrives as an invalid sample, NOT_ALIVE.
   auto take_part = [&](const dl::StatusReader::Part& part) {
-    const dl::Entity& reader = part.reader;
+    const dds_entity_t reader = part.reader->get();
     for (;;) {
-      const dds_return_t n = dds_take(reader.get(), pointers.data(), infos.data(), kBatch, kBatch);
+      const dds_return_t n = dds_take(reader, pointers.data(), infos.data(), kBatch, kBatch);
       if (n <= 0) return;
       for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
         const auto& info = infos[i];
@@ -252,7 +247,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
         if (!info.valid_data) {
           // Only the keys are valid: find the component by its instance handle.
           mao_msg_ComponentStatus key{};
-          if (dds_instance_get_key(reader.get(), info.instance_handle, &key) == DDS_RETCODE_OK &&
+          if (dds_instance_get_key(reader, info.instance_handle, &key) == DDS_RETCODE_OK &&
               info.instance_state != DDS_IST_ALIVE) {
             gone.insert(field_string(key.service));
           }

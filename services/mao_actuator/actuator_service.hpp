@@ -30,8 +30,7 @@
 #include <optional>
 
 #include "control/telescope_profile.hpp"
-#include "dds_layer/entity.hpp"
-#include "dds_layer/events.hpp"
+#include "dds_layer/endpoints.hpp"
 #include "mao.h"
 #include "node/actuator_node.hpp"
 #include "service/fault_feed.hpp"
@@ -56,7 +55,7 @@ class ActuatorService {
   ~ActuatorService();
 
  private:
-  void on_commands();
+  void on_command(const mao_msg_SubreflectorCommand& c);
   void tick();
   void publish_state(std::int64_t now);
   void on_weather(const cosmos::Weather& w);
@@ -80,9 +79,6 @@ class ActuatorService {
   std::uint64_t state_sequence_ = 0;
   std::uint64_t weather_sequence_ = 0, elevation_sequence_ = 0;
 
-  dds_layer::Topic command_topic_, state_topic_, weather_topic_;
-  std::optional<dds_layer::Topic> elevation_topic_;
-  dds_layer::ReaderEvents command_events_;
   dds_layer::Reader<mao_msg_SubreflectorCommand> command_reader_;
   dds_layer::Writer<mao_msg_SubreflectorState> state_writer_;
   dds_layer::Writer<mao_msg_Weather> weather_writer_;

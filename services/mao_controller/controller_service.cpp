@@ -7,12 +7,10 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
-#include "dds_layer/topics.hpp"
 
 namespace mao::services {
 
 namespace {
-using dds_layer::QosProfile;
 using std::chrono::duration_cast;
 using std::chrono::nanoseconds;
 
@@ -27,62 +25,38 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       log_sink_(shell.log()),
       node_(profile_, settings_, shell.options().max_clock_skew_s, config::metres_per_unit(profile_.length_unit),
             shell.lifecycle().state() == service::State::kEnabled, service::node_now(), log_sink_),
-      epl_topic_(shell.participant(), mao_msg_EplMeasurement_desc, dds_layer::kTopicEpl),
-      homology_topic_(shell.participant(), mao_msg_HomologyCorrection_desc, dds_layer::kTopicHomology),
-      command_topic_(shell.participant(), mao_msg_SubreflectorCommand_desc, dds_layer::kTopicCommand),
-      telemetry_topic_(shell.participant(), mao_msg_ControllerTelemetry_desc, dds_layer::kTopicTelemetry),
-      state_topic_(shell.participant(), mao_msg_SubreflectorState_desc, dds_layer::kTopicState),
-      epl_events_(shell.dispatcher(),
-                  {.on_data = [this] { on_epl(); },
-                   .on_deadline_missed =
+      epl_reader_(shell.dds(),
+                  {.sample = [this](const mao_msg_EplMeasurement& epl) { handle(epl); },
+                   .deadline_missed =
                        [this](std::uint32_t total) {
                          shell_.counters().deadline_misses = total;
                          node_.deadline_missed();
                          shell_.set_input_late(true, "EPL samples late: DDS deadline missed, integrator frozen, command held");
                        },
-                   .on_incompatible_qos =
+                   .incompatible_qos =
                        [this](std::uint32_t policy) {
                          shell_.log().error("EPL reader: incompatible QoS with a writer (policy id {})", policy);
-                       },
-                   .on_matched = {},
-                   .on_liveliness = {}}),
-      homology_events_(shell.dispatcher(),
-                       {.on_data = [this] { on_homology(); },
-                        .on_deadline_missed = {},
-                        .on_incompatible_qos =
+                       }},
+                  dds_layer::topic_qos<mao_msg_EplMeasurement>(seconds_ns(settings_.epl_deadline_s))),
+      homology_reader_(shell.dds(),
+                       {.sample = [this](const mao_msg_HomologyCorrection& h) { on_homology(h); },
+                        .incompatible_qos =
                             [this](std::uint32_t policy) {
                               shell_.log().error("homology reader: incompatible QoS (policy id {})", policy);
-                            },
-                        .on_matched = {},
-                        .on_liveliness = {}}),
-      state_events_(shell.dispatcher(),
-                    {.on_data = [this] { on_state(); },
-                     .on_deadline_missed = {},
-                     .on_incompatible_qos =
+                            }}),
+      state_reader_(shell.dds(),
+                    {.sample = [this](const mao_msg_SubreflectorState& st) { on_state(st); },
+                     .incompatible_qos =
                          [this](std::uint32_t policy) {
                            shell_.log().error("actuator state reader: incompatible QoS (policy id {})", policy);
-                         },
-                     .on_matched = {},
-                     .on_liveliness = {}}),
-      command_events_(shell.dispatcher(),
-                      {.on_deadline_missed = {},
-                       .on_incompatible_qos =
+                         }}),
+      command_writer_(shell.dds(),
+                      {.incompatible_qos =
                            [this](std::uint32_t policy) {
                              shell_.log().error("command writer: incompatible QoS with a reader (policy id {})", policy);
-                           },
-                       .on_matched = {}}),
-      epl_reader_(shell.participant(), epl_topic_,
-                  dds_layer::make_qos(QosProfile::kSensorStream, seconds_ns(settings_.epl_deadline_s)).get(),
-                  epl_events_.listener()),
-      homology_reader_(shell.participant(), homology_topic_,
-                       dds_layer::make_qos(QosProfile::kSensorStream).get(), homology_events_.listener()),
-      state_reader_(shell.participant(), state_topic_, dds_layer::make_qos(QosProfile::kSensorStream).get(),
-                    state_events_.listener()),
-      command_writer_(shell.participant(), command_topic_,
-                      dds_layer::make_qos(QosProfile::kCommand, seconds_ns(settings_.epl_deadline_s)).get(),
-                      command_events_.listener()),
-      telemetry_writer_(shell.participant(), telemetry_topic_,
-                        dds_layer::make_qos(QosProfile::kSensorStream).get()),
+                           }},
+                      dds_layer::topic_qos<mao_msg_SubreflectorCommand>(seconds_ns(settings_.epl_deadline_s))),
+      telemetry_writer_(shell.participant()),
       watchdog_timer_(shell.io()),
       fault_feed_(shell, profile_, service::FaultFeed::Use::kObserve, "controller") {
   shell_.set_state_hook(
@@ -127,24 +101,16 @@ void ControllerService::watchdog() {
   }));
 }
 
-void ControllerService::on_homology() {
-  homology_reader_.take_each([this](const mao_msg_HomologyCorrection& h) {
-    node::HomologyInput in{{h.writer_incarnation, h.sequence_number, h.source_time_ns}, h.radiator_count,
-                           std::span<const double>(h.g_m)};
-    if (!node_.on_homology(in, service::node_now())) ++shell_.counters().rejected;
-  });
+void ControllerService::on_homology(const mao_msg_HomologyCorrection& h) {
+  node::HomologyInput in{{h.writer_incarnation, h.sequence_number, h.source_time_ns}, h.radiator_count,
+                         std::span<const double>(h.g_m)};
+  if (!node_.on_homology(in, service::node_now())) ++shell_.counters().rejected;
 }
 
-void ControllerService::on_state() {
-  state_reader_.take_each([this](const mao_msg_SubreflectorState& st) {
-    node::ActuatorStateInput in{{st.writer_incarnation, st.sequence_number, st.source_time_ns}, st.axis_count,
-                                std::span<const double>(st.target_m)};
-    node_.on_actuator_state(in, service::node_now());
-  });
-}
-
-void ControllerService::on_epl() {
-  epl_reader_.take_each([this](const mao_msg_EplMeasurement& epl) { handle(epl); });
+void ControllerService::on_state(const mao_msg_SubreflectorState& st) {
+  node::ActuatorStateInput in{{st.writer_incarnation, st.sequence_number, st.source_time_ns}, st.axis_count,
+                              std::span<const double>(st.target_m)};
+  node_.on_actuator_state(in, service::node_now());
 }
 
 node::ControllerContext ControllerService::context() const {
