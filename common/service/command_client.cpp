@@ -277,7 +277,7 @@ std::vector<mao_msg_ComponentStatus> read_status(const Connection& connection, s
     bool grew = false;
     for (const auto& part : readers.parts()) {
       std::array<dds_instance_handle_t, 64> handles{};
-      const dds_return_t n = dds_get_matched_publications(part->reader.get(), handles.data(), handles.size());
+      const dds_return_t n = dds_get_matched_publications(part->reader->get(), handles.data(), handles.size());
       for (dds_return_t k = 0; k < std::min<dds_return_t>(n, static_cast<dds_return_t>(handles.size())); ++k) {
         grew = matched.insert(handles[static_cast<std::size_t>(k)]).second || grew;
         all_delivered = all_delivered && delivered.count(handles[static_cast<std::size_t>(k)]) != 0;
