@@ -2,6 +2,7 @@
 # library only: no Asio, no logging): VDIF codec, spectrum assembler, feed
 # pattern, EPL estimator, synthesizer and the raw recording format.
 add_library(mao_correlator
+  backlog_gate.cpp
   epl_estimator.cpp
   feed_pattern.cpp
   record_file.cpp

@@ -206,6 +206,9 @@ CorrelatorEplSource::CorrelatorEplSource(boost::asio::io_context& io, const Corr
       g_work_(Eigen::VectorXd::Zero(profile.radiator_count())),
       assembler_(config.receiver.assembler),
       gate_(config.time_gate),
+      backlog_(correlator::BacklogGateConfig{config.time_gate.max_ahead_of_clock_ns,
+                                             config.time_gate.max_ahead_of_clock_ns / 2, config.estimator.period_ns,
+                                             config.estimator.period_origin_ns}),
       estimator_(config.estimator),
       quiet_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(config.end_of_stream_quiet_s))),
@@ -257,6 +260,13 @@ void CorrelatorEplSource::arm_quiet_timer() {
 }
 
 void CorrelatorEplSource::on_datagram(const std::uint8_t* data, std::size_t size) {
+  // The backlog rule first, on the header alone (cheap): a receiver behind
+  // the stream catches up by dropping what can only make stale periods.
+  if (const correlator::DecodeResult h = correlator::decode_frame(data, size); h.ok()) {
+    const std::int64_t floor = gate_.established() ? gate_.stream_time_ns() - gate_.config().max_jump_ns
+                                                   : std::numeric_limits<std::int64_t>::min();
+    if (backlog_.drop(h.header.sample_time_ns(), now_ns(), floor)) return;
+  }
   const correlator::PushResult r = assembler_.push(data, size);
   if (r.partial) on_spectrum(*r.partial);
   if (r.spectrum) on_spectrum(*r.spectrum);
@@ -327,7 +337,7 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
     ++stale_;
   } else if (!period.whole) {
     ++cut_;
-  } else if (after_gap) {
+  } else if (after_gap || period.start_ns <= backlog_.last_dropped_ns()) {
     ++after_gap_;
   } else if (sink_) {
     ++published_;
@@ -338,7 +348,7 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
 
 void CorrelatorEplSource::refresh() noexcept {
   const auto& a = assembler_.counters();
-  snapshot_.datagrams = a.datagrams;
+  snapshot_.datagrams = a.datagrams + backlog_.counters().dropped;
   snapshot_.frames = a.frames_accepted;
   snapshot_.lost = a.frames_lost;
   snapshot_.duplicated = a.duplicates;
@@ -362,6 +372,8 @@ void CorrelatorEplSource::refresh() noexcept {
   snapshot_.resyncs = gate_.counters().resyncs;
   snapshot_.ends_of_stream = ends_;
   snapshot_.receive_errors = listener_.receive_errors();
+  snapshot_.backlog_dropped = backlog_.counters().dropped;
+  snapshot_.backlogs = backlog_.counters().backlogs;
 }
 
 std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
@@ -394,6 +406,19 @@ std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
   } else {
     refusal_text_.clear();
   }
+  const std::uint64_t dropped = backlog_.counters().dropped;
+  if (dropped != dropped_at_poll_) {
+    std::ostringstream out;
+    out.setf(std::ios::fixed);
+    out.precision(3);
+    out << "VDIF backlog dropped (" << (dropped - dropped_at_poll_) << " datagrams, " << dropped
+        << " in all): data " << static_cast<double>(backlog_.last_dropped_age_ns()) * 1e-9 << " s old, stale bound "
+        << max_skew_s_ << " s; resuming on fresh spectra";
+    backlog_text_ = out.str();
+    dropped_at_poll_ = dropped;
+  } else {
+    backlog_text_.clear();
+  }
   if (spectra_seen_ == 0) return std::nullopt;
   return now - last_spectrum_;
 }
@@ -407,7 +432,8 @@ std::string CorrelatorEplSource::counters_text() const {
          " late=" + std::to_string(c.late_spectra) + " future=" + std::to_string(c.future) +
          " off_stream=" + std::to_string(c.off_stream) + " resync=" + std::to_string(c.resyncs) +
          " invalid=" + std::to_string(c.invalid_feeds) + " stale=" + std::to_string(c.stale_periods) +
-         " after_gap=" + std::to_string(c.after_gap) + " cut=" + std::to_string(c.cut_periods);
+         " after_gap=" + std::to_string(c.after_gap) + " cut=" + std::to_string(c.cut_periods) +
+         " backlog=" + std::to_string(c.backlog_dropped);
 }
 
 std::string CorrelatorEplSource::last_period_text() const {

@@ -28,6 +28,19 @@
 // later) is not published but counted as stale, so no EPL from before a gap
 // reaches the controller.
 //
+// Backlog (correlator::BacklogGate): a receiver that fell behind (a host
+// stall, a starved core) finds its socket buffer full of spectra whose
+// periods are already stale. Working through them at full cost kept a loaded
+// bridge behind for good, every later period judged stale. Instead a datagram
+// whose period ended more than the stale bound before now is dropped after
+// reading its header, and so is every datagram after it until one is fresh
+// again (no older than half the bound): the bridge resumes on fresh spectra.
+// Dropped datagrams are counted (`backlog`, with `datagrams` still counting
+// everything received); while it happens backlog_text() says so (the service
+// shows vdif=dropping and input_late with it). A period that lost data to the
+// drop (it starts at or before the newest sample time dropped) is not
+// published but counted as after_gap, like the first period after any gap.
+//
 // Loss: spectra that never complete are used partially (the bins whose
 // channel blocks arrived; a feed needs --min-coverage of the band's bins),
 // counted `partial`. A spectrum of a period already closed is counted
@@ -58,6 +71,7 @@
 #include <vector>
 
 #include "control/telescope_profile.hpp"
+#include "correlator/backlog_gate.hpp"
 #include "correlator/epl_estimator.hpp"
 #include "correlator/spectrum_assembler.hpp"
 #include "correlator/stream_time_gate.hpp"
@@ -128,6 +142,8 @@ struct CorrelatorCounters {
   std::uint64_t ends_of_stream = 0;       // the stream fell quiet (the period in progress was then settled)
   std::uint64_t invalid_feeds = 0;        // feed-periods with valid = false
   std::uint64_t receive_errors = 0;
+  std::uint64_t backlog_dropped = 0;      // datagrams dropped unprocessed: their periods were already stale
+  std::uint64_t backlogs = 0;             // times the source began dropping a backlog
 };
 
 class CorrelatorEplSource {
@@ -178,13 +194,17 @@ class CorrelatorEplSource {
   // previous poll()): how many since then and why, e.g. "VDIF time refused
   // (1): 999.974 s ahead of the receiver's clock, bound --vdif-max-skew 0.200 s".
   const std::string& refusal_text() const noexcept { return refusal_text_; }
+  // Non-empty while a backlog is being dropped (datagrams dropped since the
+  // previous poll()): e.g. "VDIF backlog dropped (3600 datagrams, 3600 in
+  // all): data 0.950 s old, stale bound 0.200 s; resuming on fresh spectra".
+  const std::string& backlog_text() const noexcept { return backlog_text_; }
   // The stream's end, as when it falls quiet (the quiet timer calls it).
   void end_of_stream();
 
   const CorrelatorCounters& counters() const noexcept { return snapshot_; }
   // Short key=value text for the status detail, e.g. "frames=12800 lost=0
   // dup=0 reord=0 trunc=0 foreign=0 incomplete=0 partial=0 late=0 future=0
-  // off_stream=0 resync=0 invalid=5 stale=0 after_gap=0 cut=0".
+  // off_stream=0 resync=0 invalid=5 stale=0 after_gap=0 cut=0 backlog=0".
   std::string counters_text() const;
   // Per feed, the last period's verdict: "c:ok t:ok r:residual too high ...".
   std::string last_period_text() const;
@@ -221,6 +241,8 @@ class CorrelatorEplSource {
   std::uint64_t periods_ = 0, published_ = 0, stale_ = 0, after_gap_ = 0, cut_ = 0, invalid_ = 0, ends_ = 0;
   std::uint64_t refused_at_poll_ = 0;
   std::string refusal_text_;
+  std::uint64_t dropped_at_poll_ = 0;
+  std::string backlog_text_;
   std::int64_t last_period_end_ns_ = 0;  // of the previous period estimated (0: none yet)
   std::uint64_t spectra_seen_ = 0;
   std::chrono::steady_clock::time_point last_spectrum_{};
@@ -235,6 +257,7 @@ class CorrelatorEplSource {
   std::uint64_t no_cal_elevation_ = 0;      // feed-periods invalid for want of it
   correlator::SpectrumAssembler assembler_;
   correlator::StreamTimeGate gate_;
+  correlator::BacklogGate backlog_;
   correlator::EplEstimator estimator_;
   std::chrono::steady_clock::duration quiet_;
   std::uint64_t datagrams_at_tick_ = 0;

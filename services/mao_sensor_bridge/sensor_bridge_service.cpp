@@ -140,6 +140,7 @@ std::string SensorBridgeService::source_detail() const {
   if (correlator_) {
     const char* vdif = vdif_silent_                              ? "silent"
                        : !correlator_->refusal_text().empty()     ? "refusing"
+                       : !correlator_->backlog_text().empty()     ? "dropping"
                        : correlator_->counters().spectra == 0 &&
                                correlator_->counters().partial_spectra == 0 ? "waiting"
                                                                             : "ok";
@@ -157,7 +158,8 @@ void SensorBridgeService::watch_vdif() {
   // Silent: no complete spectrum for two periods (or none at all within 2 s of start).
   const double quiet_s = since ? std::chrono::duration<double>(*since).count()
                                : std::chrono::duration<double>(now - started_).count();
-  const bool silent = quiet_s > std::max(2.0 * period, since ? 0.0 : 2.0);
+  // (Datagrams dropped as backlog are a stream, late: not silence.)
+  const bool silent = correlator_->backlog_text().empty() && quiet_s > std::max(2.0 * period, since ? 0.0 : 2.0);
   if (silent != vdif_silent_) {
     vdif_silent_ = silent;
     if (silent) {
@@ -170,8 +172,10 @@ void SensorBridgeService::watch_vdif() {
       shell_.set_input_late(false, "");
     }
   }
-  // Spectra refused for their time (since the last check): input trouble too, with the reason.
-  const std::string& refused = correlator_->refusal_text();
+  // Spectra refused for their time, or a backlog dropped (since the last
+  // check): input trouble too, with the reason.
+  const std::string& refused =
+      correlator_->refusal_text().empty() ? correlator_->backlog_text() : correlator_->refusal_text();
   if (!vdif_silent_ && !refused.empty() != vdif_refusing_) {  // logged when it begins (set_input_late logs it)
     shell_.set_input_late(!refused.empty(), refused.empty() ? "" : refused + " on " + vdif_endpoint_);
     if (refused.empty()) shell_.log().info("VDIF spectra accepted again on {}: {}", vdif_endpoint_, correlator_->counters_text());

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <vector>
 
+#include "correlator/backlog_gate.hpp"
 #include "correlator/epl_estimator.hpp"
 #include "correlator/feed_pattern.hpp"
 #include "correlator/record_file.hpp"
@@ -947,6 +948,56 @@ TEST(RecordFile, RoundTripAndTruncation) {
   EXPECT_EQ(sut2.next(r), RecordReader::Next::kTruncated);
   std::istringstream not_ours("hello world");
   EXPECT_THROW(RecordReader{not_ours}, std::runtime_error);
+}
+
+// The backlog rule, worked by hand: periods of 100 ms from 0, stale bound
+// 200 ms, resume at 100 ms of age (times in ms below, ns in the calls).
+TEST(BacklogGate, DropsWhatCanOnlyMakeStalePeriodsUntilDataAreFreshAgain) {
+  constexpr std::int64_t ms = 1'000'000;
+  BacklogGate sut({200 * ms, 100 * ms, 100 * ms, 0});
+  EXPECT_EQ(sut.period_end_ns(250 * ms), 300 * ms);
+  EXPECT_EQ(sut.period_end_ns(300 * ms), 400 * ms);
+  EXPECT_EQ(sut.period_end_ns(-50 * ms), 0);
+  // Keeping: t = 1000 (period end 1100) at now 1300: 1300 - 1100 = 200, not > 200: kept.
+  EXPECT_FALSE(sut.drop(1000 * ms, 1300 * ms));
+  EXPECT_FALSE(sut.dropping());
+  // t = 1000 at now 1301: its period is stale before it completes: dropped, a backlog begins.
+  EXPECT_TRUE(sut.drop(1000 * ms, 1301 * ms));
+  EXPECT_TRUE(sut.dropping());
+  // Dropping: t = 1195 at now 1296 is 101 old (> 100): dropped, although its period could still be fresh.
+  EXPECT_TRUE(sut.drop(1195 * ms, 1296 * ms));
+  EXPECT_EQ(sut.last_dropped_ns(), 1195 * ms);
+  EXPECT_EQ(sut.last_dropped_age_ns(), 101 * ms);
+  // t = 1200 at now 1300 is 100 old: fresh, kept, dropping ends.
+  EXPECT_FALSE(sut.drop(1200 * ms, 1300 * ms));
+  EXPECT_FALSE(sut.dropping());
+  EXPECT_FALSE(sut.drop(1205 * ms, 1305 * ms));  // kept as before (its period ends 1300: 5 ago)
+  EXPECT_EQ(sut.counters().dropped, 2U);
+  EXPECT_EQ(sut.counters().backlogs, 1U);
+  EXPECT_EQ(sut.last_dropped_ns(), 1195 * ms);
+}
+
+TEST(BacklogGate, ATimeBehindTheStreamIsNotBacklogAndBadSettingsAreNamed) {
+  constexpr std::int64_t ms = 1'000'000;
+  BacklogGate sut({200 * ms, 100 * ms, 100 * ms, 0});
+  // 5 s behind now, but before the stream's floor (a replayed time): left to the time gate.
+  EXPECT_FALSE(sut.drop(5000 * ms, 10'000 * ms, 9800 * ms));
+  EXPECT_EQ(sut.counters().dropped, 0U);
+  // At the floor it is the stream's own backlog.
+  EXPECT_TRUE(sut.drop(9800 * ms, 10'301 * ms, 9800 * ms));
+  auto message = [](BacklogGateConfig c) -> std::string {
+    try {
+      BacklogGate g(c);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message({200 * ms, 100 * ms, 0, 0}).find("period_ns must be > 0, got 0"), std::string::npos);
+  EXPECT_NE(message({0, 100 * ms, 100 * ms, 0}).find("stale_after_ns must be > 0"), std::string::npos);
+  EXPECT_NE(message({200 * ms, 300 * ms, 100 * ms, 0}).find("resume_age_ns must be in (0, stale_after_ns 200000000], got 300000000"),
+            std::string::npos);
+  EXPECT_EQ(message({200 * ms, 200 * ms, 100 * ms, 0}), "");
 }
 
 }  // namespace
