@@ -145,6 +145,11 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # The correlator-fed bridge after a 1 s SIGSTOP drops its stale VDIF backlog
+  # and resumes on fresh spectra (domain 210): a `rate` test, like the loop.
+  mao_add_test(correlator_backlog_test LABEL rate SERIAL
+    SOURCES integration/correlator_backlog_test.cpp LIBS mao_dds mao_config)
+  add_dependencies(correlator_backlog_test mao_sensor_bridge mao_vdif)
   # The correlator emulator applies the scenario's correlator-path faults to
   # its VDIF (domain 103): a `rate` test, like the loop above.
   mao_add_test(correlator_fault_test LABEL rate SERIAL

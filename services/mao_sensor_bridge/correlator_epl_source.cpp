@@ -412,8 +412,8 @@ std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
     out.setf(std::ios::fixed);
     out.precision(3);
     out << "VDIF backlog dropped (" << (dropped - dropped_at_poll_) << " datagrams, " << dropped
-        << " in all): data " << static_cast<double>(backlog_.last_dropped_age_ns()) * 1e-9 << " s old, stale bound "
-        << max_skew_s_ << " s; resuming on fresh spectra";
+        << " in all): " << static_cast<double>(backlog_.last_dropped_age_ns()) * 1e-9 << " s old, stale bound "
+        << max_skew_s_ << " s";
     backlog_text_ = out.str();
     dropped_at_poll_ = dropped;
   } else {

@@ -196,7 +196,8 @@ class CorrelatorEplSource {
   const std::string& refusal_text() const noexcept { return refusal_text_; }
   // Non-empty while a backlog is being dropped (datagrams dropped since the
   // previous poll()): e.g. "VDIF backlog dropped (3600 datagrams, 3600 in
-  // all): data 0.950 s old, stale bound 0.200 s; resuming on fresh spectra".
+  // all): 0.950 s old, stale bound 0.200 s" (the last one's age). Short: it
+  // is the status's reason too.
   const std::string& backlog_text() const noexcept { return backlog_text_; }
   // The stream's end, as when it falls quiet (the quiet timer calls it).
   void end_of_stream();

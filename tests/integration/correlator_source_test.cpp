@@ -389,9 +389,9 @@ TEST(CorrelatorSource, DataWhosePeriodsAreAlreadyStaleAreDroppedAsBacklog) {
   EXPECT_EQ(h.sut.counters().backlogs, 1U);
   EXPECT_NE(h.sut.counters_text().find("backlog=1344"), std::string::npos) << h.sut.counters_text();
   // The harness polls after each datagram: the last poll saw the last one.
-  EXPECT_EQ(h.sut.backlog_text().rfind("VDIF backlog dropped (1 datagrams, 1344 in all): data ", 0), 0U)
+  EXPECT_EQ(h.sut.backlog_text().rfind("VDIF backlog dropped (1 datagrams, 1344 in all): ", 0), 0U)
       << h.sut.backlog_text();
-  EXPECT_NE(h.sut.backlog_text().find(" s old, stale bound 0.200 s; resuming on fresh spectra"), std::string::npos)
+  EXPECT_NE(h.sut.backlog_text().find(" s old, stale bound 0.200 s"), std::string::npos)
       << h.sut.backlog_text();
   h.sut.poll();  // nothing dropped since: no longer shown
   EXPECT_EQ(h.sut.backlog_text(), "");
