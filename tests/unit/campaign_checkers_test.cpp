@@ -306,6 +306,60 @@ TEST(CampaignCheckers, AccountingTakesAKilledControllersLastHeartbeatAndItsDeadW
   EXPECT_THROW(parse_counter("recorder.epl_heard"), std::invalid_argument);
 }
 
+TEST(CampaignCheckers, AccountingCountsTheCommandsSentWhileNoActuatorRan) {
+  // The controller (one incarnation, pid 200) sends commands 1..300 at
+  // t = seq x T, recorded 2 ms later; it reports samples_out = 300. Actuator
+  // incarnation 5 (pid 300, killed by the runner at 1.505 s) applied 1..150
+  // (a state each) but last reported at 1.305 s: samples_in = 130. Its
+  // restart (incarnation 6, pid 301) heard 201..300 but ignored 201..220
+  // while it listened before enabling (no state for them): its first status
+  // counting commands, at 2.505 s, says samples_in = 50 (201..250, the last
+  // received by the recorder at 2.502 s), its last 100. Commands 151..200
+  // (50) went to no actuator. By hand: 300 = 130 + 20 (applied after 1.305 s:
+  // command_sequence 150 - 130) + 100 + 50.
+  auto e = expectations();
+  e.accounting.push_back({parse_counter("controller.samples_out"), parse_counter("actuator.samples_in"),
+                          {parse_counter("recorder.command_unheard")}, 0.0});
+  Record sut;
+  sut.period_s = kT;
+  for (std::uint64_t seq = 1; seq <= 300; ++seq) {
+    const double t = static_cast<double>(seq) * kT;
+    sut.commands.push_back({t + 0.002, t, seq, seq, 1, {0.0}});
+    if (seq <= 150) sut.states.push_back({t + 0.003, t + 0.002, seq, 5, {0.0}, {0.0}, false});
+    if (seq > 220) sut.states.push_back({t + 0.003, t + 0.002, seq, 6, {0.0}, {0.0}, false});
+  }
+  auto controller = status("controller", 3.05, "ENABLED", false, "", 200, 1);
+  controller.samples_out = 300;
+  auto a1 = status("actuator", 1.305, "ENABLED", false, "", 300, 5);
+  a1.samples_in = 130;
+  auto listening = status("actuator", 2.0, "STANDBY", false, "", 301, 6);  // before any command: not the first heard
+  auto a2_first = status("actuator", 2.505, "STANDBY", false, "", 301, 6);
+  a2_first.samples_in = 50;
+  auto a2 = status("actuator", 3.05, "ENABLED", false, "", 301, 6);
+  a2.samples_in = 100;
+  sut.statuses = {controller, a1, listening, a2_first, a2};
+  EXPECT_EQ(counter_value(sut, parse_counter("recorder.command_unheard")), 50);
+  // Not marked killed: its stale heartbeat leaves the 20 commands it applied after it unaccounted.
+  const auto stale = check_accounting(sut, e);
+  EXPECT_FALSE(stale.pass);
+  EXPECT_EQ(stale.measured, 20.0) << stale.detail;
+  ProcessEnd killed{"actuator", "actuator", 300};
+  killed.killed_by_fault = true;
+  sut.processes.push_back(killed);
+  const auto pass = check_accounting(sut, e);
+  EXPECT_TRUE(pass.pass) << pass.detail;
+  EXPECT_EQ(pass.measured, 0.0) << pass.detail;
+  // Without the dead window the equation misses exactly its 50 commands.
+  auto no_window = e;
+  no_window.accounting[0].counted.clear();
+  EXPECT_EQ(check_accounting(sut, no_window).measured, 50.0);
+  // Counting the dead window from the restart's first state instead (221)
+  // would count the 20 it ignored twice: the status says when it began hearing.
+  sut.statuses[3].samples_in = 70;  // had it heard 181..250, 20 of the window were not unheard
+  EXPECT_EQ(counter_value(sut, parse_counter("recorder.command_unheard")), 30);
+  EXPECT_NO_THROW(parse_counter("recorder.command_unheard"));
+}
+
 TEST(CampaignCheckers, HonestyFailsOnAnOkStatusWhileTheFaultLasts) {
   auto e = expectations();
   e.honesty.push_back({"controller", "input_late=1|holding=1"});

@@ -78,8 +78,9 @@ CounterRef parse_counter(const std::string& text) {
   }
   CounterRef c{text.substr(0, dot), text.substr(dot + 1)};
   if (c.component == "recorder") {
-    if (c.field != "epl_gaps" && c.field != "epl_unheard") {
-      throw std::invalid_argument("counter '" + text + "': the recorder counts only epl_gaps and epl_unheard");
+    if (c.field != "epl_gaps" && c.field != "epl_unheard" && c.field != "command_unheard") {
+      throw std::invalid_argument("counter '" + text +
+                                  "': the recorder counts only epl_gaps, epl_unheard and command_unheard");
     }
     return c;
   }
@@ -124,6 +125,60 @@ long long epl_unheard(const Record& r) {
   return unheard;
 }
 
+// The commands published while no actuator ran: between each actuator
+// incarnation's last state and the next incarnation's first command heard,
+// where the earlier one ended (its last state) before the later one began.
+// The killed one's last command is its last state's command_sequence (it
+// publishes a state per command applied); the restart's first heard is found
+// from its first status that counts commands: samples_in = n at t means it
+// heard the last n commands the recorder received up to t (commands it
+// ignored while not yet enabled included, which no state shows).
+long long command_unheard(const Record& r) {
+  struct Span {
+    const StateSample *first = nullptr, *last = nullptr;
+    std::uint64_t incarnation = 0;
+  };
+  std::unordered_map<std::uint64_t, Span> spans;
+  for (const auto& st : r.states) {
+    auto& s = spans[st.incarnation];
+    s.incarnation = st.incarnation;
+    if (s.first == nullptr || st.t_src < s.first->t_src) s.first = &st;
+    if (s.last == nullptr || st.t_src > s.last->t_src) s.last = &st;
+  }
+  std::vector<Span> order;
+  for (const auto& [inc, s] : spans) order.push_back(s);
+  std::sort(order.begin(), order.end(), [](const Span& a, const Span& b) { return a.first->t_src < b.first->t_src; });
+  const auto commands = commands_by_arrival(r);
+  long long unheard = 0;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const StateSample* before = order[k - 1].last;
+    if (order[k].first->t_src <= before->t_src) continue;  // overlapping (a second instance): no dead window
+    // The killed one's last command, in arrival order (the last with its sequence up to its last state).
+    long long killed_at = -1;
+    for (std::size_t i = 0; i < commands.size(); ++i) {
+      if (commands[i]->t_rx > before->t_rx + 1.0) break;
+      if (commands[i]->sequence == before->command_sequence) killed_at = static_cast<long long>(i);
+    }
+    if (killed_at < 0) {  // not recorded: the commands received up to its last state
+      for (const auto* c : commands) killed_at += c->t_rx <= before->t_rx ? 1 : 0;
+    }
+    // The restart's first command heard.
+    const StatusSample* heard = nullptr;
+    for (const auto& s : r.statuses) {
+      if (s.component != "actuator" || s.incarnation != order[k].incarnation || s.samples_in == 0) continue;
+      if (heard == nullptr || s.t_src < heard->t_src) heard = &s;
+    }
+    long long first_heard = static_cast<long long>(commands.size());
+    if (heard != nullptr) {
+      long long up_to = 0;
+      for (const auto* c : commands) up_to += c->t_rx <= heard->t_src ? 1 : 0;
+      first_heard = std::max(0LL, up_to - static_cast<long long>(heard->samples_in));
+    }
+    unheard += std::max(0LL, first_heard - killed_at - 1);
+  }
+  return unheard;
+}
+
 // What a killed incarnation did after its last status (t_status, scenario
 // time of its stamp), from the record: see counter_value.
 long long after_last_status(const Record& r, const CounterRef& ref, std::uint64_t incarnation, double t_status) {
@@ -132,6 +187,16 @@ long long after_last_status(const Record& r, const CounterRef& ref, std::uint64_
     for (const auto& t : r.telemetry) n += t.incarnation == incarnation && t.t_src > t_status ? 1 : 0;
   } else if (ref.component == "controller" && ref.field == "samples_out") {
     for (const auto& c : r.commands) n += c.incarnation == incarnation && c.t_src > t_status ? 1 : 0;
+  } else if (ref.component == "actuator" && ref.field == "samples_in") {
+    // The commands it applied after the status: its states' command
+    // sequence then and at its end (one state per command applied).
+    std::uint64_t at_status = 0, at_end = 0;
+    for (const auto& st : r.states) {
+      if (st.incarnation != incarnation) continue;
+      at_end = std::max(at_end, st.command_sequence);
+      if (st.t_src <= t_status) at_status = std::max(at_status, st.command_sequence);
+    }
+    if (at_status > 0 && at_end > at_status) n = static_cast<long long>(at_end - at_status);
   } else if (ref.component == "sensor-bridge" && ref.field == "samples_out") {
     // Its samples after the status: by writer incarnation where recorded,
     // else those up to the next sequence reset (the restart's first sample).
@@ -152,6 +217,7 @@ long long after_last_status(const Record& r, const CounterRef& ref, std::uint64_
 
 long long counter_value(const Record& r, const CounterRef& ref) {
   if (ref.component == "recorder" && ref.field == "epl_unheard") return epl_unheard(r);
+  if (ref.component == "recorder" && ref.field == "command_unheard") return command_unheard(r);
   if (ref.component == "recorder") {
     // epl_gaps: sample periods of the EPL stream the recorder saw no sample
     // for, within one writer (a sequence that does not increase starts anew).

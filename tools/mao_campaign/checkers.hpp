@@ -35,8 +35,10 @@
 //               periods without a sample). A process killed by kill -9 last
 //               reported up to one heartbeat before: what it did after that
 //               status is taken from the record (its telemetry, commands or
-//               EPL samples stamped after it); recorder.epl_unheard counts
-//               the EPL samples published while no controller ran
+//               EPL samples stamped after it; a killed actuator's commands
+//               applied, from its states); recorder.epl_unheard counts
+//               the EPL samples published while no controller ran,
+//               recorder.command_unheard the commands while no actuator ran
 //   honesty     every status of each named component received in [onset +
 //               grace, end) matches its pattern ("says what is wrong")
 //   end_state   every process ended as expected: none exited or died by
@@ -75,13 +77,19 @@ struct AxisLimits {
 // "recorder.epl_unheard": the EPL samples published while no controller
 // incarnation ran, between a killed incarnation's last telemetry and the
 // next one's first (by EPL sequence; by the recorded samples' times when
-// the sequence does not increase across the two).
+// the sequence does not increase across the two), or
+// "recorder.command_unheard": the commands published while no actuator
+// incarnation ran, between a killed incarnation's last state (its
+// command_sequence: the last command it applied) and the next one's first
+// command heard (from its first status counting commands: samples_in = n at
+// t is the last n commands the recorder received up to t).
 //
 // For an incarnation the runner killed (ProcessEnd::killed_by_fault, by pid)
 // the last status is up to a heartbeat old; the record adds what it did
 // after it: controller.samples_in + its telemetry (one per sample accepted),
 // controller.samples_out + its commands, sensor-bridge.samples_out + its EPL
-// samples, each stamped after that status.
+// samples, each stamped after that status, actuator.samples_in + the
+// commands it applied after it (its states' command_sequence then and last).
 struct CounterRef {
   std::string component, field;
   std::string text() const { return component + "." + field; }
