@@ -8,7 +8,8 @@ mao_add_test(tools_dds_test LABEL integration
 
 # mao-record's columns against idl/mao.idl (the drift guard) and its files
 # byte for byte against main's before the one CSV writer (no DDS traffic).
-mao_add_test(record_fields_test LABEL unit SOURCES unit/record_fields_test.cpp LIBS mao_record_tool)
+# Its mao_fault.csv read back by mao-campaign's record reader (mao_campaign_core).
+mao_add_test(record_fields_test LABEL unit SOURCES unit/record_fields_test.cpp LIBS mao_record_tool mao_campaign_core)
 
 # The roster's rules (pure): LOST, seniority of two live instances, detail keys.
 mao_add_test(roster_test LABEL unit SOURCES unit/roster_test.cpp LIBS mao_roster)

@@ -20,12 +20,14 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "campaign_record.hpp"
 #include "record_core.hpp"
 
 namespace {
@@ -92,14 +94,14 @@ const std::map<std::string, std::function<std::vector<std::string>()>>& recorded
       {"ComponentStatus", recorded_fields<mao_msg_ComponentStatus>},
       {"OperatorCommand", recorded_fields<mao_msg_OperatorCommand>},
       {"OperatorAck", recorded_fields<mao_msg_OperatorAck>},
+      {"Fault", recorded_fields<mao_msg_Fault>},
   };
   return table;
 }
 
-// IDL structs mao-record does not write, and why.
-const std::map<std::string, std::string> kNotRecorded = {
-    {"Fault", "mao-record does not subscribe to mao_fault (the scenario file is the faults' record)"},
-};
+// IDL structs mao-record does not write, and why (none today: mao_fault is
+// recorded too, and mao-campaign's record/mao_fault.csv is that file).
+const std::map<std::string, std::string> kNotRecorded = {};
 
 // What is wrong between the IDL text and mao-record's columns; empty when nothing.
 std::vector<std::string> drift(const std::string& idl_text) {
@@ -321,6 +323,61 @@ TEST(RecordCsv, EveryTopicsHeaderAndRowAreAsBefore) {
   expect_golden(header_and_row(operator_ack_sample()),
                 "receive_time_ns,telescope_id,service,command_id,issuer,result,reason",
                 "1234,nobeyama45m,controller,111,maoctl@obs1,REJECTED,k_i must be > 0");
+}
+
+// mao_fault: every field in IDL order (writer_incarnation last), all 8
+// parameter slots, the state by name, an open end as "inf".
+mao_msg_Fault fault_sample(mao_msg_FaultState state, std::int64_t source_time_ns, double scenario_time_s) {
+  mao_msg_Fault s{};
+  put_name(s.telescope_id, "nobeyama45m");
+  put_name(s.fault_id, "bias-c");
+  s.sequence_number = 121; s.writer_incarnation = 122; s.source_time_ns = source_time_ns;
+  s.scenario_time_s = scenario_time_s; s.speed = 1.0;
+  put_name(s.kind, "feed-bias"); put_name(s.target, "radiator:c");
+  s.start_s = 2.0; s.end_s = std::numeric_limits<double>::infinity();
+  s.parameters[0] = 1e-3; s.seed = 7; s.fault_state = state;
+  put_name(s.description, "bias, 1 mm");
+  return s;
+}
+
+TEST(RecordCsv, FaultAnnouncementsHaveEveryFieldAndTheCampaignReadsThem) {
+  expect_golden(header_and_row(fault_sample(mao_msg_FAULT_ACTIVE, 133, 2.0)),
+                "receive_time_ns,telescope_id,fault_id,sequence_number,source_time_ns,scenario_time_s,speed,kind,target,"
+                "start_s,end_s,parameters1,parameters2,parameters3,parameters4,parameters5,parameters6,parameters7,"
+                "parameters8,seed,fault_state,description,writer_incarnation",
+                "1234,nobeyama45m,bias-c,121,133,2,1,feed-bias,radiator:c,2,inf,0.001,0,0,0,0,0,0,0,7,ACTIVE,"
+                "\"bias, 1 mm\",122", "", "");
+  // mao-campaign's record/mao_fault.csv is this file: read_record takes the
+  // announcements from it (on the scenario clock of the player's disturbance
+  // samples: offset 5 s here).
+  const fs::path dir = fs::temp_directory_path() / ("mao-record-fault-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    mao::record::TopicCsv<mao_msg_Disturbance> disturbance(dir / "mao_disturbance.csv");
+    auto d = disturbance_sample();
+    d.source_time_ns = 6'000'000'000;
+    d.scenario_time_s = 1.0;
+    disturbance.write(d, 6'000'000'000);
+    mao::record::TopicCsv<mao_msg_Fault> sut(dir / "mao_fault.csv");
+    sut.write(fault_sample(mao_msg_FAULT_PENDING, 5'500'000'000, 0.5), 5'501'000'000);
+    sut.write(fault_sample(mao_msg_FAULT_ACTIVE, 7'000'000'000, 2.0), 7'002'000'000);
+    sut.close();
+    disturbance.close();
+  }
+  double offset = 0.0;
+  const auto record = mao::campaign::read_record(dir, "nobeyama45m", offset);
+  EXPECT_DOUBLE_EQ(offset, 5e9);
+  ASSERT_EQ(record.announcements.size(), 2u);
+  EXPECT_EQ(record.announcements[1].id, "bias-c");
+  EXPECT_EQ(record.announcements[1].kind, "feed-bias");
+  EXPECT_EQ(record.announcements[1].target, "radiator:c");
+  EXPECT_EQ(record.announcements[0].state, "PENDING");
+  EXPECT_EQ(record.announcements[1].state, "ACTIVE");
+  EXPECT_DOUBLE_EQ(record.announcements[1].t_rx, 2.002);
+  EXPECT_DOUBLE_EQ(record.announcements[1].scenario_time_s, 2.0);
+  EXPECT_DOUBLE_EQ(record.announcements[1].start_s, 2.0);
+  EXPECT_TRUE(std::isinf(record.announcements[1].end_s));
+  fs::remove_all(dir);
 }
 
 TEST(RecordCsv, RunCsvIsAsBefore) {

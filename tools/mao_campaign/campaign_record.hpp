@@ -69,7 +69,7 @@ struct FaultWindow {
   bool applied_by_runner = false;  // a process fault (kill, stop, second instance)
 };
 
-// One mao_fault sample as the runner's listener recorded it
+// One mao_fault sample as mao-record recorded it
 // (record/mao_fault.csv): when the player announced a fault in which state.
 struct FaultAnnouncement {
   double t_rx = 0.0;             // received, scenario clock
@@ -108,7 +108,7 @@ struct Record {
 
 // Reads DIR/mao_command.csv, mao_state.csv, mao_telemetry.csv, mao_epl.csv,
 // mao_status.csv and mao_disturbance.csv (mao-record's layout) and
-// mao_fault.csv (the campaign runner's FaultListener) onto the
+// mao_fault.csv (mao-record's layout, all of them) onto the
 // scenario clock, keeping the rows of `telescope_id`. A missing topic file
 // gives no samples of it; a file without the columns needed, or no
 // disturbance sample to fix the clock, throws std::runtime_error naming the

@@ -1,14 +1,13 @@
 #pragma once
 // FaultListener: the campaign runner's own mao_fault reader on a scenario's
-// domain. It records every sample the scenario player publishes
-// (record/mao_fault.csv: when each fault was announced, in which state, on
-// the player's clock) and gives the runner the player's clock, so that the
-// runner applies its process faults at the scenario times the simulated
-// parts use, not at its own estimate of when the player started.
+// domain. It gives the runner the player's clock, so that the runner applies
+// its process faults at the scenario times the simulated parts use, not at
+// its own estimate of when the player started. The announcements themselves
+// (record/mao_fault.csv: when each fault was announced, in which state) are
+// recorded by mao-record like every topic, through its one writer.
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 
@@ -19,10 +18,9 @@ namespace mao::campaign {
 class FaultListener {
  public:
   // Configures `domain` with `dds_config` (the loopback-only file) and joins
-  // it as `telescope`; writes `csv` (created now, with its header). Throws
-  // std::runtime_error (DDS, the file) with the reason.
+  // it as `telescope`. Throws std::runtime_error (DDS) with the reason.
   FaultListener(int domain, const std::filesystem::path& dds_config, const std::string& telescope,
-                const control::TelescopeProfile& profile, const std::filesystem::path& csv);
+                const control::TelescopeProfile& profile);
   ~FaultListener();
   FaultListener(const FaultListener&) = delete;
   FaultListener& operator=(const FaultListener&) = delete;

@@ -217,10 +217,10 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
                   {bin("mao-record"), "--domain", std::to_string(domain), "--telescope", o.telescope, "--out",
                    (dir / "record").string()},
                   dir / "logs" / "recorder.log");
-    // The runner's own mao_fault reader: the announcements into the record,
-    // and the player's clock for the runner's faults.
+    // The runner's own mao_fault reader: the player's clock for the runner's
+    // faults (the announcements are mao-record's record/mao_fault.csv).
     fs::create_directories(dir / "record");
-    FaultListener announced(domain, o.dds_config, o.telescope, profile, dir / "record" / "mao_fault.csv");
+    FaultListener announced(domain, o.dds_config, o.telescope, profile);
     int cosmos_port = 0;
     if (sc.drive == "cosmos") {
       cosmos_port = free_port(SOCK_STREAM);

@@ -248,6 +248,35 @@ void fields(V& v, const mao_msg_OperatorAck& s) {
   v.label("reason", text(s.reason));
 }
 
+const char* fault_state_name(mao_msg_FaultState v) noexcept {
+  switch (v) {
+    case mao_msg_FAULT_PENDING: return "PENDING";
+    case mao_msg_FAULT_ACTIVE: return "ACTIVE";
+    case mao_msg_FAULT_CLEARED: return "CLEARED";
+  }
+  return "UNKNOWN";
+}
+// mao_fault: every announcement of the scenario player (mao-campaign's
+// record/mao_fault.csv is this file); the parameters always all 8 slots.
+template <class V>
+void fields(V& v, const mao_msg_Fault& s) {
+  v.label("telescope_id", text(s.telescope_id));
+  v.label("fault_id", text(s.fault_id));
+  v.scalar("sequence_number", s.sequence_number);
+  v.scalar("source_time_ns", s.source_time_ns);
+  v.scalar("scenario_time_s", s.scenario_time_s);
+  v.scalar("speed", s.speed);
+  v.label("kind", text(s.kind));
+  v.label("target", text(s.target));
+  v.scalar("start_s", s.start_s);
+  v.scalar("end_s", s.end_s);
+  v.array("parameters", s.parameters, sizeof(s.parameters) / sizeof(s.parameters[0]));
+  v.scalar("seed", s.seed);
+  v.label("fault_state", fault_state_name(s.fault_state));
+  v.label("description", text(s.description));
+  v.scalar("writer_incarnation", s.writer_incarnation);
+}
+
 // Emits `sample` with its partner among `partners` (the first that `is_partner`
 // accepts, taken out), or queues it in `waiting`; beyond `max_pending` the
 // oldest waiting one is dropped and counted in `dropped`.
@@ -314,6 +343,7 @@ void TopicCsv<T>::write(const T& sample, std::int64_t receive_ns) {
   template struct CsvColumns<T>;                       \
   template class TopicCsv<T>;
 MAO_RECORD_INSTANTIATE(mao_msg_EplMeasurement)
+MAO_RECORD_INSTANTIATE(mao_msg_Fault)
 MAO_RECORD_INSTANTIATE(mao_msg_Elevation)
 MAO_RECORD_INSTANTIATE(mao_msg_HomologyCorrection)
 MAO_RECORD_INSTANTIATE(mao_msg_Disturbance)

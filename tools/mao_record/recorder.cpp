@@ -56,6 +56,7 @@ struct Recorder::Impl {
         operator_command(o.out_dir / (std::string(dl::kTopicOperatorCommand) + ".csv")),
         operator_ack(o.out_dir / (std::string(dl::kTopicOperatorAck) + ".csv")),
         weather(o.out_dir / (std::string(dl::kTopicWeather) + ".csv")),
+        fault(o.out_dir / (std::string(dl::kTopicFault) + ".csv")),
         run_csv(o.out_dir / "run.csv"),
         joiner(o.telescope_id, [this](const RunRow& row) { run_csv.write(row); }),
         participant(o.domain_id, o.telescope_id),
@@ -85,6 +86,8 @@ struct Recorder::Impl {
     add<mao_msg_ComponentStatus>([this](const auto& s) { status.write(s, now_ns()); });
     add<mao_msg_OperatorCommand>([this](const auto& s) { operator_command.write(s, now_ns()); });
     add<mao_msg_OperatorAck>([this](const auto& s) { operator_ack.write(s, now_ns()); });
+    // Latched: a recorder started late still gets every fault's latest state.
+    add<mao_msg_Fault>([this](const auto& s) { fault.write(s, now_ns()); });
   }
 
   ~Impl() { close_readers(); }
@@ -139,6 +142,7 @@ struct Recorder::Impl {
     operator_command.flush();
     operator_ack.flush();
     weather.flush();
+    fault.flush();
     run_csv.flush();
   }
 
@@ -169,11 +173,11 @@ struct Recorder::Impl {
     c.topics = {dl::kTopicEpl,      dl::kTopicElevation, dl::kTopicHomology,
                 dl::kTopicDisturbance, dl::kTopicCommand, dl::kTopicState,
                 dl::kTopicTelemetry, dl::kTopicStatus,    dl::kTopicOperatorCommand,
-                dl::kTopicOperatorAck, dl::kTopicWeather};
+                dl::kTopicOperatorAck, dl::kTopicWeather,  dl::kTopicFault};
     c.samples = {epl.samples(),     elevation.samples(),        homology.samples(),
                  disturbance.samples(), command.samples(),      state.samples(),
                  telemetry.samples(), status.samples(),         operator_command.samples(),
-                 operator_ack.samples(), weather.samples()};
+                 operator_ack.samples(), weather.samples(),    fault.samples()};
     c.rows = joiner.rows();
     c.unmatched_epl = joiner.unmatched_epl();
     c.unmatched_telemetry = joiner.unmatched_telemetry();
@@ -200,6 +204,7 @@ struct Recorder::Impl {
     close(operator_command);
     close(operator_ack);
     close(weather);
+    close(fault);
     close(run_csv);
     if (!error.empty()) throw std::runtime_error(error);
     return c;
@@ -219,6 +224,7 @@ struct Recorder::Impl {
   TopicCsv<mao_msg_OperatorCommand> operator_command;
   TopicCsv<mao_msg_OperatorAck> operator_ack;
   TopicCsv<mao_msg_Weather> weather;
+  TopicCsv<mao_msg_Fault> fault;
   RunCsv run_csv;
   RunJoiner joiner;
   boost::asio::io_context io;

@@ -20,7 +20,7 @@
 
 namespace mao::record {
 
-inline constexpr std::size_t kTopicCount = 11;
+inline constexpr std::size_t kTopicCount = 12;
 
 struct RecordOptions {
   dds_domainid_t domain_id = 0;
