@@ -120,6 +120,9 @@ if(MAO_BUILD_TESTS)
   # mao-campaign's checkers and record reader on synthetic records (no DDS).
   mao_add_test(campaign_checkers_test LABEL unit
     SOURCES unit/campaign_checkers_test.cpp unit/campaign_file_test.cpp LIBS mao_campaign_core)
+  # The supervisor's children inherit descriptors 0-2 only (fork/exec of /bin/ls).
+  mao_add_test(campaign_supervisor_test LABEL unit
+    SOURCES unit/campaign_supervisor_test.cpp LIBS mao_campaign_runner)
 
   # mao-campaign through the real services (domains 110-119): the short
   # campaign (under 5 minutes), a failing expectation, an interrupted run.

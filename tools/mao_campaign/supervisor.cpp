@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -22,6 +24,13 @@ std::size_t Supervisor::start(const std::string& label, const std::string& compo
   std::vector<char*> c_argv;
   for (auto& a : argv) c_argv.push_back(a.data());
   c_argv.push_back(nullptr);
+  // Descriptors beyond 0-2 the child must not inherit (Cyclone's sockets,
+  // other children's logs): closed in the child by close_range, or one by
+  // one up to the limit taken here (getrlimit is not async-signal-safe).
+  rlimit files{};
+  const unsigned max_fd = ::getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur != RLIM_INFINITY
+                              ? static_cast<unsigned>(std::min<rlim_t>(files.rlim_cur, 1u << 20))
+                              : 1u << 16;
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -35,6 +44,9 @@ std::size_t Supervisor::start(const std::string& label, const std::string& compo
     ::setpgid(0, 0);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
+    if (::close_range(3, ~0U, 0) != 0) {
+      for (unsigned f = 3; f < max_fd; ++f) ::close(static_cast<int>(f));
+    }
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);

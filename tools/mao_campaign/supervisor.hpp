@@ -6,6 +6,9 @@
 //   reaches the runner only, which then stops the children in order) and
 //   with PR_SET_PDEATHSIG = SIGKILL: if the runner itself dies (even by
 //   kill -9), the kernel kills every child.
+// - A child inherits stdin and its log as stdout and stderr, nothing else:
+//   every other descriptor of the runner (Cyclone's sockets, its files) is
+//   closed in the child before exec.
 // - stop(): SIGCONT (a stopped child cannot act on SIGTERM), SIGTERM, up to
 //   `grace` for it to exit, then SIGKILL; the exit status is kept.
 // - poll() reaps children that ended by themselves (a crash, or the scenario
