@@ -8,9 +8,11 @@
 // period stale until the end of the run. What the bridge promises, judged
 // here (not the host's speed):
 //  - resume: an EPL with every feed valid, of a period that ended after
-//    SIGCONT, within kResumeBound after SIGCONT (the backlog drained, one
-//    period withheld after the drop, one whole period, its close; 1 s is
-//    10 T, room for a loaded host, and no bridge stuck behind passes it);
+//    SIGCONT, ending within kResumeBound after SIGCONT (so published by
+//    1.2 s: none is published more than 0.2 s after its end). Expected: the
+//    backlog drained, one period withheld after the drop, one whole period,
+//    its close; 1 s is 10 T, room for a loaded host, and a bridge stuck
+//    behind never passes it;
 //  - no stale EPL: every period ending after SIGSTOP was completed after
 //    SIGCONT (the bridge was stopped), so none may end before SIGCONT - 0.2 s;
 //  - the drop is counted (backlog=N in the status detail, at least one
@@ -120,8 +122,9 @@ TEST(CorrelatorBacklog, AfterAStallTheBridgeDropsItsStaleBacklogAndResumesOnFres
       << "fewer than 10 valid EPL before the stall; logs in " << logs;
   const pid_t pid = bridge.service_pid();
   ASSERT_GT(pid, 0);
-  EXPECT_EQ(backlog_count(text(bus.latest_status("sensor-bridge")->detail, sizeof bus.latest_status("sensor-bridge")->detail)), 0U)
-      << "a backlog before the stall: the host is too slow for this test's premise";
+  // (A loaded host may already have made the bridge drop some: counted from here.)
+  const auto* before = bus.latest_status("sensor-bridge");
+  const std::uint64_t dropped_before = backlog_count(text(before->detail, sizeof before->detail));
 
   // The stall.
   const std::size_t seen_before_stop = bus.epls.size();
@@ -160,7 +163,7 @@ TEST(CorrelatorBacklog, AfterAStallTheBridgeDropsItsStaleBacklogAndResumesOnFres
   const auto* last = bus.latest_status("sensor-bridge");
   ASSERT_NE(last, nullptr);
   const std::string detail = text(last->detail, sizeof last->detail);
-  const std::uint64_t dropped = backlog_count(detail);
+  const std::uint64_t dropped = backlog_count(detail) - dropped_before;
   EXPECT_GE(dropped, 64U) << detail;
   // At most what was sent while the bridge was stopped, and the bound's worth after it: 12800/s.
   EXPECT_LE(dropped, static_cast<std::uint64_t>(12800.0 * ((t_cont - t_stop) * 1e-9 + 0.2))) << detail;
