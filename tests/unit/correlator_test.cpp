@@ -13,6 +13,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "correlator/backlog_gate.hpp"
