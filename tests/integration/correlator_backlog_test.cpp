@@ -149,10 +149,10 @@ TEST(CorrelatorBacklog, AfterAStallTheBridgeDropsItsStaleBacklogAndResumesOnFres
     }
     if (resumed_at == 0 && e.source_time_ns > t_cont && all_valid(e)) resumed_at = e.source_time_ns;
   }
-  EXPECT_EQ(stale, 0) << "EPL of periods ending during the stall, up to " << worst_stale_ns * 1e-9
+  EXPECT_EQ(stale, 0) << "EPL of periods ending during the stall, up to " << static_cast<double>(worst_stale_ns) * 1e-9
                       << " s before SIGCONT (bound 0.2 s); logs in " << logs;
   ASSERT_GT(resumed_at, 0) << "no valid EPL after SIGCONT; logs in " << logs;
-  EXPECT_LE(resumed_at - t_cont, kResumeBound) << "valid EPL resumed " << (resumed_at - t_cont) * 1e-9
+  EXPECT_LE(resumed_at - t_cont, kResumeBound) << "valid EPL resumed " << static_cast<double>(resumed_at - t_cont) * 1e-9
                                                << " s after SIGCONT; logs in " << logs;
   // Caught up for good: periods ending in [resume, resume + 2 s) published.
   int after = 0;
@@ -168,7 +168,7 @@ TEST(CorrelatorBacklog, AfterAStallTheBridgeDropsItsStaleBacklogAndResumesOnFres
   const std::uint64_t dropped = backlog_count(detail) - dropped_before;
   EXPECT_GE(dropped, 64U) << detail;
   // At most what was sent while the bridge was stopped, and the bound's worth after it: 12800/s.
-  EXPECT_LE(dropped, static_cast<std::uint64_t>(12800.0 * ((t_cont - t_stop) * 1e-9 + 0.2))) << detail;
+  EXPECT_LE(dropped, static_cast<std::uint64_t>(12800.0 * (static_cast<double>(t_cont - t_stop) * 1e-9 + 0.2))) << detail;
   bool said = false;
   for (const auto& s : bus.statuses) {
     if (text(s.service, sizeof s.service) != "sensor-bridge" || !s.input_late) continue;

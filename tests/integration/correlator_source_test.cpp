@@ -378,18 +378,18 @@ TEST(CorrelatorSource, DataWhosePeriodsAreAlreadyStaleAreDroppedAsBacklog) {
   // A stream 10 s in the past: every period ended more than max(2 T, 0.2 s)
   // before it arrives, so none can be published: each datagram is dropped
   // after its header (backlog), none is estimated. 2 T + one spectrum of 5 ms
-  // = 21 spectra x 64 datagrams = 1344, all received, all dropped.
+  // = 41 spectra x 64 datagrams = 2624, all received, all dropped.
   const std::int64_t t0 = now_period_start(T) - 100 * T;
   stream.follow = false;  // the system clock
   stream.send(h, t0, t0 + 2 * T + ZeroEplStream::kDt);
   EXPECT_TRUE(h.readings.empty());
   EXPECT_EQ(h.sut.counters().periods, 0U);
-  EXPECT_EQ(h.sut.counters().backlog_dropped, 21U * 64U);
-  EXPECT_EQ(h.sut.counters().datagrams, 21U * 64U);
+  EXPECT_EQ(h.sut.counters().backlog_dropped, 41U * 64U);
+  EXPECT_EQ(h.sut.counters().datagrams, 41U * 64U);
   EXPECT_EQ(h.sut.counters().backlogs, 1U);
-  EXPECT_NE(h.sut.counters_text().find("backlog=1344"), std::string::npos) << h.sut.counters_text();
+  EXPECT_NE(h.sut.counters_text().find("backlog=2624"), std::string::npos) << h.sut.counters_text();
   // The harness polls after each datagram: the last poll saw the last one.
-  EXPECT_EQ(h.sut.backlog_text().rfind("VDIF backlog dropped (1 datagrams, 1344 in all): ", 0), 0U)
+  EXPECT_EQ(h.sut.backlog_text().rfind("VDIF backlog dropped (1 datagrams, 2624 in all): ", 0), 0U)
       << h.sut.backlog_text();
   EXPECT_NE(h.sut.backlog_text().find(" s old, stale bound 0.200 s"), std::string::npos)
       << h.sut.backlog_text();

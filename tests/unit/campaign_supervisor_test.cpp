@@ -69,7 +69,9 @@ TEST(CampaignSupervisor, AChildInheritsOnlyDescriptorsZeroToTwo) {
   EXPECT_TRUE(fds.count(1) && fds.count(2)) << listing;
   const auto beyond = std::count_if(fds.begin(), fds.end(), [](int fd) { return fd > 2; });
   EXPECT_LE(beyond, 1) << "beyond 0-2 only ls's own directory:\n" << listing;
-  if (beyond == 1) EXPECT_NE(own.find("/proc/"), std::string::npos) << listing;
+  if (beyond == 1) {
+    EXPECT_NE(own.find("/proc/"), std::string::npos) << listing;
+  }
   EXPECT_EQ(listing.find("runner-only-marker"), std::string::npos) << listing;
   EXPECT_EQ(listing.find("socket:"), std::string::npos) << listing;
   fs::remove_all(dir);
