@@ -11,6 +11,14 @@
 if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
   set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "Install prefix" FORCE)
 endif()
+# The .deb is built from this tree's install rules, whose paths (the units'
+# ExecStart, /etc/mao in the generated configuration) are fixed when the tree
+# is configured: a package is Debian's layout only for the prefix /usr.
+if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  message(WARNING "CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}: `cmake --install` goes there, and a .deb "
+                  "built from this tree (cpack) would put its files under it, not Debian's /usr. For the package, "
+                  "configure with -DCMAKE_INSTALL_PREFIX=/usr.")
+endif()
 include(GNUInstallDirs)
 
 set(MAO_INSTALLED_PROGRAMS

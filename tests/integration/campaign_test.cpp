@@ -1,7 +1,8 @@
 // mao-campaign through the real services (loopback DDS, domains 110-119):
 // the short campaign passes, a campaign whose expectation the loop does not
-// meet fails naming the invariant and its measured value, and an interrupted
-// run leaves no process behind.
+// meet fails naming the invariant and its measured value, an interrupted
+// run leaves no process behind, and the standard campaign's network faults
+// run on the hosts of a site made as network namespaces (root and ip(8)).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "../unit/tool_run.hpp"
@@ -121,6 +123,56 @@ TEST(Campaign, AnInterruptedCampaignStopsEveryProcess) {
   EXPECT_EQ(processes_naming((dir / "out").string()) + processes_naming(kCampaigns + "/profiles/"), 0)
       << "a process of the interrupted campaign is still running";
   EXPECT_NE(slurp(dir / "out" / "report.md").find("interrupted"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The network faults of the standard campaign on deploy/sites/netns-test.toml's
+// four hosts as network namespaces: the drive host cut off for 1.8 s (the
+// controller holds once the actuator's newest state is older than its
+// --actuator-state-max-age, 1 s: its last command about 1 s after the cut)
+// and limited to 64 kbit/s for 2 s; both pass every invariant, and no
+// namespace or process is left.
+TEST(Campaign, NetworkFaultsRunOnTheSitesHostsAsNetworkNamespaces) {
+  const auto dir = fresh_dir("mao-campaign", "network");
+  const auto r = run_tool_logged("mao-campaign", kCampaigns + "/standard.toml --only network-partition network-bandwidth "
+                                                 "--domain 117 --domains 1 --no-plot --out " + (dir / "out").string(),
+                                 dir / "campaign.log", 200);
+  std::cout << r.output;
+  const auto report = slurp(dir / "out" / "report.md");
+  if (report.find("SKIPPED: network faults need network namespaces") != std::string::npos) {
+    GTEST_SKIP() << "the network faults need root and ip(8): " << report;
+  }
+  EXPECT_EQ(r.exit_code, 0) << report;
+  EXPECT_NE(report.find("Result: **PASS**"), std::string::npos) << report;
+  const auto csv = slurp(dir / "out" / "report.csv");
+  const auto header = campaign::split_csv_line(csv.substr(0, csv.find('\n')));
+  const auto column = [&](const std::string& name) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return i;
+    }
+    return header.size();
+  };
+  std::istringstream lines(csv.substr(csv.find('\n') + 1));
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty()) continue;
+    const auto row = campaign::split_csv_line(line);
+    ASSERT_LT(column("hold_measured"), row.size()) << csv;
+    ++rows;
+    EXPECT_EQ(row[column("status")], "run") << line;
+    if (row[0] == "network-partition") {
+      EXPECT_EQ(row[column("hold")], "pass") << line;
+      // The controller's last command after the cut: its 1 s state age, to within 2 T.
+      EXPECT_NEAR(std::stod(row[column("hold_measured")]), 1.0, 0.03) << line;
+    }
+  }
+  EXPECT_EQ(rows, 2) << csv;
+  // The scenario ran in the namespaces: the runner's log says so, the site's configurations exist.
+  EXPECT_NE(r.output.find("on the hosts of"), std::string::npos) << r.output;
+  const auto netns = run_command_logged("ip", "netns list", dir / "netns.log", 10);
+  EXPECT_EQ(netns.output.find("maoc"), std::string::npos) << "a namespace of the campaign is left: " << netns.output;
+  EXPECT_EQ(processes_naming((dir / "out").string()) + processes_naming(kCampaigns + "/profiles/"), 0)
+      << "a process of the campaign is still running";
   fs::remove_all(dir);
 }
 

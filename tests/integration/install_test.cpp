@@ -29,6 +29,13 @@ TEST(Install, TheDebUnpackedIntoAFreshRootRunsTheLoopWithItsOwnConfiguration) {
   const fs::path work = fresh_dir("mao-install", "deb");
   const fs::path root = work / "root";
 
+  // The package is Debian's layout only when this tree was configured for
+  // /usr (cmake/install.cmake): an older tree's cache may still say /usr/local.
+  const std::string cache = slurp(fs::path(MAO_BINARY_DIR) / "CMakeCache.txt");
+  ASSERT_NE(cache.find("CMAKE_INSTALL_PREFIX:PATH=/usr\n"), std::string::npos)
+      << "this build tree (" << MAO_BINARY_DIR << ") is configured with another CMAKE_INSTALL_PREFIX than /usr; "
+      << "reconfigure it with -DCMAKE_INSTALL_PREFIX=/usr to build the package";
+
   // Build the package from this tree (CPack runs the install rules).
   const auto pack = run_command_logged("cpack", "-G DEB --config " + std::string(MAO_BINARY_DIR) +
                                                     "/CPackConfig.cmake -B " + (work / "pkg").string(),

@@ -235,6 +235,13 @@ TEST(CampaignCheckers, AccountingSumsIncarnationsAndFailsOnAnUncountedSample) {
   const auto fail = check_accounting(sut, e);
   EXPECT_FALSE(fail.pass);
   EXPECT_EQ(fail.measured, 3.0);
+  // Within a stated tolerance it passes, and still shows what was unaccounted.
+  e.accounting[0].tolerance = 5.0;
+  const auto within = check_accounting(sut, e);
+  EXPECT_TRUE(within.pass) << within.detail;
+  EXPECT_EQ(within.measured, 3.0) << within.detail;
+  EXPECT_EQ(within.bound, 5.0) << within.detail;
+  e.accounting[0].tolerance = 0.0;
   // A counter never reported is a failure, not a zero.
   sut.statuses[0].detail = "source=simulated";
   EXPECT_FALSE(check_accounting(sut, e).pass);

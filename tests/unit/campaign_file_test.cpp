@@ -102,6 +102,27 @@ TEST(CampaignFile, MistakesAreRefusedNamingTheKey) {
   EXPECT_NE(error_of("name = \"t\"\nlength_unit = \"furlong\"\n").find("length_unit"), std::string::npos);
   EXPECT_NE(error_of("name = \"t\"\nlength_unit = [\n").find("test-campaign.toml:"), std::string::npos);
   EXPECT_THROW(load_campaign(kCampaigns), config::ConfigError);  // a directory
+  // A site: a file relative to the campaign's folder, and the simulated sensor and drive only.
+  const auto no_site = error_of(kHead + kScenario + "site = \"../sites/nowhere.toml\"\n");
+  EXPECT_NE(no_site.find("scenario[0].site"), std::string::npos) << no_site;
+  EXPECT_NE(no_site.find("no site file"), std::string::npos) << no_site;
+  const auto site_with_correlator =
+      error_of(kHead + kScenario + "sensor = \"correlator\"\nsite = \"../sites/netns-test.toml\"\n");
+  EXPECT_NE(site_with_correlator.find("runs the simulated sensor and drive"), std::string::npos) << site_with_correlator;
+}
+
+TEST(CampaignFile, TheNetworkScenariosRunOnTheTestSitesHosts) {
+  const auto standard = load_campaign(kCampaigns / "standard.toml");
+  int network = 0;
+  for (const auto& s : standard.scenarios) {
+    if (s.name.rfind("network-", 0) != 0) {
+      EXPECT_TRUE(s.site.empty()) << s.name;
+      continue;
+    }
+    ++network;
+    EXPECT_EQ(s.site, (fs::path(MAO_SOURCE_DIR) / "deploy" / "sites" / "netns-test.toml").lexically_normal()) << s.name;
+  }
+  EXPECT_EQ(network, 2);
 }
 
 }  // namespace

@@ -26,7 +26,12 @@ mkdir -p "$work/config/wireshark/profiles"
 ln -s "$src/deploy/wireshark/profiles/mao" "$work/config/wireshark/profiles/mao"
 export XDG_CONFIG_HOME="$work/config"
 
-timeout 30 tshark -i lo -f "$ports" -a duration:12 -w "$work/loop.pcapng" > "$work/tshark.log" 2>&1 &
+# -P -l: each captured packet's summary on stdout as it comes, so that the
+# test knows when the capture really runs: tshark prints "Capturing on" when
+# it has started dumpcap, which on a loaded host may record its first packet
+# a second later (a run lost the services' first discovery that way).
+probe_port=$((7649 + 250 * domain))  # the domain's last port: no participant index reaches it
+timeout 30 tshark -i lo -f "$ports" -a duration:14 -w "$work/loop.pcapng" -P -l > "$work/tshark.log" 2>&1 &
 tshark_pid=$!
 pids+=("$tshark_pid")
 for _ in $(seq 150); do
@@ -39,6 +44,13 @@ if ! grep -q "Capturing on" "$work/tshark.log"; then
   cat "$work/tshark.log"
   exit 77
 fi
+# Probe datagrams until one is in the capture (at most 10 s).
+for _ in $(seq 100); do
+  echo probe > "/dev/udp/127.0.0.1/$probe_port" 2> /dev/null || true
+  sleep 0.1
+  grep -q "$probe_port" "$work/tshark.log" && break
+done
+grep -q "$probe_port" "$work/tshark.log" || { echo "FAIL: tshark captured none of its probe datagrams in 10 s"; cat "$work/tshark.log"; exit 1; }
 args=(--domain "$domain" --profile nobeyama45m-paper --enable)
 timeout 10 "$bin/mao-homology" "${args[@]}" > "$work/homology.log" 2>&1 &
 pids+=($!)
@@ -49,7 +61,7 @@ kill -INT "$tshark_pid" 2> /dev/null || true
 wait "$tshark_pid" 2> /dev/null || true
 
 read_capture() { tshark -C mao -r "$work/loop.pcapng" "$@" 2> /dev/null; }
-frames=$(read_capture -T fields -e frame.number | wc -l)
+frames=$(read_capture -Y "!(udp.dstport == $probe_port)" -T fields -e frame.number | wc -l)
 rtps=$(read_capture -Y rtps -T fields -e frame.number | wc -l)
 topics=$(read_capture -Y rtps.param.topicName -T fields -e rtps.param.topicName | tr ',' '\n' | sort -u | tr '\n' ' ')
 partitions=$(read_capture -Y rtps.param.partition -T fields -e rtps.param.partition | tr ',' '\n' | sort -u | tr '\n' ' ')

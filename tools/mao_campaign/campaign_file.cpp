@@ -184,6 +184,16 @@ Campaign parse_campaign(const std::string& text, const fs::path& path) {
     }
     if (s.has("sensor")) sc.sensor = s.choice("sensor", {"simulated", "correlator"});
     if (s.has("drive")) sc.drive = s.choice("drive", {"simulated", "cosmos"});
+    if (s.has("site")) {
+      const fs::path site = s.string("site");
+      sc.site = (site.is_absolute() ? site : folder / site).lexically_normal();
+      if (!fs::is_regular_file(sc.site, ec)) s.fail("site", s.raw().get("site"), "no site file " + sc.site.string());
+      if (sc.sensor != "simulated" || sc.drive != "simulated") {
+        s.fail("site", s.raw().get("site"),
+               "a scenario on a site's hosts runs the simulated sensor and drive (the emulators across hosts: "
+               "deploy/run-hosts.sh --instruments)");
+      }
+    }
     sc.expect = defaults;
     if (auto e = s.optional_table("expect")) {
       sc.expect = read_expect(*e, mpu, defaults);

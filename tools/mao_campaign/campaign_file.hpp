@@ -20,6 +20,8 @@
 //   duration_s = 10                    # default: the scenario's
 //   sensor = "simulated"               # or "correlator" (mao-correlator-emulator over UDP)
 //   drive = "simulated"                # or "cosmos" (mao-cosmos-emulator over TCP)
+//   site = "../sites/netns-test.toml"  # run on the site's hosts as network namespaces
+//                                      # (relative to this file; needed by network faults)
 //   [scenario.expect]
 //   holds = "controller"               # or "actuator"; none: the loop is not expected to hold
 //   hold_bound_s = 0.015               # default 1.5 T (controller), 2 T (actuator)
@@ -63,6 +65,7 @@ struct CampaignScenario {
   std::optional<double> duration_s;
   std::string sensor = "simulated";  // simulated | correlator
   std::string drive = "simulated";   // simulated | cosmos
+  std::filesystem::path site;        // empty: every process on loopback
   ExpectSpec expect;                 // the scenario's over the campaign's [defaults]
 };
 

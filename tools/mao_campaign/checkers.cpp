@@ -418,7 +418,9 @@ Verdict check_recovery(const Record& r, const Expectations& e, std::vector<doubl
 
 Verdict check_accounting(const Record& r, const Expectations& e) {
   if (e.accounting.empty()) return not_applicable("accounting", "no accounting rule stated");
-  double worst = 0.0;
+  // The measured value is the rule nearest its tolerance (largest |diff| -
+  // tolerance), shown with that tolerance, also when every rule passes.
+  double worst = -std::numeric_limits<double>::infinity();
   bool ok = true;
   double bound = 0.0;
   std::ostringstream detail;

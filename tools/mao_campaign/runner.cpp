@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -23,6 +24,7 @@
 #include "report/fault_figure.hpp"
 #include "report/gnuplot.hpp"
 #include "scenario/fault.hpp"
+#include "site_hosts.hpp"
 #include "supervisor.hpp"
 
 namespace mao::campaign {
@@ -101,6 +103,16 @@ std::string component_of(const scenario::Fault& f) {
   return f.target.name;
 }
 
+// The site instance a runner component is (mao-site's instance names).
+std::string instance_of(const std::string& component) { return component == "recorder" ? "record" : component; }
+
+// "64kbit" for tc's tbf from the fault's kbit/s.
+std::string tbf_rate(const scenario::Fault& f) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0fkbit", std::max(1.0, f.param(scenario::Param::kAmount)));
+  return b;
+}
+
 // Writes figure.dat (t, u, u_sim, max |du|, in the profile's unit) and its script.
 void draw_figure(const fs::path& dir, const Record& r, const control::TelescopeProfile& profile, double mpu,
                  double tolerance_m, const std::string& title, bool plot, std::ostream& log) {
@@ -160,10 +172,9 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
   }
   outcome.faults = fault_list(scenario.faults());
   for (const auto& f : scenario.faults()) {
-    if (is_network(f.kind)) {
-      outcome.skipped = true;
-      outcome.skip_reason = std::string(scenario::to_string(f.kind)) +
-                            " needs the multi-host harness (network namespaces, issue 11): not run on one host";
+    if (is_network(f.kind) && sc.site.empty()) {
+      outcome.error = f.summary() + ": a network fault needs the scenario to run on a site's hosts "
+                                    "(site = \"../sites/netns-test.toml\" in the campaign file)";
       return outcome;
     }
     const auto applier = f.applied_by();
@@ -186,6 +197,35 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
   log << "[" << index + 1 << "/" << campaign.scenarios.size() << "] " << sc.name << ": " << outcome.faults
       << " (domain " << domain << ", T " << T << " s, " << duration << " s)\n";
 
+  // On a site's hosts (network namespaces) when the scenario names a site.
+  std::unique_ptr<SiteHosts> hosts;
+  if (!sc.site.empty()) {
+    try {
+      hosts = std::make_unique<SiteHosts>(sc.site, dir, o.bin_dir, o.netns_script,
+                                          "maoc" + std::to_string(::getpid() % 1000000) + "-" + std::to_string(index % 100));
+    } catch (const std::exception& e) {
+      outcome.error = e.what();
+      return outcome;
+    }
+    if (!hosts->available()) {
+      outcome.skipped = true;
+      outcome.skip_reason = hosts->skip_reason();
+      return outcome;
+    }
+    for (const auto& f : scenario.faults()) {
+      if (is_network(f.kind) && !hosts->has_host(f.target.name)) {
+        outcome.error = f.summary() + ": the site " + sc.site.string() + " has no host '" + f.target.name + "'";
+        return outcome;
+      }
+    }
+    log << "  on the hosts of " << sc.site.string() << " (network namespaces; mao-site's configurations in "
+        << (dir / "site").string() << ")\n";
+  }
+  // A component's command line, in its site host when there is a site.
+  const auto placed = [&](const std::string& component, const std::vector<std::string>& argv) {
+    return hosts ? hosts->wrap(instance_of(component), argv) : argv;
+  };
+
   const auto bin = [&](const char* name) { return (o.bin_dir / name).string(); };
   char interval[32];
   std::snprintf(interval, sizeof interval, "%.17g", T);
@@ -203,7 +243,7 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
   std::map<std::string, std::vector<std::string>> argv_of;
   const auto start = [&](const std::string& component, std::vector<std::string> argv, bool ends_by_itself = false) {
     argv_of[component] = argv;
-    primary[component] = sup.start(component, component, std::move(argv), dir / "logs" / (component + ".log"),
+    primary[component] = sup.start(component, component, placed(component, argv), dir / "logs" / (component + ".log"),
                                    ends_by_itself);
     // The emulators publish no mao_status: judged by how they ended only.
     sup.child(primary[component]).end.reports_status = component.find("emulator") == std::string::npos;
@@ -211,16 +251,23 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
   bool interrupted = false;
   std::vector<RunnerAction> actions;
   std::int64_t t0_ns = 0;
+  std::unique_ptr<SiteHosts::Visit> visit;  // outlives the runner's participant (declared after it)
   try {
     const std::size_t recorder =
         sup.start("recorder", "recorder",
-                  {bin("mao-record"), "--domain", std::to_string(domain), "--telescope", o.telescope, "--out",
-                   (dir / "record").string()},
+                  placed("recorder", {bin("mao-record"), "--domain", std::to_string(domain), "--telescope", o.telescope,
+                                      "--out", (dir / "record").string()}),
                   dir / "logs" / "recorder.log");
     // The runner's own mao_fault reader: the announcements into the record,
-    // and the player's clock for the runner's faults.
+    // and the player's clock for the runner's faults. On a site, beside the
+    // recorder, in its host's namespace with its host's configuration.
     fs::create_directories(dir / "record");
-    FaultListener announced(domain, o.dds_config, o.telescope, profile, dir / "record" / "mao_fault.csv");
+    fs::path listener_config = o.dds_config;
+    if (hosts) {
+      visit = std::make_unique<SiteHosts::Visit>(*hosts, hosts->host_of("record"));
+      listener_config = hosts->config_of(hosts->host_of("record"));
+    }
+    FaultListener announced(domain, listener_config, o.telescope, profile, dir / "record" / "mao_fault.csv");
     int cosmos_port = 0;
     if (sc.drive == "cosmos") {
       cosmos_port = free_port(SOCK_STREAM);
@@ -282,7 +329,8 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
       const double t_now = by_player_clock ? by_player : std::chrono::duration<double>(now - steady_t0).count();
       for (auto& a : actions) {
         const auto& f = *a.fault;
-        const bool known = primary.count(a.component) != 0;
+        const bool known = is_network(f.kind) ? hosts != nullptr && hosts->has_host(a.component)
+                                              : primary.count(a.component) != 0;
         if (!a.started && t_now >= f.start_s) {
           a.started = true;
           a.start_ns = wall_ns();
@@ -291,8 +339,17 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
             a.ended = true;
             continue;
           }
-          const std::size_t k = primary[a.component];
+          const std::size_t k = is_network(f.kind) ? 0 : primary[a.component];
           switch (f.kind) {
+            // The window opens when the link is cut (the command returned), not before.
+            case scenario::FaultKind::kNetworkPartition:
+              hosts->net("partition", a.component);
+              a.start_ns = wall_ns();
+              break;
+            case scenario::FaultKind::kNetworkBandwidth:
+              hosts->net("limit", a.component, tbf_rate(f));
+              a.start_ns = wall_ns();
+              break;
             case scenario::FaultKind::kProcessKill: sup.kill_now(k); break;
             case scenario::FaultKind::kProcessStop:
             case scenario::FaultKind::kHomologySilent: sup.pause(k); break;
@@ -303,7 +360,7 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
               for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
                 if (argv[i] == "--sim-state-file") argv[i + 1] += "-second";
               }
-              a.second = sup.start(a.component + " (second instance)", a.component, argv,
+              a.second = sup.start(a.component + " (second instance)", a.component, placed(a.component, argv),
                                    dir / "logs" / (a.component + "-second.log"));
             }
               sup.child(a.second).end.second_instance = true;
@@ -315,11 +372,19 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
         if (a.started && !a.ended && std::isfinite(f.end_s) && t_now >= f.end_s) {
           a.ended = true;
           a.end_ns = wall_ns();
-          const std::size_t k = primary[a.component];
+          const std::size_t k = is_network(f.kind) ? 0 : primary[a.component];
           switch (f.kind) {
+            case scenario::FaultKind::kNetworkPartition:
+              hosts->net("rejoin", a.component);
+              a.end_ns = wall_ns();
+              break;
+            case scenario::FaultKind::kNetworkBandwidth:
+              hosts->net("unlimit", a.component);
+              a.end_ns = wall_ns();
+              break;
             case scenario::FaultKind::kProcessKill: {
               const std::string label = a.component + " (restart)";
-              primary[a.component] = sup.start(label, a.component, argv_of[a.component],
+              primary[a.component] = sup.start(label, a.component, placed(a.component, argv_of[a.component]),
                                                dir / "logs" / (a.component + "-restart.log"));
               break;
             }
@@ -350,6 +415,8 @@ ScenarioOutcome run_scenario(const Campaign& campaign, const CampaignScenario& s
     outcome.error = e.what();
   }
   sup.stop_all();
+  visit.reset();  // the runner back in its own namespace
+  hosts.reset();  // every namespace and link of the site removed
   if (interrupted) {
     outcome.error = "interrupted (SIGINT / SIGTERM): every process stopped";
     return outcome;
@@ -515,25 +582,27 @@ int run_mao_campaign(int argc, const char* const* argv, std::ostream& out, std::
       return 2;
     }
   }
-  // Every process on loopback: the given configuration, else the repository's.
-  if (dds_config.empty()) {
+  // A file of the repository's deploy/ folder, found from the binaries'
+  // folder upwards (a source tree) or through the build tree's CMakeCache.
+  const auto deploy_file = [&](const std::string& name) -> std::string {
     for (fs::path p = o.bin_dir; !p.empty() && p != p.root_path(); p = p.parent_path()) {
-      if (fs::exists(p / "deploy" / "cyclonedds-loopback.xml")) {
-        dds_config = (p / "deploy" / "cyclonedds-loopback.xml").string();
-        break;
-      }
+      if (fs::exists(p / "deploy" / name)) return (p / "deploy" / name).string();
       if (fs::exists(p / "CMakeCache.txt")) {
         std::ifstream cache(p / "CMakeCache.txt");
         for (std::string line; std::getline(cache, line);) {
           if (line.rfind("mao_SOURCE_DIR:STATIC=", 0) == 0) {
             const fs::path src = line.substr(22);
-            if (fs::exists(src / "deploy" / "cyclonedds-loopback.xml")) dds_config = (src / "deploy" / "cyclonedds-loopback.xml").string();
+            if (fs::exists(src / "deploy" / name)) return (src / "deploy" / name).string();
           }
         }
-        if (!dds_config.empty()) break;
       }
     }
-  }
+    return {};
+  };
+  // Every process on loopback: the given configuration, else the repository's.
+  if (dds_config.empty()) dds_config = deploy_file("cyclonedds-loopback.xml");
+  // The site harness for network faults (deploy/hosts-netns.sh).
+  o.netns_script = deploy_file("hosts-netns.sh");
   if (dds_config.empty() || !fs::is_regular_file(dds_config)) {
     err << "mao-campaign: no loopback Cyclone configuration found: give --dds-config\n";
     return 2;

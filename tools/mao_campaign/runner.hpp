@@ -13,8 +13,14 @@
 //   3. The runner applies the runner's faults at their scenario times:
 //      process-kill (kill -9, restarted at the end), process-stop and
 //      homology-silent (SIGSTOP / SIGCONT), second-instance (another
-//      instance of the role, stopped at the end). Network faults need the
-//      multi-host harness: such a scenario is SKIPPED, saying so.
+//      instance of the role, stopped at the end), network-partition (the
+//      host's link down, up at the end) and network-bandwidth (tbf on the
+//      host's link, removed at the end).
+//   A scenario with a `site` runs every process in its site host's network
+//   namespace (site_hosts.hpp: mao-site's configurations, deploy/hosts-netns.sh;
+//   the runner's own participant on the recorder's host), the namespaces
+//   removed at its end; needs root and ip(8), else it is SKIPPED, saying so.
+//   A network fault needs a site.
 //   4. Everything is stopped in the loop's order (player, bridge, homology,
 //      controller, actuator, emulators, recorder last), each with SIGTERM
 //      then SIGKILL after 5 s; nothing is left running, also on an error or
@@ -41,6 +47,7 @@ struct RunnerOptions {
   std::filesystem::path bin_dir;     // the mao-* binaries
   std::filesystem::path out_dir;
   std::filesystem::path dds_config;  // the loopback-only Cyclone configuration
+  std::filesystem::path netns_script;  // deploy/hosts-netns.sh (network faults on a site's hosts)
   int domain_first = 110;            // scenario k runs on domain_first + k % domain_count
   int domain_count = 10;
   double heartbeat_s = 0.2;          // the services' status heartbeat
