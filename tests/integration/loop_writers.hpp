@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -28,7 +30,12 @@ class EplFeeder {
         incarnation_(incarnation),
         epl_writer_(bus.participant(), dds_layer::topic_qos<mao_msg_EplMeasurement>(std::chrono::milliseconds(12))),
         homology_writer_(bus.participant()) {
-    bus_.poll_for(0.5);  // discovery
+    // Discovery: until a reader of another participant (the service under
+    // test) has matched the EPL writer (bounded), then 0.5 s for that reader
+    // to match the writer in turn (its side cannot be seen from here): a
+    // sample written before is delivered late, and refused as too old.
+    bus_.poll_until([&] { return other_readers(epl_writer_.get()) > 0; }, 10.0);
+    bus_.poll_for(0.5);
   }
   // `samples` samples of y (metres), radiators with valid[i] false sent as
   // NaN, one every 10 ms.
@@ -69,6 +76,22 @@ class EplFeeder {
   void without_homology() { homology_ = false; }
 
  private:
+  // Readers matched by `writer` outside the bus's own participant.
+  int other_readers(dds_entity_t writer) const {
+    dds_guid_t own{};
+    dds_get_guid(bus_.participant().get(), &own);
+    std::array<dds_instance_handle_t, 16> handles{};
+    const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+    int others = 0;
+    for (dds_return_t k = 0; k < std::min<dds_return_t>(n, static_cast<dds_return_t>(handles.size())); ++k) {
+      dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(k)]);
+      if (e == nullptr) continue;
+      if (std::memcmp(e->participant_key.v, own.v, sizeof own.v) != 0) ++others;
+      dds_builtintopic_free_endpoint(e);
+    }
+    return others;
+  }
+
   TestBus& bus_;
   std::uint64_t incarnation_;
   dds_layer::Writer<mao_msg_EplMeasurement> epl_writer_;

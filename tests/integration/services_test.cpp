@@ -233,10 +233,13 @@ TEST(DistributedLoop, ScheduledEplOffsetsFromTheFileReachTheTelemetry) {
                             logs / "controller.log");
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0));
   EplFeeder feed(bus);
-  feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 20);
-  // The controller answers each sample; on a slow host (ThreadSanitizer) it
-  // may take longer than the feed: wait for the answers, bounded.
-  bus.poll_until([&] { return bus.telemetry.size() > 10; }, 5.0);
+  // Samples every 10 ms until the controller has answered 11 (bounded): on a
+  // slow host (ThreadSanitizer) the first ones may reach it late, before its
+  // reader has matched the feeder, and it refuses those as too old - rightly.
+  const auto feed_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (bus.telemetry.size() <= 10 && std::chrono::steady_clock::now() < feed_until) {
+    feed.publish(Eigen::VectorXd::Zero(5), {true, true, true, true, true}, 1);
+  }
   bus.poll_for(0.1);
   int during = 0;
   for (const auto& s : bus.telemetry) {
