@@ -43,5 +43,13 @@ const char* name(mao_msg_AckResult v) noexcept {
   }
   return "?";
 }
+const char* name(mao_msg_FaultState v) noexcept {
+  switch (v) {
+    case mao_msg_FAULT_PENDING: return "PENDING";
+    case mao_msg_FAULT_ACTIVE: return "ACTIVE";
+    case mao_msg_FAULT_CLEARED: return "CLEARED";
+  }
+  return "UNKNOWN";  // as mao-record has always written it
+}
 
 }  // namespace mao::dds_layer

@@ -248,14 +248,6 @@ void fields(V& v, const mao_msg_OperatorAck& s) {
   v.label("reason", text(s.reason));
 }
 
-const char* fault_state_name(mao_msg_FaultState v) noexcept {
-  switch (v) {
-    case mao_msg_FAULT_PENDING: return "PENDING";
-    case mao_msg_FAULT_ACTIVE: return "ACTIVE";
-    case mao_msg_FAULT_CLEARED: return "CLEARED";
-  }
-  return "UNKNOWN";
-}
 // mao_fault: every announcement of the scenario player (mao-campaign's
 // record/mao_fault.csv is this file); the parameters always all 8 slots.
 template <class V>
@@ -272,7 +264,7 @@ void fields(V& v, const mao_msg_Fault& s) {
   v.scalar("end_s", s.end_s);
   v.array("parameters", s.parameters, sizeof(s.parameters) / sizeof(s.parameters[0]));
   v.scalar("seed", s.seed);
-  v.label("fault_state", fault_state_name(s.fault_state));
+  v.label("fault_state", name(s.fault_state));
   v.label("description", text(s.description));
   v.scalar("writer_incarnation", s.writer_incarnation);
 }
