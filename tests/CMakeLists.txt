@@ -157,7 +157,7 @@ if(MAO_BUILD_TESTS)
   # its VDIF (domain 103): a `rate` test, like the loop above.
   mao_add_test(correlator_fault_test LABEL rate SERIAL
     SOURCES integration/correlator_fault_test.cpp
-    LIBS mao_dds mao_config)
+    LIBS mao_dds mao_config mao_correlator)
   add_dependencies(correlator_fault_test mao_actuator mao_scenario_player mao_correlator_emulator)
   # fastddsgen and Fast DDS: IDL portability and a second vendor (tests/fastdds).
   add_subdirectory(fastdds)
