@@ -14,7 +14,7 @@ endif()
 include(GNUInstallDirs)
 
 set(MAO_INSTALLED_PROGRAMS
-  mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
+  mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player mao_services
   mao_sim_cli mao_analyze maoctl mao_monitor mao_record
   mao_cosmos_emulator mao_vdif mao_correlator_emulator mao_site)
 install(TARGETS ${MAO_INSTALLED_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

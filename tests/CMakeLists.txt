@@ -75,6 +75,8 @@ if(MAO_BUILD_TESTS)
   add_dependencies(cosmos_test mao_cosmos_emulator)
 
   mao_add_test(dds_layer_test LABEL integration SOURCES integration/dds_layer_test.cpp LIBS mao_dds)
+  # Locks never nest: two dispatchers writing to each other's readers in one process (domain 220).
+  mao_add_test(dispatcher_test LABEL integration SOURCES integration/dispatcher_test.cpp LIBS mao_dds)
   # Every mao type rebuilt from its discovered type information (what generic DDS tools need; domain 142).
   mao_add_test(dynamic_types_test LABEL integration SOURCES integration/dynamic_types_test.cpp LIBS mao_dds)
   mao_add_test(cpu_affinity_test LABEL unit SOURCES unit/cpu_affinity_test.cpp LIBS mao_service)
@@ -87,6 +89,11 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+  # The loop's four services composed in one process (mao-services), domains 221-222.
+  mao_add_test(composition_test LABEL system SERIAL
+    SOURCES integration/composition_test.cpp
+    LIBS mao_dds mao_sim mao_config mao_service)
+  add_dependencies(composition_test mao_services mao_controller mao_scenario_player)
   # Several hosts: network namespaces made from deploy/sites/netns-test.toml and netns-instruments.toml (root and ip(8), else skipped).
   mao_add_test(hosts_test LABEL system SERIAL
     SOURCES integration/hosts_test.cpp

@@ -23,6 +23,7 @@ std::mutex g_lock;
 dds_entity_t g_domain = 0;
 dds_domainid_t g_domain_id = 0;
 int g_participants = 0;
+std::string g_config;  // the configured domain's
 // The configuration holds a Domain/Security section: a participant that
 // cannot be created was then refused by DDS Security (the network part was
 // already accepted when the domain was created).
@@ -89,6 +90,17 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
     description = "embedded loopback-only DDS configuration (deploy/cyclonedds-loopback.xml)";
   }
   const std::lock_guard lock(g_lock);
+  if (g_domain > 0 && g_domain_id == domain_id) {
+    // Several services in one process (a composition host, mao-services):
+    // the first configured the domain; the others share it.
+    if (config != g_config) {
+      throw std::runtime_error("DDS domain " + std::to_string(domain_id) +
+                               " is configured already in this process with another configuration; " + description +
+                               " differs (services in one process share one)");
+    }
+    return description + ", domain " + std::to_string(domain_id) + " (shared in this process)" +
+           (g_secured ? ", DDS Security on" : "");
+  }
   const dds_entity_t domain = dds_create_domain(domain_id, config.c_str());
   // From CYCLONEDDS_URI the domain may exist already (a participant created
   // before, or a tool configured twice in one process): it has this configuration.
@@ -96,6 +108,7 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
     g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id) + " (" + description + ")");
     g_domain_id = domain_id;
     g_participants = 0;
+    g_config = config;
   }
   g_secured = has_security(config);
   return description + ", domain " + std::to_string(domain_id) + (g_secured ? ", DDS Security on" : "");

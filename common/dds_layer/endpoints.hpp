@@ -27,6 +27,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "dds_layer/entity.hpp"
@@ -225,8 +226,13 @@ class Writer {
   Writer(Writer&&) noexcept = default;
   Writer& operator=(Writer&&) = delete;  // the old entity would outlive its listener for a moment
 
-  // Returns the DDS return code (0 on success); never throws.
-  dds_return_t write(const T& sample) const noexcept { return dds_write(writer_.get(), &sample); }
+  // Returns the DDS return code (0 on success); never throws. Under a
+  // Dispatcher lock (in a service's handler) the write is made when the lock
+  // is released, and returns 0 (events.hpp: locks never nest).
+  dds_return_t write(const T& sample) const noexcept {
+    static_assert(std::is_trivially_copyable_v<T>, "a deferred write copies the sample: mao's topics are fixed-size");
+    return detail::write_or_defer(writer_.get(), &sample, sizeof(T));
+  }
   dds_entity_t get() const noexcept { return writer_.get(); }
   const std::string& topic_name() const noexcept { return topic_.name(); }
   // Its own partition's name; empty: the participant's (the telescope's).

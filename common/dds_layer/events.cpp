@@ -1,6 +1,80 @@
 #include "dds_layer/events.hpp"
 
+#include <atomic>
+#include <cstring>
+
 namespace mao::dds_layer {
+
+namespace {
+
+// This thread's deferred writes: samples copied into `bytes` (each at an
+// offset aligned for any type), written in order when its last Dispatcher
+// lock is released. Two sets, swapped while writing, so that writes
+// deferred meanwhile (by handlers of the deliveries being made) go to the
+// other and are written next.
+struct Outbox {
+  struct Entry {
+    dds_entity_t writer;
+    std::size_t offset;
+  };
+  struct Set {
+    std::vector<Entry> entries;
+    std::vector<std::byte> bytes;
+  };
+  Set pending, writing;
+  int locks_held = 0;
+  bool flushing = false;
+};
+
+thread_local Outbox t_outbox;  // NOLINT: per thread by design
+std::atomic<std::uint64_t> g_deferred_failures{0};
+
+void write_outbox() noexcept {
+  Outbox& o = t_outbox;
+  if (o.flushing) return;  // an outer call on this thread writes them, in order
+  o.flushing = true;
+  while (!o.pending.entries.empty()) {
+    std::swap(o.pending, o.writing);
+    for (const auto& e : o.writing.entries) {
+      if (dds_write(e.writer, o.writing.bytes.data() + e.offset) < 0) {
+        g_deferred_failures.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    o.writing.entries.clear();
+    o.writing.bytes.clear();
+  }
+  o.flushing = false;
+}
+
+}  // namespace
+
+namespace detail {
+
+HeldLock::HeldLock(std::mutex& mutex) : mutex_(mutex) {
+  mutex_.lock();
+  ++t_outbox.locks_held;
+}
+
+HeldLock::~HeldLock() {
+  mutex_.unlock();
+  if (--t_outbox.locks_held == 0) write_outbox();
+}
+
+dds_return_t write_or_defer(dds_entity_t writer, const void* sample, std::size_t size) noexcept {
+  Outbox& o = t_outbox;
+  if (o.locks_held == 0 && !o.flushing) return dds_write(writer, sample);
+  constexpr std::size_t kAlign = alignof(std::max_align_t);
+  auto& bytes = o.pending.bytes;
+  const std::size_t offset = (bytes.size() + kAlign - 1) / kAlign * kAlign;
+  bytes.resize(offset + size);  // vector storage is aligned for max_align_t
+  std::memcpy(bytes.data() + offset, sample, size);
+  o.pending.entries.push_back({writer, offset});
+  return DDS_RETCODE_OK;
+}
+
+}  // namespace detail
+
+std::uint64_t deferred_write_failures() noexcept { return g_deferred_failures.load(std::memory_order_relaxed); }
 
 namespace {
 // Posts a call of `handler` (a member of an Events object that outlives the

@@ -15,9 +15,23 @@
 //    the VDIF socket), which are given the dispatcher as their executor.
 // The lock is a plain std::mutex that no code outside this class sees:
 // handlers never take it themselves, and must not call a guarded wrapper
-// (they already hold the lock). A handler may write: a service reads none
-// of its own topics (the shell's mao_status reader ignores its own
-// process's writers), so a write never delivers back into the same lock.
+// (they already hold the lock).
+//
+// Locks never nest: a write made while this thread holds a Dispatcher lock
+// is deferred until that lock is released. Writer<T>::write copies the
+// sample into this thread's outbox (detail::write_or_defer) and returns
+// DDS_RETCODE_OK; when the lock is released the outbox is written, in the
+// order the writes were made, before the thread does anything else. Cyclone
+// delivers to a reader in the same process on the writing thread, so that
+// delivery - which takes the receiving service's lock - now happens with no
+// lock held: services in one process (a composition host) whose handlers
+// write to each other's readers, in a cycle, cannot deadlock, and no write
+// waits for a lock. A handler of a delivery made while the outbox is being
+// written defers its own writes to the same outbox (written after the
+// current ones), so there is no recursion either. A deferred write's error
+// is counted (deferred_write_failures()), not returned. Chosen by
+// measurement against posting local deliveries to the receiving
+// io_context (README, "Typed topics and threading").
 //
 // Tools (monitor, recorder, maoctl) make their endpoints on an io_context
 // instead: every callback is posted into it and runs on its thread, no lock.
@@ -30,6 +44,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/post.hpp>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -37,6 +52,28 @@
 #include <vector>
 
 namespace mao::dds_layer {
+
+namespace detail {
+// The rule's two halves. HeldLock: a Dispatcher's lock, after whose release
+// this thread's deferred writes are made. write_or_defer: dds_write now, or
+// into this thread's outbox while it holds a Dispatcher lock (or is writing
+// its outbox). The outbox keeps its capacity: no allocation once it has
+// held the largest burst.
+class HeldLock {
+ public:
+  explicit HeldLock(std::mutex& mutex);
+  ~HeldLock();
+  HeldLock(const HeldLock&) = delete;
+  HeldLock& operator=(const HeldLock&) = delete;
+
+ private:
+  std::mutex& mutex_;
+};
+dds_return_t write_or_defer(dds_entity_t writer, const void* sample, std::size_t size) noexcept;
+}  // namespace detail
+
+// Deferred writes that failed when the outbox was written (this process).
+std::uint64_t deferred_write_failures() noexcept;
 
 // The io_context's one Dispatcher (an Asio service of it): its lock and
 // whether handlers may run.
@@ -54,7 +91,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // On the io thread: runs f now under the lock, if open.
   template <class F>
   void run(F&& f) {
-    std::scoped_lock lock(mutex_);
+    detail::HeldLock lock(mutex_);
     if (state_ == kOpen) f();
   }
   // A handler for the io thread (timer, signal, post, I/O completion) that
@@ -62,7 +99,7 @@ class Dispatcher : public boost::asio::io_context::service {
   template <class F>
   auto guarded(F f) {
     return [this, f = std::move(f)](auto&&... args) {
-      std::scoped_lock lock(mutex_);
+      detail::HeldLock lock(mutex_);
       if (state_ == kOpen) f(std::forward<decltype(args)>(args)...);
     };
   }
@@ -70,7 +107,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // Before open() it is deferred to open() (the service is still being
   // built; the samples wait in the reader); after close() it is dropped.
   void run_data(const std::function<void()>& f) {
-    std::scoped_lock lock(mutex_);
+    detail::HeldLock lock(mutex_);
     if (state_ == kOpen) {
       f();
     } else if (state_ == kNotOpen) {
@@ -81,7 +118,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // Handlers run from now on; data that arrived while the service was being
   // built is taken now. Call before the io_context runs.
   void open() {
-    std::scoped_lock lock(mutex_);
+    detail::HeldLock lock(mutex_);
     state_ = kOpen;
     for (const auto* f : deferred_) (*f)();
     deferred_.clear();
@@ -89,7 +126,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // After this no handler runs: call when the io_context has stopped and
   // before the service's state is destroyed (Cyclone may still deliver).
   void close() {
-    std::scoped_lock lock(mutex_);
+    detail::HeldLock lock(mutex_);
     state_ = kClosed;
     deferred_.clear();
   }

@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <mutex>
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -74,15 +75,19 @@ dds_layer::QosPtr tagged_operator_qos(const ShellOptions& o) {
 }
 
 // mao_status as the roster reads it: the latched-state QoS, ignoring what
-// this process writes. Besides being no news, a status written under the
-// service lock would otherwise be delivered to this reader on the writing
-// thread, whose listener waits for that lock: Cyclone serialises a reader's
-// listener calls, so the write would wait for itself.
+// this process writes: its own status is no news, and services composed in
+// one process (mao-services) share its incarnation and live and die with it
+// (the host refuses a service named twice).
 dds_layer::QosPtr roster_qos() {
   auto qos = dds_layer::make_qos(dds_layer::QosProfile::kLatchedState);
   dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PROCESS);
   return qos;
 }
+
+// This process's shells, for stop_all_services.
+std::mutex g_shells_lock;
+std::vector<ServiceShell*> g_shells;
+bool g_stop_all = false;
 
 template <std::size_t N>
 std::string field(const char (&f)[N]) {
@@ -240,7 +245,16 @@ ServiceShell::ServiceShell(boost::asio::io_context& io, ShellOptions options)
   boost::asio::post(io_, guarded([this] { heartbeat(); }));
 }
 
-ServiceShell::~ServiceShell() = default;
+ServiceShell::~ServiceShell() {
+  const std::scoped_lock lock(g_shells_lock);
+  g_shells.erase(std::remove(g_shells.begin(), g_shells.end(), this), g_shells.end());
+}
+
+void stop_all_services() {
+  const std::scoped_lock lock(g_shells_lock);
+  g_stop_all = true;
+  for (ServiceShell* shell : g_shells) boost::asio::post(shell->io(), shell->guarded([shell] { shell->stop(); }));
+}
 
 void ServiceShell::stop() {
   if (lifecycle_.state() == State::kFault) {
@@ -260,6 +274,11 @@ void ServiceShell::stop() {
 
 int ServiceShell::run() {
   dispatcher_.open();
+  {
+    const std::scoped_lock lock(g_shells_lock);
+    g_shells.push_back(this);
+    if (g_stop_all) boost::asio::post(io_, guarded([this] { stop(); }));
+  }
   io_.run();
   dispatcher_.close();  // Cyclone may still deliver until the readers go
   return exit_code_;

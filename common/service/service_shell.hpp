@@ -152,6 +152,11 @@ using dds_layer::copy_name;
 inline constexpr int kExitFault = 3;
 inline constexpr int kExitRefusedBySecurity = 4;
 
+// Stops every ServiceShell of this process as SIGTERM does (a composition
+// host, mao-services: when one of its services fails); a shell made after
+// this call stops as soon as it runs.
+void stop_all_services();
+
 class ServiceShell {
  public:
   // Listening for other instances before enabling: this many heartbeat

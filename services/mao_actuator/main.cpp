@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "services/service_mains.hpp"
 #include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_actuator/actuator_service.hpp"
@@ -39,7 +40,7 @@ constexpr const char* kDefaultStateDir = "/var/lib/mao";
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int mao::services::run_actuator(int argc, char** argv) {
   CLI::App app{"mao-actuator: subreflector actuator service (command in, drive state out)"};
   mao::service::ShellOptions shell_options;
   shell_options.service = "actuator";
@@ -132,3 +133,7 @@ int main(int argc, char** argv) {
     return shell.run();
   });
 }
+
+#ifndef MAO_COMPOSITION_HOST  // mao-services runs run_actuator beside others
+int main(int argc, char** argv) { return mao::services::run_actuator(argc, argv); }
+#endif

@@ -4,11 +4,12 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include "services/service_mains.hpp"
 #include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_controller/controller_service.hpp"
 
-int main(int argc, char** argv) {
+int mao::services::run_controller(int argc, char** argv) {
   CLI::App app{"mao-controller: AWPI controller service (EPL + homology in, subreflector command out)"};
   mao::service::ShellOptions shell_options;
   shell_options.service = "controller";
@@ -41,3 +42,7 @@ int main(int argc, char** argv) {
     return shell.run();
   });
 }
+
+#ifndef MAO_COMPOSITION_HOST  // mao-services runs run_controller beside others
+int main(int argc, char** argv) { return mao::services::run_controller(argc, argv); }
+#endif

@@ -4,11 +4,12 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include "services/service_mains.hpp"
 #include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_homology/homology_service.hpp"
 
-int main(int argc, char** argv) {
+int mao::services::run_homology(int argc, char** argv) {
   CLI::App app{"mao-homology: homology model service (elevation in, g(gamma) out)"};
   mao::service::ShellOptions shell_options;
   shell_options.service = "homology";
@@ -24,3 +25,7 @@ int main(int argc, char** argv) {
     return shell.run();
   });
 }
+
+#ifndef MAO_COMPOSITION_HOST  // mao-services runs run_homology beside others
+int main(int argc, char** argv) { return mao::services::run_homology(argc, argv); }
+#endif

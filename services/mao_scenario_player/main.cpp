@@ -4,11 +4,12 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include "services/service_mains.hpp"
 #include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_scenario_player/scenario_player_service.hpp"
 
-int main(int argc, char** argv) {
+int mao::services::run_scenario_player(int argc, char** argv) {
   CLI::App app{"mao-scenario-player: publishes a scenario file's disturbance and elevation"};
   mao::service::ShellOptions shell_options;
   shell_options.service = "scenario-player";
@@ -41,3 +42,7 @@ int main(int argc, char** argv) {
     return shell.run();
   });
 }
+
+#ifndef MAO_COMPOSITION_HOST  // mao-services runs run_scenario_player beside others
+int main(int argc, char** argv) { return mao::services::run_scenario_player(argc, argv); }
+#endif

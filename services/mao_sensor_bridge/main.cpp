@@ -6,11 +6,12 @@
 #include <boost/asio/io_context.hpp>
 #include <iostream>
 
+#include "services/service_mains.hpp"
 #include "cli/parse.hpp"
 #include "config/loader.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
 
-int main(int argc, char** argv) {
+int mao::services::run_sensor_bridge(int argc, char** argv) {
   CLI::App app{"mao-sensor-bridge: EPL sensor bridge service (source simulated: state, elevation, disturbance in; "
                "source correlator: VDIF over UDP in; EPL out)"};
   mao::service::ShellOptions shell_options;
@@ -67,3 +68,7 @@ int main(int argc, char** argv) {
     return shell.run();
   });
 }
+
+#ifndef MAO_COMPOSITION_HOST  // mao-services runs run_sensor_bridge beside others
+int main(int argc, char** argv) { return mao::services::run_sensor_bridge(argc, argv); }
+#endif

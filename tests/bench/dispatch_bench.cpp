@@ -5,11 +5,14 @@
 //   deliver: the handler runs on the Cyclone thread that delivered the sample,
 //            under a plain std::mutex that the io thread's timers also take;
 //   post:    the listener only posts the handler into a Boost.Asio io_context,
-//            whose one thread runs every handler and timer (no lock).
+//            whose one thread runs every handler and timer (no lock);
+//   defer:   deliver, with mao's rule that locks never nest (events.hpp): a
+//            write made under the lock is made when it is released
+//            (dds_layer::detail::HeldLock, write_or_defer).
 // Both sides (ping and pong) use the same model. The ping side sends from an
 // io_context timer at --rate, as the services' timers do; each reply carries
 // the ping's send time, so the round trip is measured on one clock.
-//   mao_dispatch_bench --mode deliver|post [--rate HZ] [--seconds S] [--domain D]
+//   mao_dispatch_bench --mode deliver|post|defer [--rate HZ] [--seconds S] [--domain D]
 // (it starts its own pong: the same binary with --pong). Prints p50 / p90 /
 // p99 / p99.9 in microseconds. Uses CYCLONEDDS_URI, else the embedded
 // loopback-only configuration (dds_layer::configure_domain).
@@ -26,12 +29,14 @@
 #include <cstdio>
 #include <ctime>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
+#include "dds_layer/events.hpp"
 #include "dds_layer/qos.hpp"
 #include "mao.h"
 
@@ -48,10 +53,11 @@ std::int64_t mono_ns() {
 // One side: a reader of `in`, a writer of `out`, handling in `mode`.
 class Side {
  public:
-  Side(Participant& p, boost::asio::io_context& io, bool post, const char* in, const char* out,
+  Side(Participant& p, boost::asio::io_context& io, bool post, bool defer, const char* in, const char* out,
        std::function<void(const mao_msg_EplMeasurement&)> handle)
       : io_(io),
         post_(post),
+        defer_(defer),
         handle_(std::move(handle)),
         qos_(mao::dds_layer::make_qos(mao::dds_layer::QosProfile::kSensorStream)),
         in_topic_(p, mao_msg_EplMeasurement_desc, in),
@@ -66,7 +72,13 @@ class Side {
     reader_.reset();
     dds_delete_listener(listener_);
   }
-  void write(const mao_msg_EplMeasurement& s) { dds_write(writer_.get(), &s); }
+  void write(const mao_msg_EplMeasurement& s) {
+    if (defer_) {
+      mao::dds_layer::detail::write_or_defer(writer_.get(), &s, sizeof s);
+    } else {
+      dds_write(writer_.get(), &s);
+    }
+  }
   std::mutex& mutex() { return mutex_; }
 
  private:
@@ -74,6 +86,9 @@ class Side {
     auto* s = static_cast<Side*>(self);
     if (s->post_) {
       boost::asio::post(s->io_, [s] { s->take(); });
+    } else if (s->defer_) {
+      mao::dds_layer::detail::HeldLock lock(s->mutex_);
+      s->take();
     } else {
       std::scoped_lock lock(s->mutex_);
       s->take();
@@ -90,6 +105,7 @@ class Side {
 
   boost::asio::io_context& io_;
   bool post_;
+  bool defer_;
   std::function<void(const mao_msg_EplMeasurement&)> handle_;
   mao::dds_layer::QosPtr qos_;
   mao::dds_layer::Topic in_topic_, out_topic_;
@@ -113,13 +129,14 @@ int main(int argc, char** argv) {
   double rate = 1000.0, seconds = 10.0;
   int domain = 170;
   bool pong = false;
-  app.add_option("--mode", mode)->check(CLI::IsMember({"deliver", "post"}));
+  app.add_option("--mode", mode)->check(CLI::IsMember({"deliver", "post", "defer"}));
   app.add_option("--rate", rate)->check(CLI::Range(1.0, 10000.0));
   app.add_option("--seconds", seconds)->check(CLI::Range(0.5, 3600.0));
   app.add_option("--domain", domain)->check(CLI::Range(0, 230));
   app.add_flag("--pong", pong);
   CLI11_PARSE(app, argc, argv);
   const bool post = mode == "post";
+  const bool defer = mode == "defer";
   mao::dds_layer::configure_domain(static_cast<dds_domainid_t>(domain), "");
   Participant participant(static_cast<dds_domainid_t>(domain), "bench");
   boost::asio::io_context io;
@@ -127,7 +144,7 @@ int main(int argc, char** argv) {
 
   if (pong) {
     Side* self = nullptr;
-    Side side(participant, io, post, "mao_bench_ping", "mao_bench_pong",
+    Side side(participant, io, post, defer, "mao_bench_ping", "mao_bench_pong",
               [&self](const mao_msg_EplMeasurement& s) { self->write(s); });
     self = &side;
     boost::asio::steady_timer stop(
@@ -151,7 +168,7 @@ int main(int argc, char** argv) {
   std::vector<double> rtt_us;
   rtt_us.reserve(static_cast<std::size_t>(rate * seconds) + 16);
   const std::int64_t warmup_end = mono_ns() + 1'500'000'000;  // discovery and first samples
-  Side side(participant, io, post, "mao_bench_pong", "mao_bench_ping", [&](const mao_msg_EplMeasurement& s) {
+  Side side(participant, io, post, defer, "mao_bench_pong", "mao_bench_ping", [&](const mao_msg_EplMeasurement& s) {
     const std::int64_t now = mono_ns();
     if (s.source_time_ns >= warmup_end) rtt_us.push_back(static_cast<double>(now - s.source_time_ns) * 1e-3);
   });
@@ -168,7 +185,12 @@ int main(int argc, char** argv) {
     }
     {
       std::unique_lock<std::mutex> lock(side.mutex(), std::defer_lock);
-      if (!post) lock.lock();  // a service's timer takes the service lock in the deliver model
+      std::optional<mao::dds_layer::detail::HeldLock> held;
+      if (defer) {
+        held.emplace(side.mutex());  // the write below is made when this block ends
+      } else if (!post) {
+        lock.lock();  // a service's timer takes the service lock in the deliver model
+      }
       mao_msg_EplMeasurement s{};
       s.sequence_number = ++sequence;
       s.radiator_count = 5;
