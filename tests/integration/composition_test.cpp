@@ -15,6 +15,7 @@
 #include "../unit/tool_run.hpp"
 #include "loop_helpers.hpp"
 #include "paper_fast_checks.hpp"
+#include "service/service_shell.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
 
@@ -104,9 +105,10 @@ TEST(CompositionHost, ABadCompositionIsRefusedByName) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--actuator: actuator is not in --run"), std::string::npos) << r.output;
   // A service's own bad option stops the host with that service's code and message.
-  r = run_tool("mao-services", "--run homology,controller --controller \"--epl-deadline -1\" --domain 222", dir);
+  r = run_tool("mao-services", "--run homology,controller --controller \"--epl-deadline=-1\" --domain 222", dir);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("mao-controller"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mao-controller: --epl-deadline -1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("controller exited with code 2: stopping the others"), std::string::npos) << r.output;
 }
 
 }  // namespace
