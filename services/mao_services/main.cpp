@@ -5,8 +5,8 @@
 // service is built"). A service's binary (mao-controller, ...) is the
 // composition of one.
 //
-//   mao-services --run sensor-bridge,controller,actuator,homology \
-//       --profile nobeyama45m-paper-fast --domain 11 --enable \
+//   mao-services --run sensor-bridge,controller,actuator,homology
+//       --profile nobeyama45m-paper-fast --domain 11 --enable
 //       --actuator "--drive-rate 1000 --state-rate 1000"
 //
 // Every argument that is not --run or --<service> is given to every service

@@ -45,7 +45,7 @@ QosPtr every_sample() {
 // thread. Out = the topic it writes, In = the one it reads.
 template <class Out, class In>
 struct Side {
-  explicit Side(std::uint64_t id) : id(id) {}
+  Side() = default;
   void start(std::function<void(const In&)> on_in) {
     writer.emplace(context, WriterOn{}, every_sample());
     reader.emplace(context, ReaderOn<In>{.sample = std::move(on_in)}, every_sample());
@@ -65,7 +65,6 @@ struct Side {
     s.sequence_number = hop;
     (void)writer->write(s);
   }
-  std::uint64_t id;
   Participant participant{kDomain, "dispatcher-test"};
   boost::asio::io_context io;
   std::optional<boost::asio::executor_work_guard<boost::asio::io_context::executor_type>> work{io.get_executor()};
@@ -79,8 +78,8 @@ struct Side {
 
 TEST(Dispatcher, HandlersWritingToEachOthersReadersInOneProcessNeitherDeadlockNorReorder) {
   configure_domain(kDomain, "");  // CYCLONEDDS_URI (ctest: the loopback configuration)
-  Side<mao_msg_Elevation, mao_msg_Weather> a(1);
-  Side<mao_msg_Weather, mao_msg_Elevation> b(2);
+  Side<mao_msg_Elevation, mao_msg_Weather> a;
+  Side<mao_msg_Weather, mao_msg_Elevation> b;
   std::mutex done_mutex;
   std::condition_variable done_cv;
   int balls_done = 0;
