@@ -45,5 +45,5 @@ for rate in 100 1000; do
   sleep "$((seconds + 3))"
   cleanup
   echo "  composed (one process): $(grep -h "latency EPL sample -> command applied" "$out/services-$rate.log" | sed 's/^.*\] //')"
-  grep -h "latency EPL sample -> " "$out/services-$rate.log" | sed 's/^.*\] /    /'
+  grep -hE "latency EPL sample -> (received|command written)" "$out/services-$rate.log" | sed 's/^.*\] /    /'
 done
