@@ -127,6 +127,9 @@ if(MAO_BUILD_TESTS)
   # mao-campaign's checkers and record reader on synthetic records (no DDS).
   mao_add_test(campaign_checkers_test LABEL unit
     SOURCES unit/campaign_checkers_test.cpp unit/campaign_file_test.cpp LIBS mao_campaign_core)
+  # The supervisor's children inherit descriptors 0-2 only (fork/exec of /bin/ls).
+  mao_add_test(campaign_supervisor_test LABEL unit
+    SOURCES unit/campaign_supervisor_test.cpp LIBS mao_campaign_runner)
 
   # mao-campaign through the real services (domains 110-119): the short
   # campaign (under 5 minutes), a failing expectation, an interrupted run.
@@ -152,6 +155,11 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(correlator_loop_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                    mao_scenario_player mao_correlator_emulator mao_cosmos_emulator)
+  # The correlator-fed bridge after a 1 s SIGSTOP drops its stale VDIF backlog
+  # and resumes on fresh spectra (domain 210): a `rate` test, like the loop.
+  mao_add_test(correlator_backlog_test LABEL rate SERIAL
+    SOURCES integration/correlator_backlog_test.cpp LIBS mao_dds mao_config)
+  add_dependencies(correlator_backlog_test mao_sensor_bridge mao_vdif)
   # The correlator emulator applies the scenario's correlator-path faults to
   # its VDIF (domain 103): a `rate` test, like the loop above.
   mao_add_test(correlator_fault_test LABEL rate SERIAL
