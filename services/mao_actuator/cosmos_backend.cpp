@@ -304,6 +304,7 @@ void CosmosDrive::on_sent(const cosmos_net::OffsetsResult& result) {
   if (result.ok) {
     ++counts_.commands_confirmed;
     command_error_.clear();
+    answered_connects_ = client_.status().counters.connects;
   } else {
     ++counts_.commands_failed;
     counts_.last_error = "command failed: " + result.error;
@@ -338,6 +339,7 @@ void CosmosDrive::advance(double dt_s) {
     if (result.weather) {
       weather_ = TimedWeather{*result.weather, std::chrono::steady_clock::now()};
       exchange_error_.clear();
+      answered_connects_ = client_.status().counters.connects;
       if (weather_sink_) weather_sink_(*result.weather);
     } else {
       ++counts_.weather_errors;
@@ -366,6 +368,12 @@ std::string CosmosDrive::trouble() const {
                     cosmos_net::to_string(link.state);
     if (!link.last_error.empty()) t += ": " + link.last_error;
     return t;
+  }
+  // Connected again after a failure, and not yet answered: a connection
+  // COSMOS accepted is not one it serves (the campaign's cosmos-disconnect:
+  // every connection closed at once). Well again at the first reply.
+  if (link.counters.connects > answered_connects_ && !link.last_error.empty()) {
+    return "COSMOS reconnected, no reply yet (last error: " + link.last_error + ")";
   }
   if (!command_error_.empty()) return "COSMOS " + command_error_;
   if (!exchange_error_.empty()) return "COSMOS " + exchange_error_;

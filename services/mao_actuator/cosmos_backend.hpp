@@ -42,7 +42,9 @@
 // - trouble(): "" while the link is connected and the last exchange
 //   succeeded; else the link state or the failed exchange, with the error
 //   text. It clears by itself when COSMOS answers again (the client
-//   reconnects with backoff; pullwte keeps probing).
+//   reconnects with backoff; pullwte keeps probing) - an answer, not a
+//   connection: after a failure a new connection is trouble until COSMOS
+//   has replied on it.
 // After a failed exchange the limiter is re-based on the confirmed offsets
 // (the unconfirmed command may or may not have been applied; the next step is
 // then at most 2 x step_max from what COSMOS holds).
@@ -176,6 +178,7 @@ class CosmosDrive final : public node::DriveBackend {
   cosmos_net::LinkStatus link_;     // copy taken on the io thread
   std::string exchange_error_;      // of the last pullwte; "" if it succeeded
   std::string command_error_;       // of the last pushsub; "" once one is confirmed
+  std::uint64_t answered_connects_ = 0;  // the link's connects at the last exchange COSMOS answered
   std::chrono::steady_clock::time_point exchange_started_{};  // of the exchange in flight
   bool pump_posted_ = false;
   WeatherSink weather_sink_;

@@ -455,10 +455,15 @@ TEST(CosmosDrive, DropIsReportedAndTheNextTargetGoesOut) {
   EXPECT_EQ(s.last_error, "command failed: COSMOS closed the connection");
   EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.3);  // what COSMOS confirmed
   EXPECT_NE(f.sut->detail().find("cosmos=backing-off"), std::string::npos) << f.sut->detail();
+  // Connected again, nothing asked yet: still trouble (an accepted
+  // connection is not an answer; the campaign's cosmos-disconnect).
+  ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
+  EXPECT_EQ(f.sut->trouble(), "COSMOS reconnected, no reply yet (last error: COSMOS closed the connection)");
   f.target(0.6, 0.0);  // waits for the link, then goes out
   ASSERT_TRUE(f.until([&] { return f.sut->status().commands_confirmed == 2; }));
   EXPECT_DOUBLE_EQ(f.sut->target()(0), 0.6);
   EXPECT_EQ(f.sut->status().link.counters.reconnects, 1u);
+  EXPECT_EQ(f.sut->trouble(), "") << "well again once COSMOS answered";
   EXPECT_EQ(emu.received_pushsub(),
             (std::vector<std::string>{"pushsub z 0.3000", "pushsub z 0.6000", "pushsub z 0.6000"}));
 }
