@@ -241,6 +241,16 @@ TEST(CampaignCheckers, AccountingSumsIncarnationsAndFailsOnAnUncountedSample) {
   EXPECT_TRUE(within.pass) << within.detail;
   EXPECT_EQ(within.measured, 3.0) << within.detail;
   EXPECT_EQ(within.bound, 5.0) << within.detail;
+  // Of two rules the one nearest its tolerance is shown: 3 of 5 (60 %)
+  // before 0 of 2 (a rule stated first, with nothing unaccounted), and a
+  // rule of tolerance 0 with anything unaccounted before any other.
+  auto two = e;
+  two.accounting.insert(two.accounting.begin(), {parse_counter("sensor-bridge.samples_out"),
+                                                 parse_counter("sensor-bridge.samples_out"), {}, 2.0});
+  const auto nearest = check_accounting(sut, two);
+  EXPECT_TRUE(nearest.pass) << nearest.detail;
+  EXPECT_EQ(nearest.measured, 3.0) << nearest.detail;
+  EXPECT_EQ(nearest.bound, 5.0) << nearest.detail;
   e.accounting[0].tolerance = 0.0;
   // A counter never reported is a failure, not a zero.
   sut.statuses[0].detail = "source=simulated";

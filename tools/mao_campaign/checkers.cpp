@@ -484,9 +484,15 @@ Verdict check_recovery(const Record& r, const Expectations& e, std::vector<doubl
 
 Verdict check_accounting(const Record& r, const Expectations& e) {
   if (e.accounting.empty()) return not_applicable("accounting", "no accounting rule stated");
-  // The measured value is the rule nearest its tolerance (largest |diff| -
-  // tolerance), shown with that tolerance, also when every rule passes.
-  double worst = -std::numeric_limits<double>::infinity();
+  // The measured value is the rule nearest its tolerance - the largest share
+  // of its tolerance used, |diff| / tolerance (a rule of tolerance 0 with
+  // anything unaccounted: infinite) - shown with that tolerance, also when
+  // every rule passes: 100 of 103 before 0 of 2.
+  const auto share = [](double diff, double tolerance) {
+    if (tolerance > 0.0) return std::abs(diff) / tolerance;
+    return diff == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+  };
+  double worst = 0.0, worst_share = -1.0;
   bool ok = true;
   double bound = 0.0;
   std::ostringstream detail;
@@ -513,8 +519,9 @@ Verdict check_accounting(const Record& r, const Expectations& e) {
     eq << " (unaccounted " << num(diff) << ", tolerance " << num(rule.tolerance) << ")";
     detail << (detail.tellp() > 0 ? "; " : "") << eq.str();
     if (std::abs(diff) > rule.tolerance) ok = false;
-    if (!std::isnan(worst) && std::abs(diff) - rule.tolerance >= worst - bound) {
+    if (!std::isnan(worst) && share(diff, rule.tolerance) > worst_share) {
       worst = std::abs(diff);
+      worst_share = share(diff, rule.tolerance);
       bound = rule.tolerance;
     }
   }
