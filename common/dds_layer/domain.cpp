@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -17,17 +18,29 @@ extern const char* const kEmbeddedLoopbackConfig;
 const char* embedded_loopback_config() noexcept { return kEmbeddedLoopbackConfig; }
 
 namespace {
-// The configured domain: participants created later on the same domain id
-// use its configuration; the last of them deletes it (~Participant).
+// The domains configured in this process, by id. A domain is created with
+// its configuration by configure_domain (or by the first participant on an
+// id never configured: as configure_domain(id, "")); its last participant
+// deletes it (~Participant), and a participant made after that re-creates it
+// from the same configuration. So no participant of this process ever runs
+// on Cyclone's built-in default (multicast discovery on every interface):
+// not one made without configure_domain, nor one made after the last other
+// participant went (in a composition host, a service that failed at start
+// while another was still starting).
+struct ConfiguredDomain {
+  std::string config;       // as given to dds_create_domain
+  std::string description;  // for the log
+  bool from_uri = false;    // config is CYCLONEDDS_URI's
+  bool secured = false;     // config holds a Domain/Security section
+  dds_entity_t entity = 0;  // > 0 while it exists and is ours to delete
+  // Created by Cyclone before configure_domain, from CYCLONEDDS_URI (a
+  // participant made directly with the C API): it has this configuration,
+  // and is not ours to delete.
+  bool external = false;
+  int participants = 0;     // this process's Participants on it
+};
 std::mutex g_lock;
-dds_entity_t g_domain = 0;
-dds_domainid_t g_domain_id = 0;
-int g_participants = 0;
-std::string g_config;  // the configured domain's
-// The configuration holds a Domain/Security section: a participant that
-// cannot be created was then refused by DDS Security (the network part was
-// already accepted when the domain was created).
-bool g_secured = false;
+std::map<dds_domainid_t, ConfiguredDomain> g_domains;
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);
@@ -60,10 +73,11 @@ bool has_security(const std::string& config) {
 }
 }  // namespace
 
-std::string configure_domain(dds_domainid_t domain_id, const std::string& config_file) {
-  std::string config;
-  std::string description;
-  bool from_uri = false;
+namespace {
+
+// The configuration configure_domain(.., config_file) chooses (domain.hpp).
+ConfiguredDomain resolve(const std::string& config_file) {
+  ConfiguredDomain d;
   if (config_file.find(',') != std::string::npos) {
     // Several files, merged in order as Cyclone merges CYCLONEDDS_URI's
     // (e.g. the host's network configuration, then an identity's Security).
@@ -72,60 +86,109 @@ std::string configure_domain(dds_domainid_t domain_id, const std::string& config
       const std::size_t comma = std::min(config_file.find(',', start), config_file.size());
       const std::string path = config_file.substr(start, comma - start);
       read_file(path);  // names a missing file before Cyclone does
-      config += (config.empty() ? "file://" : ",file://") + path;
+      d.config += (d.config.empty() ? "file://" : ",file://") + path;
       start = comma + 1;
     }
-    description = "DDS configuration from " + config_file;
+    d.description = "DDS configuration from " + config_file;
   } else if (!config_file.empty()) {
-    config = read_file(config_file);
-    description = "DDS configuration from " + config_file;
+    d.config = read_file(config_file);
+    d.description = "DDS configuration from " + config_file;
   } else if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
     // Created here rather than with the first participant, so that a bad
     // network configuration fails here and a refused identity there.
-    config = uri;
-    from_uri = true;
-    description = "DDS configuration from CYCLONEDDS_URI=" + std::string(uri);
+    d.config = uri;
+    d.from_uri = true;
+    d.description = "DDS configuration from CYCLONEDDS_URI=" + std::string(uri);
   } else {
-    config = kEmbeddedLoopbackConfig;
-    description = "embedded loopback-only DDS configuration (deploy/cyclonedds-loopback.xml)";
+    d.config = kEmbeddedLoopbackConfig;
+    d.description = "embedded loopback-only DDS configuration (deploy/cyclonedds-loopback.xml)";
   }
+  d.secured = has_security(d.config);
+  return d;
+}
+
+// Under g_lock: the domain exists with its configuration (created, or
+// re-created after its last participant deleted it).
+void ensure_exists(dds_domainid_t domain_id, ConfiguredDomain& d) {
+  if (d.entity > 0 || d.external) return;
+  const dds_entity_t domain = dds_create_domain(domain_id, d.config.c_str());
+  if (d.from_uri && domain == DDS_RETCODE_PRECONDITION_NOT_MET) {
+    d.external = true;
+    return;
+  }
+  d.entity = check(domain, "creating DDS domain " + std::to_string(domain_id) + " (" + d.description + ")");
+}
+
+std::string describe(dds_domainid_t domain_id, const ConfiguredDomain& d, bool shared) {
+  return d.description + ", domain " + std::to_string(domain_id) + (shared ? " (shared in this process)" : "") +
+         (d.secured ? ", DDS Security on" : "");
+}
+
+// Under g_lock: the domain's entry, configured as configure_domain(.., "")
+// if this process has not configured it.
+ConfiguredDomain& configured(dds_domainid_t domain_id) {
+  auto it = g_domains.find(domain_id);
+  if (it == g_domains.end()) it = g_domains.emplace(domain_id, resolve("")).first;
+  return it->second;
+}
+
+}  // namespace
+
+std::string configure_domain(dds_domainid_t domain_id, const std::string& config_file) {
+  ConfiguredDomain wanted = resolve(config_file);
   const std::lock_guard lock(g_lock);
-  if (g_domain > 0 && g_domain_id == domain_id) {
-    // Several services in one process (a composition host, mao-services):
-    // the first configured the domain; the others share it.
-    if (config != g_config) {
+  const auto it = g_domains.find(domain_id);
+  if (it != g_domains.end() && (it->second.entity > 0 || it->second.external)) {
+    // Several services in one process (a composition host, mao-services),
+    // or a tool configured twice: the first configured the domain; the
+    // others share it, with the same configuration only.
+    if (wanted.config != it->second.config) {
       throw std::runtime_error("DDS domain " + std::to_string(domain_id) +
-                               " is configured already in this process with another configuration; " + description +
-                               " differs (services in one process share one)");
+                               " is configured already in this process with another configuration; " +
+                               wanted.description + " differs (services in one process share one)");
     }
-    return description + ", domain " + std::to_string(domain_id) + " (shared in this process)" +
-           (g_secured ? ", DDS Security on" : "");
+    return describe(domain_id, it->second, true);
   }
-  const dds_entity_t domain = dds_create_domain(domain_id, config.c_str());
-  // From CYCLONEDDS_URI the domain may exist already (a participant created
-  // before, or a tool configured twice in one process): it has this configuration.
-  if (!(from_uri && domain == DDS_RETCODE_PRECONDITION_NOT_MET)) {
-    g_domain = check(domain, "creating DDS domain " + std::to_string(domain_id) + " (" + description + ")");
-    g_domain_id = domain_id;
-    g_participants = 0;
-    g_config = config;
-  }
-  g_secured = has_security(config);
-  return description + ", domain " + std::to_string(domain_id) + (g_secured ? ", DDS Security on" : "");
+  // New, or deleted by its last participant: (re)configured as asked.
+  ensure_exists(domain_id, wanted);
+  ConfiguredDomain& d = g_domains[domain_id];
+  const int participants = d.participants;
+  d = std::move(wanted);
+  d.participants = participants;
+  return describe(domain_id, d, false);
 }
 
 namespace {
+// Under g_lock: a participant on the configured domain (configure_domain;
+// re-created if its last participant deleted it), counted.
 dds_entity_t create_participant(dds_domainid_t domain_id) {
+  const std::lock_guard lock(g_lock);
+  ConfiguredDomain& d = configured(domain_id);
+  ensure_exists(domain_id, d);
   const dds_entity_t p = dds_create_participant(domain_id, nullptr, nullptr);
-  if (p < 0 && g_secured) {
+  if (p < 0 && d.secured) {
     throw DdsError("creating participant: refused by DDS Security: this participant's identity was not accepted "
                    "(its certificate, private key, CA, governance or permissions; Cyclone's log line before this "
                    "one says which)",
                    DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
   }
-  return check(p, "creating participant");
+  check(p, "creating participant");
+  ++d.participants;
+  return p;
 }
 
+// A participant on the domain is gone: the last deletes the domain (its
+// configuration is kept, to re-create it for the next).
+void release_participant(dds_domainid_t domain_id) noexcept {
+  const std::lock_guard lock(g_lock);
+  const auto it = g_domains.find(domain_id);
+  if (it == g_domains.end()) return;
+  ConfiguredDomain& d = it->second;
+  if (--d.participants == 0 && d.entity > 0) {
+    dds_delete(d.entity);
+    d.entity = 0;
+  }
+}
 QosPtr partition_qos(const std::string& partition) {
   QosPtr qos(dds_create_qos(), &dds_delete_qos);
   dds_qset_partition1(qos.get(), partition.c_str());
@@ -135,12 +198,20 @@ QosPtr partition_qos(const std::string& partition) {
 
 Participant::Participant(dds_domainid_t domain_id, const std::string& telescope_id)
     : Entity(create_participant(domain_id)), domain_id_(domain_id), partition_(telescope_id) {
-  if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
-  const QosPtr qos = partition_qos(partition_);
-  publisher_ = Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
-  subscriber_ = Entity(check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
-  const std::lock_guard lock(g_lock);  // last: a constructor that threw has no destructor to count down
-  if (g_domain > 0 && domain_id == g_domain_id) ++g_participants;
+  try {
+    if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
+    const QosPtr qos = partition_qos(partition_);
+    publisher_ =
+        Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
+    subscriber_ = Entity(
+        check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
+  } catch (...) {
+    // No destructor runs for a constructor that threw: counted down here.
+    publisher_.reset();
+    reset();
+    release_participant(domain_id_);
+    throw;
+  }
 }
 
 Participant::~Participant() {
@@ -148,11 +219,7 @@ Participant::~Participant() {
   publisher_.reset();
   subscriber_.reset();
   reset();
-  const std::lock_guard lock(g_lock);
-  if (g_domain > 0 && domain_id_ == g_domain_id && --g_participants == 0) {
-    dds_delete(g_domain);
-    g_domain = 0;
-  }
+  release_participant(domain_id_);
 }
 
 }  // namespace mao::dds_layer

@@ -13,10 +13,10 @@
 
 namespace mao::dds_layer {
 
-// Call once per process before creating participants. `config_file` may be
-// empty. Returns a one-line description of the choice, for the log. Throws
-// DdsError / std::runtime_error when the file cannot be read or the domain
-// cannot be created.
+// Call before creating participants (`config_file` may be empty); returns a
+// line for the log; throws naming a file unread, a domain not created, or one
+// configured in this process with another configuration. A domain never
+// configured is configured as ("") by its first participant (domain.cpp).
 std::string configure_domain(dds_domainid_t domain_id, const std::string& config_file);
 
 const char* embedded_loopback_config() noexcept;

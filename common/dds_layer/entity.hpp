@@ -46,9 +46,9 @@ class Entity {
 // every Writer and Reader made from it is in that partition only, so
 // telescopes sharing a domain never match each other's endpoints (idl/mao.idl,
 // "Telescopes are separated by DDS partitions").
-// When the domain was configured explicitly (configure_domain), the last
-// participant on it deletes it too, so that no Cyclone thread (nor a DDS
-// Security plugin's, using OpenSSL) outlives main() into the exit handlers.
+// The last participant on a domain deletes it (no Cyclone or OpenSSL thread
+// outlives main() into the exit handlers); the next participant re-creates
+// it with the same configuration (domain.hpp, domain.cpp: never Cyclone's).
 class Participant : public Entity {
  public:
   Participant(dds_domainid_t domain_id, const std::string& telescope_id);

@@ -9,7 +9,9 @@
 #include <boost/asio/io_context.hpp>
 #include <atomic>
 #include <boost/asio/steady_timer.hpp>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <ostream>
@@ -469,6 +471,73 @@ TEST(StatusPartitions, AStatusIsAcceptedOnlyFromItsServicesPartition) {
   EXPECT_EQ(telescope_wide.take_each([](const mao_msg_ComponentStatus&) {}), 0) << "a status outside its partition";
   EXPECT_NE(handled.get("homology"), 0);
   EXPECT_EQ(handled.get("nobody"), 0);
+}
+
+// No participant of mao's runs on Cyclone's own default configuration
+// (multicast discovery on every interface). The last participant on a domain
+// deletes it and the next re-creates it with the configuration it was given;
+// a participant on a domain never configured takes configure_domain(id, "")'s
+// (here CYCLONEDDS_URI). Seen through Cyclone's trace: each configuration
+// below writes its own trace file whenever a domain is created with it.
+// Domains 230 and 231.
+TEST(DdsLayer, EveryParticipantRunsOnItsDomainsConfigurationAlsoAfterTheLastOneWent) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / "dds-domain";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // The built-in loopback configuration, tracing its configuration to `trace`.
+  const auto tracing_to = [&](const std::string& name) {
+    std::string xml = embedded_loopback_config();
+    const std::string tracing = "<Tracing><Verbosity>config</Verbosity><OutputFile>" + (dir / (name + ".log")).string() +
+                                "</OutputFile></Tracing></Domain>";
+    const auto end = xml.find("</Domain>");
+    EXPECT_NE(end, std::string::npos);
+    xml.replace(end, std::string("</Domain>").size(), tracing);
+    const fs::path file = dir / (name + ".xml");
+    std::ofstream(file) << xml;
+    return file;
+  };
+  const auto traced = [&](const std::string& name) {
+    const fs::path log = dir / (name + ".log");
+    return fs::exists(log) && fs::file_size(log) > 0;
+  };
+  const fs::path a = tracing_to("a");
+  const std::string first = configure_domain(230, a.string());
+  EXPECT_EQ(first.find("shared"), std::string::npos) << first;
+  EXPECT_TRUE(traced("a")) << "the domain was created with configuration a";
+  { const Participant p(230, "domain-test"); }  // the last participant: the domain goes with it
+  fs::remove(dir / "a.log");
+  {
+    const Participant p(230, "domain-test");
+    EXPECT_TRUE(traced("a")) << "re-created with configuration a, not Cyclone's default";
+    // A second configure with the same file shares it; another is refused.
+    EXPECT_NE(configure_domain(230, a.string()).find("(shared in this process)"), std::string::npos);
+    const fs::path b = tracing_to("b");
+    try {
+      configure_domain(230, b.string());
+      ADD_FAILURE() << "another configuration for domain 230 accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("configured already in this process with another configuration"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(traced("b"));
+  }
+  // Never configured: CYCLONEDDS_URI's (restored after).
+  const fs::path c = tracing_to("c");
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  const std::string saved = uri != nullptr ? uri : "";
+  ::setenv("CYCLONEDDS_URI", ("file://" + c.string()).c_str(), 1);
+  {
+    const Participant p(231, "domain-test");
+    EXPECT_TRUE(traced("c")) << "a participant on a domain never configured: configure_domain(231, \"\")";
+    EXPECT_NE(configure_domain(231, "").find("(shared in this process)"), std::string::npos);
+  }
+  if (uri != nullptr) {
+    ::setenv("CYCLONEDDS_URI", saved.c_str(), 1);
+  } else {
+    ::unsetenv("CYCLONEDDS_URI");
+  }
 }
 
 TEST(DdsLayer, BadConfigurationFileIsNamed) {
