@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <atomic>
 #include <csignal>
 #include <cstring>
 #include <iostream>
@@ -83,6 +84,9 @@ dds_layer::QosPtr roster_qos() {
   dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PROCESS);
   return qos;
 }
+
+// The count of failed deferred writes last logged (this process).
+std::atomic<std::uint64_t> g_logged_write_failures{0};
 
 // This process's shells, for stop_all_services.
 std::mutex g_shells_lock;
@@ -328,7 +332,18 @@ void ServiceShell::publish_status() {
   keys.lost = lost_text_;
   keys.other_instance = other_text_;
   keys.standby = standing_by_;
-  copy_name(s.detail, join_detail(detail_ ? detail_() : std::string(), format_shell_keys(keys), sizeof s.detail - 1));
+  std::string detail = detail_ ? detail_() : std::string();
+  // A write made under the service's lock is deferred (dds_layer/events.hpp)
+  // and, should it fail then, counted instead of returned: said in every
+  // status of this process, so a samples_out that includes it is not taken
+  // for delivered; logged once per new count.
+  if (const std::uint64_t failed = dds_layer::deferred_write_failures(); failed > 0) {
+    detail += (detail.empty() ? "write_failures=" : " write_failures=") + std::to_string(failed);
+    if (g_logged_write_failures.exchange(failed) != failed) {
+      log_->warn("{} deferred DDS write(s) failed in this process (a sample counted as written was not)", failed);
+    }
+  }
+  copy_name(s.detail, join_detail(detail, format_shell_keys(keys), sizeof s.detail - 1));
   if (status_writer_.write(s) < 0) log_->warn("status write failed");
 }
 

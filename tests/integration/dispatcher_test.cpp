@@ -162,5 +162,30 @@ TEST(Dispatcher, HandlersWritingToEachOthersReadersInOneProcessNeitherDeadlockNo
   EXPECT_EQ(deferred_write_failures(), 0U);
 }
 
+// A write deferred under a lock that then fails when the outbox is written
+// (here its writer is deleted before the lock is released) returns 0 to the
+// handler but is counted: the shell shows the count in every status of the
+// process (write_failures=N, service_shell.cpp), so a samples_out that
+// includes it is not taken for delivered.
+TEST(Dispatcher, ADeferredWriteThatFailsIsCountedNotLostSilently) {
+  configure_domain(kDomain, "");
+  Participant participant{kDomain, "dispatcher-test"};
+  boost::asio::io_context io;
+  Context context{participant, Dispatcher::of(io)};
+  Writer<mao_msg_Elevation> writer(context, WriterOn{}, every_sample());
+  Dispatcher::of(io).open();
+  const std::uint64_t before = deferred_write_failures();
+  dds_return_t rc = -1;
+  Dispatcher::of(io).run([&] {
+    const mao_msg_Elevation s{};
+    rc = writer.write(s);     // deferred until the lock is released
+    dds_delete(writer.get());  // the writer goes first
+    EXPECT_EQ(deferred_write_failures(), before) << "not written yet";
+  });
+  EXPECT_EQ(rc, DDS_RETCODE_OK);
+  EXPECT_EQ(deferred_write_failures(), before + 1);
+  Dispatcher::of(io).close();
+}
+
 }  // namespace
 }  // namespace mao::dds_layer
