@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -74,6 +75,43 @@ TEST(CampaignSupervisor, AChildInheritsOnlyDescriptorsZeroToTwo) {
   }
   EXPECT_EQ(listing.find("runner-only-marker"), std::string::npos) << listing;
   EXPECT_EQ(listing.find("socket:"), std::string::npos) << listing;
+  fs::remove_all(dir);
+}
+
+// A command run to its end (mao-site generate, hosts-netns.sh) starts as a
+// supervised child does and returns its exit code and what it wrote in this
+// run (the log is appended to); one still running at its timeout is killed
+// with its whole process group - a script's own child too, which would
+// otherwise hold the log open and outlive the runner's scenario.
+TEST(CampaignSupervisor, ACommandRunToItsEndGivesItsCodeAndOutputAndIsKilledAtItsTimeout) {
+  const fs::path dir = fs::temp_directory_path() / ("mao-run-to-end-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path log = dir / "commands.log";
+  std::ofstream(log) << "an earlier command's line\n";
+  const auto done = run_to_end({"/bin/sh", "-c", "echo out; echo err >&2; exit 3"}, log, std::chrono::seconds(10));
+  EXPECT_EQ(done.exit_code, 3);
+  EXPECT_EQ(done.output, "out\nerr\n") << "only this run's output";
+  // A script whose child would run on: both gone at the timeout.
+  const fs::path pid_file = dir / "grandchild.pid";
+  const auto started = std::chrono::steady_clock::now();
+  const auto late = run_to_end({"/bin/sh", "-c", "sleep 60 & echo $! > " + pid_file.string() + "; wait"}, log,
+                               std::chrono::seconds(2));
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(late.exit_code, -1);
+  EXPECT_LT(took_s, 30.0) << "stopped at its timeout, not at the sleep's end";
+  std::ifstream pid_in(pid_file);
+  pid_t grandchild = 0;
+  ASSERT_TRUE(pid_in >> grandchild) << "the script wrote its child's pid";
+  // Killed with the group: gone (or a zombie of init's, reaped soon).
+  bool gone = false;
+  for (int i = 0; i < 500 && !gone; ++i) {
+    std::ifstream stat("/proc/" + std::to_string(grandchild) + "/stat");
+    std::string pid, name, state;
+    gone = !(stat >> pid >> name >> state) || state == "Z";
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(gone) << "the script's child " << grandchild << " outlived the timeout";
+  if (!gone) ::kill(grandchild, SIGKILL);
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,7 @@
 #include "site_hosts.hpp"
 
+#include "supervisor.hpp"
+
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -36,58 +38,6 @@ std::string find_program(const std::string& name) {
   return {};
 }
 
-struct CommandResult {
-  int exit_code = -1;  // -1: ended by a signal or timed out
-  std::string output;
-};
-
-// Runs argv (argv[0] a path) to its end, at most `timeout`; its stdout and
-// stderr into `log` (and returned).
-CommandResult run_command(const std::vector<std::string>& argv, const fs::path& log, std::chrono::seconds timeout) {
-  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + log.string() + ": " + std::strerror(errno));
-  const auto before = fs::file_size(log);
-  std::vector<std::string> copy = argv;
-  std::vector<char*> c_argv;
-  for (auto& a : copy) c_argv.push_back(a.data());
-  c_argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fd);
-    throw std::runtime_error("cannot fork for " + argv.front() + ": " + std::strerror(errno));
-  }
-  if (pid == 0) {
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::close_range(3, ~0U, 0);  // none of the runner's sockets (Cyclone's) in the child
-    ::execv(c_argv[0], c_argv.data());
-    ::_exit(127);
-  }
-  ::close(fd);
-  CommandResult r;
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  for (;;) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) {
-      r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      break;
-    }
-    if (std::chrono::steady_clock::now() >= end) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  std::ifstream in(log);
-  in.seekg(static_cast<std::streamoff>(before));
-  std::ostringstream text;
-  text << in.rdbuf();
-  r.output = text.str();
-  return r;
-}
-
 }  // namespace
 
 SiteHosts::SiteHosts(const fs::path& site_file, const fs::path& out_dir, const fs::path& bin_dir,
@@ -106,7 +56,7 @@ SiteHosts::SiteHosts(const fs::path& site_file, const fs::path& out_dir, const f
     return;
   }
   fs::remove_all(dir_);
-  const auto gen = run_command({(bin_dir / "mao-site").string(), "generate", site_file.string(), "--out", dir_.string(),
+  const auto gen = run_to_end({(bin_dir / "mao-site").string(), "generate", site_file.string(), "--out", dir_.string(),
                                 "--etc", (dir_ / "{host}").string()},
                                log_dir_ / "mao-site.log", std::chrono::seconds(30));
   if (gen.exit_code != 0) throw std::runtime_error("mao-site generate " + site_file.string() + " failed: " + gen.output);
@@ -124,7 +74,7 @@ SiteHosts::SiteHosts(const fs::path& site_file, const fs::path& out_dir, const f
   }
   if (configs_.empty()) throw std::runtime_error("mao-site wrote no host into " + tsv_.string());
   ::setenv("MAO_HOSTS_TSV", tsv_.c_str(), 1);  // hosts-netns.sh partition / limit read it
-  const auto up = run_command({"/bin/bash", netns_script_.string(), "up", prefix_, tsv_.string()},
+  const auto up = run_to_end({"/bin/bash", netns_script_.string(), "up", prefix_, tsv_.string()},
                               log_dir_ / "netns.log", std::chrono::seconds(60));
   if (up.exit_code == 77) {
     skip_reason_ = "network faults need network namespaces: " + up.output;
@@ -137,7 +87,7 @@ SiteHosts::SiteHosts(const fs::path& site_file, const fs::path& out_dir, const f
 SiteHosts::~SiteHosts() {
   if (!up_) return;
   try {
-    run_command({"/bin/bash", netns_script_.string(), "down", prefix_, tsv_.string()}, log_dir_ / "netns.log",
+    run_to_end({"/bin/bash", netns_script_.string(), "down", prefix_, tsv_.string()}, log_dir_ / "netns.log",
                 std::chrono::seconds(60));
   } catch (...) {
     // The next `up` with this prefix removes leftovers first.
@@ -163,7 +113,7 @@ std::vector<std::string> SiteHosts::wrap(const std::string& instance, const std:
 void SiteHosts::net(const std::string& command, const std::string& host, const std::string& arg) const {
   std::vector<std::string> argv{"/bin/bash", netns_script_.string(), command, prefix_, host};
   if (!arg.empty()) argv.push_back(arg);
-  const auto r = run_command(argv, log_dir_ / "netns.log", std::chrono::seconds(30));
+  const auto r = run_to_end(argv, log_dir_ / "netns.log", std::chrono::seconds(30));
   if (r.exit_code != 0) {
     throw std::runtime_error("hosts-netns.sh " + command + " " + prefix_ + " " + host + " failed: " + r.output);
   }

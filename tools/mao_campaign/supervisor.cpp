@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -17,9 +19,8 @@ namespace mao::campaign {
 
 Supervisor::~Supervisor() { stop_all(); }
 
-std::size_t Supervisor::start(const std::string& label, const std::string& component, std::vector<std::string> argv,
-                              const std::filesystem::path& log, bool ends_by_itself) {
-  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+pid_t spawn(const std::string& label, std::vector<std::string> argv, const std::filesystem::path& log, bool append) {
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC) | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create " + log.string() + ": " + std::strerror(errno));
   std::vector<char*> c_argv;
   for (auto& a : argv) c_argv.push_back(a.data());
@@ -56,6 +57,41 @@ std::size_t Supervisor::start(const std::string& label, const std::string& compo
     ::_exit(127);
   }
   ::close(fd);
+  return pid;
+}
+
+CommandResult run_to_end(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                         std::chrono::milliseconds timeout) {
+  std::error_code ec;
+  const auto before = std::filesystem::exists(log, ec) ? std::filesystem::file_size(log, ec) : 0;
+  const pid_t pid = spawn(argv.front(), argv, log, true);
+  CommandResult r;
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  for (;;) {
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    if (w == pid) {
+      r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      break;
+    }
+    if (std::chrono::steady_clock::now() >= end) {
+      ::kill(-pid, SIGKILL);  // its process group: a script's own children too
+      ::waitpid(pid, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::ifstream in(log);
+  in.seekg(static_cast<std::streamoff>(before));
+  std::ostringstream text;
+  text << in.rdbuf();
+  r.output = text.str();
+  return r;
+}
+
+std::size_t Supervisor::start(const std::string& label, const std::string& component, std::vector<std::string> argv,
+                              const std::filesystem::path& log, bool ends_by_itself) {
+  const pid_t pid = spawn(label, argv, log, false);
   Child c;
   c.end.label = label;
   c.end.component = component;

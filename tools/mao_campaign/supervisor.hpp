@@ -27,6 +27,24 @@
 
 namespace mao::campaign {
 
+// Starts argv (argv[0] a path) as every process of the runner starts: in
+// its own process group, PR_SET_PDEATHSIG = SIGKILL, stdin and `log`
+// (truncated, or appended to) as stdout and stderr and no other descriptor,
+// signals at their defaults. Returns its pid; throws std::runtime_error
+// naming `label` when it cannot start. The caller reaps it.
+pid_t spawn(const std::string& label, std::vector<std::string> argv, const std::filesystem::path& log, bool append);
+
+// A command run to its end (mao-site generate, hosts-netns.sh): spawned as
+// above, its log appended to, at most `timeout` (then its process group is
+// killed). exit_code -1: ended by a signal or timed out; output: what it
+// wrote into the log in this run.
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;
+};
+CommandResult run_to_end(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                         std::chrono::milliseconds timeout);
+
 struct Child {
   ProcessEnd end;  // label, component, pid and, once it ended, how
   bool running = false;
