@@ -1,5 +1,7 @@
 # mao_service: the shell every service shares (lifecycle, status, operator
-# commands, signals) over mao_dds, spdlog and Boost.Asio.
+# commands, signals) over mao_dds, spdlog and Boost.Asio, and the process
+# set-up around it (process_setup: options, realtime, affinity, logger,
+# joining the domain).
 add_library(mao_lifecycle lifecycle.cpp)
 target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
@@ -21,5 +23,5 @@ add_library(mao_fault_message fault_message.cpp)
 target_include_directories(mao_fault_message PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(mao_fault_message PUBLIC mao_dds mao_scenario)
 
-add_library(mao_service service_shell.cpp cpu_affinity.cpp input_gate.cpp fault_feed.cpp)
+add_library(mao_service process_setup.cpp service_shell.cpp cpu_affinity.cpp input_gate.cpp fault_feed.cpp)
 target_link_libraries(mao_service PUBLIC mao_fault_message mao_lifecycle mao_roster mao_dds mao_config mao_safety spdlog::spdlog CLI11::CLI11 mao_cli)
