@@ -52,7 +52,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml DESTINATION $
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # One template unit per daemon (not maoctl, a tool for a shell).
-foreach(binary mao-controller mao-actuator mao-sensor-bridge mao-homology mao-scenario-player
+foreach(binary mao-controller mao-actuator mao-sensor-bridge mao-homology mao-scenario-player mao-services
                mao-correlator-emulator mao-cosmos-emulator mao-monitor mao-record)
   set(BINARY ${binary})
   configure_file(${PROJECT_SOURCE_DIR}/deploy/systemd/mao-instance@.service.in

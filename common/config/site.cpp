@@ -15,16 +15,16 @@ const std::vector<InstanceKind>& instance_kinds() {
   // participants: every mao process makes one participant; the COSMOS
   // emulator speaks TCP only.
   static const std::vector<InstanceKind> kinds{
-      {"controller", "mao-controller", 1, true, true, true},
-      {"actuator", "mao-actuator", 1, true, true, true},
-      {"sensor-bridge", "mao-sensor-bridge", 1, true, true, true},
-      {"homology", "mao-homology", 1, true, true, true},
-      {"scenario-player", "mao-scenario-player", 1, true, false, true},
-      {"correlator-emulator", "mao-correlator-emulator", 1, true, false, true},
-      {"cosmos-emulator", "mao-cosmos-emulator", 0, false, false, true},
-      {"monitor", "mao-monitor", 1, false, false, true},
-      {"record", "mao-record", 1, false, false, true},
-      {"maoctl", "maoctl", 1, false, false, false},
+      {"controller", "mao-controller", 1, true, true, true, true},
+      {"actuator", "mao-actuator", 1, true, true, true, true},
+      {"sensor-bridge", "mao-sensor-bridge", 1, true, true, true, true},
+      {"homology", "mao-homology", 1, true, true, true, true},
+      {"scenario-player", "mao-scenario-player", 1, true, false, true, true},
+      {"correlator-emulator", "mao-correlator-emulator", 1, true, false, true, false},
+      {"cosmos-emulator", "mao-cosmos-emulator", 0, false, false, true, false},
+      {"monitor", "mao-monitor", 1, false, false, true, false},
+      {"record", "mao-record", 1, false, false, true, false},
+      {"maoctl", "maoctl", 1, false, false, false, false},
   };
   return kinds;
 }
@@ -67,9 +67,11 @@ const InstanceKind* find_kind(const std::string& kind) {
   return nullptr;
 }
 
-std::string known_kinds() {
+std::string known_kinds(bool composable_only = false) {
   std::string out;
-  for (const auto& k : instance_kinds()) out += (out.empty() ? "" : ", ") + std::string(k.kind);
+  for (const auto& k : instance_kinds()) {
+    if (!composable_only || k.composable) out += (out.empty() ? "" : ", ") + std::string(k.kind);
+  }
   return out;
 }
 
@@ -115,6 +117,75 @@ std::string substitute(TableReader& reader, const std::string& key, const std::s
   return out + arg.substr(at);
 }
 
+// A compose host's rules (site.hpp); `index` is its place in the file.
+void check_composition(const Site& site, const SiteHost& host, std::size_t index) {
+  const std::string key = "host[" + std::to_string(index) + "].compose";
+  const auto members = site.composed_on(host);
+  if (members.empty()) {
+    throw ConfigError(site.source, key, "true",
+                      "host \"" + host.name + "\" runs no service mao-services composes (" + known_kinds(true) + ")");
+  }
+  if (site.security) {
+    throw ConfigError(site.source, key, "true",
+                      "host \"" + host.name + "\": composing is refused with security = true (one process has one DDS "
+                      "Security identity, and each service's status is bound to its own); run its services as separate "
+                      "processes (compose = false)");
+  }
+  for (std::size_t a = 0; a < members.size(); ++a) {
+    for (std::size_t b = a + 1; b < members.size(); ++b) {
+      if (members[a]->kind == members[b]->kind) {
+        throw ConfigError(site.source, key, "true",
+                          "host \"" + host.name + "\" would compose two " + members[a]->kind + "s (\"" + members[a]->name +
+                              "\" and \"" + members[b]->name + "\"): one process runs one of each; place one elsewhere");
+      }
+    }
+  }
+  const std::string name = composed_instance_name(host);
+  for (const auto& i : site.instances) {
+    if (i.name == name) {
+      throw ConfigError(site.source, key, "true",
+                        "the composed instance's name \"" + name + "\" is an instance's name already; rename that instance");
+    }
+  }
+}
+
+// What an instance's own unit gives its binary (MAO_ARGS).
+std::vector<std::string> instance_arguments(const Site& site, const SiteInstance& instance) {
+  std::vector<std::string> args;
+  if (instance.info->participants > 0) args.insert(args.end(), {"--domain", std::to_string(site.domain), "--telescope", site.telescope});
+  if (instance.info->takes_profile) args.insert(args.end(), {"--profile", instance.profile});
+  if (instance.standby) args.emplace_back("--standby");
+  args.insert(args.end(), instance.args.begin(), instance.args.end());
+  return args;
+}
+
+std::string joined(const std::vector<std::string>& words, const char* separator = " ") {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : separator) + w;
+  return out;
+}
+
+// The first lines of every environment file: where it came from, the host,
+// the instance and the binary, and the DDS configuration (plus the security
+// fragment of `identity`).
+std::string environment_head(const Site& site, const std::string& host, const std::string& instance, const std::string& binary,
+                             const std::string& unit_note, const std::string& etc_template, const std::string* identity) {
+  const std::string etc = replace_all(etc_template, "{host}", host);
+  std::ostringstream e;
+  e << "# Generated by mao-site from " << site.source << ": site " << site.name << ", host " << host << ", instance "
+    << instance << ".\n"
+    << "# systemd: EnvironmentFile of " << binary << "@" << instance << ".service" << unit_note << "\n"
+    << "MAO_HOST=" << host << "\n"
+    << "MAO_INSTANCE=" << instance << "\n"
+    << "MAO_BINARY=" << binary << "\n";
+  if (identity != nullptr) {
+    std::string uri = "file://" + etc + "/cyclonedds.xml";
+    if (site.security) uri += ",file://" + etc + "/security/" + *identity + ".xml";
+    e << "CYCLONEDDS_URI=\"" << uri << "\"\n";
+  }
+  return e.str();
+}
+
 }  // namespace
 
 const SiteHost& Site::host(const std::string& host_name) const {
@@ -129,6 +200,17 @@ int Site::participants_on(const std::string& host) const {
   for (const auto& i : instances) n += i.host == host ? i.info->participants : 0;
   return n;
 }
+
+std::vector<const SiteInstance*> Site::composed_on(const SiteHost& on) const {
+  std::vector<const SiteInstance*> members;
+  if (!on.compose) return members;
+  for (const auto& i : instances) {
+    if (i.host == on.name && i.info->composable) members.push_back(&i);
+  }
+  return members;
+}
+
+std::string composed_instance_name(const SiteHost& host) { return host.name + "-services"; }
 
 int Site::max_auto_participant_index() const {
   int busiest = 0;
@@ -164,6 +246,7 @@ Site parse_site(const std::string& text, const std::string& source) {
   for (std::size_t i = 0; i < hosts.size(); ++i) {
     auto& h = hosts[i];
     SiteHost host{h.string("name"), h.string("interface"), h.string("address")};
+    host.compose = h.boolean("compose", false);
     h.optional_string("description");
     auto at = [&](const char* key) { return h.raw().get(key); };
     if (!is_name(host.name)) h.fail("name", at("name"), "must be a name of a-z, 0-9 and '-' (at most 32)");
@@ -251,6 +334,9 @@ Site parse_site(const std::string& text, const std::string& source) {
                             "): one live instance per role; mark the other standby = true");
     }
   }
+  for (std::size_t h = 0; h < site.hosts.size(); ++h) {
+    if (site.hosts[h].compose) check_composition(site, site.hosts[h], h);
+  }
   return site;
 }
 
@@ -289,36 +375,30 @@ std::string cyclone_config_xml(const Site& site, const SiteHost& host) {
 }
 
 std::string instance_environment(const Site& site, const SiteInstance& instance, const std::string& etc_template) {
-  const std::string etc = replace_all(etc_template, "{host}", instance.host);
-  std::ostringstream e;
-  e << "# Generated by mao-site from " << site.source << ": site " << site.name << ", host " << instance.host
-    << ", instance " << instance.name << ".\n"
-    << "# systemd: EnvironmentFile of " << instance.info->binary << "@" << instance.name << ".service"
-    << (instance.info->daemon ? "" : " (a tool: source it in a shell, then run $MAO_BINARY $MAO_ARGS ...)") << "\n"
-    << "MAO_HOST=" << instance.host << "\n"
-    << "MAO_INSTANCE=" << instance.name << "\n"
-    << "MAO_BINARY=" << instance.info->binary << "\n";
-  if (instance.info->participants > 0) {
-    std::string uri = "file://" + etc + "/cyclonedds.xml";
-    if (site.security) uri += ",file://" + etc + "/security/" + instance.identity + ".xml";
-    e << "CYCLONEDDS_URI=\"" << uri << "\"\n";
+  const bool dds = instance.info->participants > 0;
+  return environment_head(site, instance.host, instance.name, instance.info->binary,
+                          instance.info->daemon ? "" : " (a tool: source it in a shell, then run $MAO_BINARY $MAO_ARGS ...)",
+                          etc_template, dds ? &instance.identity : nullptr) +
+         "MAO_ARGS=\"" + joined(instance_arguments(site, instance)) + "\"\n";
+}
+
+std::string composed_environment(const Site& site, const SiteHost& host, const std::string& etc_template) {
+  const auto members = site.composed_on(host);
+  std::vector<std::string> kinds, args;
+  for (const auto* m : members) kinds.push_back(m->kind);
+  args = {"--run", joined(kinds, ",")};
+  std::string names;
+  for (const auto* m : members) {
+    args.insert(args.end(), {"--for", m->kind});
+    const auto own = instance_arguments(site, *m);
+    args.insert(args.end(), own.begin(), own.end());
+    names += (names.empty() ? "" : ", ") + m->name;
   }
-  std::string args;
-  auto add = [&args](const std::string& a) { args += (args.empty() ? "" : " ") + a; };
-  if (instance.info->participants > 0) {
-    add("--domain");
-    add(std::to_string(site.domain));
-    add("--telescope");
-    add(site.telescope);
-  }
-  if (instance.info->takes_profile) {
-    add("--profile");
-    add(instance.profile);
-  }
-  if (instance.standby) add("--standby");
-  for (const auto& a : instance.args) add(a);
-  e << "MAO_ARGS=\"" << args << "\"\n";
-  return e.str();
+  // Security is refused on a compose host, so no identity's fragment is named.
+  const std::string no_identity;
+  return environment_head(site, host.name, composed_instance_name(host), "mao-services",
+                          " (compose = true: " + names + " in one process)", etc_template, &no_identity) +
+         "MAO_ARGS=\"" + joined(args) + "\"\n";
 }
 
 std::vector<GeneratedFile> generate_site(const Site& site, const std::string& etc) {
@@ -329,8 +409,13 @@ std::vector<GeneratedFile> generate_site(const Site& site, const std::string& et
     tsv << h.name << '\t' << h.interface << '\t' << h.address << '\t' << site.participants_on(h.name) << '\n';
     files.push_back({h.name + "/cyclonedds.xml", cyclone_config_xml(site, h)});
     std::ostringstream units;
+    const auto composed = site.composed_on(h);
+    if (!composed.empty()) {
+      files.push_back({h.name + "/instances/" + composed_instance_name(h) + ".env", composed_environment(site, h, etc)});
+      units << "mao-services@" << composed_instance_name(h) << ".service\n";
+    }
     for (const auto& i : site.instances) {
-      if (i.host != h.name) continue;
+      if (i.host != h.name || std::find(composed.begin(), composed.end(), &i) != composed.end()) continue;
       files.push_back({h.name + "/instances/" + i.name + ".env", instance_environment(site, i, etc)});
       if (i.info->daemon) units << i.info->binary << '@' << i.name << ".service\n";
     }

@@ -11,6 +11,14 @@
 // twice without `standby`, an argument the site owns (--domain, --telescope,
 // --profile, --dds-config) or one the environment file cannot carry (white
 // space, quotes) are ConfigErrors naming the file, key and value.
+//
+// A host with `compose = true` runs its services (the kinds mao-services
+// composes) in one process: one mao-services instance "<host>-services",
+// each service its own DDS participant with exactly the arguments its own
+// unit would have had (README, "How a service is built"). Refused by name:
+// such a host with no composable service or two of one kind, an instance
+// already named "<host>-services", and composing under DDS Security (one
+// process has one identity, and each service's status is bound to its own).
 
 #include <string>
 #include <vector>
@@ -23,6 +31,7 @@ struct SiteHost {
   std::string name;       // [a-z0-9-]+
   std::string interface;  // the one network interface DDS uses on it
   std::string address;    // its IPv4 address on that interface
+  bool compose = false;   // its composable services run in one mao-services process
 };
 
 // What one kind of instance is: the binary, how many DDS participants it
@@ -34,6 +43,7 @@ struct InstanceKind {
   bool takes_profile;       // --profile
   bool loop_role;           // one live instance per site (hot standby aside)
   bool daemon;              // runs under systemd (mao-<kind>@.service); else a tool for a shell
+  bool composable;          // mao-services can run it beside others in one process
 };
 const std::vector<InstanceKind>& instance_kinds();
 
@@ -63,6 +73,9 @@ struct Site {
   const SiteHost& host(const std::string& host_name) const;  // exists (checked at load)
   // DDS participants the instances placed on `host` make.
   int participants_on(const std::string& host) const;
+  // The instances a compose host runs in its one mao-services process (in
+  // the file's order); empty for a host that does not compose.
+  std::vector<const SiteInstance*> composed_on(const SiteHost& host) const;
   // Discovery/MaxAutoParticipantIndex for every host: room for the busiest
   // host's participants plus the spares. The same on every host, because a
   // host probes its peers' discovery ports for indices up to its own maximum.
@@ -82,6 +95,10 @@ struct GeneratedFile {
 //   <host>/cyclonedds.xml             that interface only, unicast peers = every host's address
 //   <host>/instances/<instance>.env   MAO_BINARY, CYCLONEDDS_URI, MAO_ARGS (systemd EnvironmentFile)
 //   <host>/units.txt                  the systemd units to enable there (mao-<kind>@<instance>.service)
+// On a compose host the composed instances get no file and no unit of their
+// own: <host>/instances/<host>-services.env runs them all
+// (mao-services --run A,B --for A <A's MAO_ARGS> --for B <B's MAO_ARGS>), and
+// units.txt names mao-services@<host>-services.service.
 // `etc` is where <host>/ is installed on that host ("/etc/mao"; "{host}"
 // in it is replaced by the host's name, for a test that keeps every host's
 // files side by side). With security on, CYCLONEDDS_URI also lists
@@ -90,5 +107,8 @@ std::vector<GeneratedFile> generate_site(const Site& site, const std::string& et
 
 std::string cyclone_config_xml(const Site& site, const SiteHost& host);
 std::string instance_environment(const Site& site, const SiteInstance& instance, const std::string& etc);
+// The environment file of a compose host's mao-services instance.
+std::string composed_environment(const Site& site, const SiteHost& host, const std::string& etc);
+std::string composed_instance_name(const SiteHost& host);  // "<host>-services"
 
 }  // namespace mao::config

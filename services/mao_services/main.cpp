@@ -12,7 +12,11 @@
 // Every argument that is not --run or --<service> is given to every service
 // (the shell's and the profile's options, which all services take); the
 // value of --<service> is added to that service's only, split at spaces (a
-// value with spaces: put it in the service's --config TOML file). SIGINT /
+// value with spaces: put it in the service's --config TOML file). After
+// --for <service>, every argument up to the next --for is that service's
+// own: the form for a command line split on blanks, as systemd splits
+// $MAO_ARGS (mao-site writes a compose host's unit so:
+//   --run controller,homology --for controller ARGS... --for homology ARGS...). SIGINT /
 // SIGTERM stop every service; a service that exits with an error stops the
 // others, and its code is the host's exit code (service_shell.hpp).
 #include <boost/asio/io_context.hpp>
@@ -58,6 +62,7 @@ void usage(std::ostream& out) {
       << service_names()
       << "\n"
          "  --NAME \"OPTIONS\"   options for that service only, split at spaces (see mao-NAME --help)\n"
+         "  --for NAME ARGS... every argument up to the next --for is NAME's only (what mao-site writes)\n"
          "  anything else      given to every service: --profile, --sample-interval, --domain, --telescope,\n"
          "                     --dds-config, --log-level, --heartbeat, --enable, --standby, --cpus, ...\n"
          "SIGINT / SIGTERM stop every service; one that fails stops the others (its exit code is the host's).\n";
@@ -65,7 +70,8 @@ void usage(std::ostream& out) {
 
 struct Composition {
   std::vector<std::string> run;                   // in --run order
-  std::map<std::string, std::vector<std::string>> own;  // --NAME's options
+  std::map<std::string, std::vector<std::string>> own;  // --NAME's and --for NAME's options
+  std::map<std::string, std::string> given_as;          // "--NAME" or "--for NAME": how own[NAME] was given
   std::vector<std::string> shared;
 };
 
@@ -80,6 +86,7 @@ std::vector<std::string> split_at_spaces(const std::string& text) {
 Composition parse(int argc, char** argv) {
   Composition c;
   bool have_run = false;
+  std::string section;  // after --for NAME: NAME
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto value = [&]() -> std::string {
@@ -102,10 +109,20 @@ Composition parse(int argc, char** argv) {
         c.run.push_back(name);
         start = comma + 1;
       }
+    } else if (arg == "--for" || arg.rfind("--for=", 0) == 0) {
+      section = arg == "--for" ? value() : arg.substr(6);
+      if (services().count(section) == 0) {
+        throw std::invalid_argument("--for: unknown service '" + section + "' (services: " + service_names() + ")");
+      }
+      c.own[section];
+      c.given_as.emplace(section, "--for " + section);
+    } else if (!section.empty()) {
+      c.own[section].push_back(arg);
     } else if (arg.size() > 2 && services().count(arg.substr(2)) > 0) {
       const auto words = split_at_spaces(value());
       auto& own = c.own[arg.substr(2)];
       own.insert(own.end(), words.begin(), words.end());
+      c.given_as.emplace(arg.substr(2), arg);
     } else {
       c.shared.push_back(arg);
     }
@@ -113,7 +130,7 @@ Composition parse(int argc, char** argv) {
   if (!have_run || c.run.empty()) throw std::invalid_argument("--run: name the services to run (" + service_names() + ")");
   for (const auto& [name, options] : c.own) {
     if (std::find(c.run.begin(), c.run.end(), name) == c.run.end()) {
-      throw std::invalid_argument("--" + name + ": " + name + " is not in --run");
+      throw std::invalid_argument(c.given_as.at(name) + ": " + name + " is not in --run");
     }
   }
   return c;

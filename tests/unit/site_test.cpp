@@ -129,6 +129,74 @@ TEST(Site, EveryMistakeIsRefusedNamingIt) {
       << error_of(no_actuator);
 }
 
+// `site_text()` with `compose = true` on host `host`.
+std::string composing(const std::string& host, const std::string& extra = "", const std::string& top = "") {
+  const std::string name = "name = \"" + host + "\"\n";
+  std::string text = site_text(extra, top);
+  text.insert(text.find(name) + name.size(), "compose = true\n");
+  return text;
+}
+
+TEST(Site, AComposeHostRunsItsServicesInOneMaoServicesUnitEachWithItsOwnUnitsArguments) {
+  const auto separate = generate_site(parse_site(site_text(), "s.toml"));
+  const auto site = parse_site(composing("a"), "s.toml");
+  EXPECT_TRUE(site.hosts[0].compose);
+  EXPECT_FALSE(site.hosts[1].compose);
+  EXPECT_EQ(site.participants_on("a"), 3) << "one participant per service, composed or not";
+  const auto files = generate_site(site);
+  EXPECT_EQ(file(files, "a/units.txt").text, "mao-services@a-services.service\n");
+  for (const char* gone : {"a/instances/controller.env", "a/instances/homology.env", "a/instances/sensor-bridge.env"}) {
+    EXPECT_THROW(file(files, gone), std::runtime_error) << gone << ": composed, so no unit of its own";
+  }
+  const std::string env = file(files, "a/instances/a-services.env").text;
+  EXPECT_NE(env.find("\nMAO_INSTANCE=a-services\nMAO_BINARY=mao-services\n"), std::string::npos) << env;
+  EXPECT_NE(env.find("\nCYCLONEDDS_URI=\"file:///etc/mao/cyclonedds.xml\"\n"), std::string::npos) << env;
+  // Written out by hand: the three in the file's order, each with what its
+  // own unit would have had.
+  const std::string common = "--domain 7 --telescope nobeyama45m --profile nobeyama45m-paper";
+  EXPECT_NE(env.find("\nMAO_ARGS=\"--run controller,homology,sensor-bridge --for controller " + common +
+                     " --enable --for homology " + common + " --for sensor-bridge " + common + "\"\n"),
+            std::string::npos)
+      << env;
+  // And against the separate units' files, section by section.
+  const std::string composed_args = env.substr(env.find("MAO_ARGS=\"") + 10);
+  for (const char* kind : {"controller", "homology", "sensor-bridge"}) {
+    const std::string own = file(separate, "a/instances/" + std::string(kind) + ".env").text;
+    const std::string own_args = own.substr(own.find("MAO_ARGS=\"") + 10, own.rfind('"') - own.find("MAO_ARGS=\"") - 10);
+    EXPECT_NE(composed_args.find("--for " + std::string(kind) + " " + own_args), std::string::npos) << kind;
+  }
+  // Host b composes its actuator; the COSMOS emulator is not a service
+  // mao-services runs, so it keeps its own unit.
+  const auto both = generate_site(parse_site(composing("b", "", ""), "s.toml"));
+  EXPECT_EQ(file(both, "b/units.txt").text, "mao-services@b-services.service\nmao-cosmos-emulator@cosmos-emulator.service\n");
+  EXPECT_NE(file(both, "b/instances/b-services.env").text.find("MAO_ARGS=\"--run actuator --for actuator --domain 7"),
+            std::string::npos);
+  EXPECT_NO_THROW(file(both, "b/instances/cosmos-emulator.env"));
+}
+
+TEST(Site, ACompositionThatCannotWorkIsRefusedNamingIt) {
+  struct Case {
+    std::string text, expected;
+  };
+  const std::string tools_host =
+      "[[host]]\nname = \"c\"\ninterface = \"eth0\"\naddress = \"10.1.0.3\"\ncompose = true\n"
+      "[[instance]]\nkind = \"monitor\"\nhost = \"c\"\n";
+  const std::vector<Case> cases{
+      {site_text(tools_host),
+       "host[2].compose = true: host \"c\" runs no service mao-services composes (controller, actuator, sensor-bridge, "
+       "homology, scenario-player)"},
+      {composing("a", "", "security = true\n"), "host[0].compose = true: host \"a\": composing is refused with security = true"},
+      {composing("a", "[[instance]]\nname = \"c2\"\nkind = \"controller\"\nhost = \"a\"\nstandby = true\n"),
+       "host \"a\" would compose two controllers (\"controller\" and \"c2\")"},
+      {composing("a", "[[instance]]\nname = \"a-services\"\nkind = \"monitor\"\nhost = \"b\"\n"),
+       "the composed instance's name \"a-services\" is an instance's name already"},
+      {std::regex_replace(composing("a"), std::regex("compose = true"), "compose = \"yes\""), "compose = \"yes\""},
+  };
+  for (const auto& c : cases) {
+    EXPECT_NE(error_of(c.text).find(c.expected), std::string::npos) << "expected: " << c.expected << "\ngot: " << error_of(c.text);
+  }
+}
+
 TEST(MaoSite, TheShippedSitesGenerateAndABadOneExits2) {
   const auto dir = testing::fresh_dir("mao-site", "shipped");
   for (const char* site : {"nobeyama45m", "netns-test", "netns-instruments"}) {

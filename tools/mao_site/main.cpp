@@ -5,7 +5,9 @@
 //   mao-site generate SITE --out DIR [--etc /etc/mao]
 //
 // DIR/<host>/ is what goes to /etc/mao on that host (cyclonedds.xml,
-// instances/<instance>.env, units.txt); DIR/hosts.tsv lists the hosts.
+// instances/<instance>.env, units.txt); DIR/hosts.tsv lists the hosts. A
+// host with compose = true gets one instances/<host>-services.env that runs
+// its services in one mao-services process (config/site.hpp).
 // --etc is the directory the environment files name (default /etc/mao;
 // "{host}" is replaced by the host's name, e.g. --etc DIR/{host} to run
 // every host's instances from DIR on one machine).
@@ -35,6 +37,9 @@ void print_site(const Site& site) {
     for (const auto& i : site.instances) {
       if (i.host == h.name) std::cout << ' ' << i.name << (i.name == i.kind ? "" : "(" + i.kind + ")") << (i.standby ? "[standby]" : "");
     }
+    std::string composed;
+    for (const auto* i : site.composed_on(h)) composed += (composed.empty() ? "" : ",") + i->name;
+    if (!composed.empty()) std::cout << "; " << composed << " in one process: mao-services@" << mao::config::composed_instance_name(h);
     std::cout << '\n';
   }
 }
