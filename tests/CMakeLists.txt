@@ -89,11 +89,11 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # The loop's four services composed in one process (mao-services), domains 221-222.
+  # The loop's four services composed in one process (mao-services), domains 221-223.
   mao_add_test(composition_test LABEL system SERIAL
     SOURCES integration/composition_test.cpp
     LIBS mao_dds mao_sim mao_config mao_service)
-  add_dependencies(composition_test mao_services mao_controller mao_scenario_player)
+  add_dependencies(composition_test mao_services mao_controller mao_scenario_player mao_site)
   # Several hosts: network namespaces made from deploy/sites/netns-test.toml and netns-instruments.toml (root and ip(8), else skipped).
   mao_add_test(hosts_test LABEL system SERIAL
     SOURCES integration/hosts_test.cpp

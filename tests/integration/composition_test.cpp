@@ -4,7 +4,9 @@
 // (paper_fast_checks.hpp: the paper's claims and the batch simulator), plus
 // what composing must keep: the four are one process; the one-live-instance
 // rule still holds against a controller started elsewhere; SIGTERM stops
-// every service cleanly (exit 0, each one's last status SHUTDOWN).
+// every service cleanly (exit 0, each one's last status SHUTDOWN). And the
+// composition a site file asks for (compose = true, domain 223): the unit
+// mao-site writes runs the same loop, as systemd would start it.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +15,7 @@
 #include <string>
 
 #include "../unit/tool_run.hpp"
+#include "instance_env.hpp"
 #include "loop_helpers.hpp"
 #include "paper_fast_checks.hpp"
 #include "service/service_shell.hpp"
@@ -37,6 +40,39 @@ const mao_msg_ComponentStatus* status_of(const TestBus& bus, const std::string& 
   return nullptr;
 }
 
+constexpr const char* kLoopServices[] = {"homology", "actuator", "controller", "sensor-bridge"};
+
+// The loop's four services run by `host` (one process: their statuses carry
+// its pid, all ENABLED), then the paper-fast scenario played by a separate
+// scenario player, judged as the separate-process loop is.
+void expect_composed_loop_runs_paper_fast(TestBus& bus, const ServiceProcess& host, int domain,
+                                          const fs::path& logs) {
+  ASSERT_TRUE(loop_services_reported(bus, 20.0)) << "services did not report within 20 s; logs in " << logs;
+  const std::int64_t pid = host.service_pid();
+  ASSERT_GT(pid, 0);
+  for (const char* c : kLoopServices) {
+    const auto* s = status_of(bus, c, pid);
+    ASSERT_NE(s, nullptr) << c << " not reported by the host (pid " << pid << "); logs in " << logs;
+    EXPECT_EQ(s->state, mao_msg_STATE_ENABLED) << c;
+  }
+  ServiceProcess player("mao-scenario-player", plus(common_args(domain), {"--scenario", "paper-fast", "--start-delay", "0.5"}),
+                        logs / "scenario-player.log");
+  bus.poll_until([&] { return !player.running(); }, 40.0);
+  bus.poll_for(0.3);
+  expect_paper_fast_run(bus, logs);
+}
+
+// SIGTERM: every service of `host` (pid) stops cleanly, its last status SHUTDOWN.
+void expect_clean_stop(TestBus& bus, ServiceProcess& host, std::int64_t pid, const fs::path& logs) {
+  EXPECT_EQ(host.stop(), 0) << "logs in " << logs;
+  bus.poll_for(0.5);
+  for (const char* c : kLoopServices) {
+    const auto* s = status_of(bus, c, pid);
+    ASSERT_NE(s, nullptr) << c;
+    EXPECT_EQ(s->state, mao_msg_STATE_SHUTDOWN) << c << "'s last status; logs in " << logs;
+  }
+}
+
 TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsCleanly) {
   use_loopback_dds();
   const int domain = 221;
@@ -46,21 +82,8 @@ TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsC
                       plus({"--run", "homology,actuator,controller,sensor-bridge"},
                            plus(common_args(domain), {"--actuator", "--drive-rate 1000 --state-rate 1000"})),
                       logs / "services.log");
-  ASSERT_TRUE(loop_services_reported(bus, 20.0)) << "services did not report within 20 s; logs in " << logs;
-  // One process: the four statuses carry one pid, the host's.
+  expect_composed_loop_runs_paper_fast(bus, host, domain, logs);
   const std::int64_t pid = host.service_pid();
-  ASSERT_GT(pid, 0);
-  for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
-    const auto* s = status_of(bus, c, pid);
-    ASSERT_NE(s, nullptr) << c << " not reported by the host (pid " << pid << "); logs in " << logs;
-    EXPECT_EQ(s->state, mao_msg_STATE_ENABLED) << c;
-  }
-
-  ServiceProcess player("mao-scenario-player", plus(common_args(domain), {"--scenario", "paper-fast", "--start-delay", "0.5"}),
-                        logs / "scenario-player.log");
-  bus.poll_until([&] { return !player.running(); }, 40.0);
-  bus.poll_for(0.3);
-  expect_paper_fast_run(bus, logs);
 
   // A second controller, elsewhere, started later: FAULT naming the live one.
   ServiceProcess second("mao-controller", common_args(domain), logs / "second-controller.log");
@@ -83,14 +106,38 @@ TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsC
   EXPECT_EQ(senior->state, mao_msg_STATE_ENABLED) << "the composed controller keeps acting";
   EXPECT_EQ(second.stop(), service::kExitFault);
 
-  // SIGTERM: every service stops cleanly.
-  EXPECT_EQ(host.stop(), 0) << "logs in " << logs;
-  bus.poll_for(0.5);
-  for (const char* c : {"homology", "actuator", "controller", "sensor-bridge"}) {
-    const auto* s = status_of(bus, c, pid);
-    ASSERT_NE(s, nullptr) << c;
-    EXPECT_EQ(s->state, mao_msg_STATE_SHUTDOWN) << c << "'s last status; logs in " << logs;
+  expect_clean_stop(bus, host, pid, logs);
+}
+
+// A site whose one host composes the loop: mao-site writes one unit,
+// mao-services@localhost-services, started here as systemd would (its
+// environment file: MAO_BINARY, CYCLONEDDS_URI - the site's configuration
+// for lo, unicast to 127.0.0.1 - and MAO_ARGS split on blanks).
+TEST(CompositionHost, ASiteHostThatComposesRunsTheLoopFromTheUnitMaoSiteWrites) {
+  use_loopback_dds();
+  const int domain = 223;
+  const auto logs = log_dir("composed-site");
+  std::ofstream(logs / "site.toml")
+      << "site = \"composed\"\ntelescope = \"nobeyama45m\"\ndomain = " << domain
+      << "\nprofile = \"nobeyama45m-paper-fast\"\n"
+         "[[host]]\nname = \"localhost\"\ninterface = \"lo\"\naddress = \"127.0.0.1\"\ncompose = true\n";
+  for (const char* kind : kLoopServices) {
+    std::ofstream(logs / "site.toml", std::ios::app)
+        << "[[instance]]\nkind = \"" << kind << "\"\nhost = \"localhost\"\nargs = [\"--enable\", \"--heartbeat\", \"0.2\", "
+        << "\"--sample-interval\", \"0.01\"" << (std::string(kind) == "actuator" ? ", \"--drive-rate\", \"1000\", \"--state-rate\", \"1000\"" : "")
+        << "]\n";
   }
+  const auto gen = run_tool_logged("mao-site", "generate " + (logs / "site.toml").string() + " --out " + (logs / "site").string() +
+                                                   " --etc " + (logs / "site" / "{host}").string(),
+                                   logs / "mao-site.log", 30);
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  EXPECT_EQ(slurp(logs / "site" / "localhost" / "units.txt"), "mao-services@localhost-services.service\n");
+  const auto unit = read_instance_env(logs / "site" / "localhost" / "instances" / "localhost-services.env");
+  ASSERT_EQ(unit.binary, "mao-services");
+  TestBus bus(domain);
+  ServiceProcess host(unit.binary, unit.args, logs / "services.log", 120, {"env", "CYCLONEDDS_URI=" + unit.uri});
+  expect_composed_loop_runs_paper_fast(bus, host, domain, logs);
+  expect_clean_stop(bus, host, host.service_pid(), logs);
 }
 
 TEST(CompositionHost, ABadCompositionIsRefusedByName) {
@@ -104,6 +151,18 @@ TEST(CompositionHost, ABadCompositionIsRefusedByName) {
   r = run_tool("mao-services", "--run controller --actuator \"--drive-rate 100\" --domain 222", dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--actuator: actuator is not in --run"), std::string::npos) << r.output;
+  r = run_tool("mao-services", "--run controller --for controler --dry-run --domain 222", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--for: unknown service 'controler'"), std::string::npos) << r.output;
+  r = run_tool("mao-services", "--run controller --for homology --domain 222", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--for homology: homology is not in --run"), std::string::npos) << r.output;
+  // After --for, every argument up to the next --for is that service's: the
+  // bad option reaches the controller only.
+  r = run_tool("mao-services", "--run homology,controller --domain 222 --for controller --epl-deadline=-1 --for homology", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("mao-controller: --epl-deadline -1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("mao-homology: --epl-deadline"), std::string::npos) << r.output;
   // A service's own bad option stops the host with that service's code and message.
   r = run_tool("mao-services", "--run homology,controller --controller \"--epl-deadline=-1\" --domain 222", dir);
   EXPECT_EQ(r.exit_code, 2);
