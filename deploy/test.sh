@@ -15,7 +15,11 @@
 #                           memory or threads, and take minutes each.
 #                           Tests labelled `rate` (a test instrument must
 #                           sustain a real-time data rate: the correlator
-#                           emulator's VDIF) are not run under TSan
+#                           emulator's VDIF) and `unit` (single-threaded pure
+#                           code, nothing for TSan to find) are not run under
+#                           TSan. A sanitizer tree does not even build the
+#                           tests it does not run (tests/CMakeLists.txt,
+#                           mao_runs_test); the -LE filters below say the same
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"

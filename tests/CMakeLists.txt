@@ -10,6 +10,26 @@ if(MAO_BUILD_TESTS)
   # instrument must sustain in real time, e.g. the correlator emulator's 200
   # spectra/s of VDIF: not run under ThreadSanitizer, whose 5-15x slowdown
   # makes the emulator skip spectra, which the loop then rightly reports).
+  #
+  # A sanitizer tree builds and registers only what deploy/test.sh --full runs
+  # in it (mao_runs_test below): system tests run in the Release tree only,
+  # and under ThreadSanitizer neither unit tests (single-threaded pure code:
+  # nothing for TSan to find; they run under ASan + UBSan and in Release) nor
+  # rate tests run. Such a test's target is still defined, for its
+  # dependencies, but left out of the default build and of ctest.
+  # -DMAO_ALL_TESTS=ON builds and registers every test in any tree.
+  option(MAO_ALL_TESTS "Build and register every test, also those a sanitizer tree does not run" OFF)
+  function(mao_runs_test label out)
+    set(runs TRUE)
+    if(NOT MAO_ALL_TESTS AND MAO_SANITIZE AND label STREQUAL "system")
+      set(runs FALSE)
+    endif()
+    if(NOT MAO_ALL_TESTS AND MAO_SANITIZE MATCHES "thread" AND label MATCHES "^(unit|rate)$")
+      set(runs FALSE)
+    endif()
+    set(${out} ${runs} PARENT_SCOPE)
+  endfunction()
+
   function(mao_add_test name)
     cmake_parse_arguments(T "SERIAL" "LABEL" "SOURCES;LIBS" ${ARGN})
     set(serial FALSE)
@@ -21,6 +41,11 @@ if(MAO_BUILD_TESTS)
     target_compile_definitions(${name} PRIVATE
       MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       MAO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    mao_runs_test(${T_LABEL} runs)
+    if(NOT runs)
+      set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+      return()
+    endif()
     # Every test's DDS participants, and the processes it starts, use the
     # loopback-only configuration, whether or not the test sets it itself.
     gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300 RUN_SERIAL ${serial}
@@ -89,9 +114,9 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # The loop's four services composed in one process (mao-services), domains 221-223.
+  # The loop's four services composed in one process (mao-services), domains 221, 222, 224 (223: deploy/bench-composed.sh).
   mao_add_test(composition_test LABEL system SERIAL
-    SOURCES integration/composition_test.cpp
+    SOURCES integration/
     LIBS mao_dds mao_sim mao_config mao_service)
   add_dependencies(composition_test mao_services mao_controller mao_scenario_player mao_site)
   # Several hosts: network namespaces made from deploy/sites/netns-test.toml and netns-instruments.toml (root and ip(8), else skipped).
@@ -171,11 +196,14 @@ if(MAO_BUILD_TESTS)
   # tshark decodes a capture of mao's traffic on lo as RTPS with the shipped
   # profile deploy/wireshark/profiles/mao (domain 143; skipped, saying why,
   # without tshark or capture rights).
-  add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-  set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
-                       LABELS system TIMEOUT 60 SKIP_RETURN_CODE 77
-                       ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+  mao_runs_test(system runs)
+  if(runs)
+    add_test(NAME Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wireshark/rtps_capture_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+    set_tests_properties(Wireshark.TsharkDecodesMaoTrafficAsRtpsWithTopicNames PROPERTIES
+                         LABELS system TIMEOUT 60 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+  endif()
 endif()
 
 if(MAO_BUILD_BENCHMARKS)

@@ -7,10 +7,13 @@
 find_program(MAO_FASTDDSGEN fastddsgen)
 # idl/mao.idl compiles with fastddsgen (no IDL keyword as a name, ...). Added
 # whether or not fastddsgen is installed: without it the test fails, naming it.
-add_test(NAME IdlPortability.FastddsgenCompilesMaoIdl
-         COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${MAO_FASTDDSGEN} -DIDL=${PROJECT_SOURCE_DIR}/idl/mao.idl
-                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fastddsgen-check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fastddsgen.cmake)
-set_tests_properties(IdlPortability.FastddsgenCompilesMaoIdl PROPERTIES LABELS unit TIMEOUT 120)
+mao_runs_test(unit runs_unit)  # not under ThreadSanitizer (tests/CMakeLists.txt)
+if(runs_unit)
+  add_test(NAME IdlPortability.FastddsgenCompilesMaoIdl
+           COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${MAO_FASTDDSGEN} -DIDL=${PROJECT_SOURCE_DIR}/idl/mao.idl
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fastddsgen-check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fastddsgen.cmake)
+  set_tests_properties(IdlPortability.FastddsgenCompilesMaoIdl PROPERTIES LABELS unit TIMEOUT 120)
+endif()
 
 find_package(fastrtps QUIET)
 find_package(fastcdr QUIET)
@@ -39,6 +42,11 @@ set_source_files_properties(fastddsgen_types.cpp PROPERTIES OBJECT_DEPENDS ${gen
 target_include_directories(fastdds_peer PRIVATE ${gen})
 target_compile_definitions(fastdds_peer PRIVATE MAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fastdds_peer PRIVATE fastrtps fastcdr)
+mao_runs_test(system runs_system)
+if(NOT runs_system)
+  # Only the system test below uses it: not built where that test does not run.
+  set_target_properties(fastdds_peer PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
 
 # The loop with a Fast DDS reader of every topic and a Fast DDS writer of an
 # operator command (domain 141). Label system: a whole loop for ~8 s, and Fast DDS is

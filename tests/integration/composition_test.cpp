@@ -5,7 +5,7 @@
 // what composing must keep: the four are one process; the one-live-instance
 // rule still holds against a controller started elsewhere; SIGTERM stops
 // every service cleanly (exit 0, each one's last status SHUTDOWN). And the
-// composition a site file asks for (compose = true, domain 223): the unit
+// composition a site file asks for (compose = true, domain 224): the unit
 // mao-site writes runs the same loop, as systemd would start it.
 
 #include <gtest/gtest.h>
@@ -115,7 +115,7 @@ TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsC
 // for lo, unicast to 127.0.0.1 - and MAO_ARGS split on blanks).
 TEST(CompositionHost, ASiteHostThatComposesRunsTheLoopFromTheUnitMaoSiteWrites) {
   use_loopback_dds();
-  const int domain = 223;
+  const int domain = 224;  // 223: deploy/bench-composed.sh
   const auto logs = log_dir("composed-site");
   std::ofstream(logs / "site.toml")
       << "site = \"composed\"\ntelescope = \"nobeyama45m\"\ndomain = " << domain
