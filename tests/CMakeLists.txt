@@ -36,6 +36,13 @@ if(MAO_BUILD_TESTS)
     if(T_SERIAL)
       set(serial TRUE)
     endif()
+    # A test program made of nothing would pass with no test in it.
+    foreach(src IN LISTS T_SOURCES)
+      get_filename_component(path ${src} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+      if(NOT EXISTS ${path} OR IS_DIRECTORY ${path})
+        message(FATAL_ERROR "mao_add_test(${name}): source '${src}' is not a file")
+      endif()
+    endforeach()
     add_executable(${name} ${T_SOURCES})
     target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
@@ -116,7 +123,7 @@ if(MAO_BUILD_TESTS)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
   # The loop's four services composed in one process (mao-services), domains 221, 222, 224 (223: deploy/bench-composed.sh).
   mao_add_test(composition_test LABEL system SERIAL
-    SOURCES integration/
+    SOURCES integration/composition_test.cpp
     LIBS mao_dds mao_sim mao_config mao_service)
   add_dependencies(composition_test mao_services mao_controller mao_scenario_player mao_site)
   # Several hosts: network namespaces made from deploy/sites/netns-test.toml and netns-instruments.toml (root and ip(8), else skipped).

@@ -142,32 +142,36 @@ TEST(CompositionHost, ASiteHostThatComposesRunsTheLoopFromTheUnitMaoSiteWrites) 
 
 TEST(CompositionHost, ABadCompositionIsRefusedByName) {
   const auto dir = fresh_dir("mao-compose", "bad");
-  auto r = run_tool("mao-services", "--run controller,controller --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("controller named twice"), std::string::npos) << r.output;
-  r = run_tool("mao-services", "--run controler --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown service 'controler'"), std::string::npos) << r.output;
-  r = run_tool("mao-services", "--run controller --actuator \"--drive-rate 100\" --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("--actuator: actuator is not in --run"), std::string::npos) << r.output;
-  r = run_tool("mao-services", "--run controller --for controler --dry-run --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("--for: unknown service 'controler'"), std::string::npos) << r.output;
-  r = run_tool("mao-services", "--run controller --for homology --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("--for homology: homology is not in --run"), std::string::npos) << r.output;
-  // After --for, every argument up to the next --for is that service's: the
-  // bad option reaches the controller only.
-  r = run_tool("mao-services", "--run homology,controller --domain 222 --for controller --epl-deadline=-1 --for homology", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("mao-controller: --epl-deadline -1"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("mao-homology: --epl-deadline"), std::string::npos) << r.output;
-  // A service's own bad option stops the host with that service's code and message.
-  r = run_tool("mao-services", "--run homology,controller --controller \"--epl-deadline=-1\" --domain 222", dir);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("mao-controller: --epl-deadline -1"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("controller exited with code 2: stopping the others"), std::string::npos) << r.output;
+  struct Case {
+    std::string args;
+    std::vector<std::string> says;  // each in the output; exit code 2
+    std::string never = {};         // not in the output
+  };
+  const std::vector<Case> cases{
+      {"--run controller,controller", {"controller named twice"}},
+      {"--run controler", {"unknown service 'controler'"}},
+      {"--run controller --actuator \"--drive-rate 100\"", {"--actuator: actuator is not in --run"}},
+      {"--run controller --for controler --dry-run", {"--for: unknown service 'controler'"}},
+      {"--run controller --for homology", {"--for homology: homology is not in --run"}},
+      // After --for, every argument up to the next --for is that service's:
+      // the bad option reaches the controller only.
+      {"--run homology,controller --for controller --epl-deadline=-1 --for homology",
+       {"mao-controller: --epl-deadline -1"}, "mao-homology: --epl-deadline"},
+      // A service's own bad option stops the host with that service's code and message.
+      {"--run homology,controller --controller \"--epl-deadline=-1\"",
+       {"mao-controller: --epl-deadline -1", "controller exited with code 2: stopping the others"}},
+  };
+  for (const auto& c : cases) {
+    // --domain first: after a --for everything is that service's.
+    const auto r = run_tool("mao-services", "--domain 222 " + c.args, dir);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    for (const auto& says : c.says) {
+      EXPECT_NE(r.output.find(says), std::string::npos) << c.args << ": " << r.output;
+    }
+    if (!c.never.empty()) {
+      EXPECT_EQ(r.output.find(c.never), std::string::npos) << c.args << ": " << r.output;
+    }
+  }
 }
 
 }  // namespace
