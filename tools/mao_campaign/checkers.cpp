@@ -519,9 +519,10 @@ Verdict check_accounting(const Record& r, const Expectations& e) {
     eq << " (unaccounted " << num(diff) << ", tolerance " << num(rule.tolerance) << ")";
     detail << (detail.tellp() > 0 ? "; " : "") << eq.str();
     if (std::abs(diff) > rule.tolerance) ok = false;
-    if (!std::isnan(worst) && share(diff, rule.tolerance) > worst_share) {
+    const double used = share(diff, rule.tolerance);
+    if (!std::isnan(worst) && used > worst_share) {
       worst = std::abs(diff);
-      worst_share = share(diff, rule.tolerance);
+      worst_share = used;
       bound = rule.tolerance;
     }
   }
