@@ -121,7 +121,7 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/services_test.cpp
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(services_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # The loop's four services composed in one process (mao-services), domains 221, 222, 224 (223: deploy/bench-composed.sh).
+  # The loop's four services composed in one process (mao-services), domains 221-222 (223: deploy/bench-composed.sh).
   mao_add_test(composition_test LABEL system SERIAL
     SOURCES integration/composition_test.cpp
     LIBS mao_dds mao_sim mao_config mao_service)

@@ -4,9 +4,9 @@
 // (paper_fast_checks.hpp: the paper's claims and the batch simulator), plus
 // what composing must keep: the four are one process; the one-live-instance
 // rule still holds against a controller started elsewhere; SIGTERM stops
-// every service cleanly (exit 0, each one's last status SHUTDOWN). And the
-// composition a site file asks for (compose = true, domain 224): the unit
-// mao-site writes runs the same loop, as systemd would start it.
+// every service cleanly (exit 0, each one's last status SHUTDOWN). The loop
+// is composed as a site file asks for (compose = true): from the unit
+// mao-site writes, started as systemd would start it.
 
 #include <gtest/gtest.h>
 
@@ -73,15 +73,33 @@ void expect_clean_stop(TestBus& bus, ServiceProcess& host, std::int64_t pid, con
   }
 }
 
+// The loop's four services on a site host with compose = true: mao-site
+// writes one unit, mao-services@localhost-services, started here as systemd
+// would (its environment file: MAO_BINARY, CYCLONEDDS_URI - the site's
+// configuration for lo, unicast to 127.0.0.1 - and MAO_ARGS split on blanks).
 TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsCleanly) {
   use_loopback_dds();
   const int domain = 221;
   const auto logs = log_dir("composed-paper-fast");
+  std::ofstream(logs / "site.toml")
+      << "site = \"composed\"\ntelescope = \"nobeyama45m\"\ndomain = " << domain
+      << "\nprofile = \"nobeyama45m-paper-fast\"\n"
+         "[[host]]\nname = \"localhost\"\ninterface = \"lo\"\naddress = \"127.0.0.1\"\ncompose = true\n";
+  for (const char* kind : kLoopServices) {
+    std::ofstream(logs / "site.toml", std::ios::app)
+        << "[[instance]]\nkind = \"" << kind << "\"\nhost = \"localhost\"\nargs = [\"--enable\", \"--heartbeat\", \"0.2\", "
+        << "\"--sample-interval\", \"0.01\"" << (std::string(kind) == "actuator" ? ", \"--drive-rate\", \"1000\", \"--state-rate\", \"1000\"" : "")
+        << "]\n";
+  }
+  const auto gen = run_tool_logged("mao-site", "generate " + (logs / "site.toml").string() + " --out " + (logs / "site").string() +
+                                                   " --etc " + (logs / "site" / "{host}").string(),
+                                   logs / "mao-site.log", 30);
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  EXPECT_EQ(slurp(logs / "site" / "localhost" / "units.txt"), "mao-services@localhost-services.service\n");
+  const auto unit = read_instance_env(logs / "site" / "localhost" / "instances" / "localhost-services.env");
+  ASSERT_EQ(unit.binary, "mao-services");
   TestBus bus(domain);
-  ServiceProcess host("mao-services",
-                      plus({"--run", "homology,actuator,controller,sensor-bridge"},
-                           plus(common_args(domain), {"--actuator", "--drive-rate 1000 --state-rate 1000"})),
-                      logs / "services.log");
+  ServiceProcess host(unit.binary, unit.args, logs / "services.log", 120, {"env", "CYCLONEDDS_URI=" + unit.uri});
   expect_composed_loop_runs_paper_fast(bus, host, domain, logs);
   const std::int64_t pid = host.service_pid();
 
@@ -107,37 +125,6 @@ TEST(CompositionHost, PaperFastLoopInOneProcessMatchesTheBatchSimulatorAndStopsC
   EXPECT_EQ(second.stop(), service::kExitFault);
 
   expect_clean_stop(bus, host, pid, logs);
-}
-
-// A site whose one host composes the loop: mao-site writes one unit,
-// mao-services@localhost-services, started here as systemd would (its
-// environment file: MAO_BINARY, CYCLONEDDS_URI - the site's configuration
-// for lo, unicast to 127.0.0.1 - and MAO_ARGS split on blanks).
-TEST(CompositionHost, ASiteHostThatComposesRunsTheLoopFromTheUnitMaoSiteWrites) {
-  use_loopback_dds();
-  const int domain = 224;  // 223: deploy/bench-composed.sh
-  const auto logs = log_dir("composed-site");
-  std::ofstream(logs / "site.toml")
-      << "site = \"composed\"\ntelescope = \"nobeyama45m\"\ndomain = " << domain
-      << "\nprofile = \"nobeyama45m-paper-fast\"\n"
-         "[[host]]\nname = \"localhost\"\ninterface = \"lo\"\naddress = \"127.0.0.1\"\ncompose = true\n";
-  for (const char* kind : kLoopServices) {
-    std::ofstream(logs / "site.toml", std::ios::app)
-        << "[[instance]]\nkind = \"" << kind << "\"\nhost = \"localhost\"\nargs = [\"--enable\", \"--heartbeat\", \"0.2\", "
-        << "\"--sample-interval\", \"0.01\"" << (std::string(kind) == "actuator" ? ", \"--drive-rate\", \"1000\", \"--state-rate\", \"1000\"" : "")
-        << "]\n";
-  }
-  const auto gen = run_tool_logged("mao-site", "generate " + (logs / "site.toml").string() + " --out " + (logs / "site").string() +
-                                                   " --etc " + (logs / "site" / "{host}").string(),
-                                   logs / "mao-site.log", 30);
-  ASSERT_EQ(gen.exit_code, 0) << gen.output;
-  EXPECT_EQ(slurp(logs / "site" / "localhost" / "units.txt"), "mao-services@localhost-services.service\n");
-  const auto unit = read_instance_env(logs / "site" / "localhost" / "instances" / "localhost-services.env");
-  ASSERT_EQ(unit.binary, "mao-services");
-  TestBus bus(domain);
-  ServiceProcess host(unit.binary, unit.args, logs / "services.log", 120, {"env", "CYCLONEDDS_URI=" + unit.uri});
-  expect_composed_loop_runs_paper_fast(bus, host, domain, logs);
-  expect_clean_stop(bus, host, host.service_pid(), logs);
 }
 
 TEST(CompositionHost, ABadCompositionIsRefusedByName) {
