@@ -7,15 +7,12 @@
 #include "config/loader.hpp"
 #include "stats/latency.hpp"
 #include "dds_layer/clock.hpp"
+#include "service/publish.hpp"
 
 namespace mao::services {
 
-namespace {
-using std::chrono::duration_cast;
-using std::chrono::nanoseconds;
 using service::seconds_ns;
-
-}  // namespace
+using std::chrono::duration_cast;
 
 ActuatorService::ActuatorService(service::ServiceShell& shell, const control::TelescopeProfile& profile,
                                  ActuatorSettings settings, std::unique_ptr<DriveBackend> drive)
@@ -93,31 +90,17 @@ std::optional<service::CommandOutcome> ActuatorService::on_operator(const mao_ms
 
 void ActuatorService::on_weather(const cosmos::Weather& w) {
   mao_msg_Weather s{};
-  service::copy_name(s.telescope_id, shell_.options().telescope_id);
-  s.sequence_number = ++weather_sequence_;
-  s.writer_incarnation = dds_layer::process_incarnation();
-  s.source_time_ns = w.time_utc_ns;
+  service::stamp(s, shell_.options().telescope_id, ++weather_sequence_, w.time_utc_ns);
   s.wind_m_per_s = w.wind_m_per_s;
   s.temperature_c = w.temperature_c;
   s.elevation_deg = w.elevation_deg;
   service::copy_name(s.source, std::string("cosmos"));
-  if (weather_writer_.write(s) < 0) {
-    shell_.log().warn("weather write failed");
-  } else {
-    ++shell_.counters().samples_out;
-  }
+  service::write_counted(shell_, weather_writer_, s, "weather");
   if (!elevation_writer_) return;
   mao_msg_Elevation e{};
-  service::copy_name(e.telescope_id, shell_.options().telescope_id);
-  e.sequence_number = ++elevation_sequence_;
-  e.writer_incarnation = dds_layer::process_incarnation();
-  e.source_time_ns = w.time_utc_ns;
+  service::stamp(e, shell_.options().telescope_id, ++elevation_sequence_, w.time_utc_ns);
   e.elevation_deg = w.elevation_deg;
-  if (elevation_writer_->write(e) < 0) {
-    shell_.log().warn("elevation write failed");
-  } else {
-    ++shell_.counters().samples_out;
-  }
+  service::write_counted(shell_, *elevation_writer_, e, "elevation");
 }
 
 ActuatorService::~ActuatorService() {
@@ -164,10 +147,7 @@ void ActuatorService::tick() {
 void ActuatorService::publish_state(std::int64_t now) {
   node_.state(state_);
   mao_msg_SubreflectorState s{};
-  service::copy_name(s.telescope_id, shell_.options().telescope_id);
-  s.sequence_number = ++state_sequence_;
-  s.writer_incarnation = dds_layer::process_incarnation();
-  s.source_time_ns = now;
+  service::stamp(s, shell_.options().telescope_id, ++state_sequence_, now);
   s.command_sequence = state_.command_sequence;
   s.epl_sequence = state_.epl_sequence;
   s.command_applied_time_ns = state_.command_applied_time_ns;
@@ -177,11 +157,7 @@ void ActuatorService::publish_state(std::int64_t now) {
     s.target_m[i] = state_.target_m(i);
   }
   s.holding = state_.holding;
-  if (state_writer_.write(s) < 0) {
-    shell_.log().warn("state write failed");
-  } else {
-    ++shell_.counters().samples_out;
-  }
+  service::write_counted(shell_, state_writer_, s, "state");
 }
 
 }  // namespace mao::services

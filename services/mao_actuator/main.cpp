@@ -1,14 +1,11 @@
 // mao-actuator: the subreflector actuator as a DDS service.
-#include <CLI/CLI.hpp>
-#include <iostream>
-
-#include <boost/asio/io_context.hpp>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 
 #include "services/service_mains.hpp"
-#include "cli/parse.hpp"
 #include "config/loader.hpp"
+#include "service/service_main.hpp"
 #include "services/mao_actuator/actuator_service.hpp"
 #include "services/mao_actuator/cosmos_backend.hpp"
 
@@ -41,13 +38,12 @@ constexpr const char* kDefaultStateDir = "/var/lib/mao";
 }  // namespace
 
 int mao::services::run_actuator(int argc, char** argv) {
-  CLI::App app{"mao-actuator: subreflector actuator service (command in, drive state out)"};
-  mao::service::ShellOptions shell_options;
-  shell_options.service = "actuator";
+  mao::service::ServiceProgram program("actuator",
+                                      "mao-actuator: subreflector actuator service (command in, drive state out)");
+  CLI::App& app = program.app;
+  const mao::service::ShellOptions& shell_options = program.shell_options;
   mao::services::ActuatorSettings settings;
-  mao::service::ProfileOptions profile_options;
   BackendOptions b;
-  mao::service::add_profile_options(app, profile_options);
   app.add_option("--drive-rate", settings.drive_rate_hz, "tick rate (drive integration, command watchdog), Hz; the drive is integrated exactly between ticks and commands")->capture_default_str();
   app.add_option("--state-rate", settings.state_rate_hz, "state publication rate, Hz")->capture_default_str();
   app.add_option("--command-deadline", settings.command_deadline_s,
@@ -80,20 +76,17 @@ int mao::services::run_actuator(int argc, char** argv) {
   auto* npe = app.add_flag("--no-publish-elevation", b.no_publish_elevation,
                            "do not publish COSMOS's elevation (a scenario player publishes it)");
   pe->excludes(npe);
-  mao::service::add_shell_options(app, shell_options);
-  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-actuator", std::cout, std::cerr)) return *code;
-  return mao::service::run_service_main("mao-actuator", [&] {
-    const bool cosmos = b.backend == "cosmos";
-    if (!cosmos) {
-      for (const CLI::Option* o : {host, port, timeout, weather, dry, state, zero, pe, npe}) {
-        if (o->count() > 0) throw std::invalid_argument(o->get_name() + ": only with --backend cosmos");
-      }
+  program.check = [&] {
+    if (b.backend == "cosmos") return;
+    for (const CLI::Option* o : {host, port, timeout, weather, dry, state, zero, pe, npe}) {
+      if (o->count() > 0) throw CLI::ValidationError(o->get_name(), "only with --backend cosmos");
     }
+  };
+  return program.run(argc, argv, [&](const mao::control::TelescopeProfile& profile, boost::asio::io_context& io) {
+    const bool cosmos = b.backend == "cosmos";
     settings.publish_elevation = cosmos && !b.no_publish_elevation;
-    const auto profile = mao::service::load_service_profile(profile_options);
     // Everything is checked, and the drive built, before the service joins the DDS domain.
     settings = mao::services::validated(settings, profile);
-    boost::asio::io_context io;
     std::unique_ptr<mao::services::DriveBackend> drive;
     if (cosmos) {
       if (profile.length_unit == mao::control::LengthUnit::kArbitrary) {
@@ -128,9 +121,9 @@ int mao::services::run_actuator(int argc, char** argv) {
         drive = std::make_unique<mao::services::SimulatedDrive>(profile.time_constant_s, p, t, b.sim_state_file);
       }
     }
-    mao::service::ServiceShell shell(io, shell_options);
-    mao::services::ActuatorService service(shell, profile, settings, std::move(drive));
-    return shell.run();
+    return [&, drive = std::move(drive)](mao::service::ServiceShell& shell) mutable {
+      return mao::services::ActuatorService(shell, profile, settings, std::move(drive));
+    };
   });
 }
 

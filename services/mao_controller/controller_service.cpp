@@ -7,15 +7,11 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "service/publish.hpp"
 
 namespace mao::services {
 
-namespace {
-using std::chrono::duration_cast;
-using std::chrono::nanoseconds;
-
 using service::seconds_ns;
-}  // namespace
 
 ControllerService::ControllerService(service::ServiceShell& shell, control::TelescopeProfile profile,
                                      ControllerSettings settings)
@@ -155,10 +151,7 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const node::C
   const Eigen::Index n = out.u_m.size();
   if (out.mode == node::ControllerMode::kClosedLoop) {
     mao_msg_SubreflectorCommand c{};
-    std::memcpy(c.telescope_id, epl.telescope_id, sizeof c.telescope_id);
-    c.sequence_number = ++command_sequence_;
-    c.writer_incarnation = dds_layer::process_incarnation();
-    c.source_time_ns = epl.source_time_ns;
+    service::stamp(c, epl.telescope_id, ++command_sequence_, epl.source_time_ns);
     c.epl_sequence = epl.sequence_number;
     c.axis_count = static_cast<std::uint16_t>(n);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -168,18 +161,12 @@ void ControllerService::publish(const mao_msg_EplMeasurement& epl, const node::C
                        : out.saturation(i) < 0 ? mao_msg_SATURATION_LOWER
                                                : mao_msg_SATURATION_NONE;
     }
-    if (command_writer_.write(c) < 0) {
-      shell_.log().warn("command write failed");
-    } else {
-      ++shell_.counters().samples_out;
+    if (service::write_counted(shell_, command_writer_, c, "command")) {
       commanded_.record(service::now_ns() - epl.source_time_ns);
     }
   }
   mao_msg_ControllerTelemetry t{};
-  std::memcpy(t.telescope_id, epl.telescope_id, sizeof t.telescope_id);
-  t.sequence_number = ++telemetry_sequence_;
-  t.writer_incarnation = dds_layer::process_incarnation();
-  t.source_time_ns = epl.source_time_ns;
+  service::stamp(t, epl.telescope_id, ++telemetry_sequence_, epl.source_time_ns);
   t.epl_sequence = epl.sequence_number;
   t.mode = to_idl(out.mode);
   t.interval_s = out.interval_s;

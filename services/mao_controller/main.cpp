@@ -1,21 +1,14 @@
 // mao-controller: the AWPI controller as a DDS service.
-#include <CLI/CLI.hpp>
-#include <iostream>
-
-#include <boost/asio/io_context.hpp>
-
 #include "services/service_mains.hpp"
-#include "cli/parse.hpp"
 #include "config/loader.hpp"
+#include "service/service_main.hpp"
 #include "services/mao_controller/controller_service.hpp"
 
 int mao::services::run_controller(int argc, char** argv) {
-  CLI::App app{"mao-controller: AWPI controller service (EPL + homology in, subreflector command out)"};
-  mao::service::ShellOptions shell_options;
-  shell_options.service = "controller";
+  mao::service::ServiceProgram program(
+      "controller", "mao-controller: AWPI controller service (EPL + homology in, subreflector command out)");
+  CLI::App& app = program.app;
   mao::services::ControllerSettings settings;
-  mao::service::ProfileOptions profile_options;
-  mao::service::add_profile_options(app, profile_options);
   app.add_option("--epl-deadline", settings.epl_deadline_s,
                  "EPL samples must arrive within this, s (default 1.5 x the profile's interval)");
   app.add_option("--homology-max-age", settings.homology_max_age_s,
@@ -30,16 +23,10 @@ int mao::services::run_controller(int argc, char** argv) {
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");
-  mao::service::add_shell_options(app, shell_options);
-  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-controller", std::cout, std::cerr)) return *code;
-  return mao::service::run_service_main("mao-controller", [&] {
-    const auto profile = mao::service::load_service_profile(profile_options);
+  return program.run(argc, argv, [&](const mao::control::TelescopeProfile& profile, boost::asio::io_context&) {
     if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);
-    settings = mao::services::validated(settings, profile);  // before joining the DDS domain
-    boost::asio::io_context io;
-    mao::service::ServiceShell shell(io, shell_options);
-    mao::services::ControllerService service(shell, profile, settings);
-    return shell.run();
+    settings = mao::services::validated(settings, profile);
+    return [&](mao::service::ServiceShell& shell) { return mao::services::ControllerService(shell, profile, settings); };
   });
 }
 

@@ -5,6 +5,7 @@
 
 #include "config/loader.hpp"
 #include "dds_layer/clock.hpp"
+#include "service/publish.hpp"
 
 namespace mao::services {
 
@@ -47,21 +48,14 @@ void HomologyService::on_elevation(const mao_msg_Elevation& e) {
   if (shell_.lifecycle().state() != service::State::kEnabled) return;
   const bool in_range = profile_.homology->evaluate(control::deg_to_rad(e.elevation_deg), g_);
   mao_msg_HomologyCorrection h{};
-  std::memcpy(h.telescope_id, e.telescope_id, sizeof h.telescope_id);
-  h.sequence_number = ++sequence_;
-  h.writer_incarnation = dds_layer::process_incarnation();
-  h.source_time_ns = e.source_time_ns;
+  service::stamp(h, e.telescope_id, ++sequence_, e.source_time_ns);
   h.elevation_sequence = e.sequence_number;
   h.elevation_deg = e.elevation_deg;
   service::copy_name(h.model_id, profile_.homology_id);
   h.radiator_count = static_cast<std::uint16_t>(g_.size());
   for (Eigen::Index i = 0; i < g_.size(); ++i) h.g_m[i] = g_(i) * metres_per_unit_;
   h.in_range = in_range;
-  if (homology_writer_.write(h) < 0) {
-    shell_.log().warn("homology write failed");
-  } else {
-    ++shell_.counters().samples_out;
-  }
+  service::write_counted(shell_, homology_writer_, h, "homology");
 }
 
 }  // namespace mao::services

@@ -8,15 +8,12 @@
 #include "dds_layer/clock.hpp"
 #include "scenario/fault_injector.hpp"
 #include "service/fault_message.hpp"
+#include "service/publish.hpp"
 
 namespace mao::services {
 
-namespace {
-using std::chrono::duration_cast;
-using std::chrono::nanoseconds;
 using service::seconds_ns;
-
-}  // namespace
+using std::chrono::duration_cast;
 
 ScenarioPlayerSettings validated(ScenarioPlayerSettings s) {
   service::require_positive(s.rate_hz, "--rate");
@@ -102,18 +99,12 @@ void ScenarioPlayerService::tick() {
     ++sequence_;
     scenario_.disturbance(t, w_);
     mao_msg_Disturbance d{};
-    service::copy_name(d.telescope_id, shell_.options().telescope_id);
-    d.sequence_number = sequence_;
-    d.writer_incarnation = dds_layer::process_incarnation();
-    d.source_time_ns = stamp;
+    service::stamp(d, shell_.options().telescope_id, sequence_, stamp);
     d.scenario_time_s = t;
     d.radiator_count = static_cast<std::uint16_t>(w_.size());
     for (Eigen::Index i = 0; i < w_.size(); ++i) d.w_m[i] = w_(i) * metres_per_unit_;
     mao_msg_Elevation e{};
-    service::copy_name(e.telescope_id, shell_.options().telescope_id);
-    e.sequence_number = sequence_;
-    e.writer_incarnation = dds_layer::process_incarnation();
-    e.source_time_ns = stamp;
+    service::stamp(e, shell_.options().telescope_id, sequence_, stamp);
     e.elevation_deg = control::rad_to_deg(scenario_.elevation_rad(t)) + scenario::elevation_offset_deg(scenario_.faults(), t);
     const bool ok = disturbance_writer_.write(d) >= 0 && (!elevation_writer_ || elevation_writer_->write(e) >= 0);
     if (ok) {
@@ -143,11 +134,7 @@ void ScenarioPlayerService::publish_faults(double t, double speed, std::int64_t 
     mao_msg_Fault m{};
     service::to_message(faults[k], metres_per_unit_, shell_.options().telescope_id, t, speed, stamp_ns, m);
     m.sequence_number = ++fault_sequence_;
-    if (fault_writer_.write(m) < 0) {
-      shell_.log().warn("fault write failed");
-      continue;
-    }
-    ++shell_.counters().samples_out;
+    if (!service::write_counted(shell_, fault_writer_, m, "fault")) continue;
     if (state != fault_state_[k] && fault_state_[k] >= 0) {
       shell_.log().info("fault {} {} at t = {} s", faults[k].id, scenario::to_string(faults[k].state(t)), t);
     }

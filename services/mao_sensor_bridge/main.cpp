@@ -1,25 +1,17 @@
 // mao-sensor-bridge: the EPL sensor bridge as a DDS service. Source
 // "simulated" (state, elevation, disturbance in) or "correlator" (VDIF over
 // UDP in); EPL out on mao_epl either way.
-#include <CLI/CLI.hpp>
-
-#include <boost/asio/io_context.hpp>
-#include <iostream>
-
 #include "services/service_mains.hpp"
-#include "cli/parse.hpp"
-#include "config/loader.hpp"
+#include "service/service_main.hpp"
 #include "services/mao_sensor_bridge/sensor_bridge_service.hpp"
 
 int mao::services::run_sensor_bridge(int argc, char** argv) {
-  CLI::App app{"mao-sensor-bridge: EPL sensor bridge service (source simulated: state, elevation, disturbance in; "
-               "source correlator: VDIF over UDP in; EPL out)"};
-  mao::service::ShellOptions shell_options;
-  shell_options.service = "sensor-bridge";
+  mao::service::ServiceProgram program("sensor-bridge",
+                                      "mao-sensor-bridge: EPL sensor bridge service (source simulated: state, "
+                                      "elevation, disturbance in; source correlator: VDIF over UDP in; EPL out)");
+  CLI::App& app = program.app;
   mao::services::SensorBridgeSettings settings;
   auto& c = settings.correlator;
-  mao::service::ProfileOptions profile_options;
-  mao::service::add_profile_options(app, profile_options);
   std::string source = "simulated";
   app.add_option("--source", source, "where EPL comes from: simulated or correlator")
       ->capture_default_str()
@@ -55,17 +47,11 @@ int mao::services::run_sensor_bridge(int argc, char** argv) {
       ->capture_default_str();
   corr->add_option("--counters-log-interval", settings.counters_log_interval_s, "log the VDIF counters every, s")
       ->capture_default_str();
-  mao::service::add_shell_options(app, shell_options);
-  if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-sensor-bridge", std::cout, std::cerr)) return *code;
-  settings.source =
-      source == "correlator" ? mao::services::EplSourceKind::kCorrelator : mao::services::EplSourceKind::kSimulated;
-  return mao::service::run_service_main("mao-sensor-bridge", [&] {
-    const auto profile = mao::service::load_service_profile(profile_options);
-    settings = mao::services::validated(settings, profile);  // before joining the DDS domain
-    boost::asio::io_context io;
-    mao::service::ServiceShell shell(io, shell_options);
-    mao::services::SensorBridgeService service(shell, profile, settings);
-    return shell.run();
+  return program.run(argc, argv, [&](const mao::control::TelescopeProfile& profile, boost::asio::io_context&) {
+    settings.source =
+        source == "correlator" ? mao::services::EplSourceKind::kCorrelator : mao::services::EplSourceKind::kSimulated;
+    settings = mao::services::validated(settings, profile);
+    return [&](mao::service::ServiceShell& shell) { return mao::services::SensorBridgeService(shell, profile, settings); };
   });
 }
 

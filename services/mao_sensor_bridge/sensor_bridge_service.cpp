@@ -7,15 +7,12 @@
 #include "control/homology.hpp"
 #include "correlator/utc_time.hpp"
 #include "dds_layer/clock.hpp"
+#include "service/publish.hpp"
 
 namespace mao::services {
 
-namespace {
-using std::chrono::duration_cast;
-using std::chrono::nanoseconds;
 using service::seconds_ns;
-
-}  // namespace
+using std::chrono::duration_cast;
 
 SensorBridgeSettings validated(SensorBridgeSettings s, const control::TelescopeProfile& p) {
   if (s.rate_hz == 0.0) s.rate_hz = 1.0 / p.sample_interval_s;
@@ -207,10 +204,8 @@ void SensorBridgeService::publish_reading(const EplReading& reading, std::int64_
 mao_msg_EplMeasurement SensorBridgeService::make_sample(const EplReading& reading, std::int64_t end_ns,
                                                         double integration_s, const char* kind) {
   mao_msg_EplMeasurement e{};
-  service::copy_name(e.telescope_id, shell_.options().telescope_id);
-  e.sequence_number = ++sequence_;
-  e.writer_incarnation = incarnation_;
-  e.source_time_ns = end_ns;  // the end of the integration (IDL)
+  // The source time: the end of the integration (IDL).
+  service::stamp(e, shell_.options().telescope_id, ++sequence_, end_ns, incarnation_);
   e.integration_s = integration_s;
   previous_ns_ = e.source_time_ns;
   e.radiator_count = static_cast<std::uint16_t>(profile_.radiator_count());
@@ -224,11 +219,7 @@ mao_msg_EplMeasurement SensorBridgeService::make_sample(const EplReading& readin
 }
 
 void SensorBridgeService::write_sample(const mao_msg_EplMeasurement& e) {
-  if (epl_writer_.write(e) < 0) {
-    shell_.log().warn("EPL write failed");
-  } else {
-    ++shell_.counters().samples_out;
-  }
+  service::write_counted(shell_, epl_writer_, e, "EPL");
 }
 
 void SensorBridgeService::on_state(const mao_msg_SubreflectorState& s) {

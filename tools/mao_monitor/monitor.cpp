@@ -1,15 +1,11 @@
 #include "monitor.hpp"
 
 #include <CLI/CLI.hpp>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
-#include <type_traits>
 #include <cmath>
-#include <csignal>
 #include <ostream>
 #include <sstream>
 #include <vector>
@@ -19,7 +15,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/endpoints.hpp"
-#include "dds_layer/status_partition.hpp"
+#include "dds_layer/observer.hpp"
 #include "monitor_core.hpp"
 
 namespace mao::monitor {
@@ -29,10 +25,8 @@ namespace {
 using cli::number_above;
 using dds_layer::now_ns;
 
-
-// An observer's readers keep more than one sample per instance, so a burst
-// between two takes is counted, not overwritten (history is not a
-// request/offered policy: any depth matches any writer).
+// A burst of up to this many samples between two takes is counted, not
+// overwritten (dds_layer::Observer).
 constexpr int kReaderDepth = 64;
 
 }  // namespace
@@ -42,10 +36,8 @@ struct Monitor::Impl {
       : options(o),
         out(output),
         state(o.telescope_id, o.deadline_ms.has_value()),
-        participant(o.domain_id, o.telescope_id),
-        report_timer(io),
-        end_timer(io),
-        signals(io) {
+        observer(o.domain_id, o.telescope_id, "mao-monitor", std::cerr, kReaderDepth),
+        report_timer(observer.io()) {
     const auto deadline = o.deadline_ms ? std::chrono::nanoseconds(static_cast<std::int64_t>(
                                               std::llround(*o.deadline_ms * 1e6)))
                                         : std::chrono::nanoseconds{0};
@@ -70,30 +62,14 @@ struct Monitor::Impl {
     add<mao_msg_Weather>(TopicId::kWeather, none, [this](const auto& s) { state.on_weather(s, now_ns()); });
   }
 
-  ~Impl() {
-    // Readers (and their listeners) go before the io_context and the state.
-    subscriptions.clear();
-  }
-
   template <class T, class F>
   void add(TopicId topic, std::chrono::nanoseconds deadline, F on_sample) {
-    auto qos = dds_layer::topic_qos<T>(deadline);
-    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
     dds_layer::ReaderOn<T> on{.sample = std::move(on_sample)};
     if (deadline.count() > 0) {
       on.deadline_missed = [this, topic](std::uint32_t total) { state.on_deadline_missed(topic, total); };
     }
     on.incompatible_qos = [this, topic](std::uint32_t) { state.on_incompatible_qos(topic); };
-    auto reader =
-        std::make_shared<dds_layer::ObserverReader<T>>(dds_layer::Context(participant, io), std::move(on), std::move(qos));
-    if constexpr (std::is_same_v<T, mao_msg_ComponentStatus>) {
-      reader->on_refused([](const std::string& what, std::uint64_t refusals) {
-        if (refusals == 1 || refusals % 100 == 0) {
-          std::cerr << "mao-monitor: warning: " << what << " (" << refusals << " refused so far)" << std::endl;
-        }
-      });
-    }
-    subscriptions.push_back(std::move(reader));
+    observer.observe<T>(std::move(on), dds_layer::topic_qos<T>(deadline));
   }
 
   void schedule_report() {
@@ -102,7 +78,7 @@ struct Monitor::Impl {
       if (ec) return;
       report();
       if (options.once) {
-        io.stop();
+        observer.stop();
         return;
       }
       schedule_report();
@@ -125,34 +101,15 @@ struct Monitor::Impl {
     last_report = std::chrono::steady_clock::now();
     report_timer.expires_at(last_report);
     schedule_report();
-    if (options.duration_s) {
-      end_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-          std::chrono::duration<double>(*options.duration_s)));
-      end_timer.async_wait([this](const boost::system::error_code& ec) {
-        if (ec) return;
-        report();  // the partial last interval
-        io.stop();
-      });
-    }
-    if (options.handle_signals) {
-      signals.add(SIGINT);
-      signals.add(SIGTERM);
-      signals.async_wait([this](const boost::system::error_code& ec, int) {
-        if (!ec) io.stop();
-      });
-    }
-    io.run();
+    // When --duration ends: the partial last interval's report.
+    observer.run(options.duration_s, options.handle_signals, [this] { report(); });
   }
 
   MonitorOptions options;
   std::ostream& out;
-  boost::asio::io_context io;
   MonitorState state;
-  dds_layer::Participant participant;
-  std::vector<std::shared_ptr<void>> subscriptions;  // Reader<T>, type-erased
+  dds_layer::Observer observer;  // after the state its readers' handlers use
   boost::asio::steady_timer report_timer;
-  boost::asio::steady_timer end_timer;
-  boost::asio::signal_set signals;
   std::chrono::steady_clock::time_point last_report{};
 };
 
@@ -160,7 +117,7 @@ Monitor::Monitor(const MonitorOptions& options, std::ostream& out)
     : impl_(std::make_unique<Impl>(options, out)) {}
 Monitor::~Monitor() = default;
 void Monitor::run() { impl_->run(); }
-void Monitor::stop() { impl_->io.stop(); }
+void Monitor::stop() { impl_->observer.stop(); }
 
 int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   CLI::App app{"mao-monitor: rates, latest values, deadline misses and latencies of every mao topic"};

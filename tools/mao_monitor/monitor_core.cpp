@@ -154,36 +154,23 @@ MonitorState::Counter& MonitorState::count(TopicId topic) {
   return c;
 }
 
+template <class T>
+bool MonitorState::keep(TopicId topic, const T& s) {
+  if (!mine(s.telescope_id)) return false;
+  count(topic);
+  std::get<std::optional<T>>(latest_) = s;
+  return true;
+}
+
 void MonitorState::on_epl(const mao_msg_EplMeasurement& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kEpl);
-  epl_times_.add(s.sequence_number, s.source_time_ns);
-  epl_ = s;
+  if (keep(TopicId::kEpl, s)) epl_times_.add(s.sequence_number, s.source_time_ns);
 }
-void MonitorState::on_elevation(const mao_msg_Elevation& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kElevation);
-  elevation_ = s;
-}
-void MonitorState::on_homology(const mao_msg_HomologyCorrection& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kHomology);
-  homology_ = s;
-}
-void MonitorState::on_disturbance(const mao_msg_Disturbance& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kDisturbance);
-  disturbance_ = s;
-}
-void MonitorState::on_command(const mao_msg_SubreflectorCommand& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kCommand);
-  command_ = s;
-}
+void MonitorState::on_elevation(const mao_msg_Elevation& s, std::int64_t) { keep(TopicId::kElevation, s); }
+void MonitorState::on_homology(const mao_msg_HomologyCorrection& s, std::int64_t) { keep(TopicId::kHomology, s); }
+void MonitorState::on_disturbance(const mao_msg_Disturbance& s, std::int64_t) { keep(TopicId::kDisturbance, s); }
+void MonitorState::on_command(const mao_msg_SubreflectorCommand& s, std::int64_t) { keep(TopicId::kCommand, s); }
 void MonitorState::on_state(const mao_msg_SubreflectorState& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kState);
-  state_ = s;
+  if (!keep(TopicId::kState, s)) return;
   if (s.command_sequence == 0) return;  // no command applied yet
   if (last_state_epl_sequence_ == s.epl_sequence) return;  // the same command again
   last_state_epl_sequence_ = s.epl_sequence;
@@ -194,32 +181,16 @@ void MonitorState::on_state(const mao_msg_SubreflectorState& s, std::int64_t) {
   }
 }
 void MonitorState::on_telemetry(const mao_msg_ControllerTelemetry& s, std::int64_t receive_ns) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kTelemetry);
-  telemetry_ = s;
-  telemetry_latency_.record(receive_ns - s.source_time_ns);
+  if (keep(TopicId::kTelemetry, s)) telemetry_latency_.record(receive_ns - s.source_time_ns);
 }
 void MonitorState::on_status(const mao_msg_ComponentStatus& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kStatus);
-  status_ = s;
-  components_[text(s.service)] = s;
+  if (keep(TopicId::kStatus, s)) components_[text(s.service)] = s;
 }
 void MonitorState::on_operator_command(const mao_msg_OperatorCommand& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kOperatorCommand);
-  operator_command_ = s;
+  keep(TopicId::kOperatorCommand, s);
 }
-void MonitorState::on_operator_ack(const mao_msg_OperatorAck& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kOperatorAck);
-  operator_ack_ = s;
-}
-void MonitorState::on_weather(const mao_msg_Weather& s, std::int64_t) {
-  if (!mine(s.telescope_id)) return;
-  count(TopicId::kWeather);
-  weather_ = s;
-}
+void MonitorState::on_operator_ack(const mao_msg_OperatorAck& s, std::int64_t) { keep(TopicId::kOperatorAck, s); }
+void MonitorState::on_weather(const mao_msg_Weather& s, std::int64_t) { keep(TopicId::kWeather, s); }
 void MonitorState::on_deadline_missed(TopicId topic, std::uint32_t total_count) {
   Counter& c = counters_[static_cast<std::size_t>(topic)];
   c.deadline_total = std::max(c.deadline_total, total_count);
@@ -231,11 +202,12 @@ void MonitorState::on_incompatible_qos(TopicId topic) {
 Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
   Report r;
   r.interval_s = interval_s;
-  auto latest = [](const auto& sample) { return sample ? compact(*sample) : std::string(); };
-  const std::string latests[kTopicCount] = {
-      latest(epl_),   latest(elevation_), latest(homology_), latest(disturbance_),
-      latest(command_), latest(state_),   latest(telemetry_), latest(status_),
-      latest(operator_command_), latest(operator_ack_), latest(weather_)};
+  static_assert(std::tuple_size_v<decltype(latest_)> == kTopicCount);
+  const auto latests = std::apply(
+      [](const auto&... sample) {
+        return std::array<std::string, kTopicCount>{(sample ? compact(*sample) : std::string())...};
+      },
+      latest_);
   for (std::size_t i = 0; i < kTopicCount; ++i) {
     Counter& c = counters_[i];
     TopicReport& t = r.topics[i];

@@ -22,6 +22,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "stats/latency.hpp"
@@ -134,6 +135,10 @@ class MonitorState {
   };
   bool mine(const char* telescope_id) const;
   Counter& count(TopicId topic);
+  // A sample of `topic`: counted and kept as the topic's latest, unless it
+  // is another telescope's (then false).
+  template <class T>
+  bool keep(TopicId topic, const T& s);
 
   std::string telescope_id_;
   bool deadline_enabled_;
@@ -144,18 +149,14 @@ class MonitorState {
   stats::LatencyRecorder telemetry_latency_;
   std::uint64_t unmatched_states_ = 0;
   std::map<std::string, mao_msg_ComponentStatus> components_;
-  // The latest sample per topic, formatted only when a report is taken.
-  std::optional<mao_msg_EplMeasurement> epl_;
-  std::optional<mao_msg_Elevation> elevation_;
-  std::optional<mao_msg_HomologyCorrection> homology_;
-  std::optional<mao_msg_Disturbance> disturbance_;
-  std::optional<mao_msg_SubreflectorCommand> command_;
-  std::optional<mao_msg_SubreflectorState> state_;
-  std::optional<mao_msg_ControllerTelemetry> telemetry_;
-  std::optional<mao_msg_ComponentStatus> status_;
-  std::optional<mao_msg_OperatorCommand> operator_command_;
-  std::optional<mao_msg_OperatorAck> operator_ack_;
-  std::optional<mao_msg_Weather> weather_;
+  // The latest sample per topic, in TopicId order, formatted only when a
+  // report is taken.
+  template <class... T>
+  using Latest = std::tuple<std::optional<T>...>;
+  Latest<mao_msg_EplMeasurement, mao_msg_Elevation, mao_msg_HomologyCorrection, mao_msg_Disturbance,
+         mao_msg_SubreflectorCommand, mao_msg_SubreflectorState, mao_msg_ControllerTelemetry,
+         mao_msg_ComponentStatus, mao_msg_OperatorCommand, mao_msg_OperatorAck, mao_msg_Weather>
+      latest_;
 };
 
 // Compact one-line renderings of a sample (lengths in metres, 4 significant digits).

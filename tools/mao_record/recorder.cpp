@@ -1,17 +1,13 @@
 #include "recorder.hpp"
 
 #include <CLI/CLI.hpp>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
-#include <csignal>
 #include <limits>
 #include <ostream>
 #include <sstream>
-#include <type_traits>
 #include <vector>
 
 #include "cli/number_check.hpp"
@@ -19,7 +15,7 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/endpoints.hpp"
-#include "dds_layer/status_partition.hpp"
+#include "dds_layer/observer.hpp"
 #include "record_core.hpp"
 #include "report/gnuplot.hpp"
 #include "report/run_figure.hpp"
@@ -59,10 +55,8 @@ struct Recorder::Impl {
         fault(o.out_dir / (std::string(dl::kTopicFault) + ".csv")),
         run_csv(o.out_dir / "run.csv"),
         joiner(o.telescope_id, [this](const RunRow& row) { run_csv.write(row); }),
-        participant(o.domain_id, o.telescope_id),
-        flush_timer(io),
-        end_timer(io),
-        signals(io) {
+        observer(o.domain_id, o.telescope_id, "mao-record", l, kReaderDepth),
+        flush_timer(observer.io()) {
     add<mao_msg_EplMeasurement>([this](const auto& s) {
       epl.write(s, now_ns());
       joiner.on_epl(s);
@@ -90,35 +84,15 @@ struct Recorder::Impl {
     add<mao_msg_Fault>([this](const auto& s) { fault.write(s, now_ns()); });
   }
 
-  ~Impl() { close_readers(); }
-
   template <class T, class F>
   void add(F on_sample) {
-    auto qos = dl::topic_qos<T>();  // an observer: no deadline
-    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kReaderDepth);
     const char* name = dl::TopicTraits<T>::kName;
-    auto reader = std::make_shared<dl::ObserverReader<T>>(
-        dl::Context(participant, io),
-        dl::ReaderOn<T>{.sample = std::move(on_sample),
-                        .incompatible_qos =
-                            [this, name](std::uint32_t policy) {
-                              log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
-                            }},
-        std::move(qos));
-    if constexpr (std::is_same_v<T, mao_msg_ComponentStatus>) {
-      reader->on_refused([this](const std::string& what, std::uint64_t refusals) {
-        if (refusals == 1 || refusals % 100 == 0) {
-          log << "mao-record: warning: " << what << " (" << refusals << " refused so far)\n";
-        }
-      });
-    }
-    takers.push_back([r = reader.get()] { r->take(); });
-    subscriptions.push_back(std::move(reader));
-  }
-
-  void close_readers() {
-    takers.clear();
-    subscriptions.clear();
+    observer.observe<T>({.sample = std::move(on_sample),
+                         .incompatible_qos =
+                             [this, name](std::uint32_t policy) {
+                               log << "mao-record: warning: " << name << ": incompatible QoS (policy " << policy << ")\n";
+                             }},
+                        dl::topic_qos<T>());  // an observer: no deadline
   }
 
   void schedule_flush() {
@@ -148,26 +122,12 @@ struct Recorder::Impl {
 
   void run() {
     schedule_flush();
-    if (options.duration_s) {
-      end_timer.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-          std::chrono::duration<double>(*options.duration_s)));
-      end_timer.async_wait([this](const boost::system::error_code& ec) {
-        if (!ec) io.stop();
-      });
-    }
-    if (options.handle_signals) {
-      signals.add(SIGINT);
-      signals.add(SIGTERM);
-      signals.async_wait([this](const boost::system::error_code& ec, int) {
-        if (!ec) io.stop();
-      });
-    }
-    io.run();
+    observer.run(options.duration_s, options.handle_signals);
   }
 
   RecordCounts finish() {
-    for (auto& take : takers) take();  // what arrived after the loop stopped
-    close_readers();
+    observer.take_all();  // what arrived after the loop stopped
+    observer.close_readers();
     joiner.finish();
     RecordCounts c;
     c.topics = {dl::kTopicEpl,      dl::kTopicElevation, dl::kTopicHomology,
@@ -227,13 +187,8 @@ struct Recorder::Impl {
   TopicCsv<mao_msg_Fault> fault;
   RunCsv run_csv;
   RunJoiner joiner;
-  boost::asio::io_context io;
-  dl::Participant participant;
-  std::vector<std::shared_ptr<void>> subscriptions;  // Reader<T>, type-erased
-  std::vector<std::function<void()>> takers;         // take() of each
+  dl::Observer observer;
   boost::asio::steady_timer flush_timer;
-  boost::asio::steady_timer end_timer;
-  boost::asio::signal_set signals;
 };
 
 Recorder::Recorder(const RecordOptions& options, std::ostream& log) {
@@ -242,7 +197,7 @@ Recorder::Recorder(const RecordOptions& options, std::ostream& log) {
 }
 Recorder::~Recorder() = default;
 void Recorder::run() { impl_->run(); }
-void Recorder::stop() { impl_->io.stop(); }
+void Recorder::stop() { impl_->observer.stop(); }
 RecordCounts Recorder::finish() { return impl_->finish(); }
 
 void print_counts(std::ostream& out, const RecordCounts& c) {
