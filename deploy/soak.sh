@@ -16,7 +16,6 @@
 # MAO_DDS_CONFIG (a Cyclone XML file; default deploy/cyclonedds-loopback.xml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bin="${MAO_BIN:-$root/build/bin}"
 seconds="${1:-1800}"
 every="${2:-10}"
 usage="usage: deploy/soak.sh [SECONDS > 60, default 1800] [EVERY 1..60 s, default 10]"
@@ -34,6 +33,7 @@ if ! [[ "$domain" =~ ^[0-9]+$ ]] || [ "$domain" -gt 232 ]; then
   echo "soak.sh: MAO_SOAK_DOMAIN = '$domain': must be a DDS domain id 0..232" >&2
   exit 2
 fi
+bin="${MAO_BIN:-$root/build/bin}"
 for tool in mao-homology mao-actuator mao-controller mao-sensor-bridge mao-scenario-player mao-monitor; do
   if [ ! -x "$bin/$tool" ]; then echo "soak.sh: $bin/$tool: not built (deploy/setup.sh build)" >&2; exit 2; fi
 done
