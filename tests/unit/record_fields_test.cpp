@@ -4,8 +4,9 @@
 // record_core.cpp at 3dfc2db from the samples built here; the columns added
 // since, writer_incarnation of five topics, are marked).
 //
-// The guard parses the IDL itself (comments, annotations, arrays), so a field
-// added to a struct there and not to record_core.cpp's fields() fails
+// The guard parses the IDL itself (comments, annotations, arrays),
+// independently of record_fields_gen, which writes record_core.cpp's fields()
+// from it: a field the generated columns miss fails
 // RecordFields.EveryIdlFieldIsAColumnInIdlOrder; a new struct that is neither
 // recorded nor listed in kNotRecorded fails it too. Two tests feed the guard
 // an IDL with one field or struct more and check that it names it.
