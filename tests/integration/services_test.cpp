@@ -291,7 +291,15 @@ TEST(ScenarioPlayer, LeadInHoldsTheStateAtZeroThenRunsTheClock) {
     for (int i = 0; i < 5; ++i) EXPECT_NEAR(d.w_m[i], amplitude_m * w1[i], 1e-15) << "t = " << d.scenario_time_s;
     (d.scenario_time_s == 0.0 ? held : d.scenario_time_s < 0.5 ? on : off) += 1;
   }
-  EXPECT_EQ(last_t, 1.0) << "the last sample is at the scenario's end";
+  // The player plays to the scenario's end and says so after its last write
+  // (t = 1 s exactly). mao_disturbance is best-effort: the very last
+  // sample, written as the player shuts down, may not reach a reader (seen
+  // under TSan: the last one received at t = 0.98). So the end is judged by
+  // the player's word, the stream by the samples received up to it.
+  EXPECT_NE(slurp(logs / "scenario-player.log").find("scenario lead-in finished at t = 1 s"), std::string::npos)
+      << "logs in " << logs;
+  EXPECT_GE(last_t, 0.9) << "samples received up to the scenario's last ticks";
+  EXPECT_LE(last_t, 1.0) << "none past the scenario's end";
   ASSERT_NE(clock_start, nullptr);
   ASSERT_GT(held, 0) << "no sample of the lead-in received";
   // 1 s at 50 Hz: ticks 1..50 at t = 0 (the lead-in), so the first tick past
