@@ -156,6 +156,12 @@ std::vector<std::string> instance_arguments(const Site& site, const SiteInstance
   if (instance.info->participants > 0) args.insert(args.end(), {"--domain", std::to_string(site.domain), "--telescope", site.telescope});
   if (instance.info->takes_profile) args.insert(args.end(), {"--profile", instance.profile});
   if (instance.standby) args.emplace_back("--standby");
+  if (instance.kind == "maoctl" || instance.kind == "monitor") {
+    // What they expect to hear: a silent one is MISSING (service/expected.hpp).
+    std::string expect;
+    for (const auto& c : site.status_components()) expect += (expect.empty() ? "" : ",") + c;
+    args.insert(args.end(), {"--expect", expect.empty() ? std::string("none") : expect});
+  }
   args.insert(args.end(), instance.args.begin(), instance.args.end());
   return args;
 }
@@ -303,7 +309,7 @@ Site parse_site(const std::string& text, const std::string& source) {
       if (raw.empty() || std::any_of(raw.begin(), raw.end(), [](char c) { return c <= ' ' || c == '"' || c == '\'' || c == '\\'; })) {
         s.fail("args", at("args"), "argument \"" + raw + "\": no blanks, quotes or backslashes (the environment file splits on blanks)");
       }
-      for (const char* owned : {"--domain", "--telescope", "--profile", "--dds-config", "--standby"}) {
+      for (const char* owned : {"--domain", "--telescope", "--profile", "--dds-config", "--standby", "--expect"}) {
         if (raw == owned || raw.rfind(std::string(owned) + "=", 0) == 0) {
           s.fail("args", at("args"), "argument \"" + raw + "\" is set by the site (use the site's keys)");
         }
@@ -341,6 +347,17 @@ Site parse_site(const std::string& text, const std::string& source) {
     if (site.hosts[h].compose) check_composition(site, site.hosts[h], h);
   }
   return site;
+}
+
+std::vector<std::string> Site::status_components() const {
+  std::vector<std::string> kinds;
+  for (const auto& instance : instances) {
+    if (instance.info->composable && std::find(kinds.begin(), kinds.end(), instance.kind) == kinds.end()) {
+      kinds.push_back(instance.kind);
+    }
+  }
+  std::sort(kinds.begin(), kinds.end());
+  return kinds;
 }
 
 Site load_site(const std::string& path) { return parse_site(detail::read_regular_file(path, "site"), path); }

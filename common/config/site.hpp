@@ -80,6 +80,11 @@ struct Site {
   // host's participants plus the spares. The same on every host, because a
   // host probes its peers' discovery ports for indices up to its own maximum.
   int max_auto_participant_index() const;
+  // The components that publish a status (every service the ServiceShell
+  // runs: the composable kinds), by kind, sorted, each once: what maoctl and
+  // mao-monitor expect to hear on this site (service/expected.hpp). mao-site
+  // gives it to the maoctl and monitor instances as --expect.
+  std::vector<std::string> status_components() const;
 };
 
 Site load_site(const std::string& path);

@@ -7,8 +7,9 @@ target_include_directories(mao_lifecycle PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
 # mao_roster (pure): who is on the bus - LOST and one-live-instance rules,
 # the shell's status-detail keys, the operator endpoints' USER_DATA tag.
-# Shared by the shell, maoctl and mao-monitor.
-add_library(mao_roster roster.cpp)
+# Shared by the shell, maoctl and mao-monitor; expected.cpp: the components
+# a status reader expects (MISSING when silent).
+add_library(mao_roster roster.cpp expected.cpp)
 target_include_directories(mao_roster PUBLIC ${PROJECT_SOURCE_DIR}/common)
 
 # mao_command_client: the operator-command client (maoctl's send_command,

@@ -183,7 +183,12 @@ TEST(SeveralHosts, PaperScenarioConvergesAcrossFourHostsAsOnLoopback) {
   const auto status = run_command_logged("ip", "netns exec maoh120-operator env CYCLONEDDS_URI=" + ctl.uri + " " +
                                                    MAO_BINARY_DIR + "/bin/maoctl" + args + " status",
                                          run.logs / "maoctl-status.log", 30);
-  EXPECT_EQ(status.exit_code, 0) << status.output;
+  // mao-site gave the maoctl instance the site's components as --expect;
+  // the scenario player has finished its scenario and is gone, so it alone
+  // is MISSING (exit 6), and every loop component on the other hosts is live.
+  EXPECT_EQ(status.exit_code, 6) << status.output;
+  EXPECT_NE(status.output.find("maoctl: MISSING: scenario-player\n"), std::string::npos) << status.output;
+  EXPECT_EQ(status.output.find("maoctl: LOST"), std::string::npos) << status.output;
   for (const char* c : {"controller", "actuator", "sensor-bridge", "homology"}) {
     EXPECT_NE(status.output.find(c), std::string::npos) << status.output;
   }

@@ -380,13 +380,32 @@ TEST(LostComponent, KilledControllerIsLostInMaoctlAndTheMonitorNeverDropped) {
       << logs;
   ServiceProcess monitor("mao-monitor", {"--domain", std::to_string(domain), "--interval", "0.5", "--duration", "20"},
                          logs / "monitor-before.log", 30);
-  const auto before = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " status --wait 1",
-                                      logs / "maoctl-before.log", 20);
+  const std::string ctl = "--domain " + std::to_string(domain) + " --expect controller,homology status --wait 1";
+  const auto before = run_tool_logged("maoctl", ctl, logs / "maoctl-before.log", 20);
   ASSERT_EQ(before.exit_code, 0) << before.output;
+  // Issue 24 item 4: expecting the loop's five services (the default), the
+  // three not started are MISSING, exit 6 (on main: exit 0, "every
+  // component live", the three simply left out).
+  const auto by_default = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " status --wait 1",
+                                          logs / "maoctl-default.log", 20);
+  EXPECT_EQ(by_default.exit_code, maoctl::kExitLost) << by_default.output;
+  EXPECT_NE(by_default.output.find("maoctl: MISSING: actuator, scenario-player, sensor-bridge"), std::string::npos)
+      << by_default.output;
+  EXPECT_NE(by_default.output.find("controller       ENABLED"), std::string::npos) << by_default.output;
 
   const pid_t victim = controller.service_pid();
   ASSERT_GT(victim, 0);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
+
+  // The first fresh maoctl after the kill reports it at once, MISSING (its
+  // status writer is gone, so nothing of it arrives) or, once 3 heartbeat
+  // periods (0.6 s) have passed, LOST from the homology's lost= - never
+  // "every component live" (on main: exit 0 for 1-2 s).
+  const auto at_once = run_tool_logged("maoctl", ctl, logs / "maoctl-at-once.log", 20);
+  EXPECT_EQ(at_once.exit_code, maoctl::kExitLost) << at_once.output;
+  EXPECT_TRUE(at_once.output.find("maoctl: MISSING: controller") != std::string::npos ||
+              at_once.output.find("maoctl: LOST: controller") != std::string::npos)
+      << at_once.output;
 
   // 3 heartbeat periods (0.6 s) after the last status the homology names it
   // lost=; a fresh maoctl gets the row from there (the dead writer's own
@@ -394,9 +413,8 @@ TEST(LostComponent, KilledControllerIsLostInMaoctlAndTheMonitorNeverDropped) {
   Outcome after{};
   const auto end = std::chrono::steady_clock::now() + 15s;
   while (std::chrono::steady_clock::now() < end) {
-    after = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " status --wait 1",
-                            logs / "maoctl-after.log", 20);
-    if (after.exit_code != 0) break;
+    after = run_tool_logged("maoctl", ctl, logs / "maoctl-after.log", 20);
+    if (after.output.find("controller  LOST") != std::string::npos) break;
   }
   EXPECT_EQ(after.exit_code, maoctl::kExitLost) << after.output;
   EXPECT_NE(after.output.find("controller  LOST"), std::string::npos) << after.output;
@@ -413,6 +431,10 @@ TEST(LostComponent, KilledControllerIsLostInMaoctlAndTheMonitorNeverDropped) {
       "mao-monitor", "--domain " + std::to_string(domain) + " --interval 1 --once --duration 5", logs / "monitor-after.log",
       20);
   EXPECT_NE(fresh.output.find("component controller: LOST (reported lost by homology"), std::string::npos)
+      << fresh.output;
+  // It expects the loop's five services: the ones never started are MISSING.
+  EXPECT_NE(fresh.output.find("component actuator: MISSING (expected, but no status heard from it)"),
+            std::string::npos)
       << fresh.output;
   EXPECT_EQ(homology.stop(), 0);
 }

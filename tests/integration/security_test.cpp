@@ -161,6 +161,10 @@ TEST(Keystore, PermissionsFollowThePolicyAndAreSignedByTheCa) {
     EXPECT_EQ(publish.count("mao_command"), name == "controller" ? 1U : 0U) << name;
     EXPECT_EQ(publish.count("mao_operator_command"), name.rfind("operator-", 0) == 0 ? 1U : 0U) << name;
     EXPECT_EQ(publish.count("mao_status"), services.count(name)) << name;
+    // The read-only identities (role observer) publish nothing at all.
+    if (name == "monitor" || name == "recorder" || name == "console-viewer") {
+      EXPECT_TRUE(publish.empty()) << name << " may publish " << publish.size() << " topic(s)";
+    }
     // mao_status only in the identity's own partition (status_partition.hpp:
     // "<telescope>.status.<service>"), every other topic in every partition;
     // each service reads every partition.
@@ -272,7 +276,7 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
   const auto dir = fresh_dir("mao-security", "forgers");
   const auto logs = log_dir("security-forgers");
   const auto ks = make_keystore(dir, "ks");
-  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-on-duty").c_str(), 1);
   TestBus bus(domain);
   auto actuator = start_as(secured_uri(ks, "actuator"), "mao-actuator", service_args(domain, "nobeyama45m-paper"),
                            logs / "actuator.log");
@@ -306,16 +310,30 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
   EXPECT_NE(r.output.find("writer on mao_command: creating writer on mao_command: refused by DDS Security"),
             std::string::npos)
       << r.output;
-  r = forge(secured_uri(ks, "operator-observer"), domain, "--write mao_status", logs / "operator-status");
+  r = forge(secured_uri(ks, "operator-on-duty"), domain, "--write mao_status", logs / "operator-status");
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("creating writer on mao_status in partition nobeyama45m.status.controller: refused by DDS "
                           "Security"),
             std::string::npos)
       << r.output;
-  r = run_as(secured_uri(ks, "monitor"), "maoctl", "disable actuator --domain 131", logs / "maoctl-as-monitor");
-  EXPECT_EQ(r.exit_code, 5) << r.output;  // "DDS could not be set up"
-  EXPECT_NE(r.output.find("mao_operator_command: refused by DDS Security"), std::string::npos) << r.output;
+  // Issue 24 item 5: the shipped console account could command (SET_GAINS
+  // accepted from "operator-observer"). Every read-only identity - the
+  // monitor, the recorder, the console viewer - is refused the operator
+  // commands' writer by DDS Security; the console viewer still reads status.
+  for (const std::string observer : {"monitor", "recorder", "console-viewer"}) {
+    r = run_as(secured_uri(ks, observer), "maoctl", "disable actuator --domain 131", logs / ("maoctl-as-" + observer));
+    EXPECT_EQ(r.exit_code, 5) << observer << ": " << r.output;  // "DDS could not be set up"
+    EXPECT_NE(r.output.find("mao_operator_command: refused by DDS Security"), std::string::npos)
+        << observer << ": " << r.output;
+  }
+  r = run_as(secured_uri(ks, "console-viewer"), "maoctl", "--expect actuator status --domain 131 --wait 1",
+             logs / "maoctl-status-as-console-viewer");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("actuator   ENABLED"), std::string::npos) << r.output;
   EXPECT_EQ(commands_in(), 0U);
+  s = fresh_status(bus, "actuator");
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->state, mao_msg_STATE_ENABLED) << "an observer's DISABLE reached the actuator";
 
   // 3. Another CA's identity, valid in its own keystore: never authenticated.
   const auto foreign = make_keystore(dir, "foreign", "controller");
@@ -346,7 +364,15 @@ TEST(DdsSecurity, ForgedParticipantsAreRefusedAndTheActuatorCountsNoForgedComman
       << r.output;
   EXPECT_EQ(commands_in(), 0U);
 
-  // The positive control: the controller's own identity is heard.
+  // The positive controls: the duty operator may command (DISABLE, then
+  // ENABLE again), and the controller's own identity is heard.
+  r = run_as(secured_uri(ks, "operator-on-duty"), "maoctl", "disable actuator --domain 131",
+             logs / "maoctl-as-operator-on-duty");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("actuator: COMPLETED"), std::string::npos) << r.output;
+  r = run_as(secured_uri(ks, "operator-on-duty"), "maoctl", "enable actuator --domain 131",
+             logs / "maoctl-as-operator-on-duty-enable");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
   r = forge(secured_uri(ks, "controller"), domain, "--write mao_command --count 100 --read-s 1.5",
             logs / "controller");
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -365,8 +391,8 @@ TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
   const int domain = 200;
   const auto dir = fresh_dir("mao-security", "own-status");
   const auto logs = log_dir("security-own-status");
-  const auto ks = make_keystore(dir, "ks", "controller,homology,operator-observer", "200-209");
-  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  const auto ks = make_keystore(dir, "ks", "controller,homology,operator-on-duty", "200-209");
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-on-duty").c_str(), 1);
   TestBus bus(domain);
   auto controller = start_as(secured_uri(ks, "controller"), "mao-controller",
                              service_args(domain, "nobeyama45m-paper"), logs / "controller.log");
@@ -396,7 +422,7 @@ TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
                          {"--domain", std::to_string(domain), "--write", "mao_status", "--status-as", "controller",
                           "--status-partition", "homology", "--count", "300"},  // 3 s at 100 Hz
                          logs / "homology-own-partition.log");
-  const auto maoctl = run_as(secured_uri(ks, "operator-observer"), "maoctl",
+  const auto maoctl = run_as(secured_uri(ks, "operator-on-duty"), "maoctl",
                              "status --domain " + std::to_string(domain) + " --wait 2", logs / "maoctl-status");
   EXPECT_EQ(forger->wait_exit(std::chrono::seconds(15)), 0);
   EXPECT_NE(slurp(logs / "homology-own-partition.log").find("wrote 300"), std::string::npos)
@@ -441,7 +467,7 @@ TEST(DdsSecurity, TheSecuredLoopConvergesWithEveryServiceUnderItsOwnIdentity) {
                                      "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
                                      "[[disturbance]]\nkind = \"constant\"\nstart_s = 1.0\nend_s = 3.5\n"
                                      "direction = \"w1\"\namplitude = 10.0\n[elevation]\nconstant_deg = 45.0\n";
-  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-observer").c_str(), 1);
+  ::setenv("CYCLONEDDS_URI", secured_uri(ks, "operator-on-duty").c_str(), 1);
   TestBus bus(domain);
   const auto args = service_args(domain, "nobeyama45m-paper-fast");
   std::vector<std::unique_ptr<ServiceProcess>> services;

@@ -65,6 +65,28 @@ TEST(Site, EachHostGetsItsInterfaceOnlyEveryHostAsPeerAndNoMulticast) {
             "mao-controller@controller.service\nmao-homology@homology.service\nmao-sensor-bridge@sensor-bridge.service\n");
 }
 
+// Issue 24 item 4: maoctl and mao-monitor must know which components should
+// be there. A site's are its service instances by kind (a hot standby is the
+// same component); mao-site hands them to the site's maoctl and monitor.
+TEST(Site, MaoctlAndTheMonitorAreToldTheSitesComponentsAsExpect) {
+  const auto sut = parse_site(site_text("[[instance]]\nname = \"controller-2\"\nkind = \"controller\"\nhost = \"b\"\nstandby = true\n"
+                                        "[[instance]]\nkind = \"monitor\"\nhost = \"b\"\n"
+                                        "[[instance]]\nkind = \"maoctl\"\nhost = \"b\"\n"),
+                              "s.toml");
+  // No scenario player here; the COSMOS emulator and the tools send no status.
+  EXPECT_EQ(sut.status_components(), (std::vector<std::string>{"actuator", "controller", "homology", "sensor-bridge"}));
+  const auto files = generate_site(sut);
+  for (const char* tool : {"b/instances/monitor.env", "b/instances/maoctl.env"}) {
+    EXPECT_NE(file(files, tool).text.find(" --expect actuator,controller,homology,sensor-bridge"), std::string::npos)
+        << file(files, tool).text;
+  }
+  EXPECT_EQ(file(files, "b/instances/actuator.env").text.find("--expect"), std::string::npos);
+  // The site sets it: an instance's own --expect is refused.
+  EXPECT_NE(error_of(site_text("[[instance]]\nkind = \"maoctl\"\nhost = \"b\"\nargs = [\"--expect\", \"none\"]\n"))
+                .find("argument \"--expect\" is set by the site"),
+            std::string::npos);
+}
+
 TEST(Site, EnvironmentFilesCarryTheConfigurationTheSitesOptionsAndTheSecurityFragment) {
   const auto files = generate_site(parse_site(site_text(), "s.toml"), "/srv/{host}");
   const std::string env = file(files, "b/instances/actuator.env").text;

@@ -36,6 +36,7 @@
 #include "dds_layer/status_partition.hpp"
 #include "dds_layer/topics.hpp"
 #include "maoctl.hpp"
+#include "service/expected.hpp"
 #include "monitor.hpp"
 #include "monitor_core.hpp"
 #include "record_core.hpp"
@@ -507,6 +508,89 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
   EXPECT_NE(text.find("was ENABLED: enabled by operator"), std::string::npos) << text;
   EXPECT_NE(text.find("reported lost by homology (obs2:77)"), std::string::npos) << text;
   EXPECT_NE(text.find("host=obs1 pid=4242"), std::string::npos) << text;
+}
+
+// Issue 24 item 4: a crashed service's status writer is gone, so a fresh
+// maoctl heard nothing of it, left it out and exited 0. An expected
+// component with no status, not even a peer's lost=, is MISSING.
+TEST(MaoctlStatus, AnExpectedComponentNotHeardIsMissingAndOneReportedLostIsNot) {
+  const std::int64_t now = 1'000'000'000'000;
+  mao_msg_ComponentStatus homology{};
+  set_name(homology.telescope_id, kTelescope);
+  set_name(homology.service, "homology");
+  homology.source_time_ns = now - 100'000'000;
+  homology.state = mao_msg_STATE_ENABLED;
+  set_name(homology.detail, "heartbeat_s=0.2 started_ns=5 lost=sensor-bridge@obs2:77");
+  const auto rows = mao::maoctl::status_rows({homology}, {}, now, mao::service::default_expected_components());
+  // homology (live), sensor-bridge (LOST from the peer), and the three never
+  // heard: actuator, controller, scenario-player.
+  ASSERT_EQ(rows.size(), 5u);
+  std::map<std::string, const mao::maoctl::StatusRow*> by_name;
+  for (const auto& r : rows) by_name[r.status.service] = &r;
+  for (const char* name : {"actuator", "controller", "scenario-player"}) {
+    ASSERT_EQ(by_name.count(name), 1u) << name;
+    EXPECT_TRUE(by_name.at(name)->missing) << name;
+  }
+  EXPECT_FALSE(by_name.at("sensor-bridge")->missing);
+  EXPECT_TRUE(by_name.at("sensor-bridge")->lost);
+  EXPECT_FALSE(by_name.at("homology")->missing);
+  EXPECT_FALSE(by_name.at("homology")->lost);
+  std::ostringstream table;
+  mao::maoctl::print_status_table(table, rows, now);
+  EXPECT_NE(table.str().find("controller       MISSING  expected, but no status heard"), std::string::npos)
+      << table.str();
+  // Nothing expected: only what is heard (the rows before issue 24).
+  EXPECT_EQ(mao::maoctl::status_rows({homology}, {}, now, {}).size(), 2u);
+}
+
+TEST(ExpectedComponents, ParsedByNameSortedAndEveryBadEntryRefusedNamingIt) {
+  using mao::service::parse_expected_components;
+  EXPECT_EQ(parse_expected_components("homology,controller"), (std::vector<std::string>{"controller", "homology"}));
+  EXPECT_TRUE(parse_expected_components("none").empty());
+  const std::pair<const char*, const char*> bad[] = {
+      {"", "has an empty entry"},
+      {"controller,", "has an empty entry"},
+      {"controller,,homology", "entry 2 '' is empty"},
+      {"Controller", "entry 1 'Controller' has a character other than a-z, 0-9 or '-'"},
+      {"-x", "entry 1 '-x' starts with '-'"},
+      {"controller,controller", "entry 2 'controller' is given twice"},
+      {"a23456789012345678901234567890123", "is longer than 31 characters"},
+  };
+  for (const auto& [list, why] : bad) {
+    try {
+      parse_expected_components(list);
+      ADD_FAILURE() << "accepted '" << list << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << list << ": " << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("--expect: ", 0), 0u) << e.what();
+    }
+  }
+  EXPECT_EQ(mao::service::missing_components({"a", "b", "c"}, {"b"}), (std::vector<std::string>{"a", "c"}));
+}
+
+TEST(MonitorCore, AnExpectedComponentNeverHeardIsMissing) {
+  mao::monitor::MonitorState sut(kTelescope, false);
+  sut.expect({"controller", "homology"});
+  const std::int64_t t0 = 1'000'000'000'000;
+  mao_msg_ComponentStatus s{};
+  set_name(s.telescope_id, kTelescope);
+  set_name(s.service, "homology");
+  s.source_time_ns = t0;
+  s.state = mao_msg_STATE_ENABLED;
+  set_name(s.detail, "heartbeat_s=0.5 started_ns=1");
+  sut.on_status(s, t0);
+  const auto report = sut.take_report(1.0, t0 + 100'000'000);
+  ASSERT_EQ(report.components.size(), 2u);
+  EXPECT_EQ(report.components[0].service, "homology");
+  EXPECT_EQ(report.components[0].state, "ENABLED");
+  EXPECT_EQ(report.components[1].service, "controller");
+  EXPECT_EQ(report.components[1].state, "MISSING");
+  EXPECT_TRUE(report.components[1].lost);
+  std::ostringstream out;
+  mao::monitor::print_report(out, report);
+  EXPECT_NE(out.str().find("component controller: MISSING (expected, but no status heard from it) age - s"),
+            std::string::npos)
+      << out.str();
 }
 
 TEST(MaoctlCli, GainsSendKiKpAndKaOnlyWhenGiven) {

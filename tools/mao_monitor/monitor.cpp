@@ -16,7 +16,9 @@
 #include "dds_layer/domain.hpp"
 #include "dds_layer/endpoints.hpp"
 #include "dds_layer/observer.hpp"
+#include "config/site.hpp"
 #include "monitor_core.hpp"
+#include "service/expected.hpp"
 
 namespace mao::monitor {
 
@@ -38,6 +40,7 @@ struct Monitor::Impl {
         state(o.telescope_id, o.deadline_ms.has_value()),
         observer(o.domain_id, o.telescope_id, "mao-monitor", std::cerr, kReaderDepth),
         report_timer(observer.io()) {
+    state.expect(o.expected);
     const auto deadline = o.deadline_ms ? std::chrono::nanoseconds(static_cast<std::int64_t>(
                                               std::llround(*o.deadline_ms * 1e6)))
                                         : std::chrono::nanoseconds{0};
@@ -141,9 +144,24 @@ int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::o
   auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
                        ->check(number_above(0.0, false));
   app.add_flag("--once", options.once, "print one report, then exit");
+  std::string expect_list, site_file;
+  auto* expect_option = app.add_option(
+      "--expect", expect_list,
+      "the components that should be there, a,b,c (\"none\": only those heard); a silent one is MISSING "
+      "(default: the loop's five services, " + service::join_names(service::default_expected_components()) + ")");
+  app.add_option("--site", site_file, "expect the service instances of this site file (deploy/sites/*.toml)")
+      ->excludes(expect_option);
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-monitor", out, err,
                                            [&] { cli::check_telescope_id(options.telescope_id); })) {
     return *code;
+  }
+  options.expected = service::default_expected_components();
+  try {
+    if (!expect_list.empty()) options.expected = service::parse_expected_components(expect_list);
+    if (!site_file.empty()) options.expected = config::load_site(site_file).status_components();
+  } catch (const std::exception& e) {
+    err << "mao-monitor: " << e.what() << "\n";
+    return 2;
   }
   if (*deadline) options.deadline_ms = deadline_ms;
   if (*duration) options.duration_s = duration_s;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace mao::monitor {
 
@@ -25,6 +26,7 @@ struct MonitorOptions {
   std::optional<double> duration_s;  // none: until stop() / SIGINT / SIGTERM
   bool once = false;                 // one report, then return
   bool handle_signals = false;       // stop on SIGINT / SIGTERM
+  std::vector<std::string> expected; // reported MISSING while not heard (service/expected.hpp)
 };
 
 // The DDS shell around MonitorState; everything runs on run()'s thread.

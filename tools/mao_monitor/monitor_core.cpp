@@ -1,6 +1,7 @@
 #include "monitor_core.hpp"
 
 #include "dds_layer/names.hpp"
+#include "service/expected.hpp"
 #include "service/roster.hpp"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 namespace mao::monitor {
@@ -257,6 +259,12 @@ Report MonitorState::take_report(double interval_s, std::int64_t now_ns) {
       r.components.push_back({name, "LOST", "reported lost by " + r.components[i].service + " (" + entry + ")",
                               false, std::numeric_limits<double>::quiet_NaN(), true});
     }
+  }
+  std::set<std::string> heard_names;
+  for (const auto& c : r.components) heard_names.insert(c.service);
+  for (const auto& name : service::missing_components(expected_, heard_names)) {
+    r.components.push_back({name, "MISSING", "expected, but no status heard from it", false,
+                            std::numeric_limits<double>::quiet_NaN(), true});
   }
   return r;
 }

@@ -82,7 +82,8 @@ struct TopicReport {
 // A component not heard for kLostAfterHeartbeats of its heartbeat periods
 // (heartbeat_s= in its detail), or named lost= by a live one, is LOST: its
 // state reads "LOST" and its reason says why (service/roster.hpp). It is
-// never dropped from the report.
+// never dropped from the report. One of the expected components
+// (service/expected.hpp) never heard at all is MISSING (lost too).
 struct ComponentReport {
   std::string service;
   std::string state;
@@ -122,6 +123,10 @@ class MonitorState {
   void on_deadline_missed(TopicId topic, std::uint32_t total_count);
   void on_incompatible_qos(TopicId topic);
 
+  // The components that should be there: each one not heard is reported
+  // MISSING (service/expected.hpp). Default: none.
+  void expect(std::vector<std::string> components) { expected_ = std::move(components); }
+
   // The interval's report; starts the next interval.
   Report take_report(double interval_s, std::int64_t now_ns);
 
@@ -149,6 +154,7 @@ class MonitorState {
   stats::LatencyRecorder telemetry_latency_;
   std::uint64_t unmatched_states_ = 0;
   std::map<std::string, mao_msg_ComponentStatus> components_;
+  std::vector<std::string> expected_;
   // The latest sample per topic, in TopicId order, formatted only when a
   // report is taken.
   template <class... T>

@@ -22,6 +22,8 @@
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "service/idl_text.hpp"
+#include "config/site.hpp"
+#include "service/expected.hpp"
 #include "service/roster.hpp"
 
 namespace mao::maoctl {
@@ -73,7 +75,8 @@ std::string format_ack(const mao_msg_OperatorAck& ack) {
 }
 
 std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& statuses,
-                                   const std::set<std::string>& not_alive, std::int64_t now) {
+                                   const std::set<std::string>& not_alive, std::int64_t now,
+                                   const std::vector<std::string>& expected) {
   std::vector<StatusRow> rows;
   for (const auto& s : statuses) {
     StatusRow row;
@@ -126,6 +129,16 @@ std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& s
     }
   }
   rows.insert(rows.end(), extra.begin(), extra.end());
+  std::set<std::string> heard;
+  for (const auto& r : rows) heard.insert(field_string(r.status.service));
+  for (const auto& name : service::missing_components(expected, heard)) {
+    StatusRow row;
+    copy_name(row.status.service, name, "component");
+    row.status.state = mao_msg_STATE_FAULT;
+    row.missing = true;
+    row.lost_why = "expected, but no status heard from it (never started, or stopped before this reader joined)";
+    rows.push_back(row);
+  }
   std::stable_sort(rows.begin(), rows.end(), [](const StatusRow& a, const StatusRow& b) {
     return field_string(a.status.service) < field_string(b.status.service);
   });
@@ -148,14 +161,17 @@ void print_status_table(std::ostream& out, const std::vector<StatusRow>& status_
   for (const auto& r : status_rows) {
     const auto& s = r.status;
     std::ostringstream age;
-    if (r.from_peer) {
+    if (r.from_peer || r.missing) {
       age << "-";
     } else {
       age << std::fixed << std::setprecision(1) << static_cast<double>(now - s.source_time_ns) * 1e-9;
     }
     std::string state = to_string(s.state);
     std::string reason = field_string(s.reason);
-    if (r.lost) {
+    if (r.missing) {
+      state = "MISSING";
+      reason = r.lost_why;
+    } else if (r.lost) {
       state = "LOST";
       reason = r.lost_why + (r.from_peer ? std::string() : "; was " + std::string(to_string(s.state)) + ": " + reason);
     }
@@ -208,6 +224,13 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--telescope", telescope, "telescope id")->capture_default_str();
+  std::string expect_list, site_file;
+  auto* expect_option = app.add_option(
+      "--expect", expect_list,
+      "status: the components that should be there, a,b,c (\"none\": only those heard); a silent one is MISSING "
+      "(default: the loop's five services, " + service::join_names(service::default_expected_components()) + ")");
+  app.add_option("--site", site_file, "status: expect the service instances of this site file (deploy/sites/*.toml)")
+      ->excludes(expect_option);
 
   double wait_s = 2.0;
   auto* status = app.add_subcommand("status", "print the latest status of every component");
@@ -306,6 +329,14 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     cli::check_telescope_id(telescope);
   });
   if (parsed) return *parsed;
+  std::vector<std::string> expected = service::default_expected_components();
+  try {
+    if (!expect_list.empty()) expected = service::parse_expected_components(expect_list);
+    if (!site_file.empty()) expected = config::load_site(site_file).status_components();
+  } catch (const std::exception& e) {
+    err << "maoctl: " << e.what() << "\n";
+    return 2;
+  }
 
   const Connection connection{static_cast<dds_domainid_t>(domain), telescope};
   try {
@@ -314,24 +345,27 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       std::set<std::string> not_alive;
       const auto statuses = read_status(
           connection, milliseconds(static_cast<std::int64_t>(std::llround(wait_s * 1e3))), &not_alive);
+      const std::int64_t now = now_ns();
+      const auto rows = status_rows(statuses, not_alive, now, expected);
       if (statuses.empty()) {
+        if (!rows.empty()) print_status_table(out, rows, now);
         err << "maoctl: no component of " << telescope << " answered within "
             << std::max(wait_s, std::chrono::duration<double>(service::kStatusSettleLimit).count())
             << " s on domain " << domain << "\n";
         return 1;
       }
-      const std::int64_t now = now_ns();
-      const auto rows = status_rows(statuses, not_alive, now);
       print_status_table(out, rows, now);
-      std::string lost;
+      std::vector<std::string> lost, missing;
       for (const auto& r : rows) {
-        if (r.lost) lost += (lost.empty() ? "" : ", ") + field_string(r.status.service);
+        if (r.missing) {
+          missing.push_back(field_string(r.status.service));
+        } else if (r.lost) {
+          lost.push_back(field_string(r.status.service));
+        }
       }
-      if (!lost.empty()) {
-        err << "maoctl: LOST: " << lost << "\n";
-        return kExitLost;
-      }
-      return 0;
+      if (!lost.empty()) err << "maoctl: LOST: " << service::join_names(lost) << "\n";
+      if (!missing.empty()) err << "maoctl: MISSING: " << service::join_names(missing) << "\n";
+      return lost.empty() && missing.empty() ? 0 : kExitLost;
     }
     for (const auto& [sub, kind] : kinds) {
       if (*sub) request.kind = kind;

@@ -14,10 +14,11 @@
 //    the target's endpoints, re-sends until answered or timed out) and
 //    prints the acks: ACCEPTED, then COMPLETED, or REJECTED with a reason.
 //
-// Exit codes: 0 COMPLETED (status: every component answered and none is
-// LOST), 1 status: no component answered, 2 bad argument, 3 REJECTED, 4 no
-// COMPLETED / REJECTED within the timeout, 5 DDS could not be set up,
-// 6 status: a component is LOST.
+// Exit codes: 0 COMPLETED (status: every expected component answered and
+// none is LOST), 1 status: no component answered, 2 bad argument, 3 REJECTED,
+// 4 no COMPLETED / REJECTED within the timeout, 5 DDS could not be set up,
+// 6 status: a component is LOST or MISSING (expected - --expect, --site or
+// the loop's five services - and not heard).
 //
 // The functions below take a domain that is already configured
 // (dds_layer::configure_domain, or CYCLONEDDS_URI); run_maoctl configures it
@@ -54,15 +55,18 @@ using service::send_command;
 using CommandOutcome = service::SendOutcome;
 
 struct StatusRow {
-  mao_msg_ComponentStatus status{};  // from_peer: only telescope, component, host, pid
+  mao_msg_ComponentStatus status{};  // from_peer / missing: only telescope, component (host, pid)
   bool lost = false;
   bool from_peer = false;            // known only from a live peer's lost=
+  bool missing = false;              // expected, and nothing heard of it at all
   std::string lost_why;
 };
 // The statuses with the LOST rule applied at `now_ns`, plus a row for each
-// component a live one reports lost and that is not among them.
+// component a live one reports lost and that is not among them, plus a
+// MISSING row for each of `expected` (service/expected.hpp) that has neither.
 std::vector<StatusRow> status_rows(const std::vector<mao_msg_ComponentStatus>& statuses,
-                                   const std::set<std::string>& not_alive, std::int64_t now_ns);
+                                   const std::set<std::string>& not_alive, std::int64_t now_ns,
+                                   const std::vector<std::string>& expected = {});
 
 // The status table: component, state (LOST for a lost one), reason,
 // input_late, deadline_misses, samples_in, samples_out, rejected, detail
