@@ -127,6 +127,10 @@ EplEstimator::EplEstimator(EplEstimatorConfig config)
   const auto nb = static_cast<std::size_t>(bins);
   for (Accumulator* a : {&current_, &pending_}) {
     a->sums.assign(m * nb, {0.0, 0.0});
+    a->time_sums.assign(m * nb, {0.0, 0.0});
+    a->bin_t1.assign(m * nb, 0.0);
+    a->bin_t2.assign(m * nb, 0.0);
+    a->feed_t1.assign(m, 0.0);
     a->bin_counts.assign(m * nb, 0);
     a->counts.assign(m, 0);
     a->partial.assign(m, 0);
@@ -148,6 +152,11 @@ int EplEstimator::feed_of(const SpectrumView& s) const noexcept {
 
 void EplEstimator::reset(Accumulator& a) noexcept {
   for (auto& v : a.sums) v = {0.0, 0.0};
+  for (auto& v : a.time_sums) v = {0.0, 0.0};
+  for (auto& v : a.bin_t1) v = 0.0;
+  for (auto& v : a.bin_t2) v = 0.0;
+  for (auto& v : a.feed_t1) v = 0.0;
+  a.have_tau_origin = false;
   for (auto& v : a.bin_counts) v = 0;
   for (auto& v : a.counts) v = 0;
   for (auto& v : a.partial) v = 0;
@@ -162,10 +171,20 @@ void EplEstimator::accumulate(int feed, const SpectrumView& s) noexcept {
   const std::size_t bins = bin_frequency_hz_.size();
   const auto f = static_cast<std::size_t>(feed);
   std::complex<double>* sum = current_.sums.data() + f * bins;
+  std::complex<double>* time_sum = current_.time_sums.data() + f * bins;
+  double* t1 = current_.bin_t1.data() + f * bins;
+  double* t2 = current_.bin_t2.data() + f * bins;
   int* bin_count = current_.bin_counts.data() + f * bins;
   const std::int16_t* p = s.iq + 2 * first_channel_;
   const int n = config_.bin_channels;
   const bool whole = s.complete();
+  // The spectrum's time, s, from the first spectrum folded in (a constant
+  // offset, which the time balance does not see; small, for precision).
+  if (!current_.have_tau_origin) {
+    current_.tau_origin_ns = s.time_ns;
+    current_.have_tau_origin = true;
+  }
+  const double tau = static_cast<double>(s.time_ns - current_.tau_origin_ns) * 1e-9;
   bool any = false;
   for (std::size_t b = 0; b < bins; ++b, p += 2 * n) {
     if (!whole && (s.blocks & bin_blocks_[b]) != bin_blocks_[b]) continue;  // a block of this bin is missing
@@ -174,12 +193,17 @@ void EplEstimator::accumulate(int feed, const SpectrumView& s) noexcept {
       re += p[2 * k];
       im += p[2 * k + 1];
     }
-    sum[b] += std::complex<double>(re, im);
+    const std::complex<double> z(re, im);
+    sum[b] += z;
+    time_sum[b] += tau * z;
+    t1[b] += tau;
+    t2[b] += tau * tau;
     ++bin_count[b];
     any = true;
   }
   current_.have_data = true;
   if (!any) return;  // nothing of the band arrived
+  current_.feed_t1[f] += tau;
   ++current_.counts[f];
   if (!whole) {
     ++current_.partial[f];
@@ -281,6 +305,29 @@ const EplPeriod& EplEstimator::estimate(Accumulator& a) noexcept {
   return result_;
 }
 
+void EplEstimator::balance_times(std::size_t f) noexcept {
+  if (current_.counts[f] == 0) return;
+  const std::size_t bins = bin_frequency_hz_.size();
+  std::complex<double>* sum = current_.sums.data() + f * bins;
+  const std::complex<double>* time_sum = current_.time_sums.data() + f * bins;
+  const double* t1 = current_.bin_t1.data() + f * bins;
+  const double* t2 = current_.bin_t2.data() + f * bins;
+  const int* count = current_.bin_counts.data() + f * bins;
+  const double tau_feed = current_.feed_t1[f] / static_cast<double>(current_.counts[f]);
+  // Two spectra 5 ms apart have a spread of 1.25e-5 s^2; below 1e-9 s^2 the
+  // times are one (or rounding): nothing to fit a line through.
+  constexpr double min_spread = 1e-9;
+  for (std::size_t b = 0; b < bins; ++b) {
+    if (count[b] < 2) continue;
+    const double n = static_cast<double>(count[b]);
+    const double tau_bin = t1[b] / n;
+    const double spread = t2[b] - t1[b] * tau_bin;  // sum (tau - tau_bin)^2
+    if (!(spread > min_spread) || std::abs(tau_bin - tau_feed) < 1e-12) continue;
+    // sum + n (tau_feed - tau_bin) x slope, slope = sum (tau - tau_bin) z / spread
+    sum[b] += (n * (tau_feed - tau_bin) / spread) * (time_sum[b] - tau_bin * sum[b]);
+  }
+}
+
 const EplPeriod& EplEstimator::estimate(std::int64_t start_ns, std::int64_t end_ns) noexcept {
   const std::size_t bins = bin_frequency_hz_.size();
   result_.start_ns = start_ns;
@@ -296,6 +343,7 @@ const EplPeriod& EplEstimator::estimate(std::int64_t start_ns, std::int64_t end_
     out.partial_spectra = current_.partial[f];
     std::complex<double>* sum = current_.sums.data() + f * bins;
     const int* count = current_.bin_counts.data() + f * bins;
+    balance_times(f);
     std::complex<double>* cal = calibration_.data() + f * bins;
     std::uint8_t* cal_has = calibration_has_.data() + f * bins;
     std::size_t with_data = 0;

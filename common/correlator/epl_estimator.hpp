@@ -24,8 +24,15 @@
 // fit uses the bins that have data in both this period and the calibration.
 // Their share of the band's bins is FeedEpl::coverage; below min_coverage
 // the feed is invalid (kLowCoverage) and a first calibration is not taken.
-// The phase of a bin's sum does not depend on how many spectra it holds, so
-// a bin missing from one spectrum costs that bin some SNR, not a bias.
+// A bin missing from some spectra would hold its EPL at the mean time of the
+// spectra it has, not of all the feed's spectra: while the EPL changes within
+// a period, each channel block would then be measured at its own time and
+// the fit biased (issue 24: 11 um at 0.5 mm/s, 31 um at 1.5 mm/s with 20 %
+// of the datagrams lost). So each bin's sum is moved to the feed's mean time
+// by a straight line through its own spectra in time (least squares on
+// z(tau): sum + n (tau_feed - tau_bin) sum((tau - tau_bin) z) / sum((tau -
+// tau_bin)^2)); a bin with every spectrum is unchanged, and for a change
+// linear within the period the bias goes (second order is left).
 //
 // A feed's result is valid=false, with the reason, when it had fewer than
 // min_spectra spectra, when it had no calibration before this period (its
@@ -168,6 +175,11 @@ class EplEstimator {
   // What one period has gathered.
   struct Accumulator {
     std::vector<std::complex<double>> sums;  // feeds x bins
+    std::vector<std::complex<double>> time_sums;  // feeds x bins: sum of tau z (tau: s into the period)
+    std::vector<double> bin_t1, bin_t2;      // feeds x bins: sum of tau, of tau^2 over the spectra holding the bin
+    std::vector<double> feed_t1;             // feeds: sum of tau over the feed's spectra (counts)
+    std::int64_t tau_origin_ns = 0;          // tau = 0: the first spectrum folded in
+    bool have_tau_origin = false;
     std::vector<int> bin_counts;             // feeds x bins: spectra holding the bin
     std::vector<int> counts;                 // feeds
     std::vector<int> partial;                // feeds
@@ -178,6 +190,9 @@ class EplEstimator {
     bool active = false;
   };
   void reset(Accumulator& a) noexcept;
+  // Moves each of feed f's bin sums to the mean time of the feed's spectra
+  // (the loss-free time), from the times its own spectra cover.
+  void balance_times(std::size_t f) noexcept;
   void fold(Accumulator& a, const SpectrumView& s) noexcept;
   const EplPeriod& estimate(Accumulator& a) noexcept;  // then reset
   std::int64_t start_of(std::int64_t period) const noexcept { return config_.period_origin_ns + period * config_.period_ns; }

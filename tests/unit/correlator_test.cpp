@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <iostream>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -818,6 +819,64 @@ TEST(EplEstimator, PartialSpectraAreFittedOnTheBinsThatArrivedWithACoverageThres
   EXPECT_DOUBLE_EQ(b.coverage, static_cast<double>(bins_clear_of(14, 23)) / static_cast<double>(sut.bins()));
   EXPECT_LT(b.coverage, 0.5);
   EXPECT_EQ(sut.partial_total(), 20u + 10u);
+}
+
+// Issue 24 item 14: with 20 % of the datagrams lost, an EPL that changes
+// within the period was biased by how fast it changes (an outside re-test:
+// 0.44 um at 0.02 mm/s, 11.4 um at 0.5 mm/s, 30.8 um at 1.5 mm/s from the
+// loss-free run): each channel block (32 bins) was summed over its own
+// subset of spectra, so held the EPL at its own mean time. Here the five
+// feeds ramp at 0.02, 0.2, 0.5, 1.0 and 1.5 mm/s; the lossy run drops each
+// of a spectrum's 64 blocks with probability 0.2 (seeded); both runs see
+// the same spectra otherwise (one synthesizer seed). Expected: the lossy
+// run within 2 um of the loss-free one at every rate (measured: 0.27-0.56
+// um; before the fix 0.52, 5.2, 6.9, 16.1 and 20.6 um), and the loss-free
+// run at the truth, rate x
+// k x 0.5 s from the calibration period, within 2.5 um (the whole-spectrum
+// tolerance above).
+TEST(EplEstimator, LossDoesNotBiasAnEplThatChangesWithinThePeriod) {
+  const std::array<double, 5> rate{0.02e-3, 0.2e-3, 0.5e-3, 1.0e-3, 1.5e-3};  // m/s
+  constexpr int kPeriods = 8;
+  const auto run = [&](double loss) {
+    Synthesizer synth(SynthesizerConfig{.snr = 30.0, .seed = 11});
+    EplEstimator sut(EplEstimatorConfig{});
+    std::mt19937_64 rng(77);
+    std::bernoulli_distribution lost(loss);
+    std::vector<std::int16_t> iq(2 * kSpectrumChannels);
+    std::vector<EplPeriod> periods;
+    for (std::int64_t j = 0; j < kPeriods * 50; ++j) {  // 10 ms spectra
+      const std::int64_t t = kT0 + j * 10 * kMs;
+      std::array<double, 5> e{};
+      for (std::size_t i = 0; i < 5; ++i) e[i] = rate[i] * static_cast<double>(t - kT0) * 1e-9;
+      synth.spectrum_iq(t, e, iq.data());
+      SpectrumView view{t, 0, 10, iq.data()};
+      for (int b = 0; b < 64; ++b) {
+        if (lost(rng)) view.blocks &= ~(std::uint64_t{1} << b);
+      }
+      if (sut.add(view)) periods.push_back(sut.result());
+    }
+    if (sut.flush()) periods.push_back(sut.result());
+    return periods;
+  };
+  const auto clean = run(0.0);
+  const auto lossy = run(0.2);
+  ASSERT_EQ(clean.size(), static_cast<std::size_t>(kPeriods));
+  ASSERT_EQ(lossy.size(), static_cast<std::size_t>(kPeriods));
+  std::array<double, 5> worst{};
+  for (std::size_t k = 1; k < kPeriods; ++k) {
+    for (std::size_t i = 0; i < 5; ++i) {
+      const FeedEpl& c = clean[k].feeds[i];
+      const FeedEpl& l = lossy[k].feeds[i];
+      ASSERT_TRUE(c.valid && l.valid) << "period " << k << " feed " << i;
+      EXPECT_GT(l.partial_spectra, 5) << "the loss did not reach feed " << i;
+      EXPECT_NEAR(c.epl_m, rate[i] * 0.5 * static_cast<double>(k), 2.5e-6) << "period " << k << " feed " << i;
+      EXPECT_NEAR(l.epl_m, c.epl_m, 2.0e-6) << "period " << k << " feed " << i << " at " << rate[i] * 1e3 << " mm/s";
+      worst[i] = std::max(worst[i], std::abs(l.epl_m - c.epl_m));
+    }
+  }
+  std::cout << "largest |lossy - loss-free| per feed (um):";
+  for (double w : worst) std::cout << " " << w * 1e6;
+  std::cout << "\n";
 }
 
 TEST(EplEstimator, APeriodIsHeldWhileTheAssemblerHoldsSpectraOfIt) {
