@@ -48,9 +48,8 @@ std::size_t SpectrumAssembler::in_flight() const noexcept {
   return n;
 }
 
-const SpectrumAssembler::Retired* SpectrumAssembler::find_retired(std::int64_t time_ns,
-                                                                  std::uint32_t thread_id) const noexcept {
-  for (const Retired& r : retired_) {
+SpectrumAssembler::Retired* SpectrumAssembler::find_retired(std::int64_t time_ns, std::uint32_t thread_id) noexcept {
+  for (Retired& r : retired_) {
     if (r.used && r.time_ns == time_ns && r.thread_id == thread_id) return &r;
   }
   return nullptr;
@@ -58,7 +57,7 @@ const SpectrumAssembler::Retired* SpectrumAssembler::find_retired(std::int64_t t
 
 const SpectrumView* SpectrumAssembler::retire(std::size_t slot, bool completed) noexcept {
   Slot& s = slots_[slot];
-  retired_[retired_next_] = {s.time_ns, s.thread_id, completed, true};
+  retired_[retired_next_] = {s.time_ns, s.thread_id, completed, true, s.blocks};
   retired_next_ = (retired_next_ + 1) % retired_.size();
   if (completed) return nullptr;
   counters_.frames_lost += static_cast<std::uint64_t>(kBlocksPerSpectrum - std::popcount(s.blocks));
@@ -156,12 +155,16 @@ PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) n
     }
   }
   if (slot == slots_.size()) {
-    if (const Retired* r = find_retired(t, h.thread_id)) {
-      if (r->completed) {
+    if (Retired* r = find_retired(t, h.thread_id)) {
+      const std::uint64_t bit = std::uint64_t{1} << (h.channel_block - 1);
+      if (r->completed || (r->blocks & bit) != 0) {  // held already, or came late before
         ++counters_.duplicates;
         return {PushStatus::kDuplicate};
       }
+      // It did arrive: late, not lost (it was counted lost when its spectrum left).
+      r->blocks |= bit;
       ++counters_.late;
+      if (counters_.frames_lost > 0) --counters_.frames_lost;
       return {PushStatus::kLate};
     }
     slot = open_slot(t, h.thread_id);

@@ -14,7 +14,9 @@
 //   is evicted to make room). It is dropped (`spectra_dropped`), or, with
 //   deliver_partial, delivered incomplete with its block mask
 //   (`spectra_partial`, PushResult::partial); either way its missing blocks
-//   count as `frames_lost` and its late blocks as `late`;
+//   count as `frames_lost`, and a block that comes after all counts as
+//   `late` and no longer as lost (frames_lost: blocks never received; a
+//   late block that comes twice is a duplicate);
 // - truncated / oversized (size != 1312): `truncated` / `oversized`;
 // - undecodable header (invalid flag, bad block, ...): `undecodable`, with the
 //   last reason kept in `last_decode_error`;
@@ -145,6 +147,7 @@ class SpectrumAssembler {
     std::uint32_t thread_id = 0;
     bool completed = false;
     bool used = false;
+    std::uint64_t blocks = 0;  // held when it was retired, and the late ones since
   };
   static constexpr std::uint64_t kAllBlocks = SpectrumView::kAllBlocks;
 
@@ -154,7 +157,7 @@ class SpectrumAssembler {
   // Returns the partial view, or nullptr.
   const SpectrumView* retire(std::size_t slot, bool completed) noexcept;
   void release_delivered() noexcept;
-  const Retired* find_retired(std::int64_t time_ns, std::uint32_t thread_id) const noexcept;
+  Retired* find_retired(std::int64_t time_ns, std::uint32_t thread_id) noexcept;
 
   AssemblerConfig config_;
   std::uint32_t integration_ms_ = 0;

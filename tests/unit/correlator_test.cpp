@@ -358,6 +358,41 @@ TEST(SpectrumAssembler, LostFrameDropsItsSpectrumWhenItLeavesTheWindow) {
   EXPECT_EQ(sut.counters().late, 1u);
 }
 
+// Issue 24 item 14: a spectrum that arrives in two parts was counted lost
+// in full (192 lost, none missing): its first half left the window as a
+// partial spectrum (32 blocks counted lost), then the second half came late.
+// Lost is the blocks never received: the late ones are late, not lost too,
+// and a late block that comes again is a duplicate.
+TEST(SpectrumAssembler, ABlockThatComesLateIsLateNotLost) {
+  const TestStream stream;
+  SpectrumAssembler sut(AssemblerConfig{.slots = 4, .deliver_partial = true});
+  for (int b = 1; b <= 32; ++b) {
+    const auto f = stream.frame(0, b);
+    sut.push(f.data(), f.size());
+  }
+  for (int s = 1; s <= 4; ++s) {  // the 4th newer spectrum evicts spectrum 0, half received
+    for (int b = 1; b <= 64; ++b) {
+      const auto f = stream.frame(s, b);
+      sut.push(f.data(), f.size());
+    }
+  }
+  EXPECT_EQ(sut.counters().spectra_partial, 1u);
+  EXPECT_EQ(sut.counters().frames_lost, 32u);  // as far as known when it left
+  for (int b = 33; b <= 64; ++b) {
+    const auto f = stream.frame(0, b);
+    EXPECT_EQ(sut.push(f.data(), f.size()).status, PushStatus::kLate) << "block " << b;
+  }
+  EXPECT_EQ(sut.counters().late, 32u);
+  EXPECT_EQ(sut.counters().frames_lost, 0u) << "every block of spectrum 0 did arrive";
+  const auto again = stream.frame(0, 40);
+  EXPECT_EQ(sut.push(again.data(), again.size()).status, PushStatus::kDuplicate);
+  const auto held = stream.frame(0, 3);  // held when it left: a duplicate too
+  EXPECT_EQ(sut.push(held.data(), held.size()).status, PushStatus::kDuplicate);
+  EXPECT_EQ(sut.counters().late, 32u);
+  EXPECT_EQ(sut.counters().frames_lost, 0u);
+  EXPECT_EQ(sut.counters().duplicates, 2u);
+}
+
 TEST(SpectrumAssembler, WithDeliverPartialALostFrameGivesAPartialSpectrumThatSurvivesItsEviction) {
   // As above, but the spectrum with block 17 lost comes out incomplete when
   // the 4th newer spectrum opens, i.e. on the first frame of spectrum 6,
