@@ -58,6 +58,7 @@
 #include <complex>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -156,6 +157,11 @@ class EplEstimator {
   // The period being accumulated: whether it has spectra up to its end, and no pending one before it.
   bool current_whole() const noexcept;
   bool has_pending() const noexcept { return pending_.active; }
+  // The end of the period being accumulated, if it has data (else nullopt).
+  std::optional<std::int64_t> current_end_ns() const noexcept {
+    if (!current_.active || !current_.have_data) return std::nullopt;
+    return start_of(current_.period) + config_.period_ns;
+  }
   std::uint64_t late_total() const noexcept { return late_total_; }
   std::uint64_t partial_total() const noexcept { return partial_total_; }
 

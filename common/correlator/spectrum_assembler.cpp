@@ -135,11 +135,13 @@ PushResult SpectrumAssembler::push(const std::uint8_t* data, std::size_t size) n
   const FrameHeader& h = d.header;
   if (config_.thread_id && h.thread_id != *config_.thread_id) {
     ++counters_.foreign_thread;
+    counters_.last_foreign_thread = h.thread_id;
     return {PushStatus::kForeignThread};
   }
   if (integration_ms_ == 0) integration_ms_ = h.integration_ms;
   if (h.integration_ms != integration_ms_) {
     ++counters_.wrong_integration;
+    counters_.last_wrong_integration_ms = h.integration_ms;
     return {PushStatus::kWrongIntegration};
   }
   const std::int64_t t = h.sample_time_ns();

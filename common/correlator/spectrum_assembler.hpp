@@ -86,6 +86,8 @@ struct AssemblerCounters {
   std::uint64_t undecodable = 0;
   std::uint64_t foreign_thread = 0;
   std::uint64_t wrong_integration = 0;
+  std::uint32_t last_foreign_thread = 0;       // of the last foreign_thread datagram
+  std::uint32_t last_wrong_integration_ms = 0; // of the last wrong_integration datagram
   DecodeError last_decode_error = DecodeError::kNone;
 };
 
@@ -132,6 +134,7 @@ class SpectrumAssembler {
   std::size_t in_flight() const noexcept;
   // The integration length in use (0 until locked, when not configured).
   std::uint32_t integration_ms() const noexcept { return integration_ms_; }
+  const AssemblerConfig& config() const noexcept { return config_; }
 
  private:
   struct Slot {

@@ -268,6 +268,10 @@ void CorrelatorEplSource::on_datagram(const std::uint8_t* data, std::size_t size
     if (backlog_.drop(h.header.sample_time_ns(), now_ns(), floor)) return;
   }
   const correlator::PushResult r = assembler_.push(data, size);
+  if (r.status == correlator::PushStatus::kAccepted || r.status == correlator::PushStatus::kCompleted) {
+    last_stored_ = std::chrono::steady_clock::now();
+    unusable_at_store_ = unusable_count();
+  }
   if (r.partial) on_spectrum(*r.partial);
   if (r.spectrum) on_spectrum(*r.spectrum);
 }
@@ -275,6 +279,7 @@ void CorrelatorEplSource::on_datagram(const std::uint8_t* data, std::size_t size
 void CorrelatorEplSource::on_spectrum(const correlator::SpectrumView& spectrum) {
   const correlator::TimeCheck check = gate_.check(spectrum.time_ns, now_ns());
   if (!check.accepted()) return;  // counted by the gate; it is not the stream's time
+  ++accepted_spectra_;
   if (check.verdict == correlator::TimeVerdict::kResynchronised) {
     // The stream's time jumped: end what was gathered at the old time (the
     // publishing rules below judge it) and start afresh.
@@ -333,7 +338,9 @@ void CorrelatorEplSource::on_period(const correlator::EplPeriod& period) {
   const std::int64_t age = now_ns() - period.end_ns;
   const bool after_gap = last_period_end_ns_ != 0 && period.start_ns != last_period_end_ns_;
   last_period_end_ns_ = period.end_ns;
-  if (age > stale_after_ns_) {
+  if (abandoning_) {
+    ++cut_;
+  } else if (age > stale_after_ns_) {
     ++stale_;
   } else if (!period.whole) {
     ++cut_;
@@ -376,14 +383,49 @@ void CorrelatorEplSource::refresh() noexcept {
   snapshot_.backlogs = backlog_.counters().backlogs;
 }
 
-std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
-  const auto now = std::chrono::steady_clock::now();
+std::uint64_t CorrelatorEplSource::unusable_count() const noexcept {
   const auto& a = assembler_.counters();
-  const std::uint64_t spectra = a.spectra_completed + a.spectra_partial;
-  if (spectra != spectra_seen_) {
-    spectra_seen_ = spectra;
-    last_spectrum_ = now;
-  }
+  return a.truncated + a.oversized + a.undecodable + a.foreign_thread + a.wrong_integration + a.duplicates + a.late +
+         backlog_.counters().dropped;
+}
+
+std::string CorrelatorEplSource::unusable_text() const {
+  const std::uint64_t n = unusable_count() - unusable_at_store_;
+  if (n == 0) return {};
+  const auto& a = assembler_.counters();
+  std::ostringstream out;
+  out << n << " datagrams " << (last_stored_ ? "since the last usable one" : "received") << ", none usable (in all: ";
+  const char* sep = "";
+  const auto part = [&](std::uint64_t count, const std::string& what) {
+    if (count == 0) return;
+    out << sep << count << " " << what;
+    sep = ", ";
+  };
+  part(a.wrong_integration, "of integration " + std::to_string(a.last_wrong_integration_ms) + " ms (the stream's: " +
+                                std::to_string(assembler_.integration_ms()) + " ms)");
+  part(a.foreign_thread, "of thread " + std::to_string(a.last_foreign_thread) + " (--thread-id " +
+                             (assembler_.config().thread_id ? std::to_string(*assembler_.config().thread_id) : "any") +
+                             ")");
+  part(a.truncated + a.oversized, "not 1312 bytes");
+  part(a.undecodable, std::string("undecodable (") + correlator::to_string(a.last_decode_error) + ")");
+  part(a.duplicates, "duplicated");
+  part(a.late, "late");
+  part(backlog_.counters().dropped, "dropped as backlog");
+  out << ")";
+  return out.str();
+}
+
+void CorrelatorEplSource::abandon_unfinished() {
+  const auto end = estimator_.current_end_ns();
+  if (!end || estimator_.has_pending() || estimator_.current_whole()) return;
+  if (now_ns() - *end <= stale_after_ns_) return;  // the stream may still complete it in time
+  abandoning_ = true;
+  if (estimator_.flush()) on_period(estimator_.result());
+  abandoning_ = false;
+}
+
+CorrelatorEplSource::Activity CorrelatorEplSource::poll() {
+  const auto now = std::chrono::steady_clock::now();
   refresh();
   const auto& g = gate_.counters();
   if (g.refused() != refused_at_poll_) {
@@ -419,8 +461,11 @@ std::optional<std::chrono::steady_clock::duration> CorrelatorEplSource::poll() {
   } else {
     backlog_text_.clear();
   }
-  if (spectra_seen_ == 0) return std::nullopt;
-  return now - last_spectrum_;
+  Activity activity;
+  if (last_stored_) activity.quiet = now - *last_stored_;
+  activity.accepted_spectra = accepted_spectra_;
+  activity.unusable = unusable_text();
+  return activity;
 }
 
 std::string CorrelatorEplSource::counters_text() const {

@@ -186,10 +186,25 @@ class CorrelatorEplSource {
   void stop();
   const char* kind() const noexcept { return "correlator"; }
 
+  // What poll() sees of the stream.
+  struct Activity {
+    // Since the last datagram stored into a spectrum (nullopt: none yet).
+    std::optional<std::chrono::steady_clock::duration> quiet;
+    std::uint64_t accepted_spectra = 0;  // spectra the time gate accepted, in all
+    // Datagrams received since the last one stored (or ever, before the
+    // first), none of them stored: how many and why, e.g. "640000 datagrams
+    // since the last usable one, none usable: 640000 of integration 1 ms
+    // (the stream's: 10 ms)". Empty when there were none.
+    std::string unusable;
+  };
   // Call periodically on the io_context's thread (under the lock): refreshes
-  // the counters snapshot and the refusal text. Returns the time since the
-  // last spectrum (nullopt before the first).
-  std::optional<std::chrono::steady_clock::duration> poll();
+  // the counters snapshot and the refusal and backlog texts.
+  Activity poll();
+  // A period the stream stopped part way through, which can no longer be
+  // completed in time (its end more than the stale bound ago): estimated
+  // and counted as `cut` (not published), so a stream that stops for good
+  // leaves no period counted nowhere. Call while the stream is silent.
+  void abandon_unfinished();
   // Non-empty while spectra are being refused for their time (some since the
   // previous poll()): how many since then and why, e.g. "VDIF time refused
   // (1): 999.974 s ahead of the receiver's clock, bound --vdif-max-skew 0.200 s".
@@ -226,6 +241,9 @@ class CorrelatorEplSource {
   void on_spectrum(const correlator::SpectrumView& spectrum);
   void on_period(const correlator::EplPeriod& period);
   void refresh() noexcept;
+  // Datagrams not stored into any spectrum, in all; what they were since the last one stored.
+  std::uint64_t unusable_count() const noexcept;
+  std::string unusable_text() const;
   void arm_quiet_timer();
   std::int64_t now_ns() const;
 
@@ -245,8 +263,11 @@ class CorrelatorEplSource {
   std::uint64_t dropped_at_poll_ = 0;
   std::string backlog_text_;
   std::int64_t last_period_end_ns_ = 0;  // of the previous period estimated (0: none yet)
-  std::uint64_t spectra_seen_ = 0;
-  std::chrono::steady_clock::time_point last_spectrum_{};
+  std::uint64_t accepted_spectra_ = 0;
+  bool abandoning_ = false;  // on_period: the period is abandon_unfinished()'s
+  // The last datagram stored into a spectrum, and the refusal counts then.
+  std::optional<std::chrono::steady_clock::time_point> last_stored_;
+  std::uint64_t unusable_at_store_ = 0;
   std::vector<correlator::EplStatus> last_status_;
   std::shared_ptr<const control::HomologyModel> homology_;
   std::function<std::optional<double>()> elevation_rad_;

@@ -135,13 +135,7 @@ std::string SensorBridgeService::detail() const {
 
 std::string SensorBridgeService::source_detail() const {
   if (correlator_) {
-    const char* vdif = vdif_silent_                              ? "silent"
-                       : !correlator_->refusal_text().empty()     ? "refusing"
-                       : !correlator_->backlog_text().empty()     ? "dropping"
-                       : correlator_->counters().spectra == 0 &&
-                               correlator_->counters().partial_spectra == 0 ? "waiting"
-                                                                            : "ok";
-    return std::string("source=correlator vdif=") + vdif + " " + correlator_->counters_text();
+    return std::string("source=correlator vdif=") + to_string(vdif_state_) + " " + correlator_->counters_text();
   }
   return std::string("source=") + source_->kind() + (world_.complete() ? "" : " waiting-for=") +
          (world_.have_p ? "" : "mao_state,") + (world_.have_w ? "" : "mao_disturbance,") +
@@ -150,34 +144,39 @@ std::string SensorBridgeService::source_detail() const {
 
 void SensorBridgeService::watch_vdif() {
   const auto now = std::chrono::steady_clock::now();
-  const auto since = correlator_->poll();
+  const auto activity = correlator_->poll();
   const double period = correlator_->period_s();
-  // Silent: no complete spectrum for two periods (or none at all within 2 s of start).
-  const double quiet_s = since ? std::chrono::duration<double>(*since).count()
-                               : std::chrono::duration<double>(now - started_).count();
-  // (Datagrams dropped as backlog are a stream, late: not silence.)
-  const bool silent = correlator_->backlog_text().empty() && quiet_s > std::max(2.0 * period, since ? 0.0 : 2.0);
-  if (silent != vdif_silent_) {
-    vdif_silent_ = silent;
-    if (silent) {
-      const std::string why = since ? "no VDIF spectra for " + std::to_string(quiet_s).substr(0, 5) + " s on " + vdif_endpoint_
-                                    : "no VDIF spectra yet on " + vdif_endpoint_;
-      shell_.log().warn("{}: not publishing EPL; {}", why, correlator_->counters_text());
-      shell_.set_input_late(true, why);
-    } else {
-      shell_.log().info("VDIF stream back on {}: {}", vdif_endpoint_, correlator_->counters_text());
+  VdifObservation o;
+  o.previous = vdif_state_;
+  o.period_s = period;
+  o.since_start_s = std::chrono::duration<double>(now - started_).count();
+  if (activity.quiet) o.quiet_s = std::chrono::duration<double>(*activity.quiet).count();
+  o.accepted_since = activity.accepted_spectra != accepted_at_check_;
+  accepted_at_check_ = activity.accepted_spectra;
+  o.refusal = correlator_->refusal_text();
+  o.backlog = correlator_->backlog_text();
+  o.unusable = activity.unusable;
+  if (o.quiet_s) {
+    o.quiet_since_utc = correlator::format_utc_ms(service::now_ns() - static_cast<std::int64_t>(*o.quiet_s * 1e9));
+  }
+  o.endpoint = vdif_endpoint_;
+  const VdifCondition c = classify_vdif(o);
+  if (c.state != vdif_state_) {
+    const VdifState from = vdif_state_;
+    vdif_state_ = c.state;
+    if (late(c.state)) {
+      shell_.log().warn("VDIF {}: not publishing EPL while it lasts; {}", to_string(c.state),
+                        correlator_->counters_text());
+      shell_.set_input_late(true, c.reason);
+    } else if (late(from)) {
+      shell_.log().info("VDIF spectra accepted again on {} (was {}): {}", vdif_endpoint_, to_string(from),
+                        correlator_->counters_text());
       shell_.set_input_late(false, "");
     }
   }
-  // Spectra refused for their time, or a backlog dropped (since the last
-  // check): input trouble too, with the reason.
-  const std::string& refused =
-      correlator_->refusal_text().empty() ? correlator_->backlog_text() : correlator_->refusal_text();
-  if (!vdif_silent_ && !refused.empty() != vdif_refusing_) {  // logged when it begins (set_input_late logs it)
-    shell_.set_input_late(!refused.empty(), refused.empty() ? "" : refused + " on " + vdif_endpoint_);
-    if (refused.empty()) shell_.log().info("VDIF spectra accepted again on {}: {}", vdif_endpoint_, correlator_->counters_text());
-  }
-  vdif_refusing_ = !refused.empty();
+  // A stream that stopped part way through a period for good: that period
+  // is counted (cut), not left open and counted nowhere.
+  if (vdif_state_ == VdifState::kSilent) correlator_->abandon_unfinished();
   if (now >= next_counters_log_) {
     next_counters_log_ = now + duration_cast<std::chrono::steady_clock::duration>(seconds_ns(settings_.counters_log_interval_s));
     if (correlator_->counters().datagrams > 0) {
@@ -187,7 +186,7 @@ void SensorBridgeService::watch_vdif() {
                         correlator_->last_period_text());
     }
   }
-  next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(period));
+  next_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(kVdifCheckPeriods * period));
   if (next_ < now) next_ = now;
   timer_.expires_at(next_);
   timer_.async_wait(shell_.guarded([this](const boost::system::error_code& ec) {

@@ -31,6 +31,7 @@
 #include "service/input_gate.hpp"
 #include "service/service_shell.hpp"
 #include "services/mao_sensor_bridge/correlator_epl_source.hpp"
+#include "services/mao_sensor_bridge/vdif_condition.hpp"
 #include "services/mao_sensor_bridge/epl_source.hpp"
 
 namespace mao::services {
@@ -85,8 +86,8 @@ class SensorBridgeService {
   std::unique_ptr<EplSource> source_;               // simulated
   std::unique_ptr<CorrelatorEplSource> correlator_;  // correlator
   std::string vdif_endpoint_;
-  bool vdif_silent_ = false;
-  bool vdif_refusing_ = false;  // spectra refused for their time at the last check
+  VdifState vdif_state_ = VdifState::kWaiting;  // services/mao_sensor_bridge/vdif_condition.hpp
+  std::uint64_t accepted_at_check_ = 0;        // the source's accepted spectra at the previous check
   std::chrono::steady_clock::time_point started_, next_counters_log_;
   EplReading reading_;
   std::uint64_t sequence_ = 0;

@@ -20,6 +20,7 @@
 #include "dds_layer/clock.hpp"
 #include "loop_helpers.hpp"
 #include "free_port.hpp"
+#include "../unit/tool_run.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
 
@@ -86,6 +87,118 @@ TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues
   const std::string detail = text(last->detail, sizeof last->detail);
   EXPECT_NE(detail.find("future=1 "), std::string::npos) << detail;
   EXPECT_NE(detail.find("late=0 "), std::string::npos) << detail;
+}
+
+// Issue 24 item 14, through the real bridge and mao-vdif: a stream that
+// stops for good part way through a period. Seen on main: the silence flag
+// 1.28-2.21 s after the last datagram (the README says within two periods,
+// 1.0 s here), its reason understating the silence, and the unfinished
+// period counted nowhere (cut=0). Expected: the bridge says vdif=silent,
+// input_late "no VDIF spectra since <UTC> on <endpoint>", in a status
+// stamped within 2 periods of the stream's last spectrum (+ 0.25 s for a
+// busy host's timers; the check runs every quarter period); the period the
+// stream stopped in is counted cut=1; and it never says "accepted again"
+// after the stream stopped.
+TEST(CorrelatorSafety, AStreamThatStopsIsSilentWithinTwoPeriodsAndItsUnfinishedPeriodIsCut) {
+  use_loopback_dds();
+  const int domain = 93;
+  const auto logs = log_dir("correlator_safety_test-stop");
+  TestBus bus(domain);
+  const int port = free_udp_port();
+  ServiceProcess bridge("mao-sensor-bridge",
+                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
+                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
+                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1"},
+                        logs / "sensor-bridge.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
+      << "no status from the bridge; log in " << logs;
+  // 2.25 s of stream: it stops a quarter of the way into a period (T = 0.5 s).
+  ServiceProcess emulator("mao-vdif",
+                          {"emulate", "--to", "127.0.0.1:" + std::to_string(port), "--integration-ms", "10",
+                           "--duration", "2.25"},
+                          logs / "vdif.log", 30);
+  bus.poll_until([&] { return !emulator.running(); }, 20.0);
+  const mao_msg_ComponentStatus* silent = nullptr;
+  bus.poll_until(
+      [&] {
+        for (const auto& st : bus.statuses) {
+          if (text(st.service, sizeof st.service) == "sensor-bridge" && st.input_late &&
+              text(st.detail, sizeof st.detail).find("vdif=silent") != std::string::npos) {
+            silent = &st;
+            return true;
+          }
+        }
+        return false;
+      },
+      10.0);
+  ASSERT_NE(silent, nullptr) << "the bridge never said the stream was silent; log in " << logs;
+  const std::string reason = text(silent->reason, sizeof silent->reason);
+  EXPECT_EQ(reason.find("no VDIF spectra since 20"), 0U) << reason;
+  EXPECT_NE(reason.find(" on 127.0.0.1:" + std::to_string(port)), std::string::npos) << reason;
+  // The stream's last spectrum: the newest EPL period end is at most one
+  // period before it (the stream reached 2 periods past it at most).
+  std::int64_t newest_epl = 0;
+  for (const auto& e : bus.epls) newest_epl = std::max(newest_epl, e.source_time_ns);
+  ASSERT_GT(newest_epl, 0) << "no EPL was published before the stop";
+  const std::int64_t last_spectrum_bound = newest_epl + 500'000'000;  // the unfinished period's end
+  EXPECT_LE(silent->source_time_ns, last_spectrum_bound + 2 * 500'000'000 + 250'000'000)
+      << "silent said " << static_cast<double>(silent->source_time_ns - newest_epl) * 1e-9
+      << " s after the newest published period's end";
+  // Then the period the stream stopped in is counted as cut, once it can no
+  // longer be completed in time (its end more than the stale bound, the
+  // default skew of max(2 periods, 0.2 s) = 1 s, ago).
+  std::string detail;
+  bus.poll_until(
+      [&] {
+        const auto* st = bus.latest_status("sensor-bridge");
+        if (st != nullptr) detail = text(st->detail, sizeof st->detail);
+        return detail.find(" cut=1 ") != std::string::npos;
+      },
+      5.0);
+  EXPECT_NE(detail.find(" cut=1 "), std::string::npos) << detail;
+  EXPECT_NE(detail.find("vdif=silent"), std::string::npos) << detail;
+  EXPECT_EQ(bridge.stop(), 0);
+  const std::string log = slurp(logs / "sensor-bridge.log");
+  const auto stop_at = log.find("VDIF silent");
+  ASSERT_NE(stop_at, std::string::npos) << log;
+  EXPECT_EQ(log.find("accepted again", stop_at), std::string::npos) << "'accepted again' after the stream stopped";
+}
+
+// Issue 24 item 14: datagrams that all arrive and none of which can be used
+// (on main "no VDIF spectra yet" and nothing more, while 640,000 datagrams
+// of 1 ms integrations were counted foreign). Here the bridge takes thread
+// 3 only and the stream is thread 0: the reason says what arrived and why
+// none of it was used.
+TEST(CorrelatorSafety, ADatagramStreamNoneOfWhichIsUsableIsSaidWithWhatArrived) {
+  use_loopback_dds();
+  const int domain = 93;
+  const auto logs = log_dir("correlator_safety_test-foreign");
+  TestBus bus(domain);
+  const int port = free_udp_port();
+  ServiceProcess bridge("mao-sensor-bridge",
+                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
+                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
+                         "127.0.0.1:" + std::to_string(port), "--thread-id", "3"},
+                        logs / "sensor-bridge.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
+      << "no status from the bridge; log in " << logs;
+  ServiceProcess emulator("mao-vdif",
+                          {"emulate", "--to", "127.0.0.1:" + std::to_string(port), "--integration-ms", "10",
+                           "--duration", "4", "--thread-id", "0"},
+                          logs / "vdif.log", 30);
+  std::string reason;
+  bus.poll_until(
+      [&] {
+        const auto* st = bus.latest_status("sensor-bridge");
+        if (st == nullptr || !st->input_late) return false;
+        reason = text(st->reason, sizeof st->reason);
+        return reason.find(" datagrams received, none usable") != std::string::npos;
+      },
+      15.0);
+  EXPECT_EQ(reason.find("no VDIF spectra yet on 127.0.0.1:" + std::to_string(port) + ": "), 0U) << reason;
+  EXPECT_NE(reason.find(" of thread 0 (--thread-id 3)"), std::string::npos) << reason;
+  emulator.stop();
+  EXPECT_EQ(bridge.stop(), 0);
 }
 
 }  // namespace

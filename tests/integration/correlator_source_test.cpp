@@ -27,6 +27,7 @@
 #include "correlator/utc_time.hpp"
 #include "correlator_net/udp.hpp"
 #include "services/mao_sensor_bridge/correlator_epl_source.hpp"
+#include "services/mao_sensor_bridge/vdif_condition.hpp"
 
 namespace mao::services {
 namespace {
@@ -49,6 +50,63 @@ std::string refusal(const CorrelatorSourceSettings& s) {
     return e.what();
   }
   return "";
+}
+
+// Issue 24 item 14: what the bridge says of its VDIF input, one state with
+// its own reason, judged afresh each check (vdif_condition.hpp). On main
+// the reason of a refusal stood through a later backlog drop and silence,
+// and a refused stream that stopped was "accepted again" (vdif=ok).
+TEST(VdifCondition, EachStateIsItsOwnReasonAndNoNewsIsNotRecovery) {
+  VdifObservation o;
+  o.period_s = 0.5;
+  o.since_start_s = 10.0;
+  o.endpoint = "127.0.0.1:1";
+  o.quiet_s = 0.01;
+  o.accepted_since = true;
+  EXPECT_EQ(classify_vdif(o).state, VdifState::kOk);
+  // Refused since the last check: refusing, its reason.
+  o.previous = VdifState::kOk;
+  o.accepted_since = false;
+  o.refusal = "VDIF time refused (3): 2.000 s off the stream";
+  auto c = classify_vdif(o);
+  EXPECT_EQ(c.state, VdifState::kRefusing);
+  EXPECT_EQ(c.reason, "VDIF time refused (3): 2.000 s off the stream on 127.0.0.1:1");
+  // The refusals stop and nothing is accepted (the stream stopped): still
+  // refusing, not ok - until the quiet is 1.5 periods long: silent, its own reason.
+  o.previous = c.state;
+  o.refusal.clear();
+  o.quiet_s = 0.7;
+  EXPECT_EQ(classify_vdif(o).state, VdifState::kRefusing);
+  EXPECT_TRUE(classify_vdif(o).reason.empty()) << "no news: the reason stands";
+  o.quiet_s = 0.76;
+  o.quiet_since_utc = "2026-12-22T07:00:00.000Z";
+  c = classify_vdif(o);
+  EXPECT_EQ(c.state, VdifState::kSilent);
+  EXPECT_EQ(c.reason, "no VDIF spectra since 2026-12-22T07:00:00.000Z on 127.0.0.1:1");
+  // A backlog drop replaces a refusal's reason.
+  o.previous = VdifState::kRefusing;
+  o.quiet_s = 0.01;
+  o.backlog = "VDIF backlog dropped (40 datagrams, 40 in all): 1.2 s old, stale bound 1 s";
+  c = classify_vdif(o);
+  EXPECT_EQ(c.state, VdifState::kDropping);
+  EXPECT_EQ(c.reason.rfind("VDIF backlog dropped (40 datagrams", 0), 0U) << c.reason;
+  // Back to ok only on a spectrum accepted.
+  o.previous = VdifState::kSilent;
+  o.backlog.clear();
+  EXPECT_EQ(classify_vdif(o).state, VdifState::kSilent) << "datagrams again, no spectrum accepted yet";
+  o.accepted_since = true;
+  EXPECT_EQ(classify_vdif(o).state, VdifState::kOk);
+  // Nothing usable yet: waiting, then silent saying what arrived.
+  VdifObservation fresh;
+  fresh.period_s = 0.5;
+  fresh.endpoint = "127.0.0.1:1";
+  fresh.since_start_s = 1.9;
+  EXPECT_EQ(classify_vdif(fresh).state, VdifState::kWaiting);
+  fresh.since_start_s = 2.1;
+  EXPECT_EQ(classify_vdif(fresh).reason, "no VDIF spectra yet on 127.0.0.1:1: nothing received");
+  fresh.unusable = "640000 datagrams received, none usable (in all: 640000 of integration 1 ms (the stream's: 10 ms))";
+  EXPECT_EQ(classify_vdif(fresh).reason, "no VDIF spectra yet on 127.0.0.1:1: " + fresh.unusable);
+  EXPECT_STREQ(to_string(VdifState::kDropping), "dropping");
 }
 
 TEST(CorrelatorSourceOptions, EachBadValueIsRefusedNamingTheOption) {
