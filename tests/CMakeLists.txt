@@ -152,7 +152,7 @@ if(MAO_BUILD_TESTS)
   mao_add_test(actuator_cosmos_test LABEL integration SERIAL
     SOURCES integration/actuator_cosmos_test.cpp
     LIBS mao_dds mao_service)
-  add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator mao_scenario_player mao_monitor mao_record)
+  add_dependencies(actuator_cosmos_test mao_actuator mao_cosmos_emulator mao_scenario_player mao_monitor mao_record maoctl)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tools.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security.cmake)
 

@@ -1,5 +1,7 @@
 #include "config/parse_common.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <set>
 #include <string_view>
 
@@ -26,6 +28,14 @@ void require_unique(TableReader& reader, const std::vector<std::string>& names, 
   std::set<std::string> seen;
   for (const auto& n : names) {
     if (!seen.insert(n).second) reader.fail_table(what + " name \"" + n + "\" is used twice");
+    // An operator types values by these names (maoctl: NAME=VALUE,...), and
+    // services list them in their status detail (node/axis_names.hpp).
+    const bool plain = !n.empty() && std::all_of(n.begin(), n.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '.';
+    });
+    if (!plain) {
+      reader.fail_table(what + " name \"" + n + "\": use letters, digits, '_', '-' and '.' only");
+    }
   }
 }
 

@@ -17,6 +17,7 @@ add_library(mao_dds
   names.cpp
   qos.cpp
   qos_match.cpp
+  received_command.cpp
   status_partition.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_dds_config.cpp
 )

@@ -103,21 +103,22 @@ struct ReaderOn {
 // A reader of T's topic. Samples are taken into buffers the reader owns (no
 // loans, no allocation for mao's fixed-size types). Not movable: the
 // listener and the buffers point into it (hold it in a member, an optional
-// or a unique_ptr).
-template <class T, std::size_t kBatch = 16>
+// or a unique_ptr). Traits: the topic's name and descriptor, T's own unless
+// given (received_command.hpp).
+template <class T, std::size_t kBatch = 16, class Traits = TopicTraits<T>>
 class Reader {
  public:
   // Polled: no listener; call take_each.
   explicit Reader(const Participant& participant, QosPtr qos = topic_qos<T>(),
-                  const std::string& topic_name = TopicTraits<T>::kName)
-      : topic_(participant, TopicTraits<T>::descriptor(), topic_name),
+                  const std::string& topic_name = Traits::kName)
+      : topic_(participant, Traits::descriptor(), topic_name),
         reader_(create(participant, qos.get(), nullptr)) {
     point_buffers();
   }
   // Polled, in a partition of its own.
   Reader(const Participant& participant, QosPtr qos, Partition partition)
       : partition_(std::move(partition)),
-        topic_(participant, TopicTraits<T>::descriptor(), TopicTraits<T>::kName),
+        topic_(participant, Traits::descriptor(), Traits::kName),
         subscriber_(detail::own_subscriber(participant, partition_)),
         reader_(create(participant, qos.get(), nullptr)) {
     point_buffers();
@@ -128,7 +129,7 @@ class Reader {
       : on_(std::move(on)),
         partition_(std::move(partition)),
         events_(context.events(handlers())),
-        topic_(context.participant(), TopicTraits<T>::descriptor(), TopicTraits<T>::kName),
+        topic_(context.participant(), Traits::descriptor(), Traits::kName),
         subscriber_(detail::own_subscriber(context.participant(), partition_)),
         reader_(create(context.participant(), qos.get(), events_->listener())) {
     point_buffers();

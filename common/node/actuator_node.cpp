@@ -1,7 +1,10 @@
 #include "node/actuator_node.hpp"
 
+#include "node/axis_names.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +12,9 @@ namespace mao::node {
 
 namespace {
 double seconds(std::int64_t ns) noexcept { return static_cast<double>(ns) * 1e-9; }
+// A confirmation exactly one step_max from the held offsets is within it:
+// far below COSMOS's 0.1 um resolution, above the rounding of mm <-> unit.
+constexpr double kStepToleranceMm = 1e-6;
 }  // namespace
 
 ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& p) {
@@ -55,6 +61,9 @@ std::string ActuatorNode::detail(std::int64_t now_host_ns) const {
   const std::string drive = drive_.detail();
   const std::string gate = command_gate_.detail();
   const bool second = command_gate_.second_writer_live(1.0, now_host_ns);
+  // The axes by name first (never cut): what maoctl maps a per-axis value by.
+  s << names_entry(kAxesKey, profile_.axis_names) << " " << values_entry(kStepMaxKey, Eigen::VectorXd(profile_.step_max * metres_per_unit_))
+    << " ";
   if (!drive.empty()) {
     s << drive << " holding=" << holding_ << " slew_clamped=" << limiter_.counts().slew_clamped;
   } else {
@@ -89,30 +98,56 @@ void ActuatorNode::refresh_input() {
   if (report_) report_(!drive_trouble_.empty() ? drive_trouble_ : command_trouble_);
 }
 
-Reply ActuatorNode::confirm_offsets(const std::string& key, std::span<const double> offsets_m) {
+Reply ActuatorNode::confirm_offsets(const std::string& key, std::span<const double> values) {
   // A re-sent confirmation (same issuer and id) is done once: applied again
-  // after the drive moved, it would re-base the steps on stale offsets.
-  if (key == last_confirm_key_) return Reply{true, "already done: " + last_confirm_reason_};
+  // after the drive moved, it would re-base the steps on stale offsets. Its
+  // issuer sent it once, and it was done: the same answer.
+  if (key == last_confirm_key_) return Reply{true, last_confirm_reason_};
   const Eigen::Index n = profile_.axis_count();
+  const auto axis = [this](Eigen::Index i) { return profile_.axis_names[static_cast<std::size_t>(i)]; };
   std::string why;
-  Eigen::VectorXd offsets(n);
-  if (static_cast<Eigen::Index>(offsets_m.size()) != n) {
+  // values: the offsets in m in profile order, then optionally the force flag.
+  const auto count = static_cast<Eigen::Index>(values.size());
+  const bool flagged = count == n + 1;
+  if (count != n && !flagged) {
     std::string axes;
     for (const auto& a : profile_.axis_names) axes += (axes.empty() ? "" : ", ") + a;
-    why = "expected " + std::to_string(n) + " values (the offsets in m, axes " + axes + "), got " +
-          std::to_string(offsets_m.size());
+    why = "expected " + std::to_string(n) + " values (the offsets in m, axes " + axes +
+          "), then optionally 1 (force), got " + std::to_string(values.size());
+  } else if (flagged && values[static_cast<std::size_t>(n)] != 0.0 && values[static_cast<std::size_t>(n)] != 1.0) {
+    why = "the force flag after the offsets must be 0 or 1, got " + std::to_string(values[static_cast<std::size_t>(n)]);
   }
+  const bool force = flagged && why.empty() && values[static_cast<std::size_t>(n)] == 1.0;
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(n);
   for (Eigen::Index i = 0; why.empty() && i < n; ++i) {
-    const double v = offsets_m[static_cast<std::size_t>(i)];
+    const double v = values[static_cast<std::size_t>(i)];
     const double travel_m = profile_.travel_limit(i) * metres_per_unit_;
     if (!std::isfinite(v) || std::abs(v) > travel_m) {
       std::ostringstream s;
-      s << "axis " << profile_.axis_names[static_cast<std::size_t>(i)] << " offset " << v << " m: "
+      s << "axis " << axis(i) << " offset " << v << " m: "
         << (std::isfinite(v) ? "beyond the travel limit " : "not finite (travel limit ") << travel_m << " m"
         << (std::isfinite(v) ? "" : ")");
       why = s.str();
     }
     offsets(i) = v / metres_per_unit_;
+  }
+  // Against the offsets the drive holds by its own record (COSMOS: the last
+  // confirmed, as in its state file; NaN: unknown, nothing to compare): a
+  // confirmation beyond step_max on an axis would make the next step that
+  // large at the drive, so it needs the force flag (maoctl --force).
+  const Eigen::VectorXd held = drive_.target();
+  if (why.empty() && !force && held.size() == n && held.allFinite()) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(4);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double diff_mm = (offsets(i) - held(i)) * metres_per_unit_ * 1e3;
+      const double step_max_mm = profile_.step_max(i) * metres_per_unit_ * 1e3;
+      if (std::abs(diff_mm) > step_max_mm + kStepToleranceMm) {
+        s << (s.tellp() == 0 ? "" : ", ") << axis(i) << " " << std::showpos << diff_mm << std::noshowpos
+          << " mm (max " << step_max_mm << ")";
+      }
+    }
+    if (s.tellp() != 0) why = "beyond step_max from the held offsets: " + s.str() + "; needs force";
   }
   if (why.empty()) why = drive_.confirm_offsets(offsets);
   if (!why.empty()) {
@@ -122,8 +157,15 @@ Reply ActuatorNode::confirm_offsets(const std::string& key, std::span<const doub
   // Steps count from the confirmed offsets from now on.
   limiter_.rebase(drive_.hold_point());
   drive_.set_target(limiter_.previous());
+  // What the drive took (COSMOS quantises to 0.1 um), per axis in mm and m.
+  const Eigen::VectorXd taken = drive_.target().allFinite() ? drive_.target() : offsets;
   std::ostringstream what;
-  what << "offsets confirmed by the operator: [" << (offsets * metres_per_unit_).transpose() << "] m";
+  what << "offsets confirmed" << (force ? " (forced)" : "") << ":";
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double m = taken(i) * metres_per_unit_;
+    what << (i == 0 ? " " : ", ") << axis(i) << " " << std::fixed << std::setprecision(4) << m * 1e3 << " mm"
+         << std::defaultfloat << std::setprecision(6) << " (" << m << " m)";
+  }
   log_.warn(what.str());
   last_confirm_key_ = key;
   last_confirm_reason_ = what.str();

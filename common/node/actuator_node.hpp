@@ -97,14 +97,21 @@ class ActuatorNode {
   void set_enabled(bool enabled, Instant now);
 
   // CONFIRM_OFFSETS from `issuer_key` ("issuer#id": a re-sent one is done
-  // once), offsets in m per axis. Reply::changed: the status should be published.
-  Reply confirm_offsets(const std::string& issuer_key, std::span<const double> offsets_m);
+  // once and answered as the first time). values: the offsets in m per axis
+  // in profile order, then optionally a force flag (1; 0 or absent: not
+  // forced). Refused (naming the axis) when not finite or beyond travel, and,
+  // unless forced, when an axis differs from the offsets the drive holds by
+  // its own record (DriveBackend::target(), when known) by more than
+  // step_max. Done: the reason names what the drive took per axis in mm and
+  // m. Reply::changed: the status should be published.
+  Reply confirm_offsets(const std::string& issuer_key, std::span<const double> values);
   Reply set_dry_run(std::span<const double> values);
 
   // The state now into `out` (its vectors keep their storage).
   void state(ActuatorState& out) const;
-  // key=value text for the status detail (the drive's link, the limits'
-  // counts, the gate's refusals, a second controller).
+  // key=value text for the status detail: the axes by name and their step_max
+  // (node/axis_names.hpp), the drive's link, the limits' counts, the gate's
+  // refusals, a second controller.
   std::string detail(std::int64_t now_host_ns) const;
   bool holding() const noexcept { return holding_; }
   std::uint64_t commands_lost() const noexcept { return commands_lost_; }

@@ -1,5 +1,7 @@
 #include "node/controller_node.hpp"
 
+#include "node/axis_names.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -96,6 +98,9 @@ void ControllerNode::deadline_missed() { hold_for("EPL deadline missed (DDS)"); 
 
 std::string ControllerNode::detail(std::int64_t now_host_ns) const {
   std::ostringstream s;
+  // The axes and radiators by name first (never cut): what maoctl maps a
+  // per-axis gain or a per-radiator offset by.
+  s << names_entry(kAxesKey, profile_.axis_names) << " " << names_entry(kRadiatorsKey, profile_.radiator_names) << " ";
   s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop") << " holding=" << core_.holding();
   if (!hold_reason_.empty()) s << " hold=\"" << hold_reason_ << "\"";
   if (!core_.radiators_used().all()) {
@@ -341,9 +346,13 @@ Reply ControllerNode::set_gains(std::span<const double> values) {
   } catch (const std::invalid_argument& e) {
     return Reply{false, e.what()};
   }
+  // Per axis by name: "gains set (bumpless): Z k_i 1.57 k_p 0.316 k_a 3.16; X ...".
   std::ostringstream s;
-  s << "gains set (bumpless): k_i = [" << gains.integral.transpose() << "], k_p = [" << gains.proportional.transpose()
-    << "], k_a = [" << core_.gains().anti_windup.transpose() << "]";
+  s << "gains set (bumpless):";
+  for (Eigen::Index i = 0; i < ni; ++i) {
+    s << (i == 0 ? " " : "; ") << profile_.axis_names[static_cast<std::size_t>(i)] << " k_i " << core_.gains().integral(i)
+      << " k_p " << core_.gains().proportional(i) << " k_a " << core_.gains().anti_windup(i);
+  }
   return Reply{true, s.str()};
 }
 
@@ -357,7 +366,10 @@ Reply ControllerNode::set_epl_offset(std::span<const double> values) {
     if (!std::isfinite(values[i])) return Reply{false, "EPL offset entry " + std::to_string(i) + " is not finite"};
   }
   for (std::size_t i = 0; i < m; ++i) epl_offset_(static_cast<Eigen::Index>(i)) = values[i] / metres_per_unit_;
-  return Reply{true, "EPL offset set"};
+  std::ostringstream s;
+  s << "EPL offset set, m:";
+  for (std::size_t i = 0; i < m; ++i) s << (i == 0 ? " " : ", ") << profile_.radiator_names[i] << " " << values[i];
+  return Reply{true, s.str()};
 }
 
 Reply ControllerNode::set_dry_run(std::span<const double> values) {

@@ -273,21 +273,26 @@ void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
   for (const auto& r : remembered_) {
     if (r.command_id == cmd.command_id && r.issuer == issuer) {
       // Re-sent (maoctl retries until acknowledged): the same answers, not done again.
+      // The issuer sent it once and it was done once: to the issuer the
+      // answer is the one it would have had (COMPLETED with what was done),
+      // never "already done", which would say someone else had done it.
       log_->info("operator command {} from {} again: answered as before, not done again", cmd.command_id, issuer);
-      for (const auto& [result, reason] : r.acks) {
-        if (result == mao_msg_ACK_ACCEPTED) {
-          acknowledge(cmd, result, reason);
-        } else {
-          acknowledge(cmd, result, (result == mao_msg_ACK_COMPLETED ? "already done: " : "already refused: ") + reason);
-        }
-      }
+      for (const auto& [result, reason] : r.acks) acknowledge(cmd, result, reason);
       return;
     }
   }
   if (remembered_.size() >= kRememberedCommands) remembered_.pop_front();
   remembered_.push_back(Remembered{issuer, cmd.command_id, {{mao_msg_ACK_ACCEPTED, "received"}}});
-  log_->info("operator command {} (kind {}) from {}", cmd.command_id, static_cast<int>(cmd.kind), issuer);
+  // The kind as an integer first: a foreign writer's may name no kind
+  // (dds_layer/received_command.hpp), and is answered, never dropped.
+  const std::uint32_t kind = dds_layer::received_kind(cmd);
+  log_->info("operator command {} (kind {}) from {}", cmd.command_id, kind, issuer);
   acknowledge(cmd, mao_msg_ACK_ACCEPTED, "received");
+  if (!dds_layer::is_command_kind(kind)) {
+    finish_command(cmd, {false, "unknown command kind " + std::to_string(kind) + " (the kinds are 0 to " +
+                                    std::to_string(static_cast<int>(mao_msg_CMD_CONFIRM_OFFSETS)) + ")"});
+    return;
+  }
   if (cmd.kind == mao_msg_CMD_ENABLE && listening_ && lifecycle_.state() == State::kStandby) {
     if (deferred_enable_) {  // a newer ENABLE replaces the earlier one, which is answered now
       finish_command(*deferred_enable_, {false, "superseded by ENABLE " + std::to_string(cmd.command_id)});

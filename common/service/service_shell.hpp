@@ -35,9 +35,12 @@
 //    its writer is gone.
 //  - Operator commands are idempotent by (issuer, command_id): the last
 //    kRememberedCommands are kept with their acks; one that comes again is
-//    answered with the same acks (the final one's reason prefixed "already
-//    done: " / "already refused: ") and not done again (maoctl re-sends until
-//    acknowledged). The command reader and ack writer carry the endpoint tag
+//    answered with the same acks, word for word (its issuer sent it once
+//    and it was done once: COMPLETED with what was done), and not done
+//    again (maoctl re-sends until acknowledged). A command whose kind is no
+//    OperatorCommandKind (a foreign writer's; the reader takes any value,
+//    dds_layer/received_command.hpp) is answered REJECTED naming the
+//    value. The command reader and ack writer carry the endpoint tag
 //    (service/endpoint_tag.hpp) in USER_DATA, so maoctl waits for exactly
 //    the target's endpoints.
 //  - run() returns kExitFault when the lifecycle was in FAULT when the
@@ -63,6 +66,7 @@
 #include "control/telescope_profile.hpp"
 #include "dds_layer/fixed_text.hpp"
 #include "dds_layer/endpoints.hpp"
+#include "dds_layer/received_command.hpp"
 #include "dds_layer/status_partition.hpp"
 #include "mao.h"
 #include "service/lifecycle.hpp"
@@ -209,7 +213,7 @@ class ServiceShell {
   dds_layer::Participant participant_;
   dds_layer::StatusWriter status_writer_;  // in its own partition (status_partition.hpp)
   dds_layer::Writer<mao_msg_OperatorAck> ack_writer_;
-  dds_layer::Reader<mao_msg_OperatorCommand> command_reader_;
+  dds_layer::Reader<mao_msg_OperatorCommand, 16, dds_layer::ReceivedCommandTraits> command_reader_;
   dds_layer::StatusReader status_reader_;  // every service's partition
   boost::asio::steady_timer heartbeat_timer_;
   boost::asio::steady_timer listen_timer_;

@@ -78,7 +78,10 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
   if (options_.state_file.empty()) {
     throw std::invalid_argument("COSMOS drive: no state file for COSMOS's offsets (--cosmos-state-file)");
   }
-  for (const auto& n : profile.axis_names) axis_order_ += (axis_order_.empty() ? "" : ",") + n;
+  for (const auto& n : profile.axis_names) {
+    axis_order_ += (axis_order_.empty() ? "" : ",") + n;
+    confirm_form_ += (confirm_form_.empty() ? "" : ",") + n + "=<m>";
+  }
   for (Eigen::Index i = 0; i < profile.axis_count(); ++i) {
     if (std::isinf(profile.slew_limit_per_s(i))) {
       spdlog::warn("COSMOS drive: profile {} has no slew limit on axis {}: a flood of commands moves COSMOS by up "
@@ -211,7 +214,7 @@ bool CosmosDrive::persist(double x_mm, double z_mm) {
 std::string CosmosDrive::offsets_trouble() const {
   if (!offsets_known_) {
     // The status reason holds 127 characters: the file's problem is in the detail (last_error) and the log.
-    return "COSMOS offsets unknown: confirm with `" + options_.confirm_hint + " --offsets " + axis_order_ + "` (m)";
+    return "COSMOS offsets unknown: confirm with `" + options_.confirm_hint + " --offsets " + confirm_form_ + "`";
   }
   if (!persist_error_.empty()) return "COSMOS offsets not saved: " + persist_error_;
   return {};

@@ -189,6 +189,7 @@ class CosmosDrive final : public node::DriveBackend {
   std::string persist_error_;    // of the last state file write; "" if it succeeded
   std::chrono::steady_clock::time_point next_persist_retry_;
   std::string axis_order_;       // the profile's axis names, e.g. "Z,X"
+  std::string confirm_form_;     // maoctl's --offsets by those names, e.g. "Z=<m>,X=<m>"
   Eigen::VectorXd unknown_;      // NaN: position / target while the offsets are unknown
   double desired_x_mm_ = 0.0, desired_z_mm_ = 0.0;
   double confirmed_x_mm_ = 0.0, confirmed_z_mm_ = 0.0;

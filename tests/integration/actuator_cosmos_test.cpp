@@ -41,6 +41,7 @@
 #include "dds_layer/endpoints.hpp"
 #include "dds_layer/topics.hpp"
 #include "service/service_shell.hpp"
+#include "../unit/tool_run.hpp"
 #include "cosmos_emulator_process.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
@@ -657,7 +658,7 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
   fs::remove(state);
   auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
   const std::string unknown =
-      "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z,X` (m)";
+      "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z=<m>,X=<m>`";
   ASSERT_TRUE(bus.poll_until(
       [&] { return bus.detail_has("cosmos=connected") && bus.actuator()->input_late && bus.reason() == unknown; },
       20.0))
@@ -680,7 +681,8 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
     const char* reason;
   };
   const Bad bad[] = {
-      {{0.01275}, "expected 2 values (the offsets in m, axes Z, X), got 1"},
+      {{0.01275}, "expected 2 values (the offsets in m, axes Z, X), then optionally 1 (force), got 1"},
+      {{-0.0102, 0.01275, 2.0}, "the force flag after the offsets must be 0 or 1, got 2"},
       {{-0.0102, 0.05}, "axis X offset 0.05 m: beyond the travel limit 0.048 m"},
       {{std::nan(""), 0.01275}, "axis Z offset nan m: not finite"},
   };
@@ -698,6 +700,9 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
   const auto* ack = bus.bus.final_ack(id);
   ASSERT_NE(ack, nullptr);
   EXPECT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  // What was applied, per axis by name, in mm and m.
+  const std::string confirmed = text(ack->reason, sizeof ack->reason);
+  EXPECT_EQ(confirmed, "offsets confirmed: Z -10.2000 mm (-0.0102 m), X 12.7500 mm (0.01275 m)");
   EXPECT_NE(file_text(state).find("\nx_mm = 12.7500\nz_mm = -10.2000\n"), std::string::npos) << file_text(state);
   ASSERT_TRUE(bus.poll_until([&] { return !bus.actuator()->input_late && bus.detail_has("offsets=known"); }, 5.0))
       << bus.detail() << " / " << bus.reason();
@@ -727,12 +732,125 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
         return completed >= 2;
       },
       5.0));
-  EXPECT_NE(text(bus.bus.acks.back().reason, sizeof bus.bus.acks.back().reason).find("already done"),
-            std::string::npos);
+  // Answered as the first time (its issuer sent it once, it was done once).
+  EXPECT_EQ(text(bus.bus.acks.back().reason, sizeof bus.bus.acks.back().reason), confirmed);
   ASSERT_TRUE(step_and_expect(-9.6e-3, 12.0e-3)) << bus.detail();
   EXPECT_EQ(emu.received_pushsub(), (std::vector<std::string>{"pushsub x 12.3750", "pushsub z -9.9000",
                                                               "pushsub x 12.0000", "pushsub z -9.6000"}));
   EXPECT_FALSE(emu.log_contains("limit-violation"));
+  EXPECT_EQ(sut->stop(), 0);
+}
+
+// Issue 24 item 1, the reproduction: COSMOS holds x 12.75, z -10.2 mm and
+// there is no state file. An operator confirmed `0.01275,-0.0102` as the
+// help said (x, z); the actuator took it as Z, X, and the next pushsubs
+// were x -9.8250, z 12.4500: steps of -22.6 and +22.7 mm (60 x step_max).
+// Now maoctl takes values by axis name only (the names from the actuator's
+// status), the ack names what was applied per axis in mm and m, and a
+// confirmation beyond step_max from the held offsets needs --force, in
+// maoctl and in the actuator. The shipped profile: step_max Z 0.300 mm,
+// X 0.375 mm, slew 0.6 / 0.75 mm/s.
+TEST_F(ActuatorCosmos, ConfirmingOffsetsByAxisNameMovesNoPushsubBeyondStepMax) {
+  const fs::path dir = log_dir("confirm-named");
+  Emulator emu(dir, {"--x-start", "12.75", "--z-start", "-10.2"});
+  Bus bus;
+  const fs::path state = dir / "cosmos-offsets";
+  fs::remove(state);
+  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return bus.detail_has("cosmos=connected") && bus.detail_has("offsets=UNKNOWN"); }, 20.0))
+      << bus.detail() << " / " << bus.reason();
+  EXPECT_TRUE(bus.detail_has("axes=Z,X step_max_m=0.0003,0.000375 ")) << bus.detail();
+  const auto maoctl = [&](const std::string& args, const std::string& name) {
+    return run_tool_logged("maoctl", "--domain " + std::to_string(kDomain) + " confirm-offsets actuator " + args +
+                                         " --timeout 10",
+                           dir / ("maoctl-" + name + ".log"), 60);
+  };
+  const auto has = [](const Outcome& r, const std::string& what) { return r.output.find(what) != std::string::npos; };
+
+  // The form the help used to give, x then z by position: refused, naming the form.
+  auto r = maoctl("--offsets 0.01275,-0.0102", "positional");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r, "--offsets: \"0.01275\" has no name: values are never taken by position; give NAME=VALUE "
+                     "for each, e.g. --offsets Z=-0.0102,X=0.01275"))
+      << r.output;
+  // Unknown, repeated and missing axes: refused by name.
+  r = maoctl("--offsets Z=-0.0102,x=0.01275", "unknown");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r, "--offsets: unknown axis \"x\": the actuator's axes are Z, X")) << r.output;
+  r = maoctl("--offsets Z=-0.0102,Z=0.01275", "repeated");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r, "--offsets: Z is given twice")) << r.output;
+  r = maoctl("--offsets Z=-0.0102", "missing");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r, "--offsets: axis X missing: the actuator's axes are Z, X; give each once")) << r.output;
+  EXPECT_FALSE(fs::exists(state));
+  EXPECT_TRUE(emu.received_pushsub().empty());
+
+  // By name (in any order): what COSMOS holds, confirmed.
+  r = maoctl("--offsets X=0.01275,Z=-0.0102", "named");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r, "Z: -10.2000 mm (-0.0102 m); held: unknown")) << r.output;
+  EXPECT_TRUE(has(r, "actuator: COMPLETED: offsets confirmed: Z -10.2000 mm (-0.0102 m), X 12.7500 mm (0.01275 m)"))
+      << r.output;
+  EXPECT_NE(file_text(state).find("\nx_mm = 12.7500\nz_mm = -10.2000\n"), std::string::npos) << file_text(state);
+
+  // The loop asks for Z -0.3, X 0.375 mm (far from what COSMOS holds): four
+  // commands 0.6 s apart (> step_max / slew = 0.5 s), each one step_max.
+  for (int k = 0; k < 4; ++k) {
+    bus.poll_until([] { return false; }, 0.6);
+    bus.command(-0.3e-3, 0.375e-3);
+  }
+  // By hand: x 12.75 - 4 x 0.375 = 11.25, z -10.2 + 4 x 0.3 = -9.0.
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        const auto* st = bus.state_for(bus.sequence);
+        return st && std::abs(st->target_m[1] - 11.25e-3) < 1e-12 && std::abs(st->target_m[0] + 9.0e-3) < 1e-12;
+      },
+      10.0))
+      << bus.detail();
+  const auto sent = emu.received_pushsub();
+  ASSERT_EQ(sent.size(), 8u) << emu.log;
+  EXPECT_EQ(sent[0], "pushsub x 12.3750");  // not x -9.8250
+  EXPECT_EQ(sent[1], "pushsub z -9.9000");  // not z 12.4500
+  // No pushsub moves COSMOS by more than step_max from where it was (1e-9 mm: the wire's 4 decimals).
+  double x = 12.75, z = -10.2;
+  for (const auto& line : sent) {
+    std::istringstream in(line);
+    std::string word, axis;
+    double to = 0.0;
+    in >> word >> axis >> to;
+    double& at = axis == "x" ? x : z;
+    EXPECT_LE(std::abs(to - at), (axis == "x" ? 0.375 : 0.300) + 1e-9) << line << " from " << at;
+    at = to;
+  }
+  EXPECT_FALSE(emu.log_contains("limit-violation"));
+
+  // Confirming the old offsets again (stale by four steps): maoctl shows the
+  // difference per axis and sends nothing without --force.
+  r = maoctl("--offsets Z=-0.0102,X=0.01275", "stale");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r, "Z: -10.2000 mm (-0.0102 m); held -9.0000 mm: differs by -1.2000 mm (step_max 0.3000 mm)"))
+      << r.output;
+  EXPECT_TRUE(has(r, "differs from the offsets it holds beyond step_max: Z by -1.2000 mm (step_max 0.3000 mm), X by "
+                     "+1.5000 mm (step_max 0.3750 mm); nothing sent"))
+      << r.output;
+  EXPECT_TRUE(has(r, "--force")) << r.output;
+  EXPECT_NE(file_text(state).find("\nx_mm = 11.2500\nz_mm = -9.0000\n"), std::string::npos) << file_text(state);
+  // The actuator refuses it too without the force flag (a writer other than maoctl).
+  const auto id = bus.bus.send("actuator", mao_msg_CMD_CONFIRM_OFFSETS, {-10.2e-3, 12.75e-3});
+  const auto* refused = bus.bus.final_ack(id);
+  ASSERT_NE(refused, nullptr);
+  EXPECT_EQ(refused->result, mao_msg_ACK_REJECTED);
+  EXPECT_EQ(text(refused->reason, sizeof refused->reason),
+            "CONFIRM_OFFSETS: beyond step_max from the held offsets: Z -1.2000 mm (max 0.3000), X +1.5000 mm (max "
+            "0.3750); needs force");
+  EXPECT_NE(file_text(state).find("\nx_mm = 11.2500\nz_mm = -9.0000\n"), std::string::npos) << file_text(state);
+  // With --force it is taken, and the ack says so.
+  r = maoctl("--offsets Z=-0.0102,X=0.01275 --force", "forced");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(r, "offsets confirmed (forced): Z -10.2000 mm (-0.0102 m), X 12.7500 mm (0.01275 m)")) << r.output;
+  EXPECT_EQ(emu.received_pushsub().size(), 8u);  // confirming moves nothing
   EXPECT_EQ(sut->stop(), 0);
 }
 

@@ -546,7 +546,7 @@ TEST(CosmosDrive, UnknownOffsetsSendNothingUntilConfirmed) {
   EXPECT_FALSE(f.sut->offsets_known());
   EXPECT_TRUE(std::isnan(f.sut->target()(0)) && std::isnan(f.sut->position()(1)));
   ASSERT_TRUE(f.until([&] { return f.sut->status().link.state == LinkState::kConnected; }));
-  EXPECT_EQ(f.sut->trouble(), "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z,X` (m)");
+  EXPECT_EQ(f.sut->trouble(), "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z=<m>,X=<m>`");
   EXPECT_NE(f.sut->detail().find("offsets=UNKNOWN"), std::string::npos) << f.sut->detail();
   EXPECT_NE(f.sut->detail().find("no state file " + f.state_file.string()), std::string::npos) << f.sut->detail();
   for (int k = 0; k < 3; ++k) f.target(-0.3, 0.375);

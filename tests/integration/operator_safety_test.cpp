@@ -22,12 +22,15 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <set>
 #include <string>
 
 #include "../unit/tool_run.hpp"
+#include "dds_layer/received_command.hpp"
+#include "dds_layer/topics.hpp"
 #include "maoctl.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
@@ -348,12 +351,15 @@ TEST(OperatorCommands, ARepeatedCommandIdIsDoneOnce) {
   const auto first = finals(bus, bus.send_as(5001, "homology", mao_msg_CMD_ENABLE), 1);
   ASSERT_EQ(first.size(), 1u);
   EXPECT_EQ(first[0].result, mao_msg_ACK_COMPLETED) << text(first[0].reason, sizeof first[0].reason);
-  // Again: the same answer (done again it would be REJECTED "already ENABLED").
+  // Again: the same answer (done again it would be REJECTED "already
+  // ENABLED"), word for word: its issuer sent it once and it was done once,
+  // so it reads COMPLETED with what was done, not "already done" (issue 24
+  // item 15, on main: "already done: done").
   bus.send_as(5001, "homology", mao_msg_CMD_ENABLE);
   const auto twice = finals(bus, 5001, 2);
   ASSERT_EQ(twice.size(), 2u);
   EXPECT_EQ(twice[1].result, mao_msg_ACK_COMPLETED);
-  EXPECT_EQ(text(twice[1].reason, sizeof twice[1].reason), "already done: " + text(first[0].reason, sizeof first[0].reason));
+  EXPECT_EQ(text(twice[1].reason, sizeof twice[1].reason), text(first[0].reason, sizeof first[0].reason));
 
   const auto disabled = finals(bus, bus.send_as(5002, "homology", mao_msg_CMD_DISABLE), 1);
   ASSERT_EQ(disabled.size(), 1u);
@@ -363,6 +369,56 @@ TEST(OperatorCommands, ARepeatedCommandIdIsDoneOnce) {
   bus.poll_for(0.5);
   EXPECT_EQ(bus.latest_status("homology")->state, mao_msg_STATE_STANDBY) << "a re-sent ENABLE was done again";
   EXPECT_NE(slurp(homology.log()).find("5001 from test again: answered as before, not done again"), std::string::npos);
+  EXPECT_EQ(homology.stop(), 0);
+}
+
+// Issue 24 item 15: a foreign writer's operator command whose kind is no
+// OperatorCommandKind was dropped by Cyclone's deserialiser before the shell
+// saw it: no ack at all. Written here by a raw writer of the same type
+// whose serialiser takes any kind (what Fast DDS's does), it is answered
+// REJECTED naming the value, and a valid command still works after it.
+TEST(OperatorCommands, AKindThatIsNoCommandIsRejectedNamingIt) {
+  use_loopback_dds();
+  const int domain = 83;
+  const auto logs = fresh_dir("mao-operator-safety", "bad-kind");
+  TestBus bus(domain);
+  ServiceProcess homology("mao-homology", {"--domain", std::to_string(domain), "--heartbeat", "0.2"},
+                          logs / "homology.log", 60);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) << logs;
+
+  // The raw writer: mao::msg::OperatorCommand (same type information, so it
+  // matches), with kind's limit raised (dds_layer/received_command.hpp).
+  const dds_layer::Participant raw(domain, "nobeyama45m");
+  const dds_layer::Topic topic(raw, dds_layer::ReceivedCommandTraits::descriptor(), dds_layer::kTopicOperatorCommand);
+  const dds_layer::Entity writer(dds_layer::check(
+      dds_create_writer(raw.publisher(), topic.get(),
+                        dds_layer::make_qos(dds_layer::QosProfile::kOperatorCommand).get(), nullptr),
+      "creating the raw command writer"));
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        dds_publication_matched_status_t st{};
+        dds_get_publication_matched_status(writer.get(), &st);
+        return st.current_count >= 1;  // the homology's reader
+      },
+      10.0));
+  mao_msg_OperatorCommand c{};
+  std::strncpy(c.telescope_id, "nobeyama45m", sizeof c.telescope_id - 1);
+  std::strncpy(c.service, "homology", sizeof c.service - 1);
+  std::strncpy(c.issuer, "foreign", sizeof c.issuer - 1);
+  c.command_id = 7001;
+  const std::uint32_t kind = 42;  // OperatorCommandKind has 0 .. 8
+  std::memcpy(&c.kind, &kind, sizeof kind);
+  ASSERT_EQ(dds_write(writer.get(), &c), DDS_RETCODE_OK);
+
+  const auto answer = finals(bus, 7001, 1);
+  ASSERT_EQ(answer.size(), 1u) << "no answer to kind 42; log " << logs / "homology.log";
+  EXPECT_EQ(answer[0].result, mao_msg_ACK_REJECTED);
+  EXPECT_EQ(text(answer[0].reason, sizeof answer[0].reason), "unknown command kind 42 (the kinds are 0 to 8)");
+  EXPECT_EQ(text(answer[0].issuer, sizeof answer[0].issuer), "foreign");
+  // The service goes on: a valid command after it is done.
+  const auto status = finals(bus, bus.send("homology", mao_msg_CMD_STATUS), 1);
+  ASSERT_EQ(status.size(), 1u);
+  EXPECT_EQ(status[0].result, mao_msg_ACK_COMPLETED);
   EXPECT_EQ(homology.stop(), 0);
 }
 

@@ -171,11 +171,69 @@ TEST_F(ActuatorNodeTest, TheStateIsPublishedEveryDriveOverStateTicksAndTheSimula
   EXPECT_EQ(sut->set_dry_run(std::array<double, 1>{1.0}).reason,
             "SET_DRY_RUN: the simulated first-order drive has no dry run");
   EXPECT_EQ(sut->confirm_offsets("op#1", std::array<double, 1>{0.0}).reason,
-            "CONFIRM_OFFSETS: expected 2 values (the offsets in m, axes Z, X), got 1");
+            "CONFIRM_OFFSETS: expected 2 values (the offsets in m, axes Z, X), then optionally 1 (force), got 1");
   EXPECT_EQ(sut->confirm_offsets("op#2", std::array<double, 2>{5.0, 0.0}).reason,
             "CONFIRM_OFFSETS: axis Z offset 5 m: beyond the travel limit 1 m");
   EXPECT_EQ(sut->confirm_offsets("op#3", std::array<double, 2>{0.0, 0.0}).reason,
             "CONFIRM_OFFSETS: the simulated first-order drive knows its own position: nothing to confirm");
+}
+
+// A drive without read-back that takes a confirmation (as COSMOS does),
+// holding `held` by its own record (NaN: unknown).
+class ConfirmableDrive final : public node::DriveBackend {
+ public:
+  explicit ConfirmableDrive(Eigen::VectorXd held) : target_(std::move(held)) {}
+  void set_target(const Eigen::VectorXd&) override {}
+  void advance(double) override {}
+  const Eigen::VectorXd& position() const override { return target_; }
+  const Eigen::VectorXd& target() const override { return target_; }
+  const char* kind() const noexcept override { return "confirmable test drive"; }
+  std::string confirm_offsets(const Eigen::VectorXd& offsets) override {
+    target_ = offsets;
+    return {};
+  }
+
+ private:
+  Eigen::VectorXd target_;
+};
+
+// Issue 24 item 1: a confirmation beyond step_max (0.1 here, unit = m) from
+// the offsets the drive holds needs the force flag (the value after the
+// offsets); with unknown offsets there is nothing to compare. The reply
+// names what was taken per axis in mm and m.
+TEST(ActuatorNodeConfirm, BeyondStepMaxFromTheHeldOffsetsNeedsTheForceFlag) {
+  RecordingSink log;
+  ConfirmableDrive drive(Eigen::Vector2d(0.2, -0.3));
+  node::ActuatorNode sut(limited_profile(), {}, 0.05, 1.0, drive, at(0.0), log, [](const std::string&) {});
+  // Z differs by +0.15 (> 0.1), X by -0.05: refused naming Z only.
+  EXPECT_EQ(sut.confirm_offsets("op#1", std::array<double, 2>{0.35, -0.35}).reason,
+            "CONFIRM_OFFSETS: beyond step_max from the held offsets: Z +150.0000 mm (max 100.0000); needs force");
+  EXPECT_EQ(drive.target(), Eigen::Vector2d(0.2, -0.3));
+  // The flag 0 is no force; 2 is no flag.
+  EXPECT_FALSE(sut.confirm_offsets("op#2", std::array<double, 3>{0.35, -0.35, 0.0}).ok);
+  EXPECT_EQ(sut.confirm_offsets("op#3", std::array<double, 3>{0.35, -0.35, 2.0}).reason,
+            "CONFIRM_OFFSETS: the force flag after the offsets must be 0 or 1, got 2.000000");
+  // Within step_max on every axis (Z +0.05, X exactly -0.1): taken without force.
+  const auto near = sut.confirm_offsets("op#4", std::array<double, 2>{0.25, -0.4});
+  EXPECT_TRUE(near.ok) << near.reason;
+  EXPECT_EQ(near.reason, "offsets confirmed: Z 250.0000 mm (0.25 m), X -400.0000 mm (-0.4 m)");
+  // One step_max and a micrometre beyond: refused.
+  EXPECT_FALSE(sut.confirm_offsets("op#6", std::array<double, 2>{0.25, -0.500001}).ok);
+  // Forced: taken, and said so.
+  const auto forced = sut.confirm_offsets("op#5", std::array<double, 3>{0.9, -0.9, 1.0});
+  EXPECT_TRUE(forced.ok) << forced.reason;
+  EXPECT_EQ(forced.reason, "offsets confirmed (forced): Z 900.0000 mm (0.9 m), X -900.0000 mm (-0.9 m)");
+  EXPECT_EQ(drive.target(), Eigen::Vector2d(0.9, -0.9));
+  // The same issuer and id again: the same answer, not done again.
+  EXPECT_EQ(sut.confirm_offsets("op#5", std::array<double, 3>{0.0, 0.0, 1.0}).reason, forced.reason);
+  EXPECT_EQ(drive.target(), Eigen::Vector2d(0.9, -0.9));
+
+  // Unknown offsets (NaN): nothing to compare, taken as typed.
+  ConfirmableDrive unknown(Eigen::Vector2d::Constant(std::nan("")));
+  node::ActuatorNode fresh(limited_profile(), {}, 0.05, 1.0, unknown, at(0.0), log, [](const std::string&) {});
+  EXPECT_TRUE(fresh.confirm_offsets("op#1", std::array<double, 2>{0.9, -0.9}).ok);
+  // The status detail names the axes and their step_max in m.
+  EXPECT_EQ(fresh.detail(0).rfind("axes=Z,X step_max_m=0.1,0.1 ", 0), 0u) << fresh.detail(0);
 }
 
 }  // namespace

@@ -152,6 +152,19 @@ TEST(ProfileErrors, NanGain) {
   expect_contains(message, "axis[1].proportional_gain = nan: must be a number, not NaN");
 }
 
+// Names are what an operator types values by (maoctl NAME=VALUE,...) and
+// what services list in their status detail (axes=Z,X): a name that would
+// break either is refused.
+TEST(ProfileErrors, AxisAndRadiatorNamesArePlainWords) {
+  expect_contains(profile_error(replaced(paper_profile_text(), "name = \"Z\"", "name = \"Z,1\"")),
+                  "axis name \"Z,1\": use letters, digits, '_', '-' and '.' only");
+  expect_contains(profile_error(replaced(paper_profile_text(), "name = \"r1\"", "name = \"r 1\"")),
+                  "radiator name \"r 1\": use letters, digits, '_', '-' and '.' only");
+  expect_contains(profile_error(replaced(paper_profile_text(), "name = \"r1\"", "name = \"r=1\"")),
+                  "radiator name \"r=1\"");
+  EXPECT_EQ(profile_error(replaced(paper_profile_text(), "name = \"r1\"", "name = \"feed_1.a-b\"")), "");
+}
+
 TEST(ProfileErrors, UnknownKey) {
   const auto message = profile_error(
       replaced(paper_profile_text(), "proportional_gain = 0.316", "proportional_gain = 0.316\nintegral_time_s = 0.2"));

@@ -124,8 +124,9 @@ enum class FakeMode {
 
 class FakeComponent {
  public:
+  // detail: what its status says before the shell's keys (axes=, radiators=, ...).
   FakeComponent(dds_domainid_t domain, std::string component, FakeMode mode,
-                std::chrono::milliseconds max_run = 8000ms)
+                std::chrono::milliseconds max_run = 8000ms, const std::string& detail = "mode=closed_loop")
       : component_(std::move(component)),
         mode_(mode),
         participant_(domain, kTelescope),
@@ -146,7 +147,7 @@ class FakeComponent {
     status.rejected = 2;
     // The shell's keys: a 5 s heartbeat, so this one status stays live (not
     // LOST) for the 15 s of any test here.
-    set_name(status.detail, "mode=closed_loop heartbeat_s=5 started_ns=1");
+    set_name(status.detail, detail + " heartbeat_s=5 started_ns=1");
     EXPECT_EQ(status_writer_.write(status), DDS_RETCODE_OK);
     thread_ = std::thread([this, max_run] { run(max_run); });
   }
@@ -509,28 +510,56 @@ TEST(MaoctlStatus, LostRowsAreShownNeverDropped) {
   EXPECT_NE(text.find("host=obs1 pid=4242"), std::string::npos) << text;
 }
 
-TEST(MaoctlCli, GainsSendKiKpAndKaOnlyWhenGiven) {
-  // k_i, k_p (k_p = 0 allowed: the controller keeps its k_a), then k_a if given.
-  FakeComponent fake(92, "controller", FakeMode::kComplete);
-  const char* with_ka[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "1.5,1.6", "--kp", "0,0.3",
-                           "--ka", "4,5", "--timeout", "5"};
-  const char* without[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "1.5,1.6", "--kp", "0,0.3",
+TEST(MaoctlCli, GainsSendKiKpAndKaOnlyWhenGivenInTheControllersAxisOrder) {
+  // k_i, k_p (k_p = 0 allowed: the controller keeps its k_a), then k_a if
+  // given; each per axis by name, sent in the order the controller's status
+  // names its axes (X before Z here), whatever order they are typed in.
+  FakeComponent fake(92, "controller", FakeMode::kComplete, 8000ms, "axes=X,Z radiators=c,t,r mode=closed_loop");
+  const char* with_ka[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "Z=1.5,X=1.6", "--kp", "X=0.3,Z=0",
+                           "--ka", "Z=4,X=5", "--timeout", "5"};
+  const char* without[] = {"maoctl", "--domain", "92", "gains", "controller", "--ki", "X=1.6,Z=1.5", "--kp", "Z=0,X=0.3",
                            "--timeout", "5"};
   std::ostringstream out, err;
   ASSERT_EQ(mao::maoctl::run_maoctl(13, with_ka, out, err), 0) << err.str();
   ASSERT_EQ(mao::maoctl::run_maoctl(11, without, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("controller: --ki by its axes X,Z (from its status)"), std::string::npos) << out.str();
   const auto received = fake.received();
   ASSERT_GE(received.size(), 2u);
   EXPECT_EQ(received.front().kind, mao_msg_CMD_SET_GAINS);
   ASSERT_EQ(received.front().value_count, 6);
-  const double expected[] = {1.5, 1.6, 0.0, 0.3, 4.0, 5.0};
+  const double expected[] = {1.6, 1.5, 0.3, 0.0, 5.0, 4.0};  // k_i X, Z; k_p X, Z; k_a X, Z
   for (int i = 0; i < 6; ++i) EXPECT_EQ(received.front().values[i], expected[i]) << i;
   EXPECT_EQ(received.back().value_count, 4);
 }
 
-TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetres) {
-  FakeComponent fake(91, "actuator", FakeMode::kComplete);
-  const char* argv[] = {"maoctl", "--domain", "91", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003",
+TEST(MaoctlCli, EplOffsetIsSentInTheControllersRadiatorOrder) {
+  FakeComponent fake(94, "controller", FakeMode::kComplete, 8000ms, "axes=Z,X radiators=c,t,r mode=closed_loop");
+  const char* argv[] = {"maoctl", "--domain", "94", "epl-offset", "controller", "r=3e-4,c=1e-4,t=2e-4", "--timeout", "5"};
+  std::ostringstream out, err;
+  ASSERT_EQ(mao::maoctl::run_maoctl(8, argv, out, err), 0) << err.str();
+  const auto received = fake.received();
+  ASSERT_FALSE(received.empty());
+  ASSERT_EQ(received[0].value_count, 3);
+  EXPECT_EQ(received[0].values[0], 1e-4);
+  EXPECT_EQ(received[0].values[1], 2e-4);
+  EXPECT_EQ(received[0].values[2], 3e-4);
+  // A radiator the controller does not have, or one left out: refused by name, nothing sent.
+  const char* unknown[] = {"maoctl", "--domain", "94", "epl-offset", "controller", "c=0,t=0,r=0,q=0", "--timeout", "5"};
+  const char* missing[] = {"maoctl", "--domain", "94", "epl-offset", "controller", "c=0,r=0", "--timeout", "5"};
+  std::ostringstream out2, err2;
+  EXPECT_EQ(mao::maoctl::run_maoctl(8, unknown, out2, err2), 2);
+  EXPECT_NE(err2.str().find("offsets: unknown radiator \"q\": the controller's radiators are c, t, r"),
+            std::string::npos)
+      << err2.str();
+  EXPECT_EQ(mao::maoctl::run_maoctl(8, missing, out2, err2), 2);
+  EXPECT_NE(err2.str().find("offsets: radiator t missing"), std::string::npos) << err2.str();
+  EXPECT_EQ(fake.received().size(), received.size());
+}
+
+TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetresInTheActuatorsOrder) {
+  // The actuator's status names its axes X, Z here: the values go in that order.
+  FakeComponent fake(91, "actuator", FakeMode::kComplete, 8000ms, "axes=X,Z step_max_m=0.000375,0.0003 cosmos=connected");
+  const char* argv[] = {"maoctl", "--domain", "91", "confirm-offsets", "actuator", "--offsets", "Z=-0.0003,X=0.00375",
                         "--timeout", "5"};
   std::ostringstream out, err;
 
@@ -540,9 +569,12 @@ TEST(MaoctlCli, ConfirmOffsetsSendsOneValuePerAxisInMetres) {
   const auto received = fake.received();
   ASSERT_FALSE(received.empty());
   EXPECT_EQ(received[0].kind, mao_msg_CMD_CONFIRM_OFFSETS);
-  ASSERT_EQ(received[0].value_count, 2);
+  ASSERT_EQ(received[0].value_count, 2);  // no force flag
   EXPECT_EQ(received[0].values[0], 0.00375);
   EXPECT_EQ(received[0].values[1], -0.0003);
+  // No mao_state from this actuator: nothing to compare, said so.
+  EXPECT_NE(out.str().find("X: 3.7500 mm (0.00375 m); held: unknown (no state from the actuator)"), std::string::npos)
+      << out.str();
 }
 
 TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
@@ -553,20 +585,26 @@ TEST(MaoctlCli, ArgumentErrorsExit2NamingTheArgument) {
   const Case cases[] = {
       {{"maoctl"}, "subcommand"},
       {{"maoctl", "enable"}, "component"},
-      {{"maoctl", "gains", "controller", "--ki", "0.5,x", "--kp", "1,1"}, "--ki"},
-      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1"}, "--kp"},
-      {{"maoctl", "gains", "controller", "--ki", "-0.5,0.5", "--kp", "1,1"}, "--ki"},
-      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "-1,1"}, "--kp"},
-      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1,1", "--ka", "3"}, "--ka"},
-      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "1,1", "--ka", "3,nan"}, "--ka"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=0.5,X=x", "--kp", "Z=1,X=1"}, "--ki: \"X=x\": \"x\" is not a number"},
+      {{"maoctl", "gains", "controller", "--ki", "0.5,0.5", "--kp", "Z=1,X=1"}, "--ki: \"0.5\" has no name"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=0.5,X=0.5", "--kp", "Z=1,Z=1"}, "--kp: Z is given twice"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=-0.5,X=0.5", "--kp", "Z=1,X=1"}, "--ki"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=0.5,X=0.5", "--kp", "Z=-1,X=1"}, "--kp"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=0.5,X=0.5", "--kp", "Z=1,X=1", "--ka", "3"}, "--ka: \"3\" has no name"},
+      {{"maoctl", "gains", "controller", "--ki", "Z=0.5,X=0.5", "--kp", "Z=1,X=1", "--ka", "Z=3,X=nan"}, "--ka"},
+      {{"maoctl", "gains", "*", "--ki", "Z=0.5,X=0.5", "--kp", "Z=1,X=1"}, "not \"*\""},
       {{"maoctl", "dry-run", "controller", "maybe"}, "mode"},
       {{"maoctl", "enable", "controller", "--timeout", "-1"}, "--timeout"},
       {{"maoctl", "--domain", "x", "status"}, "--domain"},
       {{"maoctl", "status", "--wait", "soon"}, "--wait"},
-      {{"maoctl", "epl-offset", "controller", "0.001,nan"}, "offsets"},
+      {{"maoctl", "epl-offset", "controller", "0.001,0.002"}, "offsets: \"0.001\" has no name"},
+      {{"maoctl", "epl-offset", "controller", "c=0.001,t=nan"}, "offsets: \"t=nan\": the value must be finite"},
       {{"maoctl", "confirm-offsets", "actuator"}, "--offsets"},
-      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "0.001,inf"}, "--offsets"},
-      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "0.001,x"}, "--offsets"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "0.00375,-0.0003"},
+       "--offsets: \"0.00375\" has no name: values are never taken by position"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "Z=0.001,X=inf"}, "--offsets"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "Z=0.001,X="}, "--offsets"},
+      {{"maoctl", "confirm-offsets", "actuator", "--offsets", "=0.001"}, "--offsets: \"=0.001\" has no name"},
   };
   for (const auto& c : cases) {
     std::ostringstream out, err;

@@ -1,6 +1,7 @@
 #include "maoctl.hpp"
 
 #include "cli/parse.hpp"
+#include "named_values.hpp"
 #include "dds_layer/names.hpp"
 
 #include <CLI/CLI.hpp>
@@ -21,6 +22,8 @@
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
+#include "dds_layer/endpoints.hpp"
+#include "node/axis_names.hpp"
 #include "service/idl_text.hpp"
 #include "service/roster.hpp"
 
@@ -195,6 +198,122 @@ void check_gains(const std::vector<double>& values, const char* option, bool zer
   }
 }
 
+struct NamedList {
+  std::string option;
+  std::vector<NamedValue> values;
+  bool per_radiator = false;  // else per axis
+};
+
+struct NamedTarget {
+  Connection connection;
+  std::string component;
+  milliseconds timeout;
+  bool confirm_offsets = false;  // compare with the held offsets (mao_state) and step_max first
+};
+
+std::string mm(double metres) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(4) << metres * 1e3 << " mm";
+  return s.str();
+}
+
+// The lists in the target's own order of axes / radiators (named in its
+// status detail, node/axis_names.hpp) appended to `values`; for
+// confirm-offsets the per-axis difference from the offsets the actuator
+// holds (its mao_state's target_m) shown on `out`, and refused beyond
+// step_max without `force` (the actuator refuses it too). nullopt: go on and
+// send; else maoctl's exit code.
+std::optional<int> resolve_named(const NamedTarget& t, const std::vector<NamedList>& named, bool force,
+                                 std::vector<double>& values, std::ostream& out, std::ostream& err) {
+  // The actuator's state, read while its status is collected.
+  std::optional<dds_layer::Participant> participant;
+  std::optional<dds_layer::Reader<mao_msg_SubreflectorState>> states;
+  if (t.confirm_offsets) {
+    participant.emplace(t.connection.domain_id, t.connection.telescope_id);
+    states.emplace(*participant);
+  }
+  const auto statuses = read_status(t.connection, kEveryoneWindow, nullptr, t.timeout);
+  std::optional<mao_msg_ComponentStatus> status;
+  for (const auto& s : statuses) {
+    if (field_string(s.service) == t.component && s.state != mao_msg_STATE_SHUTDOWN &&
+        (!status || s.source_time_ns > status->source_time_ns)) {
+      status = s;
+    }
+  }
+  const std::string whose = "the " + t.component;
+  if (!status) {
+    err << "maoctl: no status from " << t.component << " of " << t.connection.telescope_id << " within "
+        << std::chrono::duration<double>(t.timeout).count()
+        << " s: the names of its axes and radiators, by which values are given, come from its status\n";
+    return 4;
+  }
+  const std::string detail = field_string(status->detail);
+  const auto names_of = [&](bool per_radiator) -> std::optional<std::vector<std::string>> {
+    const auto list = node::detail_value(detail, per_radiator ? node::kRadiatorsKey : node::kAxesKey);
+    if (!list || list->empty()) return std::nullopt;
+    return node::split_list(*list);
+  };
+  std::vector<std::string> axes;
+  for (const auto& list : named) {
+    const auto names = names_of(list.per_radiator);
+    if (!names) {
+      err << "maoctl: " << t.component << "'s status names no " << (list.per_radiator ? "radiators" : "axes") << " ("
+          << (list.per_radiator ? node::kRadiatorsKey : node::kAxesKey)
+          << "=): is it a service for this command, and as new as this maoctl?\n";
+      return 2;
+    }
+    try {
+      const auto ordered = in_order(list.option, list.values, *names, list.per_radiator ? "radiator" : "axis", whose);
+      values.insert(values.end(), ordered.begin(), ordered.end());
+    } catch (const std::invalid_argument& e) {
+      err << "maoctl: " << e.what() << "\n";
+      return 2;
+    }
+    out << t.component << ": " << list.option << " by its " << (list.per_radiator ? "radiators" : "axes") << " "
+        << node::names_entry("", *names).substr(1) << " (from its status)\n";
+    if (!list.per_radiator) axes = *names;
+  }
+  if (!t.confirm_offsets) return std::nullopt;
+
+  // The offsets the actuator holds: its latest state (NaN: unknown to it too).
+  std::optional<mao_msg_SubreflectorState> held;
+  states->take_each([&](const mao_msg_SubreflectorState& s) { held = s; });
+  std::vector<double> step_max;
+  if (const auto text = node::detail_value(detail, node::kStepMaxKey)) {
+    for (const auto& v : node::split_list(*text)) step_max.push_back(std::strtod(v.c_str(), nullptr));
+  }
+  std::ostringstream beyond;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const double v = values[i];
+    out << "  " << axes[i] << ": " << mm(v) << " (" << v << " m)";
+    const bool known = held && held->axis_count == axes.size() && std::isfinite(held->target_m[i]);
+    if (!known) {
+      out << "; held: unknown (" << (held ? "the actuator's state says so" : "no state from the actuator")
+          << "), nothing to compare\n";
+      continue;
+    }
+    const double diff = v - held->target_m[i];
+    out << "; held " << mm(held->target_m[i]) << ": differs by " << (diff >= 0 ? "+" : "") << mm(diff);
+    if (i < step_max.size()) {
+      out << " (step_max " << mm(step_max[i]) << ")";
+      if (std::abs(diff) > step_max[i] + 1e-9) {  // as the actuator: 1 nm, below COSMOS's 0.1 um
+        beyond << (beyond.tellp() == 0 ? "" : ", ") << axes[i] << " by " << (diff >= 0 ? "+" : "") << mm(diff)
+               << " (step_max " << mm(step_max[i]) << ")";
+      }
+    }
+    out << "\n";
+  }
+  out << std::flush;
+  if (beyond.tellp() != 0 && !force) {
+    err << "maoctl: confirm-offsets " << t.component << ": differs from the offsets it holds beyond step_max: "
+        << beyond.str()
+        << "; nothing sent. Make sure of what the drive holds, then confirm again with --force\n";
+    return 2;
+  }
+  if (force) values.push_back(1.0);  // the actuator's force flag, after the offsets
+  return std::nullopt;
+}
+
 }  // namespace
 
 int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -217,7 +336,10 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
 
   double timeout_s = 3.0;
   std::string component;
-  std::vector<double> ki, kp, ka, offsets, axis_offsets;
+  // Per axis / per radiator: NAME=VALUE tokens (named_values.hpp), mapped to
+  // the target's order once its status names them.
+  std::vector<std::string> ki, kp, ka, offsets, axis_offsets;
+  bool force = false;
   std::string on_off;
   struct Simple {
     const char* name;
@@ -241,53 +363,69 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     return sub;
   };
   for (const auto& s : simple) command(s.name, s.help, s.kind);
-  auto* gains = command("gains", "controller: set k_i and k_p per axis (k_a = 1/k_p)",
+  auto* gains = command("gains",
+                        "controller: set k_i and k_p per axis, by axis name; k_a is kept unless --ka is given",
                         mao_msg_CMD_SET_GAINS);
-  gains->add_option("--ki", ki, "integral gains per axis, 1/s: a,b,...")->required()->delimiter(',');
-  gains->add_option("--kp", kp, "proportional gains per axis (>= 0): c,d,...")->required()->delimiter(',');
-  gains->add_option("--ka", ka, "anti-windup gains per axis (>= 0): e,f,...; default: the controller keeps its k_a")
+  gains->add_option("--ki", ki, "integral gains per axis, 1/s (> 0): NAME=VALUE,... e.g. Z=1.57,X=1.57")
+      ->required()
       ->delimiter(',');
-  auto* offset = command("epl-offset", "controller: EPL offset per radiator, metres",
+  gains->add_option("--kp", kp, "proportional gains per axis (>= 0): NAME=VALUE,... e.g. Z=0.316,X=0.316")
+      ->required()
+      ->delimiter(',');
+  gains->add_option("--ka", ka,
+                    "anti-windup gains per axis (>= 0): NAME=VALUE,...; default: the controller keeps its k_a")
+      ->delimiter(',');
+  auto* offset = command("epl-offset", "controller: EPL offset per radiator, by radiator name, metres",
                          mao_msg_CMD_SET_EPL_OFFSET);
-  offset->add_option("offsets", offsets, "v1,...,vm in metres")->required()->delimiter(',');
+  offset->add_option("offsets", offsets, "NAME=VALUE,... in metres, every radiator of the controller's profile once, e.g. c=0,t=1e-4,r=0,b=0,l=0")
+      ->required()
+      ->delimiter(',');
   auto* dry = command("dry-run", "controller: dry run (compute, do not command); actuator (COSMOS): limit, do not send; on or off",
                       mao_msg_CMD_SET_DRY_RUN);
   dry->add_option("mode", on_off, "on|off")->required()->check(CLI::IsMember({"on", "off"}));
   auto* confirm = command("confirm-offsets",
-                          "actuator: confirm the offsets the drive holds now, one per axis in metres (when the "
+                          "actuator: confirm the offsets the drive holds now, by axis name in metres (when the "
                           "actuator cannot know them it refuses to move until confirmed)",
                           mao_msg_CMD_CONFIRM_OFFSETS);
-  confirm->add_option("--offsets", axis_offsets, "x,z,... in metres, one per axis")->required()->delimiter(',');
+  confirm->add_option("--offsets", axis_offsets,
+                      "NAME=VALUE,... in metres, every axis of the actuator's profile once, by the names in its "
+                      "status (axes=), e.g. Z=-0.0102,X=0.01275")
+      ->required()
+      ->delimiter(',');
+  confirm->add_flag("--force", force,
+                    "confirm even where an axis differs from the offsets the actuator holds by more than its step_max "
+                    "(the difference is shown first)");
 
   CommandRequest request;
+  // Per-axis and per-radiator values, by name (checked here; mapped to the
+  // target's order once its status names them).
+  std::vector<NamedList> named;
   const auto parsed = cli::parse_or_exit(app, argc, argv, "maoctl", out, err, [&] {
+    const auto parse = [&](const char* option, const std::vector<std::string>& tokens, const char* example,
+                           bool per_radiator = false) {
+      try {
+        named.push_back({option, parse_named(option, tokens, example), per_radiator});
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError(option, e.what());
+      }
+      return named.back().values;
+    };
+    const auto values = [](const std::vector<NamedValue>& v) {
+      std::vector<double> numbers;
+      for (const auto& x : v) numbers.push_back(x.value);
+      return numbers;
+    };
     if (*gains) {
-      if (ki.size() != kp.size()) {
-        throw CLI::ValidationError("--ki/--kp", "--ki has " + std::to_string(ki.size()) +
-                                                    " values but --kp has " +
-                                                    std::to_string(kp.size()) + "; give one per axis");
-      }
-      if (!ka.empty() && ka.size() != ki.size()) {
-        throw CLI::ValidationError("--ka", "--ka has " + std::to_string(ka.size()) + " values but --ki has " +
-                                               std::to_string(ki.size()) + "; give one per axis");
-      }
-      check_gains(ki, "--ki", /*zero_allowed=*/false);
-      check_gains(kp, "--kp", /*zero_allowed=*/true);
-      check_gains(ka, "--ka", /*zero_allowed=*/true);
-      request.values = ki;
-      request.values.insert(request.values.end(), kp.begin(), kp.end());
-      request.values.insert(request.values.end(), ka.begin(), ka.end());
+      check_gains(values(parse("--ki", ki, "Z=1.57,X=1.57")), "--ki", /*zero_allowed=*/false);
+      check_gains(values(parse("--kp", kp, "Z=0.316,X=0.316")), "--kp", /*zero_allowed=*/true);
+      if (!ka.empty()) check_gains(values(parse("--ka", ka, "Z=3.16,X=3.16")), "--ka", /*zero_allowed=*/true);
     }
     if (*offset) {
       if (offsets.size() > mao_msg_kMaxRadiators) {
-        throw CLI::ValidationError("offsets", std::to_string(offsets.size()) +
-                                                  " values, at most " +
+        throw CLI::ValidationError("offsets", std::to_string(offsets.size()) + " values, at most " +
                                                   std::to_string(mao_msg_kMaxRadiators));
       }
-      for (double v : offsets) {
-        if (!std::isfinite(v)) throw CLI::ValidationError("offsets", "offset must be finite");
-      }
-      request.values = offsets;
+      parse("offsets", offsets, "c=0,t=1e-4,r=0,b=0,l=0", /*per_radiator=*/true);
     }
     if (*dry) request.values = {on_off == "on" ? 1.0 : 0.0};
     if (*confirm) {
@@ -295,10 +433,10 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
         throw CLI::ValidationError("--offsets", std::to_string(axis_offsets.size()) + " values, at most " +
                                                     std::to_string(mao_msg_kMaxAxes) + " (one per axis)");
       }
-      for (double v : axis_offsets) {
-        if (!std::isfinite(v)) throw CLI::ValidationError("--offsets", "offset must be finite (metres)");
-      }
-      request.values = axis_offsets;
+      parse("--offsets", axis_offsets, "Z=-0.0102,X=0.01275");
+    }
+    if (!named.empty() && component == "*") {
+      throw CLI::ValidationError("component", "values per axis or radiator go to one named service, not \"*\"");
     }
     if (component.size() > 31) {
       throw CLI::ValidationError("component", "'" + component + "' is longer than 31 characters");
@@ -338,6 +476,10 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     }
     request.service = component;
     request.timeout = milliseconds(static_cast<std::int64_t>(std::llround(timeout_s * 1e3)));
+    if (!named.empty()) {
+      const NamedTarget target{connection, component, request.timeout, request.kind == mao_msg_CMD_CONFIRM_OFFSETS};
+      if (const auto refused = resolve_named(target, named, force, request.values, out, err)) return *refused;
+    }
     const CommandResult result = send_command(connection, request, [&out](const mao_msg_OperatorAck& ack) {
       out << format_ack(ack) << std::endl;
     });
