@@ -12,7 +12,7 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <charconv>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -32,15 +32,16 @@ inline std::string names_entry(std::string_view key, const std::vector<std::stri
   return s;
 }
 
-// "key=v1,v2" with each value in shortest round-trip form ("inf": none).
+// "key=v1,v2" with each value to 12 significant digits (a limit converted
+// to metres shows as 0.0003, not 0.00030000000000000003; "inf": none).
 template <class Vector>
 std::string values_entry(std::string_view key, const Vector& values) {
   std::string s(key);
   s += '=';
   for (long i = 0; i < static_cast<long>(values.size()); ++i) {
     char buffer[32];
-    const auto end = std::to_chars(buffer, buffer + sizeof buffer, static_cast<double>(values[i])).ptr;
-    s += (i == 0 ? "" : ",") + std::string(buffer, end);
+    std::snprintf(buffer, sizeof buffer, "%.12g", static_cast<double>(values[i]));
+    s += (i == 0 ? "" : ",") + std::string(buffer);
   }
   return s;
 }

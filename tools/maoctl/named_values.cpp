@@ -50,7 +50,8 @@ std::vector<NamedValue> parse_named(const std::string& option, const std::vector
 std::vector<double> in_order(const std::string& option, const std::vector<NamedValue>& given,
                              const std::vector<std::string>& names, const std::string& what,
                              const std::string& whose) {
-  const std::string known = whose + "'s " + what + (names.size() == 1 ? " is " : "s are ") + joined(names);
+  const std::string plural = what == "axis" ? "axes" : what + "s";
+  const std::string known = whose + "'s " + (names.size() == 1 ? what + " is " : plural + " are ") + joined(names);
   for (const auto& g : given) {
     bool found = false;
     for (const auto& n : names) found = found || n == g.name;
