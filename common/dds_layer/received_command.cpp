@@ -14,7 +14,7 @@ namespace {
 dds_topic_descriptor_t any_kind_descriptor() {
   const dds_topic_descriptor_t& generated = mao_msg_OperatorCommand_desc;
   const std::uint32_t words = dds_stream_countops(generated.m_ops, generated.m_nkeys, generated.m_keys);
-  static std::vector<std::uint32_t> ops;  // lives as long as the descriptor (the process)
+  static std::vector<std::uint32_t> ops;  // for the process (Cyclone copies ops into each topic it makes)
   ops.assign(generated.m_ops, generated.m_ops + words);
   int found = 0;
   // An enum member is three words: ADR | ENU, its offset, its largest value.

@@ -398,13 +398,14 @@ TEST(OperatorCommands, EachIsAcknowledgedAcceptedOrRejectedWithItsReason) {
       {"controller", mao_msg_CMD_ENABLE, {}, true, "done"},
       {"controller", mao_msg_CMD_ENABLE, {}, false, "already ENABLED"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "gains set (bumpless)"},
-      // k_a is kept (the profile's 1/0.316 = 3.16456), not reset to 1/k_p' = 2.
-      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "k_a = [3.16456 3.16456]"},
+      // k_a is kept (the profile's 1/0.316 = 3.16456), not reset to 1/k_p' = 2;
+      // each axis by name (the paper profile's Z, X).
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.5, 0.5}, true, "Z k_i 2 k_p 0.5 k_a 3.16456; X k_i 2 k_p 0.5 k_a 3.16456"},
       // k_p = 0 is allowed with k_a given (3n values).
-      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.0, 0.0, 5.0, 5.0}, true, "k_p = [0 0], k_a = [5 5]"},
+      {"controller", mao_msg_CMD_SET_GAINS, {2.0, 2.0, 0.0, 0.0, 5.0, 5.0}, true, "Z k_i 2 k_p 0 k_a 5; X k_i 2 k_p 0 k_a 5"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0, -1.0, 0.5, 0.5}, false, "integral gain k_i[1] = -1"},
       {"controller", mao_msg_CMD_SET_GAINS, {2.0}, false, "needs 4 values"},
-      {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3, 0.0, 0.0, 0.0, -1e-3}, true, "EPL offset set"},
+      {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3, 0.0, 0.0, 0.0, -1e-3}, true, "EPL offset set, m: r1 0.001, r2 0, r3 0, r4 0, r5 -0.001"},
       {"controller", mao_msg_CMD_SET_EPL_OFFSET, {1e-3}, false, "needs 5 values"},
       {"controller", mao_msg_CMD_SET_DRY_RUN, {2.0}, false, "1 (on) or 0 (off)"},
       {"controller", mao_msg_CMD_RESET, {}, false, "disable first"},

@@ -13,10 +13,18 @@
 //    sends an OperatorCommand through service/command_client.hpp (waits for
 //    the target's endpoints, re-sends until answered or timed out) and
 //    prints the acks: ACCEPTED, then COMPLETED, or REJECTED with a reason.
+//    Values per axis or radiator (gains, epl-offset, confirm-offsets) are
+//    NAME=VALUE lists, never positional: the names and their order come
+//    from the target's status detail (node/axis_names.hpp; named_values.hpp).
+//    confirm-offsets shows the per-axis difference from the offsets the
+//    actuator holds (its mao_state) and, beyond step_max, sends only with
+//    --force (the actuator's force flag).
 //
 // Exit codes: 0 COMPLETED (status: every component answered and none is
-// LOST), 1 status: no component answered, 2 bad argument, 3 REJECTED, 4 no
-// COMPLETED / REJECTED within the timeout, 5 DDS could not be set up,
+// LOST), 1 status: no component answered, 2 bad argument (also: a name the
+// target does not have, or a confirmation beyond step_max without --force),
+// 3 REJECTED, 4 no COMPLETED / REJECTED within the timeout (also: no status
+// from the target to learn its axis names from), 5 DDS could not be set up,
 // 6 status: a component is LOST.
 //
 // The functions below take a domain that is already configured
