@@ -647,6 +647,14 @@ TEST_F(ActuatorCosmos, RestartedActuatorContinuesFromTheOffsetsCosmosHolds) {
   EXPECT_EQ(run2->stop(), 0);
 }
 
+// The actuator on the shipped 2024 profile with `state` removed: COSMOS's
+// offsets unknown to it.
+std::unique_ptr<ServiceProcess> start_without_state_file(const fs::path& dir, const Emulator& emu,
+                                                         const fs::path& state) {
+  fs::remove(state);
+  return start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+}
+
 // No state file: the actuator refuses to move (and says how to go on) until
 // the operator confirms the offsets COSMOS holds; then it moves from them
 // within the limits.
@@ -655,8 +663,7 @@ TEST_F(ActuatorCosmos, WithoutAStateFileNothingMovesUntilTheOperatorConfirmsTheO
   Emulator emu(dir, {"--x-start", "12.75", "--z-start", "-10.2"});
   Bus bus;
   const fs::path state = dir / "cosmos-offsets";
-  fs::remove(state);
-  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  auto sut = start_without_state_file(dir, emu, state);
   const std::string unknown =
       "COSMOS offsets unknown: confirm with `maoctl confirm-offsets actuator --offsets Z=<m>,X=<m>`";
   ASSERT_TRUE(bus.poll_until(
@@ -755,8 +762,7 @@ TEST_F(ActuatorCosmos, ConfirmingOffsetsByAxisNameMovesNoPushsubBeyondStepMax) {
   Emulator emu(dir, {"--x-start", "12.75", "--z-start", "-10.2"});
   Bus bus;
   const fs::path state = dir / "cosmos-offsets";
-  fs::remove(state);
-  auto sut = start_actuator(dir, emu.port, {"--profile", "nobeyama45m-2024", "--cosmos-state-file", state.string()});
+  auto sut = start_without_state_file(dir, emu, state);
   ASSERT_TRUE(bus.poll_until(
       [&] { return bus.detail_has("cosmos=connected") && bus.detail_has("offsets=UNKNOWN"); }, 20.0))
       << bus.detail() << " / " << bus.reason();

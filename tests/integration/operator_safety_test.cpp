@@ -335,6 +335,16 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
   for (auto& p : procs) p->stop();
 }
 
+// mao-homology on `domain` (its profile's sample interval: the option left
+// out), at most 60 s; nullptr if `bus` saw no status of it within 20 s.
+std::unique_ptr<ServiceProcess> start_homology(TestBus& bus, int domain, const fs::path& logs) {
+  auto p = std::make_unique<ServiceProcess>(
+      "mao-homology", std::vector<std::string>{"--domain", std::to_string(domain), "--heartbeat", "0.2"},
+      logs / "homology.log", 60);
+  if (!bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) return nullptr;
+  return p;
+}
+
 // A command re-sent with the same (issuer, id) is answered with the same
 // acks and not done again: after ENABLE (id 5001) and DISABLE (5002), 5001
 // again must not enable.
@@ -343,10 +353,9 @@ TEST(OperatorCommands, ARepeatedCommandIdIsDoneOnce) {
   const int domain = 86;
   const auto logs = fresh_dir("mao-operator-safety", "idempotent");
   TestBus bus(domain);
-  // No --sample-interval: the profile's (leaving the option out keeps it).
-  ServiceProcess homology("mao-homology", {"--domain", std::to_string(domain), "--heartbeat", "0.2"},
-                          logs / "homology.log", 60);
-  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) << logs;
+  auto started = start_homology(bus, domain, logs);
+  ASSERT_TRUE(started) << logs;
+  ServiceProcess& homology = *started;
 
   const auto first = finals(bus, bus.send_as(5001, "homology", mao_msg_CMD_ENABLE), 1);
   ASSERT_EQ(first.size(), 1u);
@@ -382,9 +391,9 @@ TEST(OperatorCommands, AKindThatIsNoCommandIsRejectedNamingIt) {
   const int domain = 83;
   const auto logs = fresh_dir("mao-operator-safety", "bad-kind");
   TestBus bus(domain);
-  ServiceProcess homology("mao-homology", {"--domain", std::to_string(domain), "--heartbeat", "0.2"},
-                          logs / "homology.log", 60);
-  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("homology") != nullptr; }, 20.0)) << logs;
+  auto started = start_homology(bus, domain, logs);
+  ASSERT_TRUE(started) << logs;
+  ServiceProcess& homology = *started;
 
   // The raw writer: mao::msg::OperatorCommand (same type information, so it
   // matches), with kind's limit raised (dds_layer/received_command.hpp).
