@@ -192,6 +192,14 @@ TEST(FastDds, ReadsEveryTopicOfTheRunningLoopAsMaoRecordDoesAndDrivesAServiceCom
   const auto reader_sockets = udp_locals(reader.service_pid());
   const auto commander_sockets = udp_locals(commander.service_pid());
   const int commander_exit = commander.wait_exit(20s);
+  // A kind that is no OperatorCommandKind, as a foreign writer may send
+  // (Fast DDS serialises any value): answered REJECTED naming it (issue 24
+  // item 15; on main Cyclone dropped it and nothing answered).
+  ServiceProcess foreign("fastdds_peer",
+                         {"command", "--domain", std::to_string(kDomain), "--service", "controller", "--kind", "42",
+                          "--id", "4243", "--seconds", "15", "--participant-id", "56"},
+                         logs / "fastdds-foreign-kind.log", 30);
+  const int foreign_exit = foreign.wait_exit(20s);
   EXPECT_TRUE(bus.poll_until(
       [&] {
         const auto* s = bus.latest_status("controller");
@@ -204,6 +212,14 @@ TEST(FastDds, ReadsEveryTopicOfTheRunningLoopAsMaoRecordDoesAndDrivesAServiceCom
   loop.clear();
   reader.stop();
   record.stop();
+
+  const std::string foreign_out = slurp(foreign.log());
+  EXPECT_EQ(foreign_exit, 3) << foreign_out;
+  EXPECT_NE(foreign_out.find("service=controller\tcommand_id=4243\tissuer=fastdds-peer\tresult=" +
+                             std::to_string(static_cast<int>(mao_msg_ACK_REJECTED)) +
+                             "\treason=unknown command kind 42 (the kinds are 0 to 8)"),
+            std::string::npos)
+      << foreign_out;
 
   // The command: acknowledged COMPLETED to the Fast DDS writer.
   const std::string command_out = slurp(commander.log());
