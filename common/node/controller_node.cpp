@@ -27,7 +27,18 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
     throw std::invalid_argument("--homology-max-age " + std::to_string(s.homology_max_age_s) +
                                 ": must be > 0");
   }
-  require_positive(s.actuator_state_max_age_s, "--actuator-state-max-age");
+  const double t = p.sample_interval_s;
+  if (s.actuator_state_max_age_s == 0.0) s.actuator_state_max_age_s = kActuatorStatePeriods * t;
+  if (!std::isfinite(s.actuator_state_max_age_s) || s.actuator_state_max_age_s < kActuatorStateMinPeriods * t ||
+      s.actuator_state_max_age_s > kActuatorStateMaxPeriods * t) {
+    throw std::invalid_argument("--actuator-state-max-age " + safety::shortest(s.actuator_state_max_age_s) +
+                                ": must be " + safety::shortest(kActuatorStateMinPeriods * t) + ".." +
+                                safety::shortest(kActuatorStateMaxPeriods * t) + " s (" +
+                                safety::shortest(kActuatorStateMinPeriods) + " to " +
+                                safety::shortest(kActuatorStateMaxPeriods) + " loop periods of " +
+                                safety::shortest(t) + " s; 0: " + safety::shortest(kActuatorStatePeriods) +
+                                " periods)");
+  }
   const auto m = static_cast<int>(p.radiator_count());
   const auto n = static_cast<int>(p.axis_count());
   if (s.min_radiators == 0) s.min_radiators = static_cast<int>(control::default_min_radiators(m, n));
@@ -37,6 +48,14 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
                                 " (at least the axis count, at most the radiator count of profile " + p.name + ")");
   }
   return s;
+}
+
+std::string actuator_not_acting(const ActuatorStatusView& a) {
+  if (!a.heard) return "actuator: no status from it yet (still listening before it enables)";
+  if (a.lost) return "actuator LOST: its status stopped";
+  if (!a.enabled) return "actuator " + a.state + (a.reason.empty() ? "" : " (" + a.reason + ")");
+  if (a.dry_run) return "actuator in dry run: nothing reaches the drive";
+  return {};
 }
 
 ControllerNode::ControllerNode(control::TelescopeProfile profile, ControllerSettings settings, double max_clock_skew_s,
@@ -96,7 +115,8 @@ void ControllerNode::deadline_missed() { hold_for("EPL deadline missed (DDS)"); 
 
 std::string ControllerNode::detail(std::int64_t now_host_ns) const {
   std::ostringstream s;
-  s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop") << " holding=" << core_.holding();
+  s << "mode=" << (settings_.dry_run ? "dry-run" : "closed-loop")
+    << " holding=" << (core_.holding() || held_for_actuator_);
   if (!hold_reason_.empty()) s << " hold=\"" << hold_reason_ << "\"";
   if (!core_.radiators_used().all()) {
     s << " radiators_used=";
@@ -198,27 +218,26 @@ std::string ControllerNode::invalid_radiators() const {
   return invalid;
 }
 
-bool ControllerNode::align_to_actuator(Instant now) {
-  if (!align_pending_) return true;
-  const double age_s = seconds_between(now.host_ns, actuator_state_ns_);
-  if (actuator_state_ns_ == 0) {
-    hold_for("no actuator state yet: the first command must start from the drive's target");
-    return false;
-  }
+std::string ControllerNode::actuator_trouble(const ControllerContext& ctx) const {
+  if (actuator_state_ns_ == 0) return "no actuator state yet: the first command must start from the drive's target";
+  const double age_s = seconds_between(ctx.now.host_ns, actuator_state_ns_);
   if (age_s > settings_.actuator_state_max_age_s) {
-    hold_for("actuator state stale (" + std::to_string(age_s) + " s): the first command must start from the drive's target");
-    return false;
+    return "actuator state stale (" + std::to_string(std::lround(age_s * 1e3)) + " ms old, bound " +
+           std::to_string(std::lround(settings_.actuator_state_max_age_s * 1e3)) + " ms): its commands may not arrive";
   }
   if (!actuator_target_known_) {
-    hold_for("the actuator does not know its target (e.g. COSMOS offsets unknown): nothing to start from");
-    return false;
+    return "the actuator does not know its target (e.g. COSMOS offsets unknown): nothing to start from";
   }
+  return ctx.actuator_not_acting;
+}
+
+void ControllerNode::align_to_actuator() {
+  if (!align_pending_) return;
   core_.track(actuator_target_);
   align_pending_ = false;
   std::ostringstream s;
   s << "starting from the actuator's target [" << (actuator_target_ * metres_per_unit_).transpose() << "] m";
   log_.info(s.str());
-  return true;
 }
 
 const ControllerOutput& ControllerNode::on_epl(const EplInput& epl, const ControllerContext& ctx) {
@@ -261,20 +280,31 @@ const ControllerOutput& ControllerNode::on_epl(const EplInput& epl, const Contro
     hold_for("homology correction stale");
   }
   const bool enabled = ctx.may_act;
-  // Closed loop starts bumplessly from where the drive is (dry run sends no
-  // command, so it waits until dry run ends).
-  // The drive's state stopped coming (a partition of its host, a stopped
-  // actuator): commands may not reach it, so do not integrate on them; hold
-  // (align_to_actuator says why) until a fresh state, then start from its target.
-  if (enabled && !align_pending_ && !settings_.dry_run && actuator_state_ns_ != 0 &&
-      seconds_between(ctx.now.host_ns, actuator_state_ns_) > settings_.actuator_state_max_age_s) {
-    log_.warn("actuator state older than " + safety::shortest(settings_.actuator_state_max_age_s) +
-              " s: holding until it is fresh, then starting from its target");
-    align_pending_ = true;
+  // Closed loop acts only while the actuator does (dry run sends no command,
+  // so it waits until dry run ends): a drive whose state stopped (a partition
+  // of its host, a stopped actuator), that is not ENABLED, in dry run or
+  // LOST would not follow, and integrating against it winds up. Then hold
+  // for the actuator: track its target (u = what the drive holds, nothing
+  // integrated, no command) until it acts again, then start from its target.
+  const bool was_held_for_actuator = held_for_actuator_;
+  held_for_actuator_ = false;
+  if (enabled && !settings_.dry_run) {
+    if (const std::string why = actuator_trouble(ctx); !why.empty()) {
+      align_pending_ = true;
+      if (hold_reason_.empty()) {
+        hold_reason_ = why;
+        held_for_actuator_ = true;
+        if (!was_held_for_actuator) log_.warn("holding for the actuator: " + why + "; resuming from its target once it acts");
+      }
+    } else if (hold_reason_.empty()) {
+      align_to_actuator();
+    }
   }
-  if (enabled && hold_reason_.empty() && !settings_.dry_run) align_to_actuator(ctx.now);
   if (enabled && hold_reason_.empty()) {
     core_.release();
+  } else if (held_for_actuator_ && actuator_target_known_) {
+    core_.release();
+    core_.track(actuator_target_);
   } else {
     core_.hold();
   }
@@ -293,7 +323,7 @@ const ControllerOutput& ControllerNode::on_epl(const EplInput& epl, const Contro
   if (ctx.fault) {
     mode = ControllerMode::kFault;
   } else if (enabled) {
-    mode = r.status == control::StepStatus::kHeld
+    mode = r.status == control::StepStatus::kHeld || held_for_actuator_
                ? ControllerMode::kHold
                : (settings_.dry_run ? ControllerMode::kDryRun : ControllerMode::kClosedLoop);
   }

@@ -17,17 +17,25 @@
 //      min_radiators hold;
 //   4. no homology correction yet, or |t_EPL - t_homology| > homology max
 //      age: hold;
-//   5. enabled and closed loop: the first command after start, enable, dry
-//      run off, a new actuator incarnation or a stale actuator state starts
-//      from the actuator's reported target (AwpiController::track), which
-//      must be no older than actuator_state_max_age_s, else hold;
+//   5. enabled and closed loop: the actuator must act on commands - a state
+//      of it no older than actuator_state_max_age_s (default 5 T) with a
+//      finite target, and its status ENABLED, not in dry run, not LOST
+//      (ControllerContext::actuator_not_acting) - else hold for the actuator
+//      (below); the first command after start, enable, dry run off, a new
+//      actuator incarnation or a hold for the actuator starts from the
+//      actuator's reported target (AwpiController::track);
 //   6. offset = the operator's (SET_EPL_OFFSET) + the scheduled one at the
 //      sample's source time; step with g + offset and h = the interval
 //      between source times (0 after a new writer);
 //   7. mode: FAULT, else STANDBY when it may not act, else HOLD (held step),
 //      DRY_RUN or CLOSED_LOOP; a command only in CLOSED_LOOP.
 // Hold freezes the integrator and repeats the last command; the first hold
-// reason of the sample is kept (hold_reason()).
+// reason of the sample is kept (hold_reason()). A hold for the actuator
+// (it does not act: its commands would change nothing) tracks the drive
+// instead: each step sets the integrator so that u = the drive's last
+// reported target (AwpiController::track), so nothing integrates, no
+// command is sent (mode HOLD) and telemetry shows the u the drive holds,
+// not a wound-up one; the loop resumes from the target then current.
 // Watchdog: no sample accepted within the EPL deadline while ENABLED: hold,
 // and a reason naming the silence (and the gate's last refusal).
 // Outputs are in metres (the profile's unit x metres_per_unit).
@@ -53,13 +61,21 @@ struct ControllerSettings {
   // Fewer valid radiators than this hold the loop; 0: n + 1 when m > n (one
   // radiator to spare, so one bad feed is not the estimate), else n.
   int min_radiators = 0;
-  // The actuator's state (mao_state) the controller starts from bumplessly:
-  // no older than this, s.
-  double actuator_state_max_age_s = 1.0;
+  // The actuator's state (mao_state) the controller acts on and starts from
+  // bumplessly: no older than this, s; 0: kActuatorStatePeriods x T. Bounded
+  // to kActuatorStateMinPeriods .. kActuatorStateMaxPeriods x T.
+  double actuator_state_max_age_s = 0.0;
   // The scheduled EPL offsets (--epl-offset-schedule), added to the
   // operator's offset (SET_EPL_OFFSET) at each sample's source time.
   control::OffsetSchedule offset_schedule;
 };
+
+// The actuator's state may be this many loop periods T old by default
+// (a state is published at 250 Hz; the loop's commands are due every T), and
+// this few / many at most.
+inline constexpr double kActuatorStatePeriods = 5.0;
+inline constexpr double kActuatorStateMinPeriods = 2.0;
+inline constexpr double kActuatorStateMaxPeriods = 100.0;
 
 // The settings with their defaults resolved against the profile; throws
 // std::invalid_argument naming the option.
@@ -103,11 +119,28 @@ struct ControllerOutput {
   Eigen::VectorXi saturation;
 };
 
+// What the controller's shell knows of the actuator it follows (the one
+// whose mao_state it takes) from that instance's mao_status and the roster.
+struct ActuatorStatusView {
+  bool heard = false;    // a status of this actuator incarnation arrived
+  bool lost = false;     // LOST by the roster's rule
+  bool enabled = false;  // its lifecycle is ENABLED
+  std::string state;     // its lifecycle as published ("STANDBY", "FAULT", ...)
+  std::string reason;    // its status reason
+  bool dry_run = false;  // dry_run=1 in its detail (COSMOS: limits applied, nothing sent)
+};
+// Why that actuator does not act on commands ("" = it acts): no status yet
+// (it is still listening), LOST, not ENABLED, dry run.
+std::string actuator_not_acting(const ActuatorStatusView& actuator);
+
 // The caller's view of itself on each sample.
 struct ControllerContext {
   Instant now;
   bool may_act = false;  // ENABLED and no other live instance (ServiceShell::may_act)
   bool fault = false;    // lifecycle FAULT
+  // Why the actuator does not act on commands (actuator_not_acting); "" = it
+  // acts, or nothing is known beyond its state.
+  std::string actuator_not_acting;
 };
 
 class ControllerNode {
@@ -151,13 +184,22 @@ class ControllerNode {
   // gains, the gates' refusals, a second EPL writer or actuator seen within 1 s).
   std::string detail(std::int64_t now_host_ns) const;
   const std::string& hold_reason() const noexcept { return hold_reason_; }
+  // Holding because the actuator does not act (tracking its target).
+  bool held_for_actuator() const noexcept { return held_for_actuator_; }
+  // The incarnation of the actuator whose state is followed (0: none yet).
+  std::uint64_t actuator_incarnation() const noexcept {
+    return state_gate_.gate().have_writer() ? state_gate_.gate().writer() : 0;
+  }
   bool dry_run() const noexcept { return settings_.dry_run; }
   const ControllerSettings& settings() const noexcept { return settings_; }
   const control::AwpiController& core() const noexcept { return core_; }
   const control::TelescopeProfile& profile() const noexcept { return profile_; }
 
  private:
-  bool align_to_actuator(Instant now);
+  void align_to_actuator();
+  // Why the actuator does not act now ("" = it acts): its state missing,
+  // stale or without a target, or ctx.actuator_not_acting.
+  std::string actuator_trouble(const ControllerContext& ctx) const;
   std::string invalid_radiators() const;
   void hold_for(const std::string& why);
   void fill(const control::AwpiStepResult& r);
@@ -183,6 +225,7 @@ class ControllerNode {
   std::int64_t actuator_state_ns_ = 0;   // this host's clock when it arrived (0: never)
   bool actuator_target_known_ = false;   // its target was finite
   bool align_pending_ = true;            // the next command starts from actuator_target_
+  bool held_for_actuator_ = false;       // this sample holds because the actuator does not act
   std::uint64_t refused_at_last_accept_ = 0;  // epl_gate_'s refusals when the last sample was accepted
   ControllerOutput out_;
 };

@@ -1,5 +1,6 @@
 #include "services/mao_controller/controller_service.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <cstring>
@@ -59,6 +60,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       [this](service::State, service::State to) { node_.set_enabled(to == service::State::kEnabled, service::node_now()); });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
   shell_.set_detail([this] { return detail(); });
+  shell_.set_status_observer([this](const mao_msg_ComponentStatus& s) { on_peer_status(s); });
   shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s, "
                     "at least {} valid radiators, clock skew bound {} s, {} scheduled EPL offsets{}",
                     profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),
@@ -109,11 +111,68 @@ void ControllerService::on_state(const mao_msg_SubreflectorState& st) {
   node_.on_actuator_state(in, service::node_now());
 }
 
+namespace {
+std::string text_of(const char* fixed, std::size_t size) { return {fixed, strnlen(fixed, size)}; }
+
+const char* state_name(mao_msg_LifecycleState s) {
+  switch (s) {
+    case mao_msg_STATE_STANDBY: return "STANDBY";
+    case mao_msg_STATE_ENABLED: return "ENABLED";
+    case mao_msg_STATE_FAULT: return "FAULT";
+    case mao_msg_STATE_SHUTDOWN: return "SHUTDOWN";
+  }
+  return "in an unknown state";
+}
+
+// dry_run=1 among the service's own keys (before the shell's heartbeat_s=).
+bool says_dry_run(std::string_view detail) {
+  detail = detail.substr(0, detail.rfind("heartbeat_s="));
+  for (std::size_t at = detail.find("dry_run=1"); at != std::string_view::npos; at = detail.find("dry_run=1", at + 1)) {
+    const bool starts = at == 0 || detail[at - 1] == ' ';
+    const std::size_t end = at + std::strlen("dry_run=1");
+    if (starts && (end == detail.size() || detail[end] == ' ')) return true;
+  }
+  return false;
+}
+}  // namespace
+
+void ControllerService::on_peer_status(const mao_msg_ComponentStatus& s) {
+  if (text_of(s.service, sizeof s.service) != "actuator") return;
+  auto it = std::find_if(actuators_.begin(), actuators_.end(),
+                         [&](const ActuatorStatus& a) { return a.incarnation == s.writer_incarnation; });
+  if (it == actuators_.end()) {
+    if (actuators_.size() >= kActuatorsKept) actuators_.erase(actuators_.begin());
+    actuators_.push_back({s.writer_incarnation, {}});
+    it = actuators_.end() - 1;
+  }
+  auto& v = it->view;
+  v.heard = true;
+  v.enabled = s.state == mao_msg_STATE_ENABLED;
+  v.state = state_name(s.state);
+  v.reason = text_of(s.reason, sizeof s.reason);
+  v.dry_run = says_dry_run(text_of(s.detail, sizeof s.detail));
+}
+
+std::string ControllerService::actuator_not_acting() const {
+  const std::uint64_t incarnation = node_.actuator_incarnation();
+  if (incarnation == 0) return {};  // no state yet: the node holds for that
+  node::ActuatorStatusView view;
+  for (const auto& a : actuators_) {
+    if (a.incarnation == incarnation) view = a.view;
+  }
+  const std::int64_t now = service::now_ns();
+  for (const auto& i : shell_.roster().instances()) {
+    if (i.service == "actuator" && i.incarnation == incarnation && shell_.roster().lost(i, now)) view.lost = true;
+  }
+  return node::actuator_not_acting(view);
+}
+
 node::ControllerContext ControllerService::context() const {
   // ENABLED, and no other controller instance is live (README, "Safety").
   return {.now = service::node_now(),
           .may_act = shell_.may_act(),
-          .fault = shell_.lifecycle().state() == service::State::kFault};
+          .fault = shell_.lifecycle().state() == service::State::kFault,
+          .actuator_not_acting = actuator_not_acting()};
 }
 
 void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
@@ -124,8 +183,11 @@ void ControllerService::handle(const mao_msg_EplMeasurement& epl) {
                           epl.radiator_count,
                           std::span<const double>(epl.epl_m),
                           std::span<const bool>(epl.valid)};
+  const bool was_held_for_actuator = node_.held_for_actuator();
   const auto& out = node_.on_epl(in, context());
   if (out.accepted && counters.input_late) shell_.set_input_late(false, "");
+  // A hold for the actuator begins or ends: say so now, not at the next heartbeat.
+  if (node_.held_for_actuator() != was_held_for_actuator) shell_.publish_status();
   if (out.refused) {
     ++counters.rejected;
     return;

@@ -18,6 +18,10 @@
 // command after start, enable, dry run off or a new actuator starts from the
 // actuator's reported target (AwpiController::track), so a restarted
 // controller does not jump; fewer valid radiators than min_radiators hold.
+// The controller holds while the actuator does not act: its state stale
+// (actuator_state_max_age_s), or its status (mao_status of the incarnation
+// whose state is followed) not ENABLED, in dry run or LOST; it then tracks
+// the drive's target and resumes from it (node::ControllerNode).
 // A production path: it never applies a fault (mao_fault); it reports
 // faults_seen=N, not applied.
 //
@@ -29,6 +33,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/endpoints.hpp"
@@ -58,6 +63,11 @@ class ControllerService {
  private:
   void on_homology(const mao_msg_HomologyCorrection& h);
   void on_state(const mao_msg_SubreflectorState& st);
+  // Another instance's status (ServiceShell::set_status_observer): an
+  // actuator's is kept for actuator_not_acting().
+  void on_peer_status(const mao_msg_ComponentStatus& s);
+  // Why the followed actuator does not act ("" = it acts), for the context.
+  std::string actuator_not_acting() const;
   void handle(const mao_msg_EplMeasurement& epl);
   void watchdog();
   std::optional<service::CommandOutcome> on_command(const mao_msg_OperatorCommand& cmd);
@@ -76,6 +86,14 @@ class ControllerService {
   // The per-sample logic (validity, homology age, offsets, hold, mode, the
   // gates, the watchdog's rule): this service adapts topics to it.
   node::ControllerNode node_;
+  // The latest status of each actuator incarnation heard (a few: a restart
+  // or a hot standby adds one; the oldest goes first).
+  struct ActuatorStatus {
+    std::uint64_t incarnation = 0;
+    node::ActuatorStatusView view;
+  };
+  std::vector<ActuatorStatus> actuators_;
+  static constexpr std::size_t kActuatorsKept = 4;
   std::uint64_t command_sequence_ = 0;
   std::uint64_t telemetry_sequence_ = 0;
 

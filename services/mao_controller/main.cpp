@@ -18,8 +18,8 @@ int mao::services::run_controller(int argc, char** argv) {
                  "fewer valid radiators than this hold the loop (default: axes + 1 when there are more radiators "
                  "than axes, else the axis count)");
   app.add_option("--actuator-state-max-age", settings.actuator_state_max_age_s,
-                 "the actuator state the first command starts from may be this old, s; older while running: hold, then start again from the target")
-      ->capture_default_str();
+                 "the actuator's state may be this old, s (2 to 100 loop periods; default 5 x the interval); older: "
+                 "hold, tracking the drive's target, then start again from it");
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");

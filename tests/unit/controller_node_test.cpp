@@ -45,8 +45,11 @@ class ControllerNodeTest : public ::testing::Test {
  protected:
   // A node ENABLED at t = 0 with a homology correction g = 0 and the
   // actuator's target `target` (profile unit = m here: metres_per_unit 1).
+  // The actuator's state may be 1 s old (100 T) unless given: the scripted
+  // gaps below are longer than the default 5 T, which has its own test.
   void make(node::ControllerSettings settings = {}, double metres_per_unit = 1.0,
             control::TelescopeProfile p = profile()) {
+    if (settings.actuator_state_max_age_s == 0.0) settings.actuator_state_max_age_s = 1.0;
     sut = std::make_unique<node::ControllerNode>(std::move(p), std::move(settings), 0.05, metres_per_unit, true,
                                                  at(0.0), log);
   }
@@ -65,8 +68,11 @@ class ControllerNodeTest : public ::testing::Test {
     e.source_ns = host_ns(t);
     for (int i = 0; i < 5; ++i) e.y[static_cast<std::size_t>(i)] = valid[static_cast<std::size_t>(i)] ? values(i) : kNaN;
     e.valid = valid;
-    return sut->on_epl(e.input(), {.now = at(t), .may_act = may_act, .fault = false});
+    return sut->on_epl(e.input(),
+                       {.now = at(t), .may_act = may_act, .fault = false, .actuator_not_acting = not_acting});
   }
+  // Why the actuator does not act, as the service's context says ("" = it acts).
+  std::string not_acting;
 
   RecordingSink log;
   std::unique_ptr<node::ControllerNode> sut;
@@ -90,7 +96,7 @@ TEST_F(ControllerNodeTest, LateEplHoldsSaysWhyAndResumesWithoutIntegratingTheGap
   Epl old;
   old.sequence = ++epl_seq;
   old.source_ns = host_ns(0.06 - 0.1);
-  const auto& refused = sut->on_epl(old.input(), {.now = at(0.06), .may_act = true, .fault = false});
+  const auto& refused = sut->on_epl(old.input(), {.now = at(0.06), .may_act = true, .fault = false, .actuator_not_acting = {}});
   EXPECT_TRUE(refused.refused);
   EXPECT_FALSE(refused.accepted);
   w = sut->watchdog(at(0.066), true, false);
@@ -116,7 +122,7 @@ TEST_F(ControllerNodeTest, LateEplHoldsSaysWhyAndResumesWithoutIntegratingTheGap
   restarted.source_ns = host_ns(0.3);
   const Eigen::VectorXd y2 = y + paper_measurement_matrix() * dp;
   for (int i = 0; i < 5; ++i) restarted.y[static_cast<std::size_t>(i)] = y2(i);
-  const auto& r = sut->on_epl(restarted.input(), {.now = at(0.3), .may_act = true, .fault = false});
+  const auto& r = sut->on_epl(restarted.input(), {.now = at(0.3), .may_act = true, .fault = false, .actuator_not_acting = {}});
   EXPECT_TRUE(r.accepted);
   ASSERT_EQ(r.mode, ControllerMode::kClosedLoop) << sut->hold_reason();
   EXPECT_LT((r.v_m_times_s - v_before).cwiseAbs().maxCoeff(), 1e-15);
@@ -253,22 +259,22 @@ TEST_F(ControllerNodeTest, FutureSamplesRegressionsAndASecondWriterAreRefusedAnd
   e.sequence = 3;
   e.source_ns = host_ns(0.125);
   for (int i = 0; i < 5; ++i) e.y[static_cast<std::size_t>(i)] = 1.0;
-  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.025), .may_act = true, .fault = false}).refused);
+  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.025), .may_act = true, .fault = false, .actuator_not_acting = {}}).refused);
   EXPECT_TRUE(log.has("EPL sample 3 refused: from the future by 0.100 s (clock skew bound 0.050 s)"));
   // Sequence 2 again, and sequence 3 older than sequence 2.
   e.sequence = 2;
   e.source_ns = host_ns(0.026);
-  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.026), .may_act = true, .fault = false}).refused);
+  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.026), .may_act = true, .fault = false, .actuator_not_acting = {}}).refused);
   e.sequence = 3;
   e.source_ns = host_ns(0.015);
-  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.027), .may_act = true, .fault = false}).refused);
+  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.027), .may_act = true, .fault = false, .actuator_not_acting = {}}).refused);
   // (the first of a kind is logged at once, the next within 1 s counted)
   EXPECT_TRUE(log.has("EPL sample 2 refused: not newer than sequence 2 of the same writer"));
   // Another bridge while this one is live.
   e.incarnation = 43;
   e.sequence = 1;
   e.source_ns = host_ns(0.028);
-  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.028), .may_act = true, .fault = false}).refused);
+  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.028), .may_act = true, .fault = false, .actuator_not_acting = {}}).refused);
   EXPECT_NE(sut->detail(host_ns(0.028)).find("epl_refused=4(future=1,old=0,not_newer=2,second_writer=1)"),
             std::string::npos)
       << sut->detail(0);
@@ -330,24 +336,114 @@ TEST_F(ControllerNodeTest, StartEnableDryRunOffAndANewActuatorStartFromTheDrives
   EXPECT_TRUE(sut->reset(false).ok);
 }
 
+TEST_F(ControllerNodeTest, WhileTheActuatorDoesNotActItHoldsAtTheDrivesTargetAndResumesFromIt) {
+  // Issue 24 item 3: the actuator disabled under a disturbance the drive
+  // does not correct (xi_hat = [1, 2] mm every sample). Held: mode HOLD, the
+  // integrator set so that u = the drive's target every step (v = -K_i^-1
+  // (u + K_p xi_hat), by hand), never saturated, nothing integrated; the
+  // status says why. Acting again at a moved target: the first u is that
+  // target exactly, then it integrates from there (du = -k_i h xi_hat).
+  make();
+  homology(0.0);
+  actuator(0.0, v2(-2.5e-3, -0.6e-3));
+  ASSERT_EQ(epl(0.01, y).mode, ControllerMode::kClosedLoop) << sut->hold_reason();
+  not_acting = "actuator STANDBY (disabled by the operator)";
+  for (int k = 2; k <= 60; ++k) {
+    const double t = 0.01 * k;
+    actuator(t, v2(-2.5e-3, -0.6e-3));
+    const auto& r = epl(t, y);
+    ASSERT_EQ(r.mode, ControllerMode::kHold) << k;
+    EXPECT_NEAR(r.u_m(0), -2.5e-3, 1e-15) << k;
+    EXPECT_NEAR(r.u_m(1), -0.6e-3, 1e-15) << k;
+    EXPECT_EQ(r.saturation, Eigen::Vector2i::Zero()) << k;
+    EXPECT_NEAR(r.v_m_times_s(0), -(-2.5e-3 + 0.316 * 1e-3) / 1.57, 1e-15) << k;
+    EXPECT_NEAR(r.v_m_times_s(1), -(-0.6e-3 + 0.316 * 2e-3) / 1.57, 1e-15) << k;
+  }
+  EXPECT_EQ(sut->hold_reason(), "actuator STANDBY (disabled by the operator)");
+  EXPECT_TRUE(sut->held_for_actuator());
+  EXPECT_NE(sut->detail(0).find("holding=1 hold=\"actuator STANDBY"), std::string::npos) << sut->detail(0);
+  EXPECT_TRUE(log.has("holding for the actuator: actuator STANDBY (disabled by the operator)"));
+  // Enabled again, the drive re-based at -2.4 mm.
+  not_acting.clear();
+  actuator(0.61, v2(-2.4e-3, -0.6e-3));
+  auto r = epl(0.61, y);
+  ASSERT_EQ(r.mode, ControllerMode::kClosedLoop) << sut->hold_reason();
+  EXPECT_NEAR(r.u_m(0), -2.4e-3, 1e-15);
+  EXPECT_NEAR(r.u_m(1), -0.6e-3, 1e-15);
+  r = epl(0.62, y);
+  EXPECT_NEAR(r.u_m(0), -2.4e-3 - 1.57 * 0.01 * 1e-3, 1e-15);
+  EXPECT_NEAR(r.u_m(1), -0.6e-3 - 1.57 * 0.01 * 2e-3, 1e-15);
+  EXPECT_FALSE(sut->held_for_actuator());
+}
+
+TEST_F(ControllerNodeTest, AStaleActuatorStateHoldsWithinFivePeriodsAtTheLastTargetNotAWoundUpCommand) {
+  // Issue 24 item 9: the drive's state stops (a partition of its host). With
+  // the default bound 5 T = 50 ms the controller integrates at most until
+  // then, and in HOLD shows the drive's last target, not its own command.
+  node::ControllerSettings s;
+  s.actuator_state_max_age_s = 0.0;  // default: 5 T
+  sut = std::make_unique<node::ControllerNode>(profile(), s, 0.05, 1.0, true, at(0.0), log);
+  homology(0.0);
+  actuator(0.0, v2(-2.554e-3, 0.0));
+  ASSERT_EQ(epl(0.01, y).mode, ControllerMode::kClosedLoop);
+  EXPECT_EQ(epl(0.04, y).mode, ControllerMode::kClosedLoop);  // 40 ms old: within the bound
+  const auto& r = epl(0.06, y);                                 // 60 ms: stale
+  ASSERT_EQ(r.mode, ControllerMode::kHold);
+  EXPECT_EQ(sut->hold_reason(), "actuator state stale (60 ms old, bound 50 ms): its commands may not arrive");
+  EXPECT_NEAR(r.u_m(0), -2.554e-3, 1e-15);
+  EXPECT_NEAR(r.u_m(1), 0.0, 1e-15);
+  for (int k = 7; k < 200; ++k) EXPECT_NEAR(epl(0.01 * k, y).u_m(0), -2.554e-3, 1e-15);
+  // The state comes back with the drive where it held: resume from there.
+  actuator(2.0, v2(-2.554e-3, 0.0));
+  const auto& back = epl(2.0, y);
+  ASSERT_EQ(back.mode, ControllerMode::kClosedLoop) << sut->hold_reason();
+  EXPECT_NEAR(back.u_m(0), -2.554e-3, 1e-15);
+}
+
+TEST(ActuatorNotActing, NamesWhyFromTheActuatorsStatus) {
+  node::ActuatorStatusView a;
+  EXPECT_EQ(node::actuator_not_acting(a), "actuator: no status from it yet (still listening before it enables)");
+  a.heard = true;
+  a.state = "STANDBY";
+  EXPECT_EQ(node::actuator_not_acting(a), "actuator STANDBY");
+  a.state = "FAULT";
+  a.reason = "drive lost";
+  EXPECT_EQ(node::actuator_not_acting(a), "actuator FAULT (drive lost)");
+  a.enabled = true;
+  EXPECT_EQ(node::actuator_not_acting(a), "");
+  a.dry_run = true;
+  EXPECT_EQ(node::actuator_not_acting(a), "actuator in dry run: nothing reaches the drive");
+  a.lost = true;
+  EXPECT_EQ(node::actuator_not_acting(a), "actuator LOST: its status stopped");
+}
+
 TEST_F(ControllerNodeTest, BadSettingsAndSampleShapesAreNamed) {
   node::ControllerSettings s;
   s.epl_deadline_s = -1.0;
   EXPECT_THROW(node::validated(s, profile()), std::invalid_argument);
+  // The actuator state's age: 0 is 5 T; 2 T .. 100 T (T = 0.01 s) allowed.
   s = {};
-  s.actuator_state_max_age_s = 0.0;
-  try {
-    node::validated(s, profile());
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--actuator-state-max-age"), std::string::npos);
+  EXPECT_DOUBLE_EQ(node::validated(s, profile()).actuator_state_max_age_s, 0.05);
+  for (const double bad : {-1.0, 0.019, 1.01, std::numeric_limits<double>::infinity(), kNaN}) {
+    s.actuator_state_max_age_s = bad;
+    try {
+      node::validated(s, profile());
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--actuator-state-max-age"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("must be 0.02..1 s (2 to 100 loop periods of 0.01 s; 0: 5 periods)"),
+                std::string::npos)
+          << e.what();
+    }
   }
+  s.actuator_state_max_age_s = 0.02;
+  EXPECT_DOUBLE_EQ(node::validated(s, profile()).actuator_state_max_age_s, 0.02);
   make();
   Epl e;
   e.m = 4;
   e.sequence = 1;
   e.source_ns = host_ns(0.01);
-  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.01), .may_act = true, .fault = false}).refused);
+  EXPECT_TRUE(sut->on_epl(e.input(), {.now = at(0.01), .may_act = true, .fault = false, .actuator_not_acting = {}}).refused);
   EXPECT_TRUE(log.has("EPL sample 1 with 4 radiators refused (profile has 5)"));
   EXPECT_EQ(sut->set_gains(std::array<double, 3>{}).reason,
             "set gains needs 4 values (k_i per axis, then k_p per axis; k_a kept) or 6 (then k_a per axis), got 3");

@@ -1,0 +1,230 @@
+// Stop-and-go of the actuator through the real services as processes on the
+// loopback DDS configuration (issue 24, items 3 and 9; README, "Safety",
+// "Stop and go"): while the actuator does not act - disabled, or its state
+// stale - the controller holds at the drive's target (mode HOLD, u = the
+// target, never saturated, nothing integrated), and when it acts again the
+// loop resumes from the drive's target: no state moves by 1e-3 of its travel.
+//
+// The loop: the paper-fast profile at T = 10 ms, 10 w1 from t = 0.5 s, so it
+// converges to u = -M^+ 10 w1 = [-2.526, -0.613] (README, the paper's table);
+// while the actuator does not act a second 10 w1 is added for a while, which
+// winds an integrator that does not hold up to the saturation limit 4 (on
+// main: u = [-4, -1.2], then a jump of about 1.5 on re-enable). It is gone
+// again before the actuator acts, so a loop that held has nothing to move.
+//
+// Travel: the paper's drive has no travel limit; the command range is the
+// saturation limit +-u_bar = +-4, 8 units, so 1e-3 of it is 8e-3 per state
+// (the loop moves the drive by less than 1e-3 per state at steady state).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "loop_helpers.hpp"
+#include "service/service_shell.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kSaturation = 4.0;          // u_bar of nobeyama45m-paper-fast, both axes
+constexpr double kStepBound = 1e-3 * 8.0;    // 1e-3 of the command range 2 u_bar
+constexpr double kConvergedZ = -2.526, kConvergedX = -0.613;
+
+std::vector<std::string> args(int domain) {
+  return {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper-fast", "--sample-interval", "0.01",
+          "--enable", "--heartbeat", "0.2"};
+}
+
+// 10 w1 from 0.5 s, and 10 w1 more on [extra_from, extra_to).
+fs::path winding_scenario(const fs::path& dir, double extra_from, double extra_to) {
+  const fs::path path = dir / "winding-w1.toml";
+  std::ofstream out(path);
+  out << "name = \"winding-w1\"\nlength_unit = \"arbitrary\"\nduration_s = 60\nradiator_count = 5\n\n"
+         "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n\n"
+         "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = 60\ndirection = \"w1\"\namplitude = 10.0\n\n"
+         "[[disturbance]]\nkind = \"constant\"\nstart_s = "
+      << extra_from << "\nend_s = " << extra_to
+      << "\ndirection = \"w1\"\namplitude = 10.0\n\n[elevation]\nconstant_deg = 45.0\n";
+  return path;
+}
+
+// The five services of the loop, the player on the winding scenario.
+struct Loop {
+  Loop(int domain, const fs::path& logs, double extra_from, double extra_to) : bus(domain) {
+    const auto a = args(domain);
+    homology = std::make_unique<ServiceProcess>("mao-homology", a, logs / "homology.log");
+    actuator = std::make_unique<ServiceProcess>("mao-actuator", plus(a, {"--drive-rate", "1000", "--state-rate", "250"}),
+                                                logs / "actuator.log");
+    controller = std::make_unique<ServiceProcess>("mao-controller", a, logs / "controller.log");
+    bridge = std::make_unique<ServiceProcess>("mao-sensor-bridge", a, logs / "sensor-bridge.log");
+    EXPECT_TRUE(loop_services_reported(bus, 20.0)) << logs;
+    player = std::make_unique<ServiceProcess>(
+        "mao-scenario-player", plus(a, {"--scenario", winding_scenario(logs, extra_from, extra_to).string()}),
+        logs / "player.log");
+  }
+  // Polls until the player's scenario time reaches t_s.
+  bool scenario_reaches(double t_s, double timeout_s) {
+    return bus.poll_until([&] { return !bus.disturbances.empty() && bus.disturbances.back().scenario_time_s >= t_s; },
+                          timeout_s);
+  }
+  bool converged() const {
+    return !bus.states.empty() && std::abs(bus.states.back().target_m[0] - kConvergedZ) < 0.01 &&
+           std::abs(bus.states.back().target_m[1] - kConvergedX) < 0.01;
+  }
+  std::string controller_detail() const {
+    const auto* s = bus.latest_status("controller");
+    return s == nullptr ? std::string("(no status)") : text(s->detail, sizeof s->detail);
+  }
+  TestBus bus;
+  std::unique_ptr<ServiceProcess> homology, actuator, controller, bridge, player;
+};
+
+// The largest move of the drive's target or position between consecutive
+// states from index `from` on, starting from `held` (its target then).
+double largest_step(const std::vector<mao_msg_SubreflectorState>& states, std::size_t from,
+                    const mao_msg_SubreflectorState& held) {
+  double step = 0.0;
+  const mao_msg_SubreflectorState* prev = &held;
+  for (std::size_t k = from; k < states.size(); ++k) {
+    for (int i = 0; i < 2; ++i) {
+      step = std::max({step, std::abs(states[k].target_m[i] - prev->target_m[i]),
+                       std::abs(states[k].p_m[i] - prev->p_m[i])});
+    }
+    prev = &states[k];
+  }
+  return step;
+}
+
+// Every telemetry sample from `from` to `to` (indices) with source time at or
+// after `after_ns` is HOLD at the drive's target (within `tolerance`), and none
+// is saturated; returns how many were checked.
+std::size_t expect_held_at(const std::vector<mao_msg_ControllerTelemetry>& telemetry, std::size_t from, std::size_t to,
+                           std::int64_t after_ns, const double* target, double tolerance, const fs::path& logs) {
+  std::size_t checked = 0;
+  for (std::size_t k = from; k < to && k < telemetry.size(); ++k) {
+    const auto& t = telemetry[k];
+    if (t.source_time_ns < after_ns) continue;
+    ++checked;
+    EXPECT_EQ(t.mode, mao_msg_MODE_HOLD) << "telemetry " << t.sequence_number << " (mode " << t.mode
+                                         << ") while the actuator did not act; logs in " << logs;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(t.u_m[i], target[i], tolerance) << "held u of axis " << i << ", telemetry " << t.sequence_number;
+      EXPECT_LT(std::abs(t.u_m[i]), kSaturation) << "SATURATED while held, axis " << i;
+      EXPECT_NEAR(t.u_tilde_m[i], t.u_m[i], 1e-9) << "u_tilde != u (saturated) while held, axis " << i;
+    }
+    if (::testing::Test::HasFailure()) break;  // one sample's failures say it
+  }
+  return checked;
+}
+
+TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIsBumpless) {
+  // Issue 24 item 3. On main: the controller stayed in CLOSED_LOOP against
+  // the held drive, wound up (u = [-4, -4] there), and on `maoctl enable
+  // actuator` the target jumped 3.39 in one step.
+  use_loopback_dds();
+  const auto logs = log_dir("stop-and-go-disable");
+  Loop loop(225, logs, 5.0, 8.0);
+  auto& bus = loop.bus;
+  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
+  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
+
+  const auto disable = bus.send("actuator", mao_msg_CMD_DISABLE);
+  const auto* ack = bus.final_ack(disable);
+  ASSERT_NE(ack, nullptr);
+  ASSERT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  const std::int64_t disabled_ns = service::now_ns();
+  const std::size_t telemetry_from = bus.telemetry.size();
+  // The drive holds where it was; the controller learns of it from the
+  // actuator's status (published on the transition) within a few periods.
+  bus.poll_for(0.1);
+  ASSERT_FALSE(bus.states.empty());
+  const mao_msg_SubreflectorState held = bus.states.back();
+  EXPECT_TRUE(held.holding);
+  // The extra 10 w1 comes and goes while the actuator is disabled.
+  ASSERT_TRUE(loop.scenario_reaches(9.0, 20.0)) << logs;
+  const std::string detail = loop.controller_detail();
+  EXPECT_NE(detail.find("holding=1 hold=\"actuator STANDBY"), std::string::npos) << detail;
+
+  const std::size_t telemetry_to = bus.telemetry.size();
+  const std::size_t states_from = bus.states.size();
+  const auto enable = bus.send("actuator", mao_msg_CMD_ENABLE);
+  ack = bus.final_ack(enable);
+  ASSERT_NE(ack, nullptr);
+  ASSERT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  bus.poll_for(1.5);
+
+  // Held: every sample from 50 ms after the disable (5 T: the status's
+  // delivery, generous) until the enable is HOLD at the drive's target.
+  const std::size_t checked = expect_held_at(bus.telemetry, telemetry_from, telemetry_to, disabled_ns + 50'000'000,
+                                             held.target_m, 1e-6, logs);
+  EXPECT_GE(checked, 300u) << "about 4.5 s at 100 Hz expected";
+  // Resumed: closed loop again, and no state moved by 1e-3 of the travel.
+  const double step = largest_step(bus.states, states_from, held);
+  EXPECT_LT(step, kStepBound) << "held at [" << held.target_m[0] << ", " << held.target_m[1] << "]; logs in " << logs;
+  ASSERT_FALSE(bus.telemetry.empty());
+  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
+  EXPECT_FALSE(bus.states.back().holding);
+  EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
+  EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+  std::printf("largest step after the enable %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
+}
+
+TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResumesFromTheDrive) {
+  // Issue 24 item 9. On main the controller integrated for 1 s
+  // (--actuator-state-max-age 1 s, whatever T) without the drive's state, then
+  // held showing the wound-up command, not what the drive holds. Here the
+  // actuator is stopped (SIGSTOP) for 1.5 s while the extra disturbance
+  // comes and goes: the controller holds from 5 T (50 ms) after the drive's
+  // last state at that state's target, says why, and resumes from it.
+  use_loopback_dds();
+  const auto logs = log_dir("stop-and-go-stale");
+  Loop loop(226, logs, 5.0, 6.0);
+  auto& bus = loop.bus;
+  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
+  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
+  ASSERT_TRUE(loop.scenario_reaches(4.8, 10.0)) << logs;
+  const pid_t pid = loop.actuator->service_pid();
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  const std::int64_t stopped_ns = service::now_ns();
+  const std::size_t telemetry_from = bus.telemetry.size();
+  bus.poll_for(0.05);
+  ASSERT_FALSE(bus.states.empty());
+  const mao_msg_SubreflectorState last = bus.states.back();  // the drive's last word
+  bus.poll_for(1.0);
+  const std::string detail = loop.controller_detail();
+  bus.poll_for(0.45);
+  const std::size_t telemetry_to = bus.telemetry.size();
+  const std::size_t states_from = bus.states.size();
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
+  EXPECT_NE(detail.find("hold=\"actuator state stale"), std::string::npos) << detail;
+  bus.poll_for(2.0);
+
+  // Held from 5 T after the last state (at most `stopped_ns`) plus 5 T for
+  // the EPL sample to come and a slow host: at the last state's target
+  // (the drive moves < 1e-3 at steady state between the bus's last state and
+  // the controller's).
+  const std::size_t checked = expect_held_at(bus.telemetry, telemetry_from, telemetry_to, stopped_ns + 100'000'000,
+                                             last.target_m, 1e-3, logs);
+  EXPECT_GE(checked, 100u) << "about 1.4 s at 100 Hz expected";
+  const double step = largest_step(bus.states, states_from, last);
+  EXPECT_LT(step, kStepBound) << "last state at [" << last.target_m[0] << ", " << last.target_m[1] << "]; logs in "
+                              << logs;
+  ASSERT_FALSE(bus.telemetry.empty());
+  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
+  EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
+  EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+  std::printf("largest step after SIGCONT %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
+}
+
+}  // namespace
+}  // namespace mao::testing
