@@ -142,11 +142,12 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/safety_test.cpp
     LIBS mao_dds mao_service)
   add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # Stop-and-go of the actuator: the controller holds at the drive's target and resumes bumplessly (domains 225-226).
+  # Stop-and-go of the actuator: the controller holds at the drive's target and resumes bumplessly (domains 225-227).
   mao_add_test(stop_and_go_test LABEL integration SERIAL
     SOURCES integration/stop_and_go_test.cpp
-    LIBS mao_dds mao_service)
-  add_dependencies(stop_and_go_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
+    LIBS mao_dds mao_service mao_config)
+  add_dependencies(stop_and_go_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
+    mao_cosmos_emulator)
   # Faults from a scenario file through the services and emulators, against the batch simulator (domains 101-103).
   mao_add_test(fault_services_test LABEL integration SERIAL
     SOURCES integration/fault_services_test.cpp

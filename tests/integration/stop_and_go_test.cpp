@@ -24,9 +24,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
+#include "config/profile_file.hpp"
+#include "cosmos_emulator_process.hpp"
 #include "loop_helpers.hpp"
+#include "loop_writers.hpp"
 #include "service/service_shell.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
@@ -224,6 +229,100 @@ TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResum
   EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
   EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
   std::printf("largest step after SIGCONT %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
+}
+
+// nobeyama45m-2024 without step_min (0: every step sent), so that the loop's
+// own motion is seen step by step, not in 0.05 mm quanta.
+fs::path no_step_min_profile(const fs::path& dir) {
+  std::ifstream in(fs::path(MAO_SOURCE_DIR) / "deploy/profiles/nobeyama45m-2024.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  for (const std::string from : {"name = \"nobeyama45m-2024\"", "step_min = 0.05 ", "step_min = 0.05 "}) {
+    const auto at = t.find(from);
+    if (at == std::string::npos) throw std::runtime_error("profile template lacks: " + from);
+    t.replace(at, from.size(), from.front() == 'n' ? "name = \"nobeyama45m-2024-no-step-min\"" : "step_min = 0.0  ");
+  }
+  const fs::path p = dir / "no-step-min.toml";
+  std::ofstream(p) << t;
+  return p;
+}
+
+TEST(StopAndGo, AnActuatorInDryRunHoldsTheControllerAndDryRunOffResumesFromCosmossOffsets) {
+  // The COSMOS actuator in dry run limits and counts commands but sends
+  // nothing: COSMOS holds its offsets (0, 0 here), the state's target with
+  // it. The test feeds the controller y = M [0.02, 0.02] mm (g = 0), which
+  // the drive never corrects: a controller that does not hold integrates at
+  // -k_i xi = -0.0314 mm/s per axis (on main: CLOSED_LOOP, u = -0.126 mm
+  // after 4 s, sent in one pushsub on dry run off). Held: HOLD at u = 0
+  // saying why. Dry run off: the first closed-loop u is COSMOS's offsets,
+  // and then the loop's own rate. COSMOS moves by at least its step_min
+  // 0.05 mm (above 1e-3 of its travel, 0.024 mm), one axis per exchange of
+  // about 0.15 s: each step is at most 0.05 mm + 0.5 s of the loop's rate,
+  // 0.066 mm; the bound is 0.07 mm.
+  use_loopback_dds();
+  const auto logs = log_dir("stop-and-go-dry-run");
+  const int domain = 227;
+  CosmosEmulatorProcess emulator(logs / "emulator.log", {}, 0, 90);
+  TestBus bus(domain);
+  const std::string profile = no_step_min_profile(logs).string();
+  const std::vector<std::string> a{"--domain", std::to_string(domain), "--profile", profile, "--sample-interval",
+                                   "0.01", "--enable", "--heartbeat", "0.2"};
+  fs::remove(logs / "cosmos-offsets");
+  ServiceProcess actuator("mao-actuator",
+                          plus(a, {"--backend", "cosmos", "--cosmos-port", std::to_string(emulator.port),
+                                   "--cosmos-state-file", (logs / "cosmos-offsets").string(), "--cosmos-assume-zero",
+                                   "--dry-run"}),
+                          logs / "actuator.log", 90);
+  ServiceProcess controller("mao-controller", a, logs / "controller.log", 90);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") && bus.latest_status("actuator"); }, 20.0))
+      << logs;
+  EplFeeder feed(bus);
+  const Eigen::VectorXd y =
+      config::load_profile(profile).measurement_matrix * (Eigen::VectorXd(2) << 0.02e-3, 0.02e-3).finished();
+  const std::vector<bool> valid(static_cast<std::size_t>(y.size()), true);
+  bus.telemetry.clear();
+  feed.publish(y, valid, 400);  // 4 s
+  ASSERT_FALSE(bus.states.empty());
+  const mao_msg_SubreflectorState held = bus.states.back();
+  EXPECT_EQ(held.target_m[0], 0.0);
+  EXPECT_EQ(held.target_m[1], 0.0);
+  const auto* st = bus.latest_status("controller");
+  ASSERT_NE(st, nullptr);
+  EXPECT_NE(text(st->detail, sizeof st->detail).find("hold=\"actuator in dry run"), std::string::npos)
+      << text(st->detail, sizeof st->detail);
+  // Every sample after the first 0.5 s (discovery, the actuator's status)
+  // is HOLD at COSMOS's offsets.
+  const std::size_t checked = expect_held_at(bus.telemetry, 0, bus.telemetry.size(),
+                                             bus.telemetry.empty() ? 0 : bus.telemetry.front().source_time_ns + 500'000'000,
+                                             held.target_m, 1e-12, logs);
+  EXPECT_GE(checked, 150u);
+
+  const std::size_t states_from = bus.states.size();
+  const auto telemetry_off = static_cast<std::ptrdiff_t>(bus.telemetry.size());
+  const auto off = bus.send("actuator", mao_msg_CMD_SET_DRY_RUN, {0.0});
+  std::size_t next = 0;
+  for (int k = 0; k < 150; ++k) {  // 1.5 s: acks and closed loop meanwhile
+    feed.write_one(y, valid, 0);
+    bus.poll_for(0.01);
+    for (; next < bus.acks.size(); ++next) {
+      if (bus.acks[next].command_id == off && bus.acks[next].result == mao_msg_ACK_REJECTED) {
+        FAIL() << text(bus.acks[next].reason, sizeof bus.acks[next].reason);
+      }
+    }
+  }
+  const double step = largest_step(bus.states, states_from, held);
+  EXPECT_LT(step, 0.07e-3) << "logs in " << logs;
+  const auto first = std::find_if(bus.telemetry.begin() + telemetry_off, bus.telemetry.end(),
+                                  [](const auto& t) { return t.mode == mao_msg_MODE_CLOSED_LOOP; });
+  ASSERT_NE(first, bus.telemetry.end()) << "no closed loop after dry run off; logs in " << logs;
+  EXPECT_NEAR(first->u_m[0], held.target_m[0], 1e-9) << "the first command after dry run off";
+  EXPECT_NEAR(first->u_m[1], held.target_m[1], 1e-9) << "the first command after dry run off";
+  ASSERT_FALSE(bus.states.empty());
+  // It resumed: COSMOS follows the loop (after 1.5 s about -0.047 mm; at least -0.01).
+  EXPECT_LT(bus.states.back().target_m[0], -0.01e-3) << "logs in " << logs;
+  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP);
+  std::printf("largest step after dry run off %.3g m (bound %.3g m); %zu held samples\n", step, 0.07e-3, checked);
 }
 
 }  // namespace
