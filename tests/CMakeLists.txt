@@ -142,7 +142,7 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/safety_test.cpp
     LIBS mao_dds mao_service)
   add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # Stop-and-go of the actuator: the controller holds at the drive's target and resumes bumplessly (domains 225-227).
+  # Stop-and-go of the actuator: the controller holds at the drive's target and resumes bumplessly (domains 225-228).
   mao_add_test(stop_and_go_test LABEL integration SERIAL
     SOURCES integration/stop_and_go_test.cpp
     LIBS mao_dds mao_service mao_config)

@@ -23,10 +23,13 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "config/profile_file.hpp"
 #include "cosmos_emulator_process.hpp"
@@ -49,32 +52,36 @@ std::vector<std::string> args(int domain) {
           "--enable", "--heartbeat", "0.2"};
 }
 
-// 10 w1 from 0.5 s, and 10 w1 more on [extra_from, extra_to).
-fs::path winding_scenario(const fs::path& dir, double extra_from, double extra_to) {
+// 10 w1 from 0.5 s, and 10 w1 more on each [from, to) of `extra`.
+using Windows = std::vector<std::pair<double, double>>;
+fs::path winding_scenario(const fs::path& dir, const Windows& extra) {
   const fs::path path = dir / "winding-w1.toml";
   std::ofstream out(path);
   out << "name = \"winding-w1\"\nlength_unit = \"arbitrary\"\nduration_s = 60\nradiator_count = 5\n\n"
          "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n\n"
-         "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = 60\ndirection = \"w1\"\namplitude = 10.0\n\n"
-         "[[disturbance]]\nkind = \"constant\"\nstart_s = "
-      << extra_from << "\nend_s = " << extra_to
-      << "\ndirection = \"w1\"\namplitude = 10.0\n\n[elevation]\nconstant_deg = 45.0\n";
+         "[[disturbance]]\nkind = \"constant\"\nstart_s = 0.5\nend_s = 60\ndirection = \"w1\"\namplitude = 10.0\n\n";
+  for (const auto& [from, to] : extra) {
+    out << "[[disturbance]]\nkind = \"constant\"\nstart_s = " << from << "\nend_s = " << to
+        << "\ndirection = \"w1\"\namplitude = 10.0\n\n";
+  }
+  out << "[elevation]\nconstant_deg = 45.0\n";
   return path;
 }
 
-// The five services of the loop, the player on the winding scenario.
+// The five services of the loop, the player on the winding scenario; the
+// controller also with `controller_args`.
 struct Loop {
-  Loop(int domain, const fs::path& logs, double extra_from, double extra_to) : bus(domain) {
+  Loop(int domain, const fs::path& logs, const Windows& extra, const std::vector<std::string>& controller_args = {})
+      : bus(domain) {
     const auto a = args(domain);
     homology = std::make_unique<ServiceProcess>("mao-homology", a, logs / "homology.log");
     actuator = std::make_unique<ServiceProcess>("mao-actuator", plus(a, {"--drive-rate", "1000", "--state-rate", "250"}),
                                                 logs / "actuator.log");
-    controller = std::make_unique<ServiceProcess>("mao-controller", a, logs / "controller.log");
+    controller = std::make_unique<ServiceProcess>("mao-controller", plus(a, controller_args), logs / "controller.log");
     bridge = std::make_unique<ServiceProcess>("mao-sensor-bridge", a, logs / "sensor-bridge.log");
     EXPECT_TRUE(loop_services_reported(bus, 20.0)) << logs;
     player = std::make_unique<ServiceProcess>(
-        "mao-scenario-player", plus(a, {"--scenario", winding_scenario(logs, extra_from, extra_to).string()}),
-        logs / "player.log");
+        "mao-scenario-player", plus(a, {"--scenario", winding_scenario(logs, extra).string()}), logs / "player.log");
   }
   // Polls until the player's scenario time reaches t_s.
   bool scenario_reaches(double t_s, double timeout_s) {
@@ -91,6 +98,13 @@ struct Loop {
   }
   TestBus bus;
   std::unique_ptr<ServiceProcess> homology, actuator, controller, bridge, player;
+  // Sends `kind` (with `values`) to `component` and expects COMPLETED.
+  void command(const std::string& component, mao_msg_OperatorCommandKind kind, const std::vector<double>& values = {}) {
+    const auto id = bus.send(component, kind, values);
+    const auto* ack = bus.final_ack(id);
+    ASSERT_NE(ack, nullptr) << component << " did not answer";
+    ASSERT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  }
 };
 
 // The largest move of the drive's target or position between consecutive
@@ -137,15 +151,13 @@ TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIs
   // actuator` the target jumped 3.39 in one step.
   use_loopback_dds();
   const auto logs = log_dir("stop-and-go-disable");
-  Loop loop(225, logs, 5.0, 8.0);
+  Loop loop(225, logs, {{5.0, 8.0}});
   auto& bus = loop.bus;
   ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
   ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
 
-  const auto disable = bus.send("actuator", mao_msg_CMD_DISABLE);
-  const auto* ack = bus.final_ack(disable);
-  ASSERT_NE(ack, nullptr);
-  ASSERT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  ASSERT_LT(bus.disturbances.back().scenario_time_s, 4.9) << "converged too late for the case";
+  ASSERT_NO_FATAL_FAILURE(loop.command("actuator", mao_msg_CMD_DISABLE));
   const std::int64_t disabled_ns = service::now_ns();
   const std::size_t telemetry_from = bus.telemetry.size();
   // The drive holds where it was; the controller learns of it from the
@@ -161,10 +173,7 @@ TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIs
 
   const std::size_t telemetry_to = bus.telemetry.size();
   const std::size_t states_from = bus.states.size();
-  const auto enable = bus.send("actuator", mao_msg_CMD_ENABLE);
-  ack = bus.final_ack(enable);
-  ASSERT_NE(ack, nullptr);
-  ASSERT_EQ(ack->result, mao_msg_ACK_COMPLETED) << text(ack->reason, sizeof ack->reason);
+  ASSERT_NO_FATAL_FAILURE(loop.command("actuator", mao_msg_CMD_ENABLE));
   bus.poll_for(1.5);
 
   // Held: every sample from 50 ms after the disable (5 T: the status's
@@ -192,7 +201,7 @@ TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResum
   // last state at that state's target, says why, and resumes from it.
   use_loopback_dds();
   const auto logs = log_dir("stop-and-go-stale");
-  Loop loop(226, logs, 5.0, 6.0);
+  Loop loop(226, logs, {{5.0, 6.0}});
   auto& bus = loop.bus;
   ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
   ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
@@ -229,6 +238,60 @@ TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResum
   EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
   EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
   std::printf("largest step after SIGCONT %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
+}
+
+TEST(StopAndGo, ControllerDisableAndDryRunAndAStoppedHomologyEachResumeFromTheDrive) {
+  // The README's other stop-and-go rows through the processes, each while 10
+  // w1 more comes and goes: controller disable / enable (STANDBY: nothing
+  // integrated), controller dry run on / off (DRY_RUN integrates, by design,
+  // and sends nothing), the homology model stopped (SIGSTOP; the controller
+  // with --homology-max-age 0.3 holds once its correction is stale). After
+  // each, no state moves by 1e-3 of the travel (8e-3) and the loop is back
+  // at u = -M^+ 10 w1.
+  use_loopback_dds();
+  const auto logs = log_dir("stop-and-go-others");
+  Loop loop(228, logs, {{5.0, 6.5}, {9.0, 10.5}, {13.0, 14.5}}, {"--homology-max-age", "0.3"});
+  auto& bus = loop.bus;
+  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
+  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
+  ASSERT_LT(bus.disturbances.back().scenario_time_s, 4.5) << "converged too late for the case";
+  struct Case {
+    const char* what;
+    double stop_at, go_at;
+    std::function<void()> stop, go;
+    mao_msg_ControllerMode mode_while_stopped;
+  };
+  const pid_t homology_pid = loop.homology->service_pid();
+  ASSERT_GT(homology_pid, 0);
+  const std::vector<Case> cases{
+      {"controller disable / enable", 4.5, 7.0, [&] { loop.command("controller", mao_msg_CMD_DISABLE); },
+       [&] { loop.command("controller", mao_msg_CMD_ENABLE); }, mao_msg_MODE_STANDBY},
+      {"controller dry run on / off", 8.5, 11.0, [&] { loop.command("controller", mao_msg_CMD_SET_DRY_RUN, {1.0}); },
+       [&] { loop.command("controller", mao_msg_CMD_SET_DRY_RUN, {0.0}); }, mao_msg_MODE_DRY_RUN},
+      {"homology SIGSTOP / SIGCONT", 12.5, 15.0, [&] { ASSERT_EQ(::kill(homology_pid, SIGSTOP), 0); },
+       [&] { ASSERT_EQ(::kill(homology_pid, SIGCONT), 0); }, mao_msg_MODE_HOLD},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    ASSERT_TRUE(loop.scenario_reaches(c.stop_at, 20.0)) << logs;
+    c.stop();
+    if (::testing::Test::HasFatalFailure()) return;
+    bus.poll_for(0.5);
+    const mao_msg_SubreflectorState held = bus.states.back();
+    EXPECT_TRUE(held.holding) << "the actuator holds while no command comes";
+    EXPECT_EQ(bus.telemetry.back().mode, c.mode_while_stopped) << loop.controller_detail();
+    ASSERT_TRUE(loop.scenario_reaches(c.go_at, 20.0)) << logs;
+    const std::size_t states_from = bus.states.size();
+    c.go();
+    if (::testing::Test::HasFatalFailure()) return;
+    bus.poll_for(1.5);
+    const double step = largest_step(bus.states, states_from, held);
+    EXPECT_LT(step, kStepBound) << "held at [" << held.target_m[0] << ", " << held.target_m[1] << "]; logs in " << logs;
+    EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
+    EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
+    EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+    std::printf("%s: largest step after the go %.3g (bound %.3g)\n", c.what, step, kStepBound);
+  }
 }
 
 // nobeyama45m-2024 without step_min (0: every step sent), so that the loop's
