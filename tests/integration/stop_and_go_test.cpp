@@ -92,6 +92,20 @@ struct Loop {
     return !bus.states.empty() && std::abs(bus.states.back().target_m[0] - kConvergedZ) < 0.01 &&
            std::abs(bus.states.back().target_m[1] - kConvergedX) < 0.01;
   }
+  // The loop converged to u = -M^+ 10 w1 before scenario time `before_s`.
+  void converge(double before_s, const fs::path& logs) {
+    ASSERT_TRUE(scenario_reaches(3.5, 30.0)) << logs;
+    ASSERT_TRUE(bus.poll_until([&] { return converged(); }, 10.0)) << "did not converge; logs in " << logs;
+    ASSERT_LT(bus.disturbances.back().scenario_time_s, before_s) << "converged too late for the case";
+  }
+  // Back in closed loop at u = -M^+ 10 w1.
+  void expect_resumed() const {
+    ASSERT_FALSE(bus.telemetry.empty());
+    EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << controller_detail();
+    EXPECT_FALSE(bus.states.back().holding);
+    EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
+    EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+  }
   std::string controller_detail() const {
     const auto* s = bus.latest_status("controller");
     return s == nullptr ? std::string("(no status)") : text(s->detail, sizeof s->detail);
@@ -153,10 +167,7 @@ TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIs
   const auto logs = log_dir("stop-and-go-disable");
   Loop loop(225, logs, {{5.0, 8.0}});
   auto& bus = loop.bus;
-  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
-  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
-
-  ASSERT_LT(bus.disturbances.back().scenario_time_s, 4.9) << "converged too late for the case";
+  ASSERT_NO_FATAL_FAILURE(loop.converge(4.9, logs));
   ASSERT_NO_FATAL_FAILURE(loop.command("actuator", mao_msg_CMD_DISABLE));
   const std::int64_t disabled_ns = service::now_ns();
   const std::size_t telemetry_from = bus.telemetry.size();
@@ -184,11 +195,7 @@ TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIs
   // Resumed: closed loop again, and no state moved by 1e-3 of the travel.
   const double step = largest_step(bus.states, states_from, held);
   EXPECT_LT(step, kStepBound) << "held at [" << held.target_m[0] << ", " << held.target_m[1] << "]; logs in " << logs;
-  ASSERT_FALSE(bus.telemetry.empty());
-  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
-  EXPECT_FALSE(bus.states.back().holding);
-  EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
-  EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+  loop.expect_resumed();
   std::printf("largest step after the enable %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
 }
 
@@ -203,8 +210,7 @@ TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResum
   const auto logs = log_dir("stop-and-go-stale");
   Loop loop(226, logs, {{5.0, 6.0}});
   auto& bus = loop.bus;
-  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
-  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
+  ASSERT_NO_FATAL_FAILURE(loop.converge(4.8, logs));
   ASSERT_TRUE(loop.scenario_reaches(4.8, 10.0)) << logs;
   const pid_t pid = loop.actuator->service_pid();
   ASSERT_GT(pid, 0);
@@ -233,10 +239,7 @@ TEST(StopAndGo, AStoppedActuatorsStaleStateHoldsWithinFivePeriodsAndTheLoopResum
   const double step = largest_step(bus.states, states_from, last);
   EXPECT_LT(step, kStepBound) << "last state at [" << last.target_m[0] << ", " << last.target_m[1] << "]; logs in "
                               << logs;
-  ASSERT_FALSE(bus.telemetry.empty());
-  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
-  EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
-  EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+  loop.expect_resumed();
   std::printf("largest step after SIGCONT %.3g (bound %.3g); %zu held samples\n", step, kStepBound, checked);
 }
 
@@ -252,9 +255,7 @@ TEST(StopAndGo, ControllerDisableAndDryRunAndAStoppedHomologyEachResumeFromTheDr
   const auto logs = log_dir("stop-and-go-others");
   Loop loop(228, logs, {{5.0, 6.5}, {9.0, 10.5}, {13.0, 14.5}}, {"--homology-max-age", "0.3"});
   auto& bus = loop.bus;
-  ASSERT_TRUE(loop.scenario_reaches(3.5, 30.0)) << logs;
-  ASSERT_TRUE(bus.poll_until([&] { return loop.converged(); }, 10.0)) << "did not converge; logs in " << logs;
-  ASSERT_LT(bus.disturbances.back().scenario_time_s, 4.5) << "converged too late for the case";
+  ASSERT_NO_FATAL_FAILURE(loop.converge(4.5, logs));
   struct Case {
     const char* what;
     double stop_at, go_at;
@@ -287,9 +288,7 @@ TEST(StopAndGo, ControllerDisableAndDryRunAndAStoppedHomologyEachResumeFromTheDr
     bus.poll_for(1.5);
     const double step = largest_step(bus.states, states_from, held);
     EXPECT_LT(step, kStepBound) << "held at [" << held.target_m[0] << ", " << held.target_m[1] << "]; logs in " << logs;
-    EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP) << loop.controller_detail();
-    EXPECT_NEAR(bus.states.back().target_m[0], kConvergedZ, 0.01);
-    EXPECT_NEAR(bus.states.back().target_m[1], kConvergedX, 0.01);
+    loop.expect_resumed();
     std::printf("%s: largest step after the go %.3g (bound %.3g)\n", c.what, step, kStepBound);
   }
 }
