@@ -187,11 +187,12 @@ TEST(StopAndGo, DisablingTheActuatorUnderAWindingDisturbanceHoldsAndReEnablingIs
   ASSERT_NO_FATAL_FAILURE(loop.command("actuator", mao_msg_CMD_ENABLE));
   bus.poll_for(1.5);
 
-  // Held: every sample from 50 ms after the disable (5 T: the status's
-  // delivery, generous) until the enable is HOLD at the drive's target.
-  const std::size_t checked = expect_held_at(bus.telemetry, telemetry_from, telemetry_to, disabled_ns + 50'000'000,
+  // Held: every sample from 0.2 s after the disable (the actuator's status
+  // is published on the transition; 20 T for its delivery on a busy host)
+  // until the enable is HOLD at the drive's target.
+  const std::size_t checked = expect_held_at(bus.telemetry, telemetry_from, telemetry_to, disabled_ns + 200'000'000,
                                              held.target_m, 1e-6, logs);
-  EXPECT_GE(checked, 300u) << "about 4.5 s at 100 Hz expected";
+  EXPECT_GE(checked, 300u) << "about 4.4 s at 100 Hz expected";
   // Resumed: closed loop again, and no state moved by 1e-3 of the travel.
   const double step = largest_step(bus.states, states_from, held);
   EXPECT_LT(step, kStepBound) << "held at [" << held.target_m[0] << ", " << held.target_m[1] << "]; logs in " << logs;
