@@ -431,7 +431,6 @@ void ServiceShell::on_status(const mao_msg_ComponentStatus& s) {
   i.heard_ns = now_ns();
   roster_.heard(i);
   heard_status_ = true;
-  if (status_observer_) status_observer_(s);
 }
 
 void ServiceShell::check_roster() {

@@ -145,12 +145,6 @@ class ServiceShell {
   void set_command_handler(CommandHandler handler) { handler_ = std::move(handler); }
   // Called after every lifecycle transition.
   void set_state_hook(StateHook hook) { state_hook_ = std::move(hook); }
-  // Called with every other instance's status as it arrives (after the
-  // roster has heard it): a service that depends on a peer's state (the
-  // controller on the actuator's) reads it here.
-  void set_status_observer(std::function<void(const mao_msg_ComponentStatus&)> observer) {
-    status_observer_ = std::move(observer);
-  }
   // key=value text for ComponentStatus.detail.
   void set_detail(std::function<std::string()> detail) { detail_ = std::move(detail); }
 
@@ -199,7 +193,6 @@ class ServiceShell {
   CommandHandler handler_;
   StateHook state_hook_;
   std::function<std::string()> detail_;
-  std::function<void(const mao_msg_ComponentStatus&)> status_observer_;
   std::uint64_t status_sequence_ = 0;
   std::string late_reason_;
   std::int64_t started_ns_ = 0;

@@ -54,13 +54,14 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                            }},
                       dds_layer::topic_qos<mao_msg_SubreflectorCommand>(seconds_ns(settings_.epl_deadline_s))),
       telemetry_writer_(shell.participant()),
+      peer_status_reader_(shell.dds(), {.sample = [this](const mao_msg_ComponentStatus& s) { on_peer_status(s); }},
+                          dds_layer::make_qos(dds_layer::QosProfile::kLatchedState)),
       watchdog_timer_(shell.io()),
       fault_feed_(shell, profile_, service::FaultFeed::Use::kObserve, "controller") {
   shell_.set_state_hook(
       [this](service::State, service::State to) { node_.set_enabled(to == service::State::kEnabled, service::node_now()); });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
   shell_.set_detail([this] { return detail(); });
-  shell_.set_status_observer([this](const mao_msg_ComponentStatus& s) { on_peer_status(s); });
   shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s, "
                     "at least {} valid radiators, clock skew bound {} s, {} scheduled EPL offsets{}",
                     profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),

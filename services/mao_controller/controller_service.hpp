@@ -37,6 +37,7 @@
 
 #include "control/telescope_profile.hpp"
 #include "dds_layer/endpoints.hpp"
+#include "dds_layer/status_partition.hpp"
 #include "mao.h"
 #include "node/controller_node.hpp"
 #include "service/fault_feed.hpp"
@@ -63,8 +64,8 @@ class ControllerService {
  private:
   void on_homology(const mao_msg_HomologyCorrection& h);
   void on_state(const mao_msg_SubreflectorState& st);
-  // Another instance's status (ServiceShell::set_status_observer): an
-  // actuator's is kept for actuator_not_acting().
+  // A status from peer_status_reader_: an actuator's is kept for
+  // actuator_not_acting().
   void on_peer_status(const mao_msg_ComponentStatus& s);
   // Why the followed actuator does not act ("" = it acts), for the context.
   std::string actuator_not_acting() const;
@@ -102,6 +103,10 @@ class ControllerService {
   dds_layer::Reader<mao_msg_SubreflectorState> state_reader_;
   dds_layer::Writer<mao_msg_SubreflectorCommand> command_writer_;
   dds_layer::Writer<mao_msg_ControllerTelemetry> telemetry_writer_;
+  // Every service's status, this process's too: the shell's roster ignores
+  // its own process, and an actuator composed beside the controller
+  // (mao-services) must be heard as well.
+  dds_layer::StatusReader peer_status_reader_;
   boost::asio::steady_timer watchdog_timer_;
   service::FaultFeed fault_feed_;
 };

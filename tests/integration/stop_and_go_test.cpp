@@ -9,7 +9,7 @@
 // converges to u = -M^+ 10 w1 = [-2.526, -0.613] (README, the paper's table);
 // while the actuator does not act a second 10 w1 is added for a while, which
 // winds an integrator that does not hold up to the saturation limit 4 (on
-// main: u = [-4, -1.2], then a jump of about 1.5 on re-enable). It is gone
+// main: a jump of 3.39 in one step on re-enable, as the issue saw). It is gone
 // again before the actuator acts, so a loop that held has nothing to move.
 //
 // Travel: the paper's drive has no travel limit; the command range is the
@@ -365,7 +365,11 @@ TEST(StopAndGo, AnActuatorInDryRunHoldsTheControllerAndDryRunOffResumesFromCosmo
   const auto telemetry_off = static_cast<std::ptrdiff_t>(bus.telemetry.size());
   const auto off = bus.send("actuator", mao_msg_CMD_SET_DRY_RUN, {0.0});
   std::size_t next = 0;
-  for (int k = 0; k < 150; ++k) {  // 1.5 s: acks and closed loop meanwhile
+  // Fed until COSMOS has moved (u reaches its step_min 0.05 mm about 1.6 s
+  // after; later when a busy host delays samples: a late one holds and its
+  // gap is not integrated), at most 10 s.
+  const auto moved = [&] { return !bus.states.empty() && bus.states.back().target_m[0] < -0.04e-3; };
+  for (int k = 0; k < 1000 && !moved(); ++k) {
     feed.write_one(y, valid, 0);
     bus.poll_for(0.01);
     for (; next < bus.acks.size(); ++next) {
@@ -382,8 +386,8 @@ TEST(StopAndGo, AnActuatorInDryRunHoldsTheControllerAndDryRunOffResumesFromCosmo
   EXPECT_NEAR(first->u_m[0], held.target_m[0], 1e-9) << "the first command after dry run off";
   EXPECT_NEAR(first->u_m[1], held.target_m[1], 1e-9) << "the first command after dry run off";
   ASSERT_FALSE(bus.states.empty());
-  // It resumed: COSMOS follows the loop (after 1.5 s about -0.047 mm; at least -0.01).
-  EXPECT_LT(bus.states.back().target_m[0], -0.01e-3) << "logs in " << logs;
+  // It resumed: COSMOS follows the loop.
+  EXPECT_TRUE(moved()) << "COSMOS did not follow the loop within 10 s; logs in " << logs;
   EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP);
   std::printf("largest step after dry run off %.3g m (bound %.3g m); %zu held samples\n", step, 0.07e-3, checked);
 }
