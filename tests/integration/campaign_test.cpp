@@ -129,7 +129,7 @@ TEST(Campaign, AnInterruptedCampaignStopsEveryProcess) {
 // The network faults of the standard campaign on deploy/sites/netns-test.toml's
 // four hosts as network namespaces: the drive host cut off for 1.8 s (the
 // controller holds once the actuator's newest state is older than its
-// --actuator-state-max-age, 1 s: its last command about 1 s after the cut)
+// --actuator-state-max-age, 5 T: its last command within 5 T + T of the cut)
 // and limited to 64 kbit/s for 2 s; both pass every invariant, and no
 // namespace or process is left.
 TEST(Campaign, NetworkFaultsRunOnTheSitesHostsAsNetworkNamespaces) {
