@@ -196,30 +196,25 @@ QosPtr partition_qos(const std::string& partition) {
 }
 }  // namespace
 
-Participant::Participant(dds_domainid_t domain_id, const std::string& telescope_id)
-    : Entity(create_participant(domain_id)), domain_id_(domain_id), partition_(telescope_id) {
-  try {
-    if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
-    const QosPtr qos = partition_qos(partition_);
-    publisher_ =
-        Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
-    subscriber_ = Entity(
-        check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
-  } catch (...) {
-    // No destructor runs for a constructor that threw: counted down here.
-    publisher_.reset();
-    reset();
-    release_participant(domain_id_);
-    throw;
-  }
-}
+DomainParticipant::DomainParticipant(dds_domainid_t domain_id)
+    : Entity(create_participant(domain_id)), domain_id_(domain_id) {}
 
-Participant::~Participant() {
+DomainParticipant::~DomainParticipant() {
   if (!*this) return;  // moved from
-  publisher_.reset();
-  subscriber_.reset();
   reset();
   release_participant(domain_id_);
+}
+
+Participant::Participant(dds_domainid_t domain_id, const std::string& telescope_id)
+    : DomainParticipant(domain_id), partition_(telescope_id) {
+  // A throw here runs ~DomainParticipant (the base is constructed), which
+  // deletes the participant and counts it down.
+  if (partition_.empty()) throw std::invalid_argument("a participant needs a telescope id (its DDS partition)");
+  const QosPtr qos = partition_qos(partition_);
+  publisher_ =
+      Entity(check(dds_create_publisher(get(), qos.get(), nullptr), "creating publisher in partition " + partition_));
+  subscriber_ =
+      Entity(check(dds_create_subscriber(get(), qos.get(), nullptr), "creating subscriber in partition " + partition_));
 }
 
 }  // namespace mao::dds_layer

@@ -42,26 +42,42 @@ class Entity {
 };
 
 // A domain participant on `domain_id`, configured as domain.hpp describes,
-// with one publisher and one subscriber in the partition `telescope_id`:
-// every Writer and Reader made from it is in that partition only, so
-// telescopes sharing a domain never match each other's endpoints (idl/mao.idl,
-// "Telescopes are separated by DDS partitions").
-// The last participant on a domain deletes it (no Cyclone or OpenSSL thread
-// outlives main() into the exit handlers); the next participant re-creates
-// it with the same configuration (domain.hpp, domain.cpp: never Cyclone's).
-class Participant : public Entity {
+// with no publisher or subscriber of its own (a tool such as mao-spy, whose
+// readers choose their partitions). Every participant of this process is one
+// of these (Participant below is one too): the last on a domain deletes it,
+// so no Cyclone or OpenSSL thread outlives main() into the exit handlers
+// (under DDS Security, Cyclone's crypto thread crashed in them: SIGSEGV at
+// exit, the buffered output lost); the next participant re-creates it with
+// the same configuration (domain.hpp, domain.cpp: never Cyclone's). A
+// program makes its participants from this type only, never with
+// dds_create_participant, and lets them go before main() returns.
+class DomainParticipant : public Entity {
+ public:
+  explicit DomainParticipant(dds_domainid_t domain_id);
+  DomainParticipant(DomainParticipant&&) noexcept = default;
+  DomainParticipant& operator=(DomainParticipant&&) = delete;
+  ~DomainParticipant();
+  dds_domainid_t domain_id() const noexcept { return domain_id_; }
+
+ private:
+  dds_domainid_t domain_id_;
+};
+
+// A DomainParticipant with one publisher and one subscriber in the partition
+// `telescope_id`: every Writer and Reader made from it is in that partition
+// only, so telescopes sharing a domain never match each other's endpoints
+// (idl/mao.idl, "Telescopes are separated by DDS partitions"). Its publisher
+// and subscriber are members, deleted before the participant (the base).
+class Participant : public DomainParticipant {
  public:
   Participant(dds_domainid_t domain_id, const std::string& telescope_id);
   Participant(Participant&&) noexcept = default;
   Participant& operator=(Participant&&) = delete;
-  ~Participant();
-  dds_domainid_t domain_id() const noexcept { return domain_id_; }
   const std::string& partition() const noexcept { return partition_; }
   dds_entity_t publisher() const noexcept { return publisher_.get(); }
   dds_entity_t subscriber() const noexcept { return subscriber_.get(); }
 
  private:
-  dds_domainid_t domain_id_;
   std::string partition_;
   Entity publisher_;   // children of this participant: members, so deleted before it
   Entity subscriber_;

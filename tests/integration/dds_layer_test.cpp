@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <ostream>
 #include <regex>
@@ -538,6 +539,53 @@ TEST(DdsLayer, EveryParticipantRunsOnItsDomainsConfigurationAlsoAfterTheLastOneW
   } else {
     ::unsetenv("CYCLONEDDS_URI");
   }
+}
+
+// A tool's plain participant (mao-spy's) is counted as a Participant is: the
+// domain is deleted when the last of either kind goes, not left to the exit
+// handlers (where Cyclone's crypto thread crashed under DDS Security). That
+// the domain is gone shows as its being configurable again with another file.
+TEST(DdsLayer, TheLastParticipantOfEitherKindDeletesTheDomain) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(MAO_BINARY_DIR) / "test-logs" / "dds-domain-plain";
+  fs::create_directories(dir);
+  const auto config = [&](const std::string& name) {
+    const fs::path file = dir / (name + ".xml");
+    std::ofstream(file) << embedded_loopback_config();
+    std::ofstream(file, std::ios::app) << "<!-- " << name << " -->\n";  // another text: another configuration
+    return file.string();
+  };
+  const std::string a = config("a"), b = config("b");
+  configure_domain(229, a);
+  {
+    const DomainParticipant plain(229);
+    {
+      const Participant p(229, "domain-test");
+    }
+    // The plain one is still there: the domain too.
+    EXPECT_THROW(configure_domain(229, b), std::runtime_error);
+  }
+  // Both gone: so is the domain.
+  EXPECT_NO_THROW(configure_domain(229, b));
+  { const DomainParticipant plain(229); }
+  EXPECT_NO_THROW(configure_domain(229, a));
+}
+
+// Every participant of mao's programs is a DomainParticipant (entity.hpp):
+// no source outside the DDS layer creates one with the C API directly.
+TEST(DdsLayer, NoProgramCreatesAParticipantBehindTheLayersBack) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> offenders;
+  for (const char* top : {"common", "services", "tools"}) {
+    for (const auto& f : fs::recursive_directory_iterator(fs::path(MAO_SOURCE_DIR) / top)) {
+      if (!f.is_regular_file() || (f.path().extension() != ".cpp" && f.path().extension() != ".hpp")) continue;
+      if (f.path().filename() == "domain.cpp") continue;  // the one place
+      std::ifstream in(f.path());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (text.find("dds_create_participant(") != std::string::npos) offenders.push_back(f.path().string());
+    }
+  }
+  EXPECT_TRUE(offenders.empty()) << "dds_create_participant outside common/dds_layer/domain.cpp: " << offenders.front();
 }
 
 TEST(DdsLayer, BadConfigurationFileIsNamed) {

@@ -7,10 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "../unit/tool_run.hpp"
@@ -425,6 +427,89 @@ TEST(DdsSecurity, EachIdentityWritesOnlyItsOwnStatus) {
   bus.poll_until([&] { return forged_seen() > 0; }, 3.0);
   EXPECT_GT(forged_seen(), 0) << "the homology identity's own status was not accepted";
   EXPECT_EQ(controller->stop(), 0);
+  fs::remove_all(dir);
+}
+
+// Tools open participants and exit; under DDS Security Cyclone's crypto
+// thread must be gone before exit() (entity.hpp, DomainParticipant): mao-spy
+// crashed there (SIGSEGV, its buffered output lost) in 9 of 30 runs. Each tool
+// is run again and again against a secured service: every run exits 0 with
+// its whole output on stdout.
+TEST(DdsSecurity, ToolsExitCleanlyWithTheirWholeOutputRunAfterRun) {
+  const int domain = 132;
+  const auto dir = fresh_dir("mao-security", "tools-exit");
+  const auto logs = log_dir("security-tools-exit");
+  // The loop's four services, each under its identity: a tool's participant
+  // has handshakes with each of them in flight when it is done.
+  const auto ks = make_keystore(dir, "ks", "controller,actuator,sensor-bridge,homology,monitor,recorder");
+  std::vector<std::unique_ptr<ServiceProcess>> services;
+  for (const std::string name : {"homology", "controller", "actuator", "sensor-bridge"}) {
+    services.push_back(start_as(secured_uri(ks, name), "mao-" + name, service_args(domain, "nobeyama45m-paper"),
+                                logs / (name + ".log")));
+  }
+  const std::string d = std::to_string(domain);
+  // `tool args` under `identity`: its exit code and its stdout alone (stderr apart).
+  int run = 0;
+  auto run_tool_as = [&](const std::string& identity, const std::string& tool, const std::string& args) {
+    const fs::path out = logs / (tool + "-" + std::to_string(++run) + ".out");
+    const auto r = run_command_logged("bash -c", "\"env CYCLONEDDS_URI='" + secured_uri(ks, identity) + "' " +
+                                                     MAO_BINARY_DIR + "/bin/" + tool + " " + args + " 2> '" +
+                                                     (logs / (tool + "-" + std::to_string(run) + ".err")).string() + "'\"",
+                                      out, 60);
+    return Outcome{r.exit_code, slurp(out)};
+  };
+  // The first full `type` output is the reference for every later run.
+  std::string reference;
+  int type_ok = 0, list_ok = 0, echo_ok = 0, monitor_ok = 0, record_ok = 0;
+  const int kTypeRuns = 20, kListRuns = 10, kEchoRuns = 10, kToolRuns = 4;
+  for (int k = 0; k < kTypeRuns; ++k) {
+    const auto r = run_tool_as("monitor", "mao-spy", "--domain " + d + " --wait 15 type mao_status");
+    const bool parsed = nlohmann::json::accept(r.output) && r.output.find("ComponentStatus") != std::string::npos;
+    if (reference.empty() && r.exit_code == 0 && parsed) reference = r.output;
+    const bool ok = r.exit_code == 0 && parsed && r.output == reference;
+    type_ok += ok ? 1 : 0;
+    EXPECT_TRUE(ok) << "mao-spy type run " << k << ": exit " << r.exit_code << ", " << r.output.size() << " bytes of "
+                    << reference.size() << ":\n" << r.output.substr(0, 400);
+  }
+  EXPECT_GT(std::count(reference.begin(), reference.end(), '\n'), 50) << reference;
+  for (int k = 0; k < kListRuns; ++k) {
+    const auto r = run_tool_as("monitor", "mao-spy", "--domain " + d + " --wait 3 list");
+    // Complete: both sections, the service's status topic, and every
+    // endpoint row followed by its "matched" line.
+    const auto rows = [&](const std::string& what) {
+      std::size_t n = 0;
+      for (auto at = r.output.find(what); at != std::string::npos; at = r.output.find(what, at + 1)) ++n;
+      return n;
+    };
+    const bool ok = r.exit_code == 0 && r.output.rfind("PARTICIPANTS (", 0) == 0 &&
+                    r.output.find("\nTOPICS (") != std::string::npos && r.output.find("  mao_status  [") != std::string::npos &&
+                    rows("\n    W ") + rows("\n    R ") == rows("\n        matched ") && rows("\n        matched ") > 0 &&
+                    r.output.back() == '\n';
+    list_ok += ok ? 1 : 0;
+    EXPECT_TRUE(ok) << "mao-spy list run " << k << ": exit " << r.exit_code << ":\n" << r.output.substr(0, 400);
+  }
+  // echo while samples flow (the actuator's state): exactly --count lines.
+  for (int k = 0; k < kEchoRuns; ++k) {
+    const auto r = run_tool_as("monitor", "mao-spy", "--domain " + d + " --wait 15 echo mao_state --count 200");
+    const bool ok = r.exit_code == 0 && std::count(r.output.begin(), r.output.end(), '\n') == 200 &&
+                    r.output.rfind("{\"topic\":\"mao_state\"", 0) == 0 && r.output.back() == '\n';
+    echo_ok += ok ? 1 : 0;
+    EXPECT_TRUE(ok) << "mao-spy echo run " << k << ": exit " << r.exit_code << ", "
+                    << std::count(r.output.begin(), r.output.end(), '\n') << " lines of 200";
+  }
+  for (int k = 0; k < kToolRuns; ++k) {
+    const auto m = run_tool_as("monitor", "mao-monitor", "--domain " + d + " --duration 1.5 --interval 1");
+    monitor_ok += m.exit_code == 0 ? 1 : 0;
+    EXPECT_EQ(m.exit_code, 0) << "mao-monitor run " << k << ":\n" << m.output.substr(0, 400);
+    const auto rec = run_tool_as("recorder", "mao-record",
+                                 "--domain " + d + " --duration 1.5 --out '" + (dir / ("record" + std::to_string(k))).string() + "'");
+    record_ok += rec.exit_code == 0 && fs::exists(dir / ("record" + std::to_string(k)) / "mao_status.csv") ? 1 : 0;
+    EXPECT_EQ(rec.exit_code, 0) << "mao-record run " << k << ":\n" << rec.output.substr(0, 400);
+  }
+  std::cout << "secured tools: mao-spy type " << type_ok << "/" << kTypeRuns << ", list " << list_ok << "/" << kListRuns
+            << ", echo " << echo_ok << "/" << kEchoRuns << ", mao-monitor " << monitor_ok << "/" << kToolRuns << ", mao-record " << record_ok << "/" << kToolRuns
+            << " clean exits with their whole output\n";
+  for (auto& p : services) EXPECT_EQ(p->stop(), 0) << p->log();
   fs::remove_all(dir);
 }
 

@@ -159,6 +159,28 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
   EXPECT_EQ(status["pid"].get<std::int64_t>(), homology.service_pid());
   EXPECT_EQ(status["host"], host);
 
+  // A status reader as maoctl and mao-monitor have (one reader per service's
+  // partition, status_partition.hpp): its other readers not matching the
+  // service's status writer is by design. A writer of mao_elevation in a
+  // misspelt telescope partition is a real mismatch with the service's reader.
+  // (By hand as dds_layer::StatusReader makes them: its header cannot be
+  // included beside builtin_topics.hpp, both name a TopicInfo.)
+  const char* const status_services[] = {"controller", "actuator", "sensor-bridge", "homology", "scenario-player"};
+  const Entity status_topic = checked(
+      dds_create_topic(participant.get(), &mao_msg_ComponentStatus_desc, "mao_status", nullptr, nullptr), "topic");
+  std::vector<Entity> status_subscribers, status_readers;  // readers deleted first
+  for (const char* service : status_services) {
+    mao::dds_layer::QosPtr sq(dds_create_qos(), &dds_delete_qos);
+    dds_qset_partition1(sq.get(), (std::string(kTelescope) + ".status." + service).c_str());
+    status_subscribers.push_back(checked(dds_create_subscriber(participant.get(), sq.get(), nullptr), "subscriber"));
+    status_readers.push_back(
+        checked(dds_create_reader(status_subscribers.back().get(), status_topic.get(), nullptr, nullptr), "reader"));
+  }
+  mao::dds_layer::QosPtr typo_pq(dds_create_qos(), &dds_delete_qos);
+  dds_qset_partition1(typo_pq.get(), "nobeyama45");
+  const Entity typo_publisher = checked(dds_create_publisher(participant.get(), typo_pq.get(), nullptr), "publisher");
+  const Entity typo_writer = checked(dds_create_writer(typo_publisher.get(), topic.get(), wq.get(), nullptr), "writer");
+
   // The listing: the service's process, its endpoints' QoS, partition and tag.
   const auto listing_log = log_path("list");
   ServiceProcess list("mao-spy", {"--domain", d, "--wait", "2", "list", "--json"}, listing_log, 20);
@@ -196,8 +218,40 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
         ++checked_endpoints;
       }
     }
+    // Only the misspelt partition is INCOMPATIBLE by partition: never a status pair.
+    for (const char* side : {"writers", "readers"}) {
+      for (const auto& e : t[side]) {
+        for (const auto& bad : e["incompatible"]) {
+          const bool typo = e["guid"] == guid_of(typo_writer.get()) || bad["guid"] == guid_of(typo_writer.get());
+          EXPECT_TRUE(typo) << t["name"] << ": reported incompatible though by design: " << e.dump();
+        }
+      }
+    }
+    if (t["name"] == "mao_status") {
+      for (const auto& w : t["writers"]) {
+        if (w["participant"] != homology_guid) continue;
+        // Matched by the observer's homology reader; its other four readers by design.
+        std::size_t observer_matched = 0, observer_by_design = 0;
+        for (const auto& m : w["matched"]) observer_matched += m["who"].get<std::string>().find("spy_mao_test") != std::string::npos;
+        for (const auto& m : w["other_partition"]) observer_by_design += m["who"].get<std::string>().find("spy_mao_test") != std::string::npos;
+        EXPECT_EQ(observer_matched, 1u) << w.dump();
+        EXPECT_EQ(observer_by_design, std::size(status_services) - 1) << w.dump();
+        EXPECT_TRUE(w["incompatible"].empty()) << w.dump();
+        ++checked_endpoints;
+      }
+    }
     if (t["name"] == "mao_elevation") {
       for (const auto& w : t["writers"]) {
+        if (w["guid"] == guid_of(typo_writer.get())) {
+          bool homology_refused = false;
+          for (const auto& bad : w["incompatible"]) {
+            if (bad["who"].get<std::string>().rfind("mao-homology[", 0) != 0) continue;
+            homology_refused = bad["reasons"].dump().find("partition: writer") != std::string::npos;
+          }
+          EXPECT_TRUE(homology_refused) << "a misspelt telescope partition must stay INCOMPATIBLE: " << w.dump();
+          ++checked_endpoints;
+          continue;
+        }
         if (w["guid"] != guid_of(writer.get())) continue;
         bool homology_matched = false;
         for (const auto& m : w["matched"]) {
@@ -208,7 +262,7 @@ TEST(SpyMao, ListsAServiceAndPrintsMaoSamplesAsWritten) {
       }
     }
   }
-  EXPECT_EQ(checked_endpoints, 4) << l.dump(1);
+  EXPECT_EQ(checked_endpoints, 6) << l.dump(1);
   EXPECT_EQ(homology.stop(), 0) << "clean stop";
 }
 

@@ -108,6 +108,37 @@ std::string printable(const std::string& bytes) {
   return s;
 }
 
+// The verdict on an endpoint and a peer of the other side.
+dl::MatchVerdict match_of(const dl::EndpointInfo& e, const dl::EndpointInfo& peer) {
+  const auto& w = e.is_writer ? e : peer;
+  const auto& r = e.is_writer ? peer : e;
+  return dl::match(w.qos, w.type, r.qos, r.type);
+}
+
+// Whether a writer and a reader (`e` and `peer`, either way round) differ by
+// partition only, and by design: another reader of the reader's participant
+// on the same topic matches the writer. A participant that reads several
+// partitions of a topic with one reader each (every mao_status reader: one
+// per service's partition, dds_layer/status_partition.hpp) gets the
+// writer's data through that one; its other readers are meant not to. A
+// partition none of the reader participant's readers shares (a telescope id
+// misspelt) is a mismatch and stays one.
+bool partition_by_design(const dl::MatchVerdict& verdict, const dl::EndpointInfo& e, const dl::EndpointInfo& peer,
+                         const std::vector<const dl::EndpointInfo*>& topic_endpoints) {
+  const bool partition_only =
+      verdict.reasons.size() == 1 && verdict.reasons.front().rfind("partition:", 0) == 0;
+  if (!partition_only) return false;
+  const auto& writer = e.is_writer ? e : peer;
+  const auto& reader = e.is_writer ? peer : e;
+  for (const auto* other : topic_endpoints) {
+    if (other != &reader && !other->is_writer && other->participant_guid == reader.participant_guid &&
+        match_of(writer, *other).matched) {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 json listing(const dl::Discovery& discovery, bool include_self) {
@@ -161,19 +192,21 @@ json listing(const dl::Discovery& discovery, bool include_self) {
       j["qos"] = qos_json(e->qos, e->is_writer);
       json matched = json::array();
       json incompatible = json::array();
+      json other_partition = json::array();
       for (const auto* peer : endpoints) {
         if (peer->is_writer == e->is_writer) continue;
-        const auto* w = e->is_writer ? e : peer;
-        const auto* r = e->is_writer ? peer : e;
-        const auto verdict = dl::match(w->qos, w->type, r->qos, r->type);
+        const auto verdict = match_of(*e, *peer);
         if (verdict.matched) {
           matched.push_back(json{{"guid", peer->guid}, {"who", who(discovery, *peer)}});
+        } else if (partition_by_design(verdict, *e, *peer, endpoints)) {
+          other_partition.push_back(json{{"guid", peer->guid}, {"who", who(discovery, *peer)}});
         } else {
           incompatible.push_back(json{{"guid", peer->guid}, {"who", who(discovery, *peer)}, {"reasons", verdict.reasons}});
         }
       }
       j["matched"] = std::move(matched);
       j["incompatible"] = std::move(incompatible);
+      j["other_partition"] = std::move(other_partition);
       (e->is_writer ? writers : readers).push_back(std::move(j));
     }
     t["writers"] = std::move(writers);
@@ -224,6 +257,10 @@ void print_listing(const json& l, std::ostream& out) {
         if (!q["user_data"].get<std::string>().empty()) out << "  user_data \"" << printable(q["user_data"].get<std::string>()) << "\"";
         out << "\n";
         out << "        matched " << e["matched"].size();
+        if (!e["other_partition"].empty()) {
+          out << " (and " << e["other_partition"].size()
+              << " in another partition of a participant matched here: by design)";
+        }
         for (const auto& bad : e["incompatible"]) {
           std::vector<std::string> reasons;
           for (const auto& r : bad["reasons"]) reasons.push_back(r.get<std::string>());
@@ -297,14 +334,14 @@ class Session {
   // puts its endpoints in the telescope's), its own readers say which.
   explicit Session(const Options& o)
       : description_(dl::configure_domain(o.domain, o.dds_config)),
-        participant_(dl::check(dds_create_participant(o.domain, nullptr, nullptr), "creating participant")),
+        participant_(o.domain),
         builtin_(participant_.get()) {}
-  const dl::Entity& participant() const { return participant_; }
+  const dl::DomainParticipant& participant() const { return participant_; }
   const dl::BuiltinTopics& builtin() const { return builtin_; }
 
  private:
   std::string description_;
-  dl::Entity participant_;
+  dl::DomainParticipant participant_;  // the last of this process: deletes the domain (entity.hpp)
   dl::BuiltinTopics builtin_;
 };
 
