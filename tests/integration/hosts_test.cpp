@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "../unit/tool_run.hpp"
+#include "dds_layer/clock.hpp"
 #include "instance_env.hpp"
 #include "loop_helpers.hpp"
 #include "paper_fast_checks.hpp"
@@ -218,8 +219,10 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
   const std::size_t actuator_holds_before = count_of(slurp(run.loop.actuator->log()), "hold: commands late");
 
   // 3 s of link down: longer than the DDS lease (2 s), so every participant
-  // on either side also sees the other gone.
+  // on either side also sees the other gone. The window is from when the link
+  // is down (the command has returned) to just before it is up again.
   run.hosts.netns("partition", "drive", run.logs);
+  const std::int64_t link_down_ns = dds_layer::now_ns();
   bool reported_stale = false, reported_lost = false;
   bus.poll_until(
       [&] {
@@ -230,12 +233,11 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
       },
       3.0);
   const std::size_t states_during = bus.states.size() - states_before;
+  const std::int64_t link_up_ns = dds_layer::now_ns();
   run.hosts.netns("rejoin", "drive", run.logs);
   EXPECT_TRUE(reported_stale) << "the controller's status did not say it holds for the stale actuator state: "
                               << detail_of(bus, "controller");
   EXPECT_TRUE(reported_lost) << "the controller's status did not name the actuator lost: " << detail_of(bus, "controller");
-  // The link carried (almost) nothing from the drive host while down.
-  EXPECT_LT(states_during, 50U) << "states received from the partitioned host";
 
   // Rejoin: discovery again, fresh states, then commands again (the controller starts from the drive's target).
   const std::size_t states_at_rejoin = bus.states.size();
@@ -267,12 +269,25 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
     for (int i = 0; i < 2; ++i) largest_step = std::max(largest_step, std::abs(b.target_m[i] - a.target_m[i]));
   }
   EXPECT_LT(largest_step, 1e-3);
+  // The link carried nothing from the drive host while it was down: no state
+  // received, then or after the rejoin (mao_state is best effort and
+  // volatile: nothing is re-sent), with a source time inside the window. What
+  // arrived in the window's first milliseconds was sent before the link went
+  // down (its source time says so); how many those are depends on the host's
+  // timing, not on the loop, so they are not counted against it.
+  std::size_t states_sent_in_window = 0;
+  for (std::size_t k = states_before; k < bus.states.size(); ++k) {
+    const std::int64_t t = bus.states[k].source_time_ns;
+    states_sent_in_window += t > link_down_ns && t < link_up_ns ? 1 : 0;
+  }
+  EXPECT_EQ(states_sent_in_window, 0U) << "states with a source time inside the partition ("
+                                       << (link_up_ns - link_down_ns) * 1e-9 << " s) received from the drive host";
   const auto& last = bus.states.back();
   EXPECT_LT((Eigen::Vector2d(last.target_m[0], last.target_m[1]) - u_settled).cwiseAbs().maxCoeff(), 2e-3);
   const std::string controller_log = slurp(run.loop.controller->log());
   EXPECT_NE(controller_log.find("actuator state older than"), std::string::npos) << controller_log;
   EXPECT_GE(count_of(controller_log, "starting from the actuator's target"), 2U) << "at start and at the rejoin";
-  std::cout << "partition: " << states_during << " states during, closed loop again " << resumed_after_s
+  std::cout << "partition: " << states_during << " states arrived while the link was down, " << states_sent_in_window << " of them sent while it was; closed loop again " << resumed_after_s
             << " s after the rejoin (500 states seen), largest step of the target " << largest_step << "\n";
 }
 
