@@ -7,38 +7,81 @@
 # mao-site, each instance started as systemd would start it (its .env file)
 # inside its host's namespace. Then the drive host is cut off for 3 s and
 # rejoined, with maoctl's view from the operator host before, during and after.
-#   deploy/run-hosts.sh          (after deploy/setup.sh build)
-#   deploy/run-hosts.sh --instruments
+#   deploy/run-hosts.sh [OPTIONS]          (after deploy/setup.sh build)
+#   deploy/run-hosts.sh --instruments [OPTIONS]
 #       the instrument paths instead: deploy/sites/netns-instruments.toml, six
 #       hosts (10.232.0.0/16) - mao-correlator-emulator on the correlator host
 #       sends VDIF over its link to the sensor bridge, the actuator drives
 #       mao-cosmos-emulator on the COSMOS host over TCP - playing the 20 s
 #       scenario paper-correlator once, maoctl's view before and after.
-# Environment: MAO_OUT (out/hosts). Every namespace and process it made is
-# removed on exit, also on failure or Ctrl-C. Exit 77 when not root or no ip(8).
+# Options (each also from the environment; the option wins):
+#   --prefix P   MAO_HOSTS_PREFIX  the namespaces are P-<host> and P-br
+#                (a-z, 0-9, '-', at most 16; default maorun, maorun-i with --instruments)
+#   --domain N   MAO_DOMAIN        DDS domain id 0..230 for every instance
+#                (default the site's: 120, 201 with --instruments)
+#   --out DIR    MAO_OUT           site files, logs, recording (default out/hosts
+#                in the checkout); emptied first, so it must be absent, empty
+#                or an earlier run's output
+# Two runs with different prefixes and output directories run side by side
+# (README "Several hosts on one machine"); a prefix or output directory in
+# use by another run is refused. Every namespace and process it made is
+# removed on exit, also on failure or Ctrl-C. Exit 2 on a bad argument, 77
+# when not root or no ip(8).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build/bin"
 out="${MAO_OUT:-$root/out/hosts}"
+prefix="${MAO_HOSTS_PREFIX:-}"
+domain="${MAO_DOMAIN:-}"
 site="$root/deploy/sites/netns-test.toml"
-prefix=maorun
 instruments=false
-if [ "${1:-}" = --instruments ]; then
-  instruments=true
+fail() { echo "run-hosts.sh: $*" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --instruments) instruments=true; shift ;;
+    --prefix | --domain | --out)
+      [ $# -ge 2 ] || fail "$1 needs a value"
+      case "$1" in --prefix) prefix="$2" ;; --domain) domain="$2" ;; --out) out="$2" ;; esac
+      shift 2 ;;
+    *) fail "unknown argument '$1' (--instruments, --prefix P, --domain N, --out DIR)" ;;
+  esac
+done
+if $instruments; then
   site="$root/deploy/sites/netns-instruments.toml"
-  prefix=maorun-i
-elif [ $# -gt 0 ]; then
-  echo "run-hosts.sh: unknown argument '$1' (only --instruments)" >&2
-  exit 2
+  prefix="${prefix:-maorun-i}"
+else
+  prefix="${prefix:-maorun}"
+fi
+[[ "$prefix" =~ ^[a-z0-9-]{1,16}$ ]] || fail "prefix '$prefix': a-z, 0-9, '-', at most 16 characters"
+domain_args=()
+if [ -n "$domain" ]; then
+  [[ "$domain" =~ ^[0-9]{1,3}$ ]] && [ "$domain" -le 230 ] || fail "domain '$domain': a DDS domain id 0..230"
+  domain_args=(--domain "$domain")
+fi
+[ -n "$out" ] || fail "--out: an empty directory name"
+out="$(realpath -m "$out")"
+[ "$out" != / ] && [ "$out" != "$root" ] || fail "--out $out: not a directory to empty"
+earlier_run() { [ -f "$1/.run-hosts" ] || { [ -f "$1/site/hosts.tsv" ] && [ -d "$1/logs" ]; }; }
+if [ -e "$out" ] && ! earlier_run "$out" && [ -n "$(ls -A "$out" 2> /dev/null)" ]; then
+  fail "--out $out: exists and is not an earlier run's output (no .run-hosts in it); not emptied"
 fi
 if [ "$(id -u)" != 0 ] || ! command -v ip > /dev/null; then
   echo "run-hosts.sh: needs root and ip(8) to make network namespaces" >&2
   exit 77
 fi
+# One run per prefix and per output directory: a second `up` with the same
+# prefix would remove the first run's namespaces, a second run in the same
+# directory its logs.
+exec 8> "/tmp/mao-run-hosts.$prefix.lock"
+flock -n 8 || fail "prefix '$prefix' is in use by another run-hosts.sh (choose another with --prefix)"
+mkdir -p "$(dirname "$out")"
+exec 9> "/tmp/mao-run-hosts.out.$(printf %s "$out" | md5sum | cut -c1-16).lock"
+flock -n 9 || fail "--out $out is in use by another run-hosts.sh (choose another with --out)"
 [ -x "$bin/mao-site" ] || { echo "run-hosts.sh: build first (deploy/setup.sh build)" >&2; exit 2; }
 rm -rf "$out"
 mkdir -p "$out/logs"
-"$bin/mao-site" generate "$site" --out "$out/site" --etc "$out/site/{host}"
+echo "deploy/run-hosts.sh prefix $prefix" > "$out/.run-hosts"
+"$bin/mao-site" generate "$site" --out "$out/site" --etc "$out/site/{host}" "${domain_args[@]}"
 export MAO_HOSTS_TSV="$out/site/hosts.tsv"
 
 pids=()
@@ -74,6 +117,7 @@ maoctl() {
   ) || true
 }
 
+echo "output in $out; DDS domain $(sed -n 's/^MAO_ARGS=.*--domain \([0-9]*\).*/\1/p' "$out/site/operator/instances/maoctl.env")"
 echo "hosts (namespace $prefix-<host>, interface, address, DDS participants):"
 grep -v '^#' "$MAO_HOSTS_TSV" | sed 's/^/  /'
 if $instruments; then

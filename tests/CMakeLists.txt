@@ -132,6 +132,15 @@ if(MAO_BUILD_TESTS)
     LIBS mao_dds mao_sim mao_config)
   add_dependencies(hosts_test mao_site mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player
                    maoctl mao_monitor mao_record mao_correlator_emulator mao_cosmos_emulator)
+  # deploy/run-hosts.sh reused: its arguments checked, two runs with other prefixes, domains and outputs side
+  # by side (root and ip(8) for those, else skipped after the argument checks).
+  mao_runs_test(system runs)
+  if(runs)
+    add_test(NAME RunHosts.TwoRunsWithOtherPrefixesDomainsAndOutputsDoNotCollide
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/run_hosts_test.sh ${PROJECT_SOURCE_DIR})
+    set_tests_properties(RunHosts.TwoRunsWithOtherPrefixesDomainsAndOutputsDoNotCollide PROPERTIES
+                         LABELS system TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  endif()
   # The .deb: CPack, dpkg -x into a fresh root, the loop from the unpacked binaries and /etc/mao.
   mao_add_test(install_test LABEL system SERIAL
     SOURCES integration/install_test.cpp

@@ -2,7 +2,7 @@
 // DDS configuration and each instance's systemd environment file.
 //
 //   mao-site check SITE                       validate, print the hosts and who runs where
-//   mao-site generate SITE --out DIR [--etc /etc/mao]
+//   mao-site generate SITE --out DIR [--etc /etc/mao] [--domain N]
 //
 // DIR/<host>/ is what goes to /etc/mao on that host (cyclonedds.xml,
 // instances/<instance>.env, units.txt); DIR/hosts.tsv lists the hosts. A
@@ -11,6 +11,8 @@
 // --etc is the directory the environment files name (default /etc/mao;
 // "{host}" is replaced by the host's name, e.g. --etc DIR/{host} to run
 // every host's instances from DIR on one machine).
+// --domain replaces the site's DDS domain id in every file written (two runs
+// of one site side by side, e.g. deploy/run-hosts.sh --domain).
 //
 // Exit codes: 0 success, 2 bad argument or site (the message names the
 // file, key and value), 3 output could not be written.
@@ -67,19 +69,22 @@ int main(int argc, char** argv) {
   CLI::App app{"mao-site: a site description -> per-host Cyclone DDS configurations and instance environment files"};
   app.require_subcommand(1);
   std::string site_path, out, etc = "/etc/mao";
+  int domain = 0;
   auto* check = app.add_subcommand("check", "validate a site and print who runs where");
   check->add_option("site", site_path, "site file (.toml)")->required();
   auto* generate = app.add_subcommand("generate", "write every host's files");
   generate->add_option("site", site_path, "site file (.toml)")->required();
   generate->add_option("--out", out, "output directory")->required();
   generate->add_option("--etc", etc, "where the host's files are installed ({host}: the host's name)")->capture_default_str();
+  auto* domain_option = generate->add_option("--domain", domain, "DDS domain id 0..230 instead of the site's")->check(CLI::Range(0, 230));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    const Site site = mao::config::load_site(site_path);
+    Site site = mao::config::load_site(site_path);
+    if (domain_option->count() > 0) site.domain = domain;
     print_site(site);
     if (generate->parsed()) return write_files(site, out, etc);
     return 0;
