@@ -32,7 +32,12 @@ void SegmentSummarizer::close_segment() {
 
 void SegmentSummarizer::observe(const SimulationSample& sample) {
   const double t = sample.t_s;
-  // Move to the segment containing t; the last segment includes its end.
+  // Every segment is [start, end), the last one too: the run's final sample
+  // at t = duration_s is in none. A disturbance that ends at duration_s has
+  // ended at that sample (active while t < end_s), so judging the segment
+  // with it would judge the loop on the step after the disturbance went.
+  if (t >= boundaries_.back()) return;
+  // Move to the segment containing t.
   while (segment_ + 2 < boundaries_.size() && t >= boundaries_[segment_ + 1]) {
     close_segment();
     ++segment_;

@@ -1,6 +1,8 @@
 #pragma once
-// Per-segment summary of a simulation: for each interval between the
-// scenario's segment boundaries, the values at its end and whether xi_hat
+// Per-segment summary of a simulation: for each interval [start, end)
+// between the scenario's segment boundaries (the last one too: a sample at
+// the final boundary, duration_s, is in no segment), the values at its last
+// sample and whether xi_hat
 // settled (its spread over the last fifth of the segment within tolerance)
 // and settled at zero (|xi_hat| within tolerance at the end).
 

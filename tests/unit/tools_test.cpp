@@ -62,6 +62,35 @@ TEST(MaoSim, PaperRunWritesCsvFigureAndSummary) {
   fs::remove_all(dir);
 }
 
+// A disturbance that lasts to the end of the run (end_s = duration_s): its
+// segment is judged on the samples while it acts, not on the run's final
+// sample at duration_s, when it has ended (w = 0 there). 10 w1 on paper-fast
+// is unsaturated (u = -M+ 10 w1 = [-2.526, -0.613], numpy) and settles in
+// 3 s (slowest pole -7.85/s: e^-23), so xi_hat converges to 0.
+TEST(MaoSim, ASegmentEndingAtTheRunsEndIsJudgedWhileItsDisturbanceActs) {
+  const fs::path dir = fresh_dir("segment-end");
+  const fs::path scenario = dir / "const-w1.toml";
+  std::ofstream(scenario) << "name = \"const-w1\"\nlength_unit = \"arbitrary\"\nduration_s = 4.0\nradiator_count = 5\n"
+                             "[directions]\nw1 = [0.435, 0.302, 0.302, 0.376, 0.698]\n"
+                             "[[disturbance]]\nkind = \"constant\"\nstart_s = 1.0\nend_s = 4.0\ndirection = \"w1\"\n"
+                             "amplitude = 10.0\n[elevation]\nconstant_deg = 45.0\n";
+  const std::string scenario_arg = scenario.string(), out_arg = (dir / "run").string();
+  const char* argv[] = {"mao-sim", "--profile", "nobeyama45m-paper-fast", "--scenario", scenario_arg.c_str(),
+                        "--no-plot", "--out", out_arg.c_str()};
+  std::ostringstream out, err;
+  ASSERT_EQ(run_mao_sim(8, argv, out, err), 0) << err.str();
+  const std::string s = out.str();
+  const auto segment = s.find("segment [1, 4) s: 10 w1");
+  ASSERT_NE(segment, std::string::npos) << s;
+  EXPECT_NE(s.find("xi_hat: converged to 0", segment), std::string::npos) << s;
+  EXPECT_EQ(s.find("NOT settled"), std::string::npos) << s;
+  // Its values are those of its last sample before 4 s (the run's step is the profile's).
+  const auto at = s.find("at t = ", segment);
+  ASSERT_NE(at, std::string::npos) << s;
+  EXPECT_LT(std::stod(s.substr(at + 7)), 4.0) << s;
+  fs::remove_all(dir);
+}
+
 TEST(MaoSim, CsvRowsReadBackToTheSimulatedNumbers) {
   const fs::path dir = fresh_dir("csv");
   const std::string out_arg = (dir / "run").string();
