@@ -68,6 +68,12 @@ class DriveBackend {
   // Whether the command arriving now is lost before the drive (commands-lost):
   // the drive keeps following the previous one.
   virtual bool loses_command() { return false; }
+  // Whether the drive may talk to its controller at all (the actuator: not
+  // while it listens for another live instance at start, nor in FAULT or at
+  // shutdown; README, Safety). A drive with a link (COSMOS) opens it on true
+  // and closes it on false: nothing sent, nothing polled. Repeated calls with
+  // the same value do nothing.
+  virtual void set_link(bool /*allowed*/) {}
 };
 
 class SimulatedDrive final : public DriveBackend {

@@ -134,6 +134,8 @@ class ServiceShell {
   // Whether the service may drive its outputs now: ENABLED, done listening,
   // and no other live instance of this component that started earlier.
   bool may_act() const;
+  // Still listening for another live instance at start (see above).
+  bool listening() const noexcept { return listening_; }
   // Another live instance of this component, if any (the senior one first).
   std::optional<Instance> other_instance() const;
   const Roster& roster() const noexcept { return roster_; }

@@ -134,6 +134,11 @@ void ActuatorService::on_command(const mao_msg_SubreflectorCommand& c) {
 
 void ActuatorService::tick() {
   const auto now = service::node_now();
+  // COSMOS is talked to only by the one actuator that may be live: not while
+  // this one listens for another at start, not in FAULT (a second instance),
+  // not at shutdown.
+  const service::State state = shell_.lifecycle().state();
+  drive_->set_link(!shell_.listening() && state != service::State::kFault && state != service::State::kShutdown);
   if (node_.tick(now, enabled())) publish_state(now.host_ns);
   const auto steady = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(now.steady_ns));
   next_tick_ += duration_cast<std::chrono::steady_clock::duration>(seconds_ns(1.0 / settings_.drive_rate_hz));

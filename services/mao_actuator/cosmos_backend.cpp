@@ -124,13 +124,26 @@ CosmosDrive::CosmosDrive(boost::asio::io_context& io, const control::TelescopePr
                     offsets_problem_, offsets_trouble());
     }
   }
-  client_.start();
+  if (options_.link_at_start) set_link(true);
   link_ = client_.status();
 }
 
 CosmosDrive::~CosmosDrive() { client_.stop(); }
 
-void CosmosDrive::stop() { client_.stop(); }
+void CosmosDrive::stop() { set_link(false); }
+
+void CosmosDrive::set_link(bool allowed) {
+  if (allowed == link_open_) return;
+  link_open_ = allowed;
+  if (allowed) {
+    client_.start();
+  } else {
+    client_.stop();
+    spdlog::info("COSMOS drive: link to {}:{} closed: nothing is sent or polled until it may talk to COSMOS again",
+                 options_.client.host, options_.client.port);
+  }
+  link_ = client_.status();
+}
 
 const char* CosmosDrive::kind() const noexcept {
   return dry_run_ ? "COSMOS pushsub (dry run: nothing sent)" : "COSMOS pushsub";
@@ -360,6 +373,7 @@ Eigen::VectorXd CosmosDrive::hold_point() const {
 std::string CosmosDrive::trouble() const {
   // Unknown or unsaved offsets first: nothing moves until that is resolved.
   if (std::string t = offsets_trouble(); !t.empty()) return t;
+  if (!link_open_) return {};  // closed on purpose (set_link): the actuator's state says why
   const cosmos_net::LinkStatus link = link_status();
   // The first connection attempt, nothing failed yet: not trouble.
   const bool first_attempt = link.state == cosmos_net::LinkState::kConnecting && link.last_error.empty();

@@ -77,6 +77,9 @@ struct CosmosDriveOptions {
   cosmos_net::ClientOptions client;  // host, port, timeouts, backoff, set tolerance
   bool dry_run = false;
   double weather_interval_s = 1.0;   // pullwte period, s; 0: never poll
+  // Connect at construction; false: not until set_link(true) (the actuator
+  // opens the link once it may talk to COSMOS: done listening, not in FAULT).
+  bool link_at_start = true;
   // An exchange unanswered this long is trouble (shown before it times out).
   double late_reply_s = 0.2;
   // The service's dispatcher (Dispatcher::of the io_context): completions
@@ -119,7 +122,8 @@ class CosmosDrive final : public node::DriveBackend {
   // metres_per_unit: of profile.length_unit (config::metres_per_unit). Throws
   // std::invalid_argument unless the profile has exactly the axes X and Z, for
   // bad client options / limits, no state file, or (assume_zero) a state file
-  // that cannot be written. Starts connecting (on io's thread).
+  // that cannot be written. Starts connecting (on io's thread) unless
+  // options.link_at_start is false.
   CosmosDrive(boost::asio::io_context& io, const control::TelescopeProfile& profile, double metres_per_unit,
               CosmosDriveOptions options);
   ~CosmosDrive() override;
@@ -138,6 +142,9 @@ class CosmosDrive final : public node::DriveBackend {
   std::string detail() const override;
   bool set_dry_run(bool on) override;
   void set_weather_sink(WeatherSink sink) override { weather_sink_ = std::move(sink); }
+  // Opens (connect, keep up) or closes the COSMOS link; closed, nothing is
+  // sent or polled and the closed link is not trouble (it is by choice).
+  void set_link(bool allowed) override;
   // offsets: what COSMOS holds now (profile unit and order). Refused (with
   // the reason, nothing changed) while a pushsub is in flight, beyond the
   // travel limits, or when the state file cannot be written.
@@ -183,6 +190,7 @@ class CosmosDrive final : public node::DriveBackend {
   bool pump_posted_ = false;
   WeatherSink weather_sink_;
   bool dry_run_;
+  bool link_open_ = false;          // set_link / link_at_start
   bool pending_ = false, in_flight_ = false, pushsub_in_flight_ = false;
   bool offsets_known_ = false;
   std::string offsets_problem_;  // why unknown (the state file's problem)

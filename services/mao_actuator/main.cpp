@@ -105,6 +105,7 @@ int mao::services::run_actuator(int argc, char** argv) {
                          ? b.state_file
                          : std::string(kDefaultStateDir) + "/" + shell_options.telescope_id + "-cosmos-offsets";
       o.assume_zero = b.assume_zero;
+      o.link_at_start = false;  // the service opens it once it may talk to COSMOS (ActuatorService::tick)
       o.dispatcher = &mao::dds_layer::Dispatcher::of(io);  // the service's (README, "Threading")
       drive = std::make_unique<mao::services::CosmosDrive>(io, profile,
                                                            mao::config::metres_per_unit(profile.length_unit), o);

@@ -430,6 +430,51 @@ TEST_F(ActuatorCosmos, FaultsShowInTheStatusAndTheActuatorRecovers) {
   EXPECT_EQ(sut->stop(), 0);
 }
 
+// A second actuator of the telescope goes to FAULT (one live instance per
+// role) and must leave COSMOS alone: it never connects to its COSMOS (an
+// emulator of its own, so its connections are told apart) and polls nothing,
+// not while it listens at start nor in FAULT. Once the first is gone and it
+// is recovered, it connects.
+TEST_F(ActuatorCosmos, AnActuatorInFaultNeitherConnectsToCosmosNorPollsIt) {
+  const fs::path dir = log_dir("fault-no-cosmos");
+  fs::create_directories(dir / "first");
+  fs::create_directories(dir / "second");
+  Emulator emu_first(dir / "first"), emu_second(dir / "second");
+  Bus bus;
+  auto first = start_actuator(dir / "first", emu_first.port);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.detail_has("cosmos=connected"); }, 20.0)) << bus.detail();
+  auto second = start_actuator(dir / "second", emu_second.port);
+  pid_t second_pid = 0;
+  for (int i = 0; i < 200 && (second_pid = second->service_pid()) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto of_second = [&](const std::function<bool(const mao_msg_ComponentStatus&)>& pred) {
+    return find_status(bus, 0, [&](const mao_msg_ComponentStatus& st) { return st.pid == second_pid && pred(st); }) >= 0;
+  };
+  ASSERT_TRUE(bus.poll_until([&] { return of_second([](const auto& st) { return st.state == mao_msg_STATE_FAULT; }); }, 20.0))
+      << "the second actuator did not go to FAULT; log " << second->log();
+  // In FAULT for 2 s: 10 pullwte periods (--weather-interval 0.2).
+  bus.poll_until([] { return false; }, 2.0);
+  // (Checked before the test's own control connection, which is accepted too.)
+  EXPECT_FALSE(emu_second.log_contains("accepted")) << "the actuator in FAULT connected to COSMOS; see " << emu_second.log;
+  const std::string status = emu_second.control("emu status");
+  EXPECT_EQ(status.rfind("emu ok requests 0 ", 0), 0u) << "the actuator in FAULT sent requests to COSMOS: " << status;
+  const auto accepted = [&] {
+    std::size_t n = 0;
+    for (const auto& l : read_lines(emu_second.log)) n += l.find("accepted") != std::string::npos ? 1 : 0;
+    return n;
+  };
+  const std::size_t accepted_in_fault = accepted();  // the control connection
+  EXPECT_TRUE(emu_first.log_contains("accepted")) << "the live actuator's COSMOS link (the positive control)";
+  // The first gone, RECOVER (FAULT -> STANDBY): now it may talk to COSMOS, and does.
+  EXPECT_EQ(first->stop(), 0);
+  bus.poll_until([] { return false; }, 1.0);
+  bus.operator_command(900, mao_msg_CMD_RECOVER, {});
+  ASSERT_TRUE(bus.poll_until([&] { return of_second([](const auto& st) { return st.state == mao_msg_STATE_STANDBY; }); }, 10.0))
+      << "not recovered; log " << second->log();
+  EXPECT_TRUE(bus.poll_until([&] { return accepted() > accepted_in_fault; }, 10.0))
+      << "the recovered actuator did not connect to COSMOS; log " << second->log();
+  EXPECT_EQ(second->stop(), 0);
+}
+
 // A simulation beside the emulator: the scenario player with --no-elevation
 // leaves COSMOS's elevation (52.5 deg here; wind-2024 would give 30 .. 70) the
 // only one on mao_elevation, while its disturbance still flows.
