@@ -20,7 +20,7 @@ mao_add_test(roster_test LABEL unit SOURCES unit/roster_test.cpp LIBS mao_roster
 # an explicit --sample-interval 0 refused.
 mao_add_test(operator_safety_test LABEL integration SERIAL
   SOURCES integration/operator_safety_test.cpp
-  LIBS maoctl_tool mao_dds)
+  LIBS maoctl_tool mao_dds mao_campaign_core)
 add_dependencies(operator_safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology
                  mao_scenario_player maoctl mao_monitor mao_record)
 

@@ -259,6 +259,10 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
   std::memcpy(ack.issuer, cmd.issuer, sizeof ack.issuer);
   ack.result = result;
   copy_name(ack.reason, reason);
+  // The command itself, as received (idl/mao.idl: the acks are the audit trail).
+  ack.kind = cmd.kind;
+  ack.value_count = cmd.value_count;
+  std::memcpy(ack.values, cmd.values, sizeof ack.values);
   if (ack_writer_.write(ack) < 0) log_->warn("ack write failed for command {}", cmd.command_id);
 }
 

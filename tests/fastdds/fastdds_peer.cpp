@@ -221,6 +221,9 @@ void fields(Line& l, const m::OperatorAck& s) {
   l.text("issuer", s.issuer());
   l.scalar("result", s.result());
   l.text("reason", s.reason());
+  l.scalar("kind", s.kind());
+  l.scalar("value_count", s.value_count());
+  l.array("value", s.values(), s.values().size());
 }
 
 // A reader of one topic that prints every valid sample and hands it to `on_sample`.

@@ -176,6 +176,9 @@ std::vector<Case> cases() {
     operator_header(s, "controller");
     s.result = mao_msg_ACK_COMPLETED;
     set(s.reason, "done");
+    s.kind = mao_msg_CMD_SET_EPL_OFFSET;  // the command answered
+    s.value_count = 3;
+    for (int i = 0; i < 3; ++i) s.values[i] = -1e-6 * (i + 1);
   }));
   return c;
 }

@@ -23,11 +23,16 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 
 #include "../unit/tool_run.hpp"
+#include "campaign_record.hpp"
 #include "maoctl.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
@@ -330,6 +335,88 @@ TEST(OperatorCommands, NoneLostInTwoHundredWithTheFullSystemAndTheRecorderRunnin
   }
   EXPECT_EQ(lost, 0) << first_failure << "; logs in " << logs;
   for (auto& p : procs) p->stop();
+}
+
+// One CSV file of mao-record as rows of named fields (mao-campaign's reader
+// splits the lines: quoted fields may hold commas).
+std::vector<std::map<std::string, std::string>> csv_rows(const fs::path& path) {
+  std::vector<std::map<std::string, std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return rows;
+  const auto header = campaign::split_csv_line(line);
+  while (std::getline(in, line)) {
+    const auto fields = campaign::split_csv_line(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t k = 0; k < header.size() && k < fields.size(); ++k) row[header[k]] = fields[k];
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// Issue 24 item 7: mao-record wrote 10 of 20 maoctl commands but all 20
+// acks - maoctl sends once its target's reader has matched, maybe before the
+// recorder's has. The recording must hold every command a service acted on,
+// with its content: each one's acks carry it (the ack stream, whose writer
+// the recorder matched long before, is in the recording whatever the timing
+// of the one-shot maoctl). 20 maoctl runs, dry-run on / off in turn on the
+// controller; every command the controller completed is in the recording
+// (by id, in mao_operator_command.csv or in its acks in
+// mao_operator_ack.csv) as SET_DRY_RUN with the value that was sent.
+TEST(OperatorCommands, EveryCommandAServiceActedOnIsInTheRecording) {
+  use_loopback_dds();
+  const int domain = 89;
+  const auto logs = fresh_dir("mao-operator-safety", "recorded");
+  TestBus bus(domain);
+  ServiceProcess controller("mao-controller", args_for(domain), logs / "controller.log", 120);
+  ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("controller") != nullptr; }, 20.0)) << logs;
+  ServiceProcess record("mao-record",
+                        {"--domain", std::to_string(domain), "--out", (logs / "record").string(), "--duration", "100"},
+                        logs / "record.log", 120);
+  bus.poll_for(2.0);  // the recorder has matched the controller's endpoints
+  for (int i = 0; i < 20; ++i) {
+    const bool on = i % 2 == 0;
+    const auto r = run_tool_logged("maoctl", "--domain " + std::to_string(domain) + " dry-run controller " +
+                                                 (on ? "on" : "off") + " --timeout 10",
+                                   logs / ("maoctl-" + std::to_string(i) + ".log"), 30);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  bus.poll_for(0.5);
+  EXPECT_EQ(record.stop(), 0);
+  EXPECT_EQ(controller.stop(), 0);
+
+  const auto commands = csv_rows(logs / "record" / "mao_operator_command.csv");
+  const auto acks = csv_rows(logs / "record" / "mao_operator_ack.csv");
+  // The commands the controller acted on: its COMPLETED acks.
+  std::set<std::string> acted_on;
+  for (const auto& a : acks) {
+    if (a.at("service") == "controller" && a.at("result").find("COMPLETED") != std::string::npos) acted_on.insert(a.at("command_id"));
+  }
+  EXPECT_EQ(acted_on.size(), 20u) << "completed acks in the recording";
+  std::size_t found = 0, on_count = 0;
+  std::string missing;
+  for (const auto& id : acted_on) {
+    std::optional<std::map<std::string, std::string>> content;
+    for (const auto* rows : {&commands, &acks}) {
+      for (const auto& row : *rows) {
+        if (row.at("command_id") == id && row.count("kind") != 0 && row.count("value1") != 0) content = row;
+      }
+    }
+    if (!content) {
+      missing += " " + id;
+      continue;
+    }
+    EXPECT_NE(content->at("kind").find("SET_DRY_RUN"), std::string::npos) << id;
+    EXPECT_EQ(content->at("value_count"), "1") << id;
+    EXPECT_TRUE(content->at("value1") == "1" || content->at("value1") == "0") << id << ": " << content->at("value1");
+    on_count += content->at("value1") == "1" ? 1 : 0;
+    ++found;
+  }
+  EXPECT_EQ(found, acted_on.size()) << "acted-on commands whose content is not in the recording:" << missing
+                                    << " (mao_operator_command.csv has " << commands.size() << " rows); logs in " << logs;
+  EXPECT_EQ(on_count, 10u) << "dry-run on, every other one";
+  std::cout << "recorded: " << commands.size() << " of 20 commands in mao_operator_command.csv, " << found << " of "
+            << acted_on.size() << " acted-on commands with their content in the recording\n";
 }
 
 // A command re-sent with the same (issuer, id) is answered with the same

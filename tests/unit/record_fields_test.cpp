@@ -70,14 +70,14 @@ std::map<std::string, std::vector<std::string>> idl_structs(std::string text) {
 }
 
 // The columns mao-record should have for an IDL struct: its fields in IDL
-// order, writer_incarnation last, OperatorCommand.values as "value".
+// order, writer_incarnation last, OperatorCommand.values and OperatorAck.values as "value".
 std::vector<std::string> expected_columns(const std::string& name, std::vector<std::string> fields) {
   const auto wi = std::find(fields.begin(), fields.end(), "writer_incarnation");
   if (wi != fields.end()) {
     fields.erase(wi);
     fields.emplace_back("writer_incarnation");
   }
-  if (name == "OperatorCommand") std::replace(fields.begin(), fields.end(), std::string("values"), std::string("value"));
+  if (name == "OperatorCommand" || name == "OperatorAck") std::replace(fields.begin(), fields.end(), std::string("values"), std::string("value"));
   return fields;
 }
 
@@ -146,7 +146,8 @@ TEST(RecordFields, TheIdlParserReadsEveryStructOfMaoIdl) {
   const auto idl = idl_structs(read_file(kIdl));
   EXPECT_EQ(idl.size(), recorded().size() + kNotRecorded.size());
   // Spot checks against the IDL as written (arrays, @key, @unit, a typedef'd name).
-  const std::vector<std::string> ack = {"telescope_id", "service", "command_id", "issuer", "result", "reason"};
+  const std::vector<std::string> ack = {"telescope_id", "service", "command_id", "issuer", "result", "reason",
+                                        "kind",         "value_count", "values"};
   EXPECT_EQ(idl.at("OperatorAck"), ack);
   const std::vector<std::string> epl = {"telescope_id",   "sequence_number", "writer_incarnation", "source_time_ns",
                                         "integration_s",  "radiator_count",  "epl_m",              "valid",
@@ -270,6 +271,7 @@ mao_msg_OperatorAck operator_ack_sample() {
   mao_msg_OperatorAck s{};
   put_name(s.telescope_id, "nobeyama45m"); put_name(s.service, "controller"); s.command_id = 111;
   put_name(s.issuer, "maoctl@obs1"); s.result = mao_msg_ACK_REJECTED; put_name(s.reason, "k_i must be > 0");
+  s.kind = mao_msg_CMD_SET_GAINS; s.value_count = 2; s.values[0] = -0.5; s.values[1] = 1.5;  // the command answered
   return s;
 }
 
@@ -321,9 +323,13 @@ TEST(RecordCsv, EveryTopicsHeaderAndRowAreAsBefore) {
   expect_golden(header_and_row(operator_command_sample()),
                 "receive_time_ns,telescope_id,service,command_id,issuer,kind,value_count,value1,value2,value3,value4,value5,value6,value7,value8,value9,value10,value11,value12,value13,value14,value15,value16,value17,value18,value19,value20,value21,value22,value23,value24,value25,value26,value27,value28,value29,value30,value31,value32,value33,value34,value35,value36,value37,value38,value39,value40,value41,value42,value43,value44,value45,value46,value47,value48,value49,value50,value51,value52,value53,value54,value55,value56,value57,value58,value59,value60,value61,value62,value63,value64",
                 "1234,nobeyama45m,*,101,maoctl@obs1,SET_GAINS,2,0.5,1.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
+  std::string value_columns;
+  for (int k = 1; k <= 64; ++k) value_columns += ",value" + std::to_string(k);
   expect_golden(header_and_row(operator_ack_sample()),
                 "receive_time_ns,telescope_id,service,command_id,issuer,result,reason",
-                "1234,nobeyama45m,controller,111,maoctl@obs1,REJECTED,k_i must be > 0");
+                "1234,nobeyama45m,controller,111,maoctl@obs1,REJECTED,k_i must be > 0",
+                // The command it answers (issue 24 item 7: the acks are the audit trail).
+                ",kind,value_count" + value_columns, ",SET_GAINS,2,-0.5,1.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
 }
 
 // mao_fault: every field in IDL order (writer_incarnation last), all 8

@@ -46,8 +46,8 @@ namespace mao::record {
 
 // The fields of T that become columns, in column order, by column name (an
 // array's name before its 1..count suffix): the IDL struct's fields in IDL
-// order, writer_incarnation moved to the end, OperatorCommand.values named
-// "value". Written from idl/mao.idl at build time (record_fields_gen.cpp);
+// order, writer_incarnation moved to the end, OperatorCommand.values and
+// OperatorAck.values named "value". Written from idl/mao.idl at build time (record_fields_gen.cpp);
 // tests/unit/record_fields_test.cpp reads the IDL on its own and checks.
 template <class T>
 std::vector<std::string> recorded_fields();

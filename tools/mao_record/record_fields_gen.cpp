@@ -7,7 +7,7 @@
 //     enum (Saturation) stays numeric: v.array;
 //   - an array of [kMaxRadiators] as many columns as radiator_count, of
 //     [kMaxAxes] as axis_count, any other all its slots;
-//   - OperatorCommand.values gives the columns value1..value64;
+//   - OperatorCommand.values and OperatorAck.values give the columns value1..value64;
 //   - anything else: v.scalar.
 // A member of another type (a nested struct, a sequence) is refused with its
 // struct and name: record_core.cpp has no rule for it. Exit codes: 0 written,
@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
                   << "' has no column rule (record_core.hpp)\n";
         return 1;
       } else if (array) {
-        const std::string column = type_name == "OperatorCommand" && name == "values" ? "value" : name;
+        const std::string column =
+            (type_name == "OperatorCommand" || type_name == "OperatorAck") && name == "values" ? "value" : name;
         const std::string count = bound == "kMaxRadiators" ? "s.radiator_count"
                                   : bound == "kMaxAxes"    ? "s.axis_count"
                                                            : "sizeof(s." + name + ") / sizeof(s." + name + "[0])";
