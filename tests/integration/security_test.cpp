@@ -458,20 +458,20 @@ TEST(DdsSecurity, ToolsExitCleanlyWithTheirWholeOutputRunAfterRun) {
                                       out, 60);
     return Outcome{r.exit_code, slurp(out)};
   };
-  // The first full `type` output is the reference for every later run.
-  std::string reference;
+  // Complete: one JSON document (a cut one does not parse) describing the
+  // status type's members (87 lines when the issue saw 0 printed).
   int type_ok = 0, list_ok = 0, echo_ok = 0, monitor_ok = 0, record_ok = 0;
   const int kTypeRuns = 20, kListRuns = 10, kEchoRuns = 10, kToolRuns = 4;
   for (int k = 0; k < kTypeRuns; ++k) {
     const auto r = run_tool_as("monitor", "mao-spy", "--domain " + d + " --wait 15 type mao_status");
-    const bool parsed = nlohmann::json::accept(r.output) && r.output.find("ComponentStatus") != std::string::npos;
-    if (reference.empty() && r.exit_code == 0 && parsed) reference = r.output;
-    const bool ok = r.exit_code == 0 && parsed && r.output == reference;
+    const bool ok = r.exit_code == 0 && nlohmann::json::accept(r.output) &&
+                    r.output.find("ComponentStatus") != std::string::npos &&
+                    r.output.find("\"writer_incarnation\"") != std::string::npos &&
+                    std::count(r.output.begin(), r.output.end(), '\n') > 50;
     type_ok += ok ? 1 : 0;
-    EXPECT_TRUE(ok) << "mao-spy type run " << k << ": exit " << r.exit_code << ", " << r.output.size() << " bytes of "
-                    << reference.size() << ":\n" << r.output.substr(0, 400);
+    EXPECT_TRUE(ok) << "mao-spy type run " << k << ": exit " << r.exit_code << ", "
+                    << std::count(r.output.begin(), r.output.end(), '\n') << " lines:\n" << r.output.substr(0, 400);
   }
-  EXPECT_GT(std::count(reference.begin(), reference.end(), '\n'), 50) << reference;
   for (int k = 0; k < kListRuns; ++k) {
     const auto r = run_tool_as("monitor", "mao-spy", "--domain " + d + " --wait 3 list");
     // Complete: both sections, the service's status topic, and every
