@@ -90,6 +90,13 @@ if(MAO_BUILD_TESTS)
   mao_add_test(loop_analysis_test LABEL unit SOURCES unit/loop_analysis_test.cpp LIBS mao_analysis mao_control)
   mao_add_test(tools_test LABEL integration SOURCES unit/tools_test.cpp LIBS mao_sim_tool mao_report)
   add_dependencies(tools_test mao_sim_cli mao_analyze mao_controller mao_actuator mao_sensor_bridge mao_scenario_player)
+  # The one mechanism that bounds every number on a command line (cli::number_option), in-process...
+  mao_add_test(number_option_test LABEL unit SOURCES unit/number_option_test.cpp LIBS mao_cli)
+  # ... and through every program: each numeric option in --help has a range and refuses what is outside it.
+  mao_add_test(command_line_numbers_test LABEL integration SOURCES unit/command_line_numbers_test.cpp)
+  add_dependencies(command_line_numbers_test mao_controller mao_actuator mao_sensor_bridge mao_scenario_player
+    mao_homology mao_services maoctl mao_record mao_monitor mao_spy mao_vdif mao_correlator_emulator
+    mao_cosmos_emulator mao_sim_cli mao_analyze mao_campaign mao_site)
 
   # The services' logic as pure nodes (ControllerNode, ActuatorNode): late,
   # invalid, offset, limit, restart and refused-input cases with a scripted clock, no DDS.

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/seconds.hpp"
 #include "dds_layer/endpoints.hpp"
 #include "dds_layer/entity.hpp"
 #include "dds_layer/status_partition.hpp"
@@ -76,8 +77,7 @@ class Observer {
   // SIGINT / SIGTERM stop it too.
   void run(std::optional<double> duration_s, bool handle_signals, std::function<void()> at_end = {}) {
     if (duration_s) {
-      end_timer_.expires_after(
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(*duration_s)));
+      end_timer_.expires_after(cli::to_duration<std::chrono::steady_clock::duration>(*duration_s, "--duration"));
       end_timer_.async_wait([this, at_end = std::move(at_end)](const boost::system::error_code& ec) {
         if (ec) return;
         if (at_end) at_end();

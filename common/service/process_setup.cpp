@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <sys/mman.h>
 
+#include "cli/number_option.hpp"
 #include "config/loader.hpp"
 #include "dds_layer/dds_error.hpp"
 #include "dds_layer/domain.hpp"
@@ -67,30 +68,31 @@ void enter_realtime(int priority) {
 
 void add_shell_options(CLI::App& app, ShellOptions& o) {
   app.add_option("--telescope", o.telescope_id, "telescope id (its DDS partition)")->capture_default_str();
-  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
+  cli::number_option(app, "--domain", o.domain_id, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})
+      ->capture_default_str();
   app.add_option("--dds-config", o.dds_config,
                  "Cyclone DDS XML configuration file, or several separated by commas, merged in order "
                  "(the network's, then a DDS Security identity's); default: CYCLONEDDS_URI, else the built-in "
                  "loopback-only configuration");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
-  app.add_option("--heartbeat", o.heartbeat_s, "status heartbeat period, s")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 60.0));
+  cli::number_option(app, "--heartbeat", o.heartbeat_s, "status heartbeat period", {.min = 0.01, .max = 60.0, .unit = "s"})
+      ->capture_default_str();
   app.add_flag("--enable", o.start_enabled, "go to ENABLED at start-up");
   app.add_flag("--standby", o.hot_standby,
                "hot standby: while another instance of this component is live, wait in STANDBY (not FAULT); "
                "with --enable, enable once it is gone");
-  app.add_option("--realtime-priority", o.realtime_priority,
-                 "run under SCHED_FIFO at this priority (1..99) with memory locked; 0: normal scheduling")
+  cli::number_option(app, "--realtime-priority", o.realtime_priority,
+                     "run under SCHED_FIFO at this priority with memory locked",
+                     {.min = 1, .max = 99, .zero = "normal scheduling"})
       ->capture_default_str();
   app.add_option("--cpus", o.cpus,
                  "run on these CPUs only, e.g. 1 or 0,2-3 (the loop's path - sensor bridge, controller, actuator - "
                  "on one core crosses no CPU per hop); default: any");
-  app.add_option("--max-clock-skew", o.max_clock_skew_s,
-                 "largest clock offset allowed between hosts, s: a sample stamped further ahead of this host's "
-                 "clock is refused and counted")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 10.0));
+  cli::number_option(app, "--max-clock-skew", o.max_clock_skew_s,
+                     "largest clock offset allowed between hosts: a sample stamped further ahead of this host's "
+                     "clock is refused and counted",
+                     {.min = 0.0, .max = 10.0, .unit = "s", .zero = "no sample may be stamped ahead of this host's clock"})
+      ->capture_default_str();
   // Every option can come from a TOML file too (key = option name without
   // the dashes); unknown keys are errors. Command-line values win.
   app.set_config("--config", "", "service configuration file (TOML, keys = option names)");
@@ -119,8 +121,9 @@ int run_service_main(const char* program, const std::function<int()>& body) {
 
 void add_profile_options(CLI::App& app, ProfileOptions& o) {
   app.add_option("--profile", o.profile, "telescope profile: embedded name or .toml path")->capture_default_str();
-  app.add_option("--sample-interval", o.sample_interval_s,
-                 "loop period T, s, > 0: the EPL interval all deadlines follow (default: the profile's)");
+  cli::number_option(app, "--sample-interval", o.sample_interval_s,
+                     "loop period T: the EPL interval all deadlines follow (default: the profile's)",
+                     {.min = 1e-4, .max = 60.0, .unit = "s"});
 }
 
 control::TelescopeProfile load_service_profile(const ProfileOptions& o) {

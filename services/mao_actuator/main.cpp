@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "services/service_mains.hpp"
+#include "cli/number_option.hpp"
 #include "config/loader.hpp"
 #include "service/service_main.hpp"
 #include "services/mao_actuator/actuator_service.hpp"
@@ -44,10 +45,13 @@ int mao::services::run_actuator(int argc, char** argv) {
   const mao::service::ShellOptions& shell_options = program.shell_options;
   mao::services::ActuatorSettings settings;
   BackendOptions b;
-  app.add_option("--drive-rate", settings.drive_rate_hz, "tick rate (drive integration, command watchdog), Hz; the drive is integrated exactly between ticks and commands")->capture_default_str();
-  app.add_option("--state-rate", settings.state_rate_hz, "state publication rate, Hz")->capture_default_str();
-  app.add_option("--command-deadline", settings.command_deadline_s,
-                 "hold position when no command arrives within this, s (default 2 x the profile's interval)");
+  mao::cli::number_option(app, "--drive-rate", settings.drive_rate_hz, "tick rate (drive integration, command watchdog); the drive is integrated exactly between ticks and commands",
+                          {.min = 0.1, .max = mao::cli::kMaxRateHz, .unit = "Hz"})->capture_default_str();
+  mao::cli::number_option(app, "--state-rate", settings.state_rate_hz, "state publication rate, at most --drive-rate",
+                          {.min = 0.1, .max = mao::cli::kMaxRateHz, .unit = "Hz"})->capture_default_str();
+  mao::cli::number_option(app, "--command-deadline", settings.command_deadline_s,
+                          "hold position when no command arrives within this (default 2 x the profile's interval)",
+                          {.min = 1e-4, .max = mao::cli::kMaxPeriodSeconds, .unit = "s"});
   app.add_option("--sim-state-file", b.sim_state_file,
                  "simulated drive: keep its position and target in this file and resume from it after a restart "
                  "(as a real drive holds its position); default: start at 0");
@@ -55,12 +59,15 @@ int mao::services::run_actuator(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"simulated", "cosmos"}));
   auto* host = app.add_option("--cosmos-host", b.cosmos_host, "COSMOS host (cosmos backend)")->capture_default_str();
-  auto* port = app.add_option("--cosmos-port", b.cosmos_port, "COSMOS TCP port (cosmos backend)")->capture_default_str();
-  auto* timeout = app.add_option("--cosmos-timeout", b.cosmos_timeout_s,
-                                 "COSMOS connect and reply timeout, s; a late reply drops the link (cosmos backend)")
+  auto* port = mao::cli::number_option(app, "--cosmos-port", b.cosmos_port, "COSMOS TCP port (cosmos backend)",
+                                       {.min = 1, .max = 65535})->capture_default_str();
+  auto* timeout = mao::cli::number_option(app, "--cosmos-timeout", b.cosmos_timeout_s,
+                                          "COSMOS connect and reply timeout; a late reply drops the link (cosmos backend)",
+                                          {.min = 0.001, .max = mao::cli::kMaxPeriodSeconds, .unit = "s"})
                       ->capture_default_str();
-  auto* weather = app.add_option("--weather-interval", b.weather_interval_s,
-                                 "pullwte period, s; 0: never (cosmos backend)")->capture_default_str();
+  auto* weather = mao::cli::number_option(app, "--weather-interval", b.weather_interval_s,
+                                          "pullwte period (cosmos backend)",
+                                          {.min = 0.1, .max = 86400, .unit = "s", .zero = "never"})->capture_default_str();
   auto* dry = app.add_flag("--dry-run", b.dry_run,
                            "cosmos backend: limits applied, logged and counted, nothing sent to COSMOS");
   auto* state = app.add_option("--cosmos-state-file", b.state_file,

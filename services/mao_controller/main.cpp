@@ -1,5 +1,7 @@
 // mao-controller: the AWPI controller as a DDS service.
 #include "services/service_mains.hpp"
+#include "cli/number_option.hpp"
+#include "mao.h"
 #include "config/loader.hpp"
 #include "service/service_main.hpp"
 #include "services/mao_controller/controller_service.hpp"
@@ -9,16 +11,21 @@ int mao::services::run_controller(int argc, char** argv) {
       "controller", "mao-controller: AWPI controller service (EPL + homology in, subreflector command out)");
   CLI::App& app = program.app;
   mao::services::ControllerSettings settings;
-  app.add_option("--epl-deadline", settings.epl_deadline_s,
-                 "EPL samples must arrive within this, s (default 1.5 x the profile's interval)");
-  app.add_option("--homology-max-age", settings.homology_max_age_s,
-                 "largest |t_EPL - t_homology| accepted, s")->capture_default_str();
+  mao::cli::number_option(app, "--epl-deadline", settings.epl_deadline_s,
+                          "EPL samples must arrive within this (default 1.5 x the profile's interval)",
+                          {.min = 1e-4, .max = mao::cli::kMaxPeriodSeconds, .unit = "s"});
+  mao::cli::number_option(app, "--homology-max-age", settings.homology_max_age_s,
+                          "largest |t_EPL - t_homology| accepted", {.min = 1e-3, .max = 86400, .unit = "s"})
+      ->capture_default_str();
   app.add_flag("--dry-run", settings.dry_run, "compute and publish telemetry, send no command");
-  app.add_option("--min-radiators", settings.min_radiators,
-                 "fewer valid radiators than this hold the loop (default: axes + 1 when there are more radiators "
-                 "than axes, else the axis count)");
-  app.add_option("--actuator-state-max-age", settings.actuator_state_max_age_s,
-                 "the actuator state the first command starts from may be this old, s; older while running: hold, then start again from the target")
+  mao::cli::number_option(app, "--min-radiators", settings.min_radiators,
+                          "fewer valid radiators than this hold the loop (default: axes + 1 when there are more "
+                          "radiators than axes, else the axis count; at most the profile's radiators)",
+                          {.min = 1, .max = mao_msg_kMaxRadiators});
+  mao::cli::number_option(app, "--actuator-state-max-age", settings.actuator_state_max_age_s,
+                          "the actuator state the first command starts from may be this old; older while running: "
+                          "hold, then start again from the target",
+                          {.min = 1e-4, .max = mao::cli::kMaxPeriodSeconds, .unit = "s"})
       ->capture_default_str();
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,

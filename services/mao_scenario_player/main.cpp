@@ -1,5 +1,6 @@
 // mao-scenario-player: publishes a scenario's disturbance and elevation on DDS.
 #include "services/service_mains.hpp"
+#include "cli/number_option.hpp"
 #include "config/loader.hpp"
 #include "service/service_main.hpp"
 #include "services/mao_scenario_player/scenario_player_service.hpp"
@@ -11,12 +12,16 @@ int mao::services::run_scenario_player(int argc, char** argv) {
   mao::services::ScenarioPlayerSettings settings;
   std::string scenario_name = "paper";
   app.add_option("--scenario", scenario_name, "scenario: embedded name or .toml path")->capture_default_str();
-  app.add_option("--rate", settings.rate_hz, "publication rate, Hz")->capture_default_str();
-  app.add_option("--speed", settings.speed, "scenario seconds per wall-clock second")->capture_default_str();
-  app.add_option("--start-delay", settings.start_delay_s, "wait before the scenario's t = 0, s")->capture_default_str();
-  app.add_option("--lead-in", settings.lead_in_s,
-                 "publish the scenario's t = 0 state (w, elevation) this long before its clock starts, s; "
-                 "e.g. so the correlator's calibration, the EPL zero, is taken at that state")
+  mao::cli::number_option(app, "--rate", settings.rate_hz, "publication rate",
+                          {.min = 0.01, .max = mao::cli::kMaxRateHz, .unit = "Hz"})->capture_default_str();
+  mao::cli::number_option(app, "--speed", settings.speed, "scenario seconds per wall-clock second",
+                          {.min = 1e-3, .max = 1e3})->capture_default_str();
+  mao::cli::number_option(app, "--start-delay", settings.start_delay_s, "wait before the scenario's t = 0",
+                          {.min = 0, .max = 86400, .unit = "s", .zero = "start at once"})->capture_default_str();
+  mao::cli::number_option(app, "--lead-in", settings.lead_in_s,
+                          "publish the scenario's t = 0 state (w, elevation) this long before its clock starts; "
+                          "e.g. so the correlator's calibration, the EPL zero, is taken at that state",
+                          {.min = 0, .max = mao::cli::kMaxPeriodSeconds, .unit = "s", .zero = "no lead-in"})
       ->capture_default_str();
   app.add_flag("--loop", settings.loop, "start again at the end instead of exiting");
   bool no_elevation = false;

@@ -840,8 +840,8 @@ TEST_F(ActuatorCosmos, BadOptionsAreNamed) {
   const Case cases[] = {
       {{"--dry-run"}, "--dry-run: only with --backend cosmos"},
       {{"--backend", "cosmos"}, "length_unit \"arbitrary\""},
-      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--cosmos-timeout", "0"}, "--cosmos-timeout 0"},
-      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--weather-interval", "-1"}, "weather interval"},
+      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--cosmos-timeout", "0"}, "--cosmos-timeout: 0 is out of range"},
+      {{"--backend", "cosmos", "--profile", "nobeyama45m-2024", "--weather-interval", "-1"}, "--weather-interval: -1 is out of range"},
       {{"--backend", "cosmos", "--publish-elevation", "--no-publish-elevation"}, "excludes"},
       {{"--cosmos-assume-zero"}, "--cosmos-assume-zero: only with --backend cosmos"},
       {{"--cosmos-state-file", "x"}, "--cosmos-state-file: only with --backend cosmos"},

@@ -199,7 +199,7 @@ TEST(MaoVdif, BadInputExitsTwoNamingTheProblem) {
       {"emulate --to 127.0.0.1:5000 --epl c=abc", "'abc' is not a finite number"},
       {"emulate --to 127.0.0.1:5000 --pattern 'c t z'", "unknown feed 'z' at position 3"},
       {"emulate --to 127.0.0.1:5000 --integration-ms 7", "7 not in {5,10}"},
-      {"emulate --to 127.0.0.1:5000 --snr -1", "'-1' must be a number > 0"},
+      {"emulate --to 127.0.0.1:5000 --snr -1", "--snr: -1 is out of range"},
       {"emulate --to 127.0.0.1:5000 --epl-csv " + (dir / "bad.csv").string(), "bad.csv:3: time_s 0 does not increase"},
       {"emulate --to 127.0.0.1 --duration 1", "is not ADDRESS:PORT"},
       {"replay " + (dir / "junk.rec").string() + " --to 127.0.0.1:5000", "not a mao-vdif recording"},

@@ -428,7 +428,7 @@ TEST(ServiceOptions, AnExplicitSampleIntervalOfZeroIsRefusedByName) {
                                    logs / "homology.log", 20);
     EXPECT_EQ(r.exit_code, 2) << value << ": " << r.output;
     EXPECT_NE(r.output.find("--sample-interval"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("must be > 0"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("allowed 0.0001 .. 60 s"), std::string::npos) << r.output;
   }
 }
 

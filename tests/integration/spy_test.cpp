@@ -433,7 +433,7 @@ TEST_F(SpyTest, BadArgumentsAndUnbuildableTypesGetClearErrors) {
   EXPECT_NE(r.err.find("--domain"), std::string::npos) << r.err;
   r = spy({"--wait", "-1", "list"});
   EXPECT_EQ(r.rc, 2);
-  EXPECT_NE(r.err.find("'-1' must be a number > 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--wait: -1 is out of range: allowed 0.001 .. 3600 s"), std::string::npos) << r.err;
   r = spy({"echo"});
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("topic is required"), std::string::npos) << r.err;

@@ -144,7 +144,7 @@ TEST(MaoSim, BadArgumentsExitNonZero) {
   const fs::path dir = fresh_dir("args");
   auto r = run_tool("mao-sim", "--dt -1 --no-plot --out '" + (dir / "o").string() + "'", dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("simulation step -1 s: must be finite and > 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mao-sim: --dt: -1 is out of range: allowed 1e-6 .. 3600 s"), std::string::npos) << r.output;
   r = run_tool("mao-sim", "--scenario wind-2024", dir);  // mm scenario on the arbitrary-unit profile
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("cannot be converted"), std::string::npos) << r.output;
@@ -181,7 +181,9 @@ TEST(ServiceOptions, AnUnknownKeyInTheConfigFileIsNamedAndNothingStarts) {
   std::ofstream(dir / "controller.toml") << "homology-max-age = 2.0\nhomology_maximum = 3\n";
   auto r = run_tool("mao-controller", "--config '" + (dir / "controller.toml").string() + "'", dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("mao-controller: --config: unknown key 'homology_maximum'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mao-controller: " + (dir / "controller.toml").string() + ":2: homology_maximum: unknown key"),
+            std::string::npos)
+      << r.output;
   r = run_tool("mao-controller", "--no-such-option", dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("mao-controller: The following argument was not expected: --no-such-option"),
@@ -205,13 +207,15 @@ TEST(ServiceSettings, ABadSettingIsRefusedBeforeTheServiceJoinsTheDdsDomain) {
     const char* args;
     const char* message;
   } cases[] = {
-      {"mao-controller", "--epl-deadline -1", "--epl-deadline -1.000000: must be > 0"},
+      {"mao-controller", "--epl-deadline -1", "--epl-deadline: -1 is out of range: allowed 0.0001 .. 3600 s"},
       {"mao-actuator", "--drive-rate 100 --state-rate 500", "--state-rate 500.000000: must not exceed --drive-rate 100"},
       {"mao-actuator", "--backend cosmos", "--backend cosmos: profile nobeyama45m-paper has length_unit \"arbitrary\""},
-      {"mao-sensor-bridge", "--rate -5", "--rate -5.000000: must be in (0, 10000] Hz"},
+      {"mao-sensor-bridge", "--rate -5", "--rate: -5 is out of range: allowed 0.001 .. 10000 Hz"},
       {"mao-sensor-bridge", "--profile nobeyama45m-paper-mm --source correlator --bin-channels 0",
-       "--bin-channels 0: must be 1.."},
-      {"mao-scenario-player", "--lead-in -1", "--lead-in -1.000000: must be >= 0"},
+       "--bin-channels: 0 is out of range: allowed an integer 1 .. 8192"},
+      {"mao-sensor-bridge", "--profile nobeyama45m-paper-mm --source correlator --epl-period 0.5",
+       "--epl-period 0.5: longer than 1.25 T"},
+      {"mao-scenario-player", "--lead-in -1", "--lead-in: -1 is out of range: allowed 0 .. 3600 s"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.service, c.args);

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "analysis/loop_analysis.hpp"
+#include "cli/number_option.hpp"
 #include "config/loader.hpp"
 #include "control/telescope_profile.hpp"
 #include "report/gnuplot.hpp"
@@ -352,16 +353,18 @@ int run(int argc, char** argv) {
   CLI::App app{"mao-analyze: loop analysis of the MAO AWPI loop for a telescope profile"};
   app.add_option("--profile", opt.profile, "telescope profile: an embedded name or a .toml path")
       ->capture_default_str();
-  app.add_option("--dt", opt.dt_s, "sample interval h in seconds (default: the profile's)");
+  mao::cli::number_option(app, "--dt", opt.dt_s, "sample interval h (default: the profile's)", {.min = 1e-6, .max = 3600, .unit = "s"});
   app.add_option("--disturbance", opt.disturbances,
                  "a constant disturbance w1,...,wm (one value per radiator, profile length unit); "
                  "may be given several times");
   app.add_option("--out", opt.out_dir, "output folder (default: analysis/<profile name>)");
-  app.add_option("--fmin", opt.fmin_hz, "lowest frequency of |S| in Hz (default 1e-3)");
-  app.add_option("--fmax", opt.fmax_hz,
-                 "highest frequency of |S| in Hz (default: the larger of 100 Hz and the Nyquist "
-                 "frequency 1/(2h))");
-  app.add_option("--points", opt.points, "number of log-spaced frequencies")->capture_default_str();
+  const mao::cli::Range frequency{.min = 1e-9, .max = 1e9, .unit = "Hz"};
+  mao::cli::number_option(app, "--fmin", opt.fmin_hz, "lowest frequency of |S| (default 1e-3)", frequency);
+  mao::cli::number_option(app, "--fmax", opt.fmax_hz,
+                          "highest frequency of |S| (default: the larger of 100 Hz and the Nyquist frequency 1/(2h))",
+                          frequency);
+  mao::cli::number_option(app, "--points", opt.points, "number of log-spaced frequencies", {.min = 2, .max = 1e6})
+      ->capture_default_str();
   app.add_flag("--no-plot", opt.no_plot, "write the CSV and the gnuplot script, do not run gnuplot");
   try {
     app.parse(argc, argv);

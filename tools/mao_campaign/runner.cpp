@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/number_option.hpp"
 #include "config/config_error.hpp"
 #include "config/loader.hpp"
 #include "fault_listener.hpp"
@@ -549,10 +550,11 @@ int run_mao_campaign(int argc, const char* const* argv, std::ostream& out, std::
   bool no_plot = false;
   app.add_option("campaign", campaign_file, "campaign file (deploy/campaigns/*.toml)")->required();
   app.add_option("--out", out_dir, "output folder (default: out/campaign-<name>)");
-  app.add_option("--domain", o.domain_first, "first DDS domain id; scenario k uses domain + k % --domains")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 220));
-  app.add_option("--domains", o.domain_count, "how many domains to cycle through")->capture_default_str()->check(CLI::Range(1, 10));
+  cli::number_option(app, "--domain", o.domain_first, "first DDS domain id; scenario k uses domain + k % --domains",
+                     {.min = 0, .max = cli::kMaxDomainId - 10})
+      ->capture_default_str();
+  cli::number_option(app, "--domains", o.domain_count, "how many domains to cycle through", {.min = 1, .max = 10})
+      ->capture_default_str();
   app.add_option("--dds-config", dds_config, "Cyclone configuration for every process (default: deploy/cyclonedds-loopback.xml)");
   app.add_option("--bin", bin_dir, "folder of the mao binaries (default: this program's)");
   app.add_option("--only", o.only, "run only these scenarios (by name)");

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "config/config_error.hpp"
 #include "config/loader.hpp"
@@ -292,28 +292,27 @@ int run_correlator_emulator(int argc, const char* const* argv, std::ostream& out
   CorrelatorEmulatorOptions o;
   app.add_option("--profile", o.profile, "telescope profile of the true world (name or .toml)")->capture_default_str();
   app.add_option("--telescope", o.telescope_id, "telescope id")->capture_default_str();
-  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  cli::number_option(app, "--domain", o.domain_id, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})->capture_default_str();
   app.add_option("--dds-config", o.dds_config, "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--to", o.to, "destination ADDR:PORT")->capture_default_str();
   app.add_flag("--allow-remote", o.allow_remote, "allow a destination that is not loopback");
   app.add_option("--pattern", o.pattern, "feed pattern: the profile's radiator names, 'x' = skip")->capture_default_str();
   app.add_option("--feed-origin", o.feed_origin, "UTC where the pattern's first step begins: ISO 8601 or ns")
       ->capture_default_str();
-  app.add_option("--integration-ms", o.integration_ms, "integration length, ms")
+  cli::number_option(app, "--integration-ms", o.integration_ms, "integration length, 5 or 10", {.min = 5, .max = 10, .unit = "ms"})
       ->capture_default_str()
       ->check(CLI::IsMember({5U, 10U}));
-  app.add_option("--thread-id", o.thread_id, "VDIF thread id")->capture_default_str()->check(CLI::Range(0U, 1023U));
-  app.add_option("--snr", o.snr, "|signal| / rms noise per channel per spectrum")
-      ->capture_default_str()
-      ->check(cli::number_above(0.0, false));
-  app.add_option("--seed", o.seed, "noise seed")->capture_default_str();
-  app.add_option("--duration", o.duration_s, "stop after this many seconds of stream (0: until stopped)")
-      ->capture_default_str()
-      ->check(cli::number_above(0.0, true));
+  cli::number_option(app, "--thread-id", o.thread_id, "VDIF thread id", {.min = 0, .max = 1023})->capture_default_str();
+  cli::number_option(app, "--snr", o.snr, "|signal| / rms noise per channel per spectrum", {.min = 1e-6, .max = 1e9})
+      ->capture_default_str();
+  cli::number_option(app, "--seed", o.seed, "noise seed", {.min = 0, .max = cli::kMaxSeed})->capture_default_str();
+  cli::number_option(app, "--duration", o.duration_s, "stop after this long of stream",
+                     {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s", .zero = "until stopped"})
+      ->capture_default_str();
   app.add_flag("--full-band", o.full_band, "synthesize all 16384 channels (default: 19.0-23.0 GHz, the others 0)");
-  app.add_option("--report-interval", o.report_interval_s, "progress line every, s")
-      ->capture_default_str()
-      ->check(cli::number_above(0.0, false));
+  cli::number_option(app, "--report-interval", o.report_interval_s, "progress line every",
+                     {.min = 1e-3, .max = cli::kMaxPeriodSeconds, .unit = "s"})
+      ->capture_default_str();
   corr::SynthesizerConfig sc;
   std::optional<control::TelescopeProfile> profile;
   // Cross-option checks after parsing; each names its option (exit 2).

@@ -12,7 +12,7 @@
 #include <optional>
 
 #include "cli/parse.hpp"
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/endpoints.hpp"
@@ -24,30 +24,39 @@ int main(int argc, char** argv) {
   mao::cosmos_emulator::EmulatorOptions o;
   double lifetime_s = 0.0;
   app.add_option("--bind", o.bind, "address to listen on")->capture_default_str();
-  app.add_option("--port", o.port, "TCP port; 0 picks a free one (printed on stdout)")->capture_default_str();
-  app.add_option("--tau-x", o.tau_x_s, "first-order time constant of X, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
-  app.add_option("--tau-z", o.tau_z_s, "first-order time constant of Z, s")->capture_default_str()->check(mao::cli::number_above(0.0, false));
-  app.add_option("--x-start", o.x_start_mm, "offset X COSMOS holds at start, mm (e.g. left by a previous actuator run)")->capture_default_str();
-  app.add_option("--z-start", o.z_start_mm, "offset Z COSMOS holds at start, mm")->capture_default_str();
-  app.add_option("--el-start", o.el_start_deg, "elevation at start, deg")->capture_default_str();
-  app.add_option("--el-rate", o.el_rate_deg_s, "elevation rate, deg/s")->capture_default_str();
-  app.add_option("--el-min", o.el_min_deg, "lowest elevation, deg")->capture_default_str();
-  app.add_option("--el-max", o.el_max_deg, "highest elevation, deg")->capture_default_str();
-  app.add_option("--wind", o.wind_m_per_s, "wind speed in pullwte, m/s")->capture_default_str();
-  app.add_option("--temperature", o.temperature_c, "temperature in pullwte, deg C")->capture_default_str();
-  app.add_option("--drop-after", o.drop_after, "close the connection instead of answering request N+1 (once); 0: off")->capture_default_str();
-  app.add_option("--drop-every", o.drop_every, "close the connection instead of answering every N-th request; 0: off")->capture_default_str();
-  app.add_option("--delay-ms", o.delay_ms, "answer every request this late, ms")->capture_default_str()->check(mao::cli::number_above(0.0, true));
-  app.add_option("--garbage-every", o.garbage_every, "answer every N-th request with garbage; 0: off")->capture_default_str();
+  mao::cli::number_option(app, "--port", o.port, "TCP port (printed on stdout)",
+                          {.min = 1, .max = 65535, .zero = "picks a free one"})->capture_default_str();
+  const mao::cli::Range tau{.min = 1e-3, .max = 1e4, .unit = "s"};
+  mao::cli::number_option(app, "--tau-x", o.tau_x_s, "first-order time constant of X", tau)->capture_default_str();
+  mao::cli::number_option(app, "--tau-z", o.tau_z_s, "first-order time constant of Z", tau)->capture_default_str();
+  const mao::cli::Range offset{.min = -1e4, .max = 1e4, .unit = "mm"};
+  mao::cli::number_option(app, "--x-start", o.x_start_mm, "offset X COSMOS holds at start (e.g. left by a previous actuator run)", offset)->capture_default_str();
+  mao::cli::number_option(app, "--z-start", o.z_start_mm, "offset Z COSMOS holds at start", offset)->capture_default_str();
+  const mao::cli::Range elevation{.min = 0, .max = 90, .unit = "deg"};
+  mao::cli::number_option(app, "--el-start", o.el_start_deg, "elevation at start", elevation)->capture_default_str();
+  mao::cli::number_option(app, "--el-rate", o.el_rate_deg_s, "elevation rate",
+                          {.min = -10, .max = 10, .unit = "deg/s", .zero = "the elevation stays"})->capture_default_str();
+  mao::cli::number_option(app, "--el-min", o.el_min_deg, "lowest elevation", elevation)->capture_default_str();
+  mao::cli::number_option(app, "--el-max", o.el_max_deg, "highest elevation", elevation)->capture_default_str();
+  mao::cli::number_option(app, "--wind", o.wind_m_per_s, "wind speed in pullwte", {.min = 0, .max = 100, .unit = "m/s"})->capture_default_str();
+  mao::cli::number_option(app, "--temperature", o.temperature_c, "temperature in pullwte", {.min = -80, .max = 60, .unit = "deg C"})->capture_default_str();
+  const mao::cli::Range every{.min = 1, .max = 1e12, .zero = "off"};
+  mao::cli::number_option(app, "--drop-after", o.drop_after, "close the connection instead of answering request N+1 (once)", every)->capture_default_str();
+  mao::cli::number_option(app, "--drop-every", o.drop_every, "close the connection instead of answering every N-th request", every)->capture_default_str();
+  mao::cli::number_option(app, "--delay-ms", o.delay_ms, "answer every request this late",
+                          {.min = 0, .max = 600000, .unit = "ms", .zero = "at once"})->capture_default_str();
+  mao::cli::number_option(app, "--garbage-every", o.garbage_every, "answer every N-th request with garbage", every)->capture_default_str();
   int faults_domain = -1;
   std::string telescope = "nobeyama45m", dds_config;
-  app.add_option("--faults-domain", faults_domain,
-                 "follow mao_fault on this DDS domain and apply the scenario's cosmos-* faults (-1: off)")
-      ->capture_default_str()
-      ->check(CLI::Range(-1, 230));
+  mao::cli::number_option(app, "--faults-domain", faults_domain,
+                          "follow mao_fault on this DDS domain and apply the scenario's cosmos-* faults (-1: off)",
+                          {.min = -1, .max = mao::cli::kMaxDomainId})
+      ->capture_default_str();
   app.add_option("--telescope", telescope, "telescope id of the faults followed (its DDS partition)")->capture_default_str();
   app.add_option("--dds-config", dds_config, "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
-  app.add_option("--lifetime", lifetime_s, "exit after this many seconds; 0: run until SIGINT/SIGTERM")->capture_default_str()->check(mao::cli::number_above(0.0, true));
+  mao::cli::number_option(app, "--lifetime", lifetime_s, "exit after this long",
+                          {.min = 1e-3, .max = mao::cli::kMaxSeconds, .unit = "s", .zero = "run until SIGINT/SIGTERM"})
+      ->capture_default_str();
   if (const auto code = mao::cli::parse_or_exit(app, argc, argv, "mao-cosmos-emulator", std::cout, std::cerr)) return *code;
   try {
     boost::asio::io_context io;
@@ -57,7 +66,7 @@ int main(int argc, char** argv) {
     signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
     boost::asio::steady_timer end(io);
     if (lifetime_s > 0.0) {
-      end.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(lifetime_s)));
+      end.expires_after(mao::cli::to_duration<std::chrono::steady_clock::duration>(lifetime_s, "--lifetime"));
       end.async_wait([&](const boost::system::error_code& ec) {
         if (!ec) {
           std::cout << "lifetime over" << std::endl;

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
@@ -22,7 +22,6 @@ namespace mao::monitor {
 
 namespace {
 
-using cli::number_above;
 using dds_layer::now_ns;
 
 // A burst of up to this many samples between two takes is counted, not
@@ -38,8 +37,7 @@ struct Monitor::Impl {
         state(o.telescope_id, o.deadline_ms.has_value()),
         observer(o.domain_id, o.telescope_id, "mao-monitor", std::cerr, kReaderDepth),
         report_timer(observer.io()) {
-    const auto deadline = o.deadline_ms ? std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                              std::llround(*o.deadline_ms * 1e6)))
+    const auto deadline = o.deadline_ms ? cli::to_duration<std::chrono::nanoseconds>(*o.deadline_ms * 1e-3, "--deadline-ms")
                                         : std::chrono::nanoseconds{0};
     add<mao_msg_EplMeasurement>(TopicId::kEpl, deadline, [this](const auto& s) { state.on_epl(s, now_ns()); });
     add<mao_msg_Elevation>(TopicId::kElevation, deadline, [this](const auto& s) { state.on_elevation(s, now_ns()); });
@@ -93,8 +91,7 @@ struct Monitor::Impl {
   }
 
   std::chrono::steady_clock::duration interval() const {
-    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(options.interval_s));
+    return cli::to_duration<std::chrono::steady_clock::duration>(options.interval_s, "--interval");
   }
 
   void run() {
@@ -127,19 +124,20 @@ int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::o
   std::string dds_config;
   double deadline_ms = 0.0;
   double duration_s = 0.0;
-  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  cli::number_option(app, "--domain", domain, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})->capture_default_str();
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--telescope", options.telescope_id, "telescope id")->capture_default_str();
-  app.add_option("--interval", options.interval_s, "seconds between reports")
-      ->capture_default_str()
-      ->check(number_above(0.0, false));
-  auto* deadline = app.add_option("--deadline-ms", deadline_ms,
-                                  "request this deadline on the periodic topics and count misses "
-                                  "(not shorter than the writers' offered deadline)")
-                       ->check(number_above(0.0, false));
-  auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
-                       ->check(number_above(0.0, false));
+  cli::number_option(app, "--interval", options.interval_s, "time between reports",
+                     {.min = 1e-3, .max = cli::kMaxPeriodSeconds, .unit = "s"})
+      ->capture_default_str();
+  auto* deadline = cli::number_option(app, "--deadline-ms", deadline_ms,
+                                      "request this deadline on the periodic topics and count misses "
+                                      "(not shorter than the writers' offered deadline)",
+                                      {.min = 0.01, .max = cli::kMaxPeriodSeconds * 1e3, .unit = "ms"});
+  auto* duration = cli::number_option(app, "--duration", duration_s,
+                                      "stop after this long (default: until SIGINT / SIGTERM)",
+                                      {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s"});
   app.add_flag("--once", options.once, "print one report, then exit");
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-monitor", out, err,
                                            [&] { cli::check_telescope_id(options.telescope_id); })) {

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
@@ -24,7 +24,6 @@ namespace mao::record {
 
 namespace {
 
-using cli::number_above;
 using dds_layer::now_ns;
 
 namespace fs = std::filesystem;
@@ -220,13 +219,14 @@ int run_mao_record(int argc, const char* const* argv, std::ostream& out, std::os
   std::string out_dir;
   double duration_s = 0.0;
   bool plot = false;
-  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  cli::number_option(app, "--domain", domain, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})->capture_default_str();
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--telescope", options.telescope_id, "telescope id (run.csv)")->capture_default_str();
   app.add_option("--out", out_dir, "output folder")->required();
-  auto* duration = app.add_option("--duration", duration_s, "stop after this many seconds")
-                       ->check(number_above(0.0, false));
+  auto* duration = cli::number_option(app, "--duration", duration_s,
+                                      "stop after this long (default: until SIGINT / SIGTERM)",
+                                      {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s"});
   app.add_flag("--plot", plot, "draw run.csv with mao-sim's figure script (run.gp -> run.png)");
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-record", out, err,
                                            [&] { cli::check_telescope_id(options.telescope_id); })) {

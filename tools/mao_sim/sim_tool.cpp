@@ -1,6 +1,8 @@
 #include "sim_tool.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
@@ -8,6 +10,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "cli/number_option.hpp"
 #include "config/loader.hpp"
 #include "report/csv_writer.hpp"
 #include "report/gnuplot.hpp"
@@ -18,6 +21,14 @@
 namespace mao::tools {
 
 namespace {
+
+// The most steps mao-sim simulates (duration / dt + 1): a 600 s scenario at
+// 0.12 ms; run.csv then takes about 2 GB (5 radiators, 2 axes).
+constexpr long kMaxSteps = 5'000'000;
+// run.csv's bytes per value, for the estimate of its size: a double written
+// shortest round-trip (up to 24 characters, about 20 for noisy values) and
+// its comma.
+constexpr double kCsvBytesPerValue = 21.0;
 
 std::string vec(const Eigen::VectorXd& v) {
   std::ostringstream s;
@@ -79,7 +90,10 @@ int run_mao_sim(int argc, const char* const* argv, std::ostream& out, std::ostre
   app.add_option("--scenario", scenario_name, "scenario: an embedded name or a path to a .toml file")
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (default: out/<profile>-<scenario>)");
-  app.add_option("--dt", step_s, "controller step in seconds (default: the profile's sample interval)");
+  cli::number_option(app, "--dt", step_s,
+                     "controller step (default: the profile's sample interval); the scenario's duration / dt is at "
+                     "most " + std::to_string(kMaxSteps) + " steps, and run.csv must fit the output folder's free space",
+                     {.min = 1e-6, .max = 3600, .unit = "s"});
   app.add_flag("--no-plot", no_plot, "write the CSV and the gnuplot script but do not run gnuplot");
   app.add_flag_callback(
       "--list",
@@ -113,6 +127,14 @@ int run_mao_sim(int argc, const char* const* argv, std::ostream& out, std::ostre
     return 2;
   }
   const double h = step_s.value_or(profile.sample_interval_s);
+  // Bounded before anything is simulated or written: the step count, then
+  // run.csv's size against the output folder's free space.
+  const double steps = std::floor(scenario.duration_s() / h) + 1.0;
+  if (!(steps <= static_cast<double>(kMaxSteps))) {
+    err << "mao-sim: --dt " << h << " s: " << static_cast<long long>(steps) << " steps over the scenario's " << scenario.duration_s()
+        << " s, more than the " << kMaxSteps << " allowed (a larger --dt, or a shorter scenario)\n";
+    return 2;
+  }
   std::optional<sim::BatchSimulator> simulator;
   try {
     simulator.emplace(profile, scenario, h);
@@ -128,6 +150,19 @@ int run_mao_sim(int argc, const char* const* argv, std::ostream& out, std::ostre
   if (ec) {
     err << "mao-sim: cannot create output folder " << dir << ": " << ec.message() << "\n";
     return 3;
+  }
+  {
+    const std::string header = report::run_csv_header(profile.radiator_count(), profile.axis_count());
+    const auto columns = static_cast<double>(std::count(header.begin(), header.end(), ',') + 1);
+    const double bytes = steps * columns * kCsvBytesPerValue;
+    const auto space = std::filesystem::space(dir, ec);
+    if (!ec && bytes > static_cast<double>(space.available)) {
+      err << "mao-sim: run.csv would take about " << std::setprecision(3) << bytes << " bytes ("
+          << static_cast<long long>(steps) << " steps x " << static_cast<long long>(columns) << " columns x "
+          << kCsvBytesPerValue << " bytes), but " << dir.string() << " has " << static_cast<double>(space.available)
+          << " bytes free (a larger --dt, or another --out)\n";
+      return 2;
+    }
   }
 
   const auto m = profile.radiator_count();

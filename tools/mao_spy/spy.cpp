@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "dds_layer/domain.hpp"
 #include "dds_layer/entity.hpp"
@@ -325,7 +325,7 @@ class TopicProbe {
  public:
   explicit TopicProbe(const Options& o) : o_(o), session_(o) {
     const auto deadline =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait_s));
+        Clock::now() + cli::to_duration<Clock::duration>(o.wait_s, "--wait");
     for (;;) {
       discovery_ = session_.builtin().snapshot();
       writers_.clear();
@@ -531,21 +531,22 @@ int run_list(const Options& o, std::ostream& out) {
 int run_spy(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   Options o;
   CLI::App app{"mao-spy: participants, topics, QoS and samples of any DDS application on a domain"};
-  app.add_option("--domain", o.domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  cli::number_option(app, "--domain", o.domain, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})->capture_default_str();
   app.add_option("--dds-config", o.dds_config, "Cyclone DDS configuration file (else CYCLONEDDS_URI, else loopback)")
       ->check(CLI::ExistingFile);
-  app.add_option("--wait", o.wait_s, "seconds to wait for discovery")
-      ->capture_default_str()
-      ->check(cli::number_above(0, false));
+  cli::number_option(app, "--wait", o.wait_s, "wait this long for discovery",
+                     {.min = 1e-3, .max = cli::kMaxPeriodSeconds, .unit = "s"})
+      ->capture_default_str();
   app.require_subcommand(1);
   auto* list = app.add_subcommand("list", "participants, topics, types, writers and readers with QoS and matches");
   list->add_flag("--json", o.as_json, "JSON instead of the table");
   list->add_flag("--self", o.include_self, "also list mao-spy's own participant");
   auto* echo = app.add_subcommand("echo", "print the samples of TOPIC as JSON lines");
   echo->add_option("topic", o.topic, "topic name")->required();
-  echo->add_option("--count", o.count, "stop after N samples (0: no limit)")->check(CLI::Range(0L, 1L << 40));
-  echo->add_option("--duration", o.duration_s, "stop after S seconds (0: until SIGINT)")
-      ->check(cli::number_above(0, true));
+  cli::number_option(*echo, "--count", o.count, "stop after this many samples",
+                     {.min = 1, .max = 1e12, .zero = "no limit"});
+  cli::number_option(*echo, "--duration", o.duration_s, "stop after this long",
+                     {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s", .zero = "until SIGINT"});
   auto* type = app.add_subcommand("type", "print the discovered type of TOPIC");
   type->add_option("topic", o.topic, "topic name")->required();
   for (auto* sub : {list, echo, type}) sub->fallthrough();  // --domain, --wait after the verb too

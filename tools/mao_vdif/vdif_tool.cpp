@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "correlator/record_file.hpp"
 #include "correlator/synthesizer.hpp"
@@ -102,7 +102,7 @@ int record(const std::string& listen, const std::optional<std::string>& group, c
   });
   boost::asio::steady_timer timer(io);
   if (duration_s) {
-    timer.expires_after(std::chrono::nanoseconds(static_cast<std::int64_t>(*duration_s * 1e9)));
+    timer.expires_after(cli::to_duration<std::chrono::nanoseconds>(*duration_s, "--duration"));
     timer.async_wait([&](const boost::system::error_code& ec) {
       if (!ec) io.stop();
     });
@@ -355,8 +355,8 @@ int run_mao_vdif(int argc, const char* const* argv, std::ostream& out, std::ostr
   rec->add_option("--group", group, "multicast group to join");
   rec->add_option("--interface", iface, "interface address for the multicast join")->capture_default_str();
   rec->add_option("--out", out_path, "recording file")->required();
-  rec->add_option("--duration", record_duration, "seconds to record (default: until SIGINT/SIGTERM)")
-      ->check(cli::number_above(0.0, false));
+  cli::number_option(*rec, "--duration", record_duration, "record this long (default: until SIGINT/SIGTERM)",
+                     {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s"});
 
   std::string replay_path, replay_to;
   double speed = 1.0;
@@ -364,7 +364,7 @@ int run_mao_vdif(int argc, const char* const* argv, std::ostream& out, std::ostr
   auto* rep = app.add_subcommand("replay", "send a recording at its recorded pace");
   rep->add_option("file", replay_path, "recording file")->required();
   rep->add_option("--to", replay_to, "destination ADDRESS:PORT")->required();
-  rep->add_option("--speed", speed, "pace factor (2 = twice as fast)")->check(cli::number_above(0.0, false))->capture_default_str();
+  cli::number_option(*rep, "--speed", speed, "pace factor (2 = twice as fast)", {.min = 1e-3, .max = 1e3})->capture_default_str();
   rep->add_flag("--allow-remote", replay_remote, "allow a non-loopback destination");
 
   EmulateOptions em;
@@ -372,17 +372,21 @@ int run_mao_vdif(int argc, const char* const* argv, std::ostream& out, std::ostr
   emu->add_option("--to", em.to, "destination ADDRESS:PORT")->required();
   emu->add_option("--pattern", em.pattern, "feed pattern ('x' = skip)")->capture_default_str();
   emu->add_option("--feeds", em.feeds, "feed names, comma-separated")->capture_default_str();
-  emu->add_option("--integration-ms", em.integration_ms, "integration length, ms")->check(CLI::IsMember({5, 10}))->capture_default_str();
+  cli::number_option(*emu, "--integration-ms", em.integration_ms, "integration length, 5 or 10", {.min = 5, .max = 10, .unit = "ms"})
+      ->check(CLI::IsMember({5, 10}))->capture_default_str();
   emu->add_option("--epl", em.epl, "constant EPLs, e.g. c=0.001,t=-0.002 (metres; others 0)");
   emu->add_option("--epl-csv", em.epl_csv, "EPL time series: header time_s,<feed>,...; rows in seconds and metres");
-  emu->add_option("--snr", em.snr, "signal-to-noise per channel per spectrum")->check(cli::number_above(0.0, false))->capture_default_str();
-  emu->add_option("--seed", em.seed, "noise seed")->capture_default_str();
-  emu->add_option("--duration", em.duration_s, "seconds to emulate")->check(cli::number_above(0.0, false))->capture_default_str();
-  emu->add_option("--thread-id", em.thread_id, "VDIF thread id")->check(CLI::Range(0, 1023))->capture_default_str();
-  emu->add_option("--feed-origin-ns", em.feed_origin_ns, "UTC ns where the pattern's first step begins")->capture_default_str();
+  cli::number_option(*emu, "--snr", em.snr, "signal-to-noise per channel per spectrum", {.min = 1e-6, .max = 1e9})->capture_default_str();
+  cli::number_option(*emu, "--seed", em.seed, "noise seed", {.min = 0, .max = cli::kMaxSeed})->capture_default_str();
+  cli::number_option(*emu, "--duration", em.duration_s, "emulate this long", {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s"})->capture_default_str();
+  cli::number_option(*emu, "--thread-id", em.thread_id, "VDIF thread id", {.min = 0, .max = 1023})->capture_default_str();
+  cli::number_option(*emu, "--feed-origin-ns", em.feed_origin_ns, "UTC where the pattern's first step begins",
+                     {.min = 0, .max = 4e18, .unit = "ns", .zero = "1970-01-01T00:00:00Z"})->capture_default_str();
   emu->add_flag("--allow-remote", em.allow_remote, "allow a non-loopback destination");
-  emu->add_option("--glitch-at", em.glitch_at_s, "fault: after the spectrum this many s in, send one like it stamped --glitch-ahead later");
-  emu->add_option("--glitch-ahead", em.glitch_ahead_s, "fault: how far ahead the glitch is stamped, s")->capture_default_str();
+  cli::number_option(*emu, "--glitch-at", em.glitch_at_s, "fault: after the spectrum this far in, send one like it stamped --glitch-ahead later",
+                     {.min = 0, .max = cli::kMaxSeconds, .unit = "s", .zero = "after the first spectrum"});
+  cli::number_option(*emu, "--glitch-ahead", em.glitch_ahead_s, "fault: how far ahead the glitch is stamped (at least one integration)",
+                     {.min = -cli::kMaxSeconds, .max = cli::kMaxSeconds, .unit = "s"})->capture_default_str();
 
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-vdif", out, err)) return *code;
   try {

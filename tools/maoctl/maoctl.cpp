@@ -17,7 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cli/number_check.hpp"
+#include "cli/number_option.hpp"
 #include "cli/parse.hpp"
 #include "dds_layer/clock.hpp"
 #include "dds_layer/domain.hpp"
@@ -28,7 +28,6 @@ namespace mao::maoctl {
 
 namespace {
 
-using cli::number_above;
 using dds_layer::now_ns;
 
 using std::chrono::milliseconds;
@@ -204,16 +203,17 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   int domain = 0;
   std::string dds_config;
   std::string telescope = kDefaultTelescope;
-  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+  cli::number_option(app, "--domain", domain, "DDS domain id", {.min = 0, .max = cli::kMaxDomainId})->capture_default_str();
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--telescope", telescope, "telescope id")->capture_default_str();
 
   double wait_s = 2.0;
   auto* status = app.add_subcommand("status", "print the latest status of every component");
-  status->add_option("--wait", wait_s, "seconds to collect statuses at least (longer, up to 5 s, while discovery still brings status writers)")
-      ->capture_default_str()
-      ->check(number_above(0.0, true));
+  cli::number_option(*status, "--wait", wait_s,
+                     "collect statuses at least this long (longer, up to 5 s, while discovery still brings status writers)",
+                     {.min = 0, .max = cli::kMaxPeriodSeconds, .unit = "s", .zero = "only while discovery brings writers"})
+      ->capture_default_str();
 
   double timeout_s = 3.0;
   std::string component;
@@ -234,9 +234,9 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   auto command = [&](const char* name, const char* help, mao_msg_OperatorCommandKind kind) {
     auto* sub = app.add_subcommand(name, help);
     sub->add_option("component", component, "target service (\"*\": every service)")->required();
-    sub->add_option("--timeout", timeout_s, "seconds to wait for the acknowledgement")
-        ->capture_default_str()
-        ->check(number_above(0.0, false));
+    cli::number_option(*sub, "--timeout", timeout_s, "wait this long for the acknowledgement",
+                       {.min = 1e-3, .max = cli::kMaxPeriodSeconds, .unit = "s"})
+        ->capture_default_str();
     kinds[sub] = kind;
     return sub;
   };
@@ -313,7 +313,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (*status) {
       std::set<std::string> not_alive;
       const auto statuses = read_status(
-          connection, milliseconds(static_cast<std::int64_t>(std::llround(wait_s * 1e3))), &not_alive);
+          connection, cli::to_duration<milliseconds>(wait_s, "--wait"), &not_alive);
       if (statuses.empty()) {
         err << "maoctl: no component of " << telescope << " answered within "
             << std::max(wait_s, std::chrono::duration<double>(service::kStatusSettleLimit).count())
@@ -337,7 +337,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       if (*sub) request.kind = kind;
     }
     request.service = component;
-    request.timeout = milliseconds(static_cast<std::int64_t>(std::llround(timeout_s * 1e3)));
+    request.timeout = cli::to_duration<milliseconds>(timeout_s, "--timeout");
     const CommandResult result = send_command(connection, request, [&out](const mao_msg_OperatorAck& ack) {
       out << format_ack(ack) << std::endl;
     });
