@@ -117,13 +117,13 @@ std::vector<NumericOption> numeric_options(const std::string& help) {
     if (first <= 4 && line[first] == '-') {
       entries.push_back(line);
     } else if (first > 4 && !entries.empty()) {
-      entries.back() += " " + line.substr(first);
+      entries.back().append(" ").append(line, first, std::string::npos);
     } else {
       entries.emplace_back();  // a heading or a positional ends the entry
     }
   }
   static const std::regex option(R"(^\s+(?:-\w,)?(--[A-Za-z0-9-]+)\s+(FLOAT|INT|UINT)\b)");
-  static const std::regex range(R"(\[(\S+) \.\. (\S+)(?: [^;\]]+)?(; 0: [^\]]+)?\])");
+  static const std::regex range(R"(\[([^\s;\]]+) \.\. ([^\s;\]]+)(?: [^;\]]+)?(; 0: [^\]]+)?\])");
   std::vector<NumericOption> found;
   for (const auto& e : entries) {
     std::smatch m;
@@ -179,7 +179,9 @@ TEST(CommandLineNumbers, EveryNumericOptionOfEveryProgramShowsItsRangeInHelp) {
       ++options;
       EXPECT_TRUE(o.has_range) << c.program << " " << c.sub << " " << o.name
                                << ": a numeric option without a declared range (cli::number_option)";
-      if (o.has_range) EXPECT_LE(o.min, o.max) << c.program << " " << o.name;
+      if (o.has_range) {
+        EXPECT_LE(o.min, o.max) << c.program << " " << o.name;
+      }
     }
   }
   // The programs' numeric options counted by hand from their sources (grep
@@ -303,7 +305,7 @@ TEST(CommandLineNumbers, MaoSimRefusesARunCsvThatWillNotFitTheOutputFolder) {
   const fs::path mount = dir() / "small";
   fs::create_directories(mount);
   const std::string inner = "mount -t tmpfs -o size=1m tmpfs '" + mount.string() + "' && " + MAO_BINARY_DIR +
-                            "/bin/mao-sim --no-plot --out '" + (mount / "run").string() + "'; rc=$?; ls '" +
+                            "/bin/mao-sim --no-plot --out '" + (mount / "run").string() + "'; rc=\\$?; ls '" +
                             (mount / "run").string() + "'; exit \\$rc";
   const auto r = run_command_logged("unshare -m sh -c", "\"" + inner + "\"", dir() / "small.log", 60);
   EXPECT_EQ(r.exit_code, 2) << r.output;

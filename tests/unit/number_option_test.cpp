@@ -84,7 +84,9 @@ TEST(NumberOption, IntegersAreReadAsIntegersAndAMinusSignIsNotWrappedRoundOnAnUn
                   {.min = 1, .max = 99, .zero = "normal scheduling"});
     const auto r = parse(sut, {"--realtime-priority", c.value});
     EXPECT_EQ(!r.code.has_value(), c.accepted) << c.value << ": " << r.err;
-    if (!c.accepted) EXPECT_NE(r.err.find("allowed an integer 1 .. 99, or 0 (normal scheduling)"), std::string::npos) << r.err;
+    if (!c.accepted) {
+      EXPECT_NE(r.err.find("allowed an integer 1 .. 99, or 0 (normal scheduling)"), std::string::npos) << r.err;
+    }
   }
   for (const char* value : {"-1", "-0", "18446744073709551615"}) {  // 2^64 - 1 is above the declared 1e12
     CLI::App sut;
