@@ -143,10 +143,10 @@ TEST(CompositionHost, ABadCompositionIsRefusedByName) {
       // After --for, every argument up to the next --for is that service's:
       // the bad option reaches the controller only.
       {"--run homology,controller --for controller --epl-deadline=-1 --for homology",
-       {"mao-controller: --epl-deadline -1"}, "mao-homology: --epl-deadline"},
+       {"mao-controller: --epl-deadline: -1 is out of range"}, "mao-homology: --epl-deadline"},
       // A service's own bad option stops the host with that service's code and message.
       {"--run homology,controller --controller \"--epl-deadline=-1\"",
-       {"mao-controller: --epl-deadline -1", "controller exited with code 2: stopping the others"}},
+       {"mao-controller: --epl-deadline: -1 is out of range", "controller exited with code 2: stopping the others"}},
   };
   for (const auto& c : cases) {
     // --domain first: after a --for everything is that service's.
