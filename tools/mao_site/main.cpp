@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/number_option.hpp"
 #include "config/site.hpp"
 
 namespace {
@@ -76,7 +77,8 @@ int main(int argc, char** argv) {
   generate->add_option("site", site_path, "site file (.toml)")->required();
   generate->add_option("--out", out, "output directory")->required();
   generate->add_option("--etc", etc, "where the host's files are installed ({host}: the host's name)")->capture_default_str();
-  auto* domain_option = generate->add_option("--domain", domain, "DDS domain id 0..230 instead of the site's")->check(CLI::Range(0, 230));
+  auto* domain_option = mao::cli::number_option(*generate, "--domain", domain, "DDS domain id instead of the site's",
+                                                {.min = 0, .max = mao::cli::kMaxDomainId});
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
