@@ -5,7 +5,15 @@
 // multicast; --participant-id overrides its participantID 58, so that two
 // peers can run at once).
 //
+// Both modes take [--keystore DIR --identity NAME]: the participant then runs
+// DDS Security (Fast DDS's builtin PKI-DH, Access-Permissions, AES-GCM-GMAC)
+// under identity NAME of a deploy/mao-keystore keystore, with the keystore's
+// CA, governance and the identity's signed permissions. The participant's
+// GUID prefix (under security the one derived from the certificate's
+// subject name) is printed to stderr as `guid <hex>` once it exists.
+//
 //   fastdds_peer read    --domain D --telescope T --seconds S [--participant-id N]
+//                        [--keystore DIR --identity NAME]
 //     subscribes to every mao topic (best effort, so it matches every
 //     writer) and prints each sample as one line:
 //       <topic>\t<field>=<value>\t...
@@ -42,10 +50,12 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -261,8 +271,9 @@ struct WriterMatch : public fdds::DataWriterListener {
 // the telescope's partition, and every topic/reader/writer made through it.
 class Peer {
  public:
-  // participant_id < 0: the profile's.
-  Peer(int domain, const std::string& telescope, int participant_id) {
+  // participant_id < 0: the profile's. keystore empty: no DDS Security.
+  Peer(int domain, const std::string& telescope, int participant_id, const std::string& keystore,
+       const std::string& identity) {
     const std::string profile = std::string(MAO_SOURCE_DIR) + "/deploy/fastdds-loopback.xml";
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     if (factory->load_XML_profiles_file(profile) != ReturnCode_t::RETCODE_OK) {
@@ -273,8 +284,15 @@ class Peer {
       throw std::runtime_error("no profile mao_loopback in " + profile);
     }
     if (participant_id >= 0) qos.wire_protocol().participant_id = participant_id;
+    if (!keystore.empty()) secure(qos, keystore, identity);
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos);
     if (participant_ == nullptr) throw std::runtime_error("cannot create the Fast DDS participant");
+    {
+      std::ostringstream guid;
+      guid << participant_->guid().guidPrefix;
+      std::lock_guard<std::mutex> lock(g_print);
+      std::cerr << "guid " << guid.str() << "\n" << std::flush;
+    }
     fdds::PublisherQos pq;
     pq.partition().push_back(telescope.c_str());
     publisher_ = participant_->create_publisher(pq);
@@ -293,6 +311,28 @@ class Peer {
   }
   Peer(const Peer&) = delete;
   Peer& operator=(const Peer&) = delete;
+
+  // The DDS Security properties of identity `name` in `keystore` (the files
+  // deploy/mao-keystore writes for the Cyclone fragment KEYSTORE/<name>.xml).
+  static void secure(fdds::DomainParticipantQos& qos, const std::string& keystore, const std::string& name) {
+    const std::string ks = keystore + "/";
+    const std::string id = ks + "identities/" + name + "/";
+    for (const std::string& f : {ks + "ca/ca.cert.pem", id + "cert.pem", id + "key.pem", ks + "governance.p7s",
+                                 id + "permissions.p7s"}) {
+      if (!std::ifstream(f)) throw std::runtime_error("identity " + name + ": cannot read " + f);
+    }
+    auto& p = qos.properties().properties();
+    const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+    p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    p.emplace_back(auth + "identity_ca", "file:" + ks + "ca/ca.cert.pem");
+    p.emplace_back(auth + "identity_certificate", "file:" + id + "cert.pem");
+    p.emplace_back(auth + "private_key", "file:" + id + "key.pem");
+    p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    p.emplace_back(access + "permissions_ca", "file:" + ks + "ca/ca.cert.pem");
+    p.emplace_back(access + "governance", "file:" + ks + "governance.p7s");
+    p.emplace_back(access + "permissions", "file:" + id + "permissions.p7s");
+    p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
 
   template <class PubSub>
   fdds::Topic* topic(const char* name) {
@@ -422,7 +462,7 @@ int main(int argc, char** argv) {
   int domain = 0, kind = -1, participant_id = -1, min_readers = 1;
   unsigned long long id = 1;
   double seconds = 10.0;
-  std::string telescope = "nobeyama45m", service;
+  std::string telescope = "nobeyama45m", service, keystore, identity;
   std::vector<double> values;
   try {
     for (int i = 2; i < argc; ++i) {
@@ -437,17 +477,20 @@ int main(int argc, char** argv) {
       else if (a == "--participant-id") participant_id = std::stoi(v);
       else if (a == "--min-readers") min_readers = std::stoi(v);
       else if (a == "--id") id = std::stoull(v);
+      else if (a == "--keystore") keystore = v;
+      else if (a == "--identity") identity = v;
       else if (a == "--value") values.push_back(std::stod(v));
       else throw std::invalid_argument("unknown option " + a);
     }
     if (mode != "read" && mode != "command") throw std::invalid_argument("unknown mode " + mode);
     if (mode == "command" && (service.empty() || kind < 0)) throw std::invalid_argument("command needs --service and --kind");
+    if (keystore.empty() != identity.empty()) throw std::invalid_argument("--keystore and --identity go together");
   } catch (const std::exception& e) {
     std::cerr << "fastdds_peer: " << e.what() << "\n";
     return 2;
   }
   try {
-    Peer peer(domain, telescope, participant_id);
+    Peer peer(domain, telescope, participant_id, keystore, identity);
     return mode == "read" ? run_read(peer, seconds) : run_command(peer, telescope, service, kind, id, values, seconds, min_readers);
   } catch (const std::exception& e) {
     std::cerr << "fastdds_peer: " << e.what() << "\n";
