@@ -57,3 +57,12 @@ mao_add_test(fastdds_interop_test LABEL system SERIAL
 target_include_directories(fastdds_interop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
 add_dependencies(fastdds_interop_test fastdds_peer mao_controller mao_actuator mao_sensor_bridge mao_homology
                  mao_scenario_player mao_record)
+
+# Secured Fast DDS against secured Cyclone services (domain 146): which
+# identities authenticate, by GUID order, with EC and RSA keystores. Label
+# system: processes and keystores for ~60 s.
+mao_add_test(fastdds_security_test LABEL system SERIAL
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_security_test.cpp
+  LIBS mao_dds)
+target_include_directories(fastdds_security_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+add_dependencies(fastdds_security_test fastdds_peer mao_homology mao_scenario_player)

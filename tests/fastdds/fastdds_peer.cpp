@@ -324,13 +324,13 @@ class Peer {
     auto& p = qos.properties().properties();
     const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
     p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-    p.emplace_back(auth + "identity_ca", "file:" + ks + "ca/ca.cert.pem");
-    p.emplace_back(auth + "identity_certificate", "file:" + id + "cert.pem");
-    p.emplace_back(auth + "private_key", "file:" + id + "key.pem");
+    p.emplace_back(auth + "identity_ca", "file://" + ks + "ca/ca.cert.pem");
+    p.emplace_back(auth + "identity_certificate", "file://" + id + "cert.pem");
+    p.emplace_back(auth + "private_key", "file://" + id + "key.pem");
     p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-    p.emplace_back(access + "permissions_ca", "file:" + ks + "ca/ca.cert.pem");
-    p.emplace_back(access + "governance", "file:" + ks + "governance.p7s");
-    p.emplace_back(access + "permissions", "file:" + id + "permissions.p7s");
+    p.emplace_back(access + "permissions_ca", "file://" + ks + "ca/ca.cert.pem");
+    p.emplace_back(access + "governance", "file://" + ks + "governance.p7s");
+    p.emplace_back(access + "permissions", "file://" + id + "permissions.p7s");
     p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
 
