@@ -65,4 +65,4 @@ mao_add_test(fastdds_security_test LABEL system SERIAL
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_security_test.cpp
   LIBS mao_dds)
 target_include_directories(fastdds_security_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
-add_dependencies(fastdds_security_test fastdds_peer mao_homology mao_scenario_player)
+add_dependencies(fastdds_security_test fastdds_peer mao_homology mao_scenario_player mao_controller)

@@ -16,7 +16,9 @@
 //  - the recorder identity (larger than homology's, smaller than the
 //    scenario player's): homology's topic arrives, the scenario player's do
 //    not, and the scenario player logs the ASN.1 refusal. The key type
-//    changes nothing.
+//    changes nothing;
+//  - operator-on-duty (larger than the controller's): a Fast DDS command to
+//    the secured controller is COMPLETED.
 
 #include <gtest/gtest.h>
 
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "../unit/tool_run.hpp"
+#include "mao.h"  // idlc's C types: the enum values
 #include "service_process.hpp"
 
 namespace mao::testing {
@@ -86,7 +89,7 @@ std::map<std::string, std::string> prefixes(const std::string& list) {
 class SecuredServices {
  public:
   SecuredServices(const fs::path& ks, const fs::path& logs) {
-    for (const std::string name : {"homology", "scenario-player"}) {
+    for (const std::string name : {"homology", "scenario-player", "controller"}) {
       const std::string uri = loopback_config_uri() + ",file://" + (ks / (name + ".xml")).string();
       ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
       services_.push_back(std::make_unique<ServiceProcess>(
@@ -100,6 +103,7 @@ class SecuredServices {
   ~SecuredServices() {
     for (auto& s : services_) s->stop();
   }
+  // 0 homology, 1 scenario player, 2 controller.
   const fs::path& log(int i) const { return services_[i]->log(); }
   SecuredServices(const SecuredServices&) = delete;
   SecuredServices& operator=(const SecuredServices&) = delete;
@@ -129,18 +133,19 @@ TEST_P(FastDdsSecurity, CycloneStartsTheHandshakeWithTheLargerGuidFastDdsPeerAnd
   const fs::path ks = dir / "ks";
   auto r = run_command_logged(kSource + "/deploy/mao-keystore",
                               "create '" + ks.string() + "' --key " + key + " --domains 146-146" +
-                                  " --only homology,scenario-player,monitor,recorder",
+                                  " --only homology,scenario-player,controller,monitor,recorder,operator-on-duty",
                               logs / "keystore-create.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_command_logged(kSource + "/deploy/mao-keystore", "list '" + ks.string() + "'", logs / "keystore-list.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto prefix = prefixes(r.output);
-  ASSERT_EQ(prefix.size(), 4u) << r.output;
+  ASSERT_EQ(prefix.size(), 6u) << r.output;
   // The orders the two cases rest on (fixed by the names CN=<identity>).
   ASSERT_GT(prefix.at("monitor"), prefix.at("homology"));
   ASSERT_GT(prefix.at("monitor"), prefix.at("scenario-player"));
   ASSERT_GT(prefix.at("recorder"), prefix.at("homology"));
   ASSERT_LT(prefix.at("recorder"), prefix.at("scenario-player"));
+  ASSERT_GT(prefix.at("operator-on-duty"), prefix.at("controller"));
 
   SecuredServices services(ks, logs);
   std::this_thread::sleep_for(1s);  // both services' participants up
@@ -172,6 +177,22 @@ TEST_P(FastDdsSecurity, CycloneStartsTheHandshakeWithTheLargerGuidFastDdsPeerAnd
   EXPECT_EQ(s.status_of.count("scenario-player"), 0u) << log;
   EXPECT_NE(slurp(services.log(1)).find(kAsn1Refusal), std::string::npos) << services.log(1);
   EXPECT_EQ(slurp(services.log(0)).find(kAsn1Refusal), std::string::npos) << services.log(0);
+
+  // A Fast DDS operator console: CMD_STATUS to the secured controller,
+  // acknowledged COMPLETED (fastdds_peer exits 0).
+  const auto command_log = logs / "operator-command.log";
+  ServiceProcess command("fastdds_peer",
+                         {"command", "--domain", std::to_string(kDomain), "--service", "controller", "--kind",
+                          std::to_string(static_cast<int>(mao_msg_CMD_STATUS)),
+                          "--id", "46", "--seconds", "15", "--participant-id", "57", "--keystore", ks.string(),
+                          "--identity", "operator-on-duty"},
+                         command_log, 30);
+  EXPECT_EQ(command.wait_exit(20s), 0) << slurp(command_log);
+  EXPECT_NE(slurp(command_log).find("service=controller\tcommand_id=46\tissuer=fastdds-peer\tresult=" +
+                                    std::to_string(static_cast<int>(mao_msg_ACK_COMPLETED)) + "\treason=done"),
+            std::string::npos)
+      << slurp(command_log);
+  EXPECT_EQ(slurp(services.log(2)).find(kAsn1Refusal), std::string::npos) << services.log(2);
 }
 
 INSTANTIATE_TEST_SUITE_P(Keys, FastDdsSecurity, ::testing::Values("ec", "rsa"));
