@@ -2,73 +2,112 @@
 
 #include <atomic>
 #include <cstring>
+#include <thread>
 
 namespace mao::dds_layer {
 
 namespace {
 
-// This thread's deferred writes: samples copied into `bytes` (each at an
-// offset aligned for any type), written in order when its last Dispatcher
-// lock is released. Two sets, swapped while writing, so that writes
-// deferred meanwhile (by handlers of the deliveries being made) go to the
-// other and are written next.
-struct Outbox {
-  struct Entry {
-    dds_entity_t writer;
-    std::size_t offset;
-  };
-  struct Set {
-    std::vector<Entry> entries;
-    std::vector<std::byte> bytes;
-  };
-  Set pending, writing;
-  int locks_held = 0;
-  bool flushing = false;
-};
+using detail::Outbox;
 
-thread_local Outbox t_outbox;  // NOLINT: per thread by design
+// This thread: the outbox of the Dispatcher lock it holds (locks never
+// nest), the outboxes it has claimed and writes before anything else, and
+// whether it is writing them now (a write then is deferred too: no
+// recursion). t_own: writes deferred while writing with no lock held.
+thread_local Outbox* t_held = nullptr;      // NOLINT: per thread by design
+thread_local std::vector<Outbox*> t_claimed;  // NOLINT
+thread_local bool t_writing = false;          // NOLINT
+thread_local Outbox t_own;                    // NOLINT
 std::atomic<std::uint64_t> g_deferred_failures{0};
 
-void write_outbox() noexcept {
-  Outbox& o = t_outbox;
-  if (o.flushing) return;  // an outer call on this thread writes them, in order
-  o.flushing = true;
-  while (!o.pending.entries.empty()) {
-    std::swap(o.pending, o.writing);
-    for (const auto& e : o.writing.entries) {
-      if (dds_write(e.writer, o.writing.bytes.data() + e.offset) < 0) {
-        g_deferred_failures.fetch_add(1, std::memory_order_relaxed);
+// Under o's lock: claims o for this thread when it has writes and no other
+// thread writes it.
+void claim_if_pending(Outbox& o) {
+  if (o.claimed || o.pending.entries.empty()) return;
+  o.claimed = true;
+  t_claimed.push_back(&o);
+}
+
+// Writes every outbox this thread claimed, including those it claims
+// meanwhile (the deliveries it makes defer their handlers' writes), each
+// until it is empty; then gives each up, under its lock, so that a write
+// deferred after the last swap is never left unclaimed.
+void write_claimed() noexcept {
+  if (t_writing) return;  // an outer call on this thread writes them, in order
+  t_writing = true;
+  for (std::size_t i = 0; i < t_claimed.size(); ++i) {  // grows while writing
+    Outbox& o = *t_claimed[i];
+    for (;;) {
+      {
+        const std::scoped_lock lock(o.mutex);
+        if (o.pending.entries.empty()) {
+          o.claimed = false;
+          break;
+        }
+        std::swap(o.pending, o.writing);
       }
+      for (const auto& e : o.writing.entries) {
+        if (dds_write(e.writer, o.writing.bytes.data() + e.offset) < 0) {
+          g_deferred_failures.fetch_add(1, std::memory_order_relaxed);
+        }
+      }
+      o.writing.entries.clear();
+      o.writing.bytes.clear();
     }
-    o.writing.entries.clear();
-    o.writing.bytes.clear();
   }
-  o.flushing = false;
+  t_claimed.clear();
+  t_writing = false;
+}
+
+void defer(Outbox::Set& set, dds_entity_t writer, const void* sample, std::size_t size) {
+  constexpr std::size_t kAlign = alignof(std::max_align_t);
+  auto& bytes = set.bytes;
+  const std::size_t offset = (bytes.size() + kAlign - 1) / kAlign * kAlign;
+  bytes.resize(offset + size);  // vector storage is aligned for max_align_t
+  std::memcpy(bytes.data() + offset, sample, size);
+  set.entries.push_back({writer, offset});
 }
 
 }  // namespace
 
 namespace detail {
 
-HeldLock::HeldLock(std::mutex& mutex) : mutex_(mutex) {
-  mutex_.lock();
-  ++t_outbox.locks_held;
+HeldLock::HeldLock(Outbox& outbox) : outbox_(outbox), outer_(t_held) {
+  outbox_.mutex.lock();
+  t_held = &outbox_;
 }
 
 HeldLock::~HeldLock() {
-  mutex_.unlock();
-  if (--t_outbox.locks_held == 0) write_outbox();
+  claim_if_pending(outbox_);
+  t_held = outer_;
+  outbox_.mutex.unlock();
+  if (t_held == nullptr) write_claimed();
+}
+
+void wait_unclaimed(Outbox& outbox) noexcept {
+  if (t_writing) {
+    for (const auto* o : t_claimed) {
+      if (o == &outbox) return;  // this thread's own: nothing to wait for
+    }
+  }
+  for (;;) {
+    {
+      const std::scoped_lock lock(outbox.mutex);
+      if (!outbox.claimed) return;
+    }
+    std::this_thread::yield();
+  }
 }
 
 dds_return_t write_or_defer(dds_entity_t writer, const void* sample, std::size_t size) noexcept {
-  Outbox& o = t_outbox;
-  if (o.locks_held == 0 && !o.flushing) return dds_write(writer, sample);
-  constexpr std::size_t kAlign = alignof(std::max_align_t);
-  auto& bytes = o.pending.bytes;
-  const std::size_t offset = (bytes.size() + kAlign - 1) / kAlign * kAlign;
-  bytes.resize(offset + size);  // vector storage is aligned for max_align_t
-  std::memcpy(bytes.data() + offset, sample, size);
-  o.pending.entries.push_back({writer, offset});
+  if (t_held != nullptr) {  // under its lock
+    defer(t_held->pending, writer, sample, size);
+    return DDS_RETCODE_OK;
+  }
+  if (!t_writing) return dds_write(writer, sample);
+  const std::scoped_lock lock(t_own.mutex);
+  defer(t_own.pending, writer, sample, size);
+  claim_if_pending(t_own);
   return DDS_RETCODE_OK;
 }
 

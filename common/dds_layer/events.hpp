@@ -19,9 +19,16 @@
 //
 // Locks never nest: a write made while this thread holds a Dispatcher lock
 // is deferred until that lock is released. Writer<T>::write copies the
-// sample into this thread's outbox (detail::write_or_defer) and returns
+// sample into the Dispatcher's outbox (detail::write_or_defer) and returns
 // DDS_RETCODE_OK; when the lock is released the outbox is written, in the
-// order the writes were made, before the thread does anything else. Cyclone
+// order the writes were made under the lock, before the thread does anything
+// else. One order per service: the outbox is the Dispatcher's, not the
+// thread's, and one thread at a time writes it (the one that finds it
+// unclaimed; a thread that releases the lock while another is writing leaves
+// its writes to that one). So two threads that stamp and write one topic (a
+// timer's state and a command handler's, mao_state) put their samples on the
+// wire in the order they stamped them: a writer's sequence is assigned and
+// written in one order (README, "Safety"). Cyclone
 // delivers to a reader in the same process on the writing thread, so that
 // delivery - which takes the receiving service's lock - now happens with no
 // lock held: services in one process (a composition host) whose handlers
@@ -54,21 +61,42 @@
 namespace mao::dds_layer {
 
 namespace detail {
+// A Dispatcher's lock and its outbox: the writes deferred under the lock, in
+// the order made, and whether a thread has claimed them (is writing them).
+// Two sets, swapped while writing, so that writes deferred meanwhile go to
+// the other and are written next. The sets keep their capacity: no
+// allocation once they have held the largest burst.
+struct Outbox {
+  struct Entry {
+    dds_entity_t writer;
+    std::size_t offset;
+  };
+  struct Set {
+    std::vector<Entry> entries;
+    std::vector<std::byte> bytes;  // samples copied, each at an offset aligned for any type
+  };
+  std::mutex mutex;  // the Dispatcher's lock; guards pending and claimed
+  Set pending;
+  Set writing;           // the claiming thread's only
+  bool claimed = false;  // a thread is writing this outbox
+};
 // The rule's two halves. HeldLock: a Dispatcher's lock, after whose release
-// this thread's deferred writes are made. write_or_defer: dds_write now, or
-// into this thread's outbox while it holds a Dispatcher lock (or is writing
-// its outbox). The outbox keeps its capacity: no allocation once it has
-// held the largest burst.
+// its deferred writes are made (by this thread unless another is writing
+// them). write_or_defer: dds_write now, or into the outbox of the lock this
+// thread holds (or, while it writes outboxes, one of its own).
 class HeldLock {
  public:
-  explicit HeldLock(std::mutex& mutex);
+  explicit HeldLock(Outbox& outbox);
   ~HeldLock();
   HeldLock(const HeldLock&) = delete;
   HeldLock& operator=(const HeldLock&) = delete;
 
  private:
-  std::mutex& mutex_;
+  Outbox& outbox_;
+  Outbox* outer_;
 };
+// Waits until no thread is writing `outbox` (before it is destroyed).
+void wait_unclaimed(Outbox& outbox) noexcept;
 dds_return_t write_or_defer(dds_entity_t writer, const void* sample, std::size_t size) noexcept;
 }  // namespace detail
 
@@ -81,6 +109,7 @@ class Dispatcher : public boost::asio::io_context::service {
  public:
   static inline boost::asio::io_context::id id;  // NOLINT: Asio's service key
   explicit Dispatcher(boost::asio::io_context& io) : boost::asio::io_context::service(io) {}
+  ~Dispatcher() override { detail::wait_unclaimed(outbox_); }
   Dispatcher(const Dispatcher&) = delete;
   Dispatcher& operator=(const Dispatcher&) = delete;
 
@@ -91,7 +120,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // On the io thread: runs f now under the lock, if open.
   template <class F>
   void run(F&& f) {
-    detail::HeldLock lock(mutex_);
+    detail::HeldLock lock(outbox_);
     if (state_ == kOpen) f();
   }
   // A handler for the io thread (timer, signal, post, I/O completion) that
@@ -99,7 +128,7 @@ class Dispatcher : public boost::asio::io_context::service {
   template <class F>
   auto guarded(F f) {
     return [this, f = std::move(f)](auto&&... args) {
-      detail::HeldLock lock(mutex_);
+      detail::HeldLock lock(outbox_);
       if (state_ == kOpen) f(std::forward<decltype(args)>(args)...);
     };
   }
@@ -107,7 +136,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // Before open() it is deferred to open() (the service is still being
   // built; the samples wait in the reader); after close() it is dropped.
   void run_data(const std::function<void()>& f) {
-    detail::HeldLock lock(mutex_);
+    detail::HeldLock lock(outbox_);
     if (state_ == kOpen) {
       f();
     } else if (state_ == kNotOpen) {
@@ -118,7 +147,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // Handlers run from now on; data that arrived while the service was being
   // built is taken now. Call before the io_context runs.
   void open() {
-    detail::HeldLock lock(mutex_);
+    detail::HeldLock lock(outbox_);
     state_ = kOpen;
     for (const auto* f : deferred_) (*f)();
     deferred_.clear();
@@ -126,7 +155,7 @@ class Dispatcher : public boost::asio::io_context::service {
   // After this no handler runs: call when the io_context has stopped and
   // before the service's state is destroyed (Cyclone may still deliver).
   void close() {
-    detail::HeldLock lock(mutex_);
+    detail::HeldLock lock(outbox_);
     state_ = kClosed;
     deferred_.clear();
   }
@@ -135,7 +164,7 @@ class Dispatcher : public boost::asio::io_context::service {
   void shutdown() override {}
 
   enum State { kNotOpen, kOpen, kClosed };
-  std::mutex mutex_;
+  detail::Outbox outbox_;  // its mutex is the lock
   State state_ = kNotOpen;
   std::vector<const std::function<void()>*> deferred_;
 };

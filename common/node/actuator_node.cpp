@@ -16,6 +16,8 @@ ActuatorSettings validated(ActuatorSettings s, const control::TelescopeProfile& 
   require_positive(s.drive_rate_hz, "--drive-rate");
   require_positive(s.state_rate_hz, "--state-rate");
   require_positive(s.command_deadline_s, "--command-deadline");
+  require_positive(s.heartbeat_s, "--heartbeat");
+  s.command_takeover_s = resolved_takeover(s.command_takeover_s, s.heartbeat_s, "--command-takeover");
   if (s.state_rate_hz > s.drive_rate_hz) {
     throw std::invalid_argument("--state-rate " + std::to_string(s.state_rate_hz) +
                                 ": must not exceed --drive-rate " + std::to_string(s.drive_rate_hz));
@@ -37,7 +39,7 @@ ActuatorNode::ActuatorNode(const control::TelescopeProfile& profile, ActuatorSet
       command_gate_("command", "command",
                     {.max_future_s = max_clock_skew_s,
                      .max_age_s = settings_.command_deadline_s + max_clock_skew_s,
-                     .writer_silence_s = settings_.command_deadline_s},
+                     .takeover_s = settings_.command_takeover_s},
                     log),
       last_command_arrival_ns_(now.steady_ns),
       last_tick_ns_(now.steady_ns) {

@@ -46,6 +46,11 @@ struct ActuatorSettings {
   double state_rate_hz = 250.0;      // state publication rate (and on every command)
   double command_deadline_s = 0.0;   // 0: 2 x the profile's sample interval
   bool publish_elevation = false;    // the drive's elevation reports on "mao_elevation"
+  // Another controller's commands are followed only once the current one is
+  // gone (LOST or shut down), accepted by an operator, or silent this long,
+  // s; 0: kTakeoverHeartbeats of heartbeat_s (README, "Safety").
+  double command_takeover_s = 0.0;
+  double heartbeat_s = 0.5;  // the service's --heartbeat
 };
 
 // The settings with their defaults resolved against the profile; throws
@@ -110,6 +115,8 @@ class ActuatorNode {
   std::uint64_t commands_lost() const noexcept { return commands_lost_; }
   const LimitCounts& limit_counts() const noexcept { return limiter_.counts(); }
   const ActuatorSettings& settings() const noexcept { return settings_; }
+  // What the service shell knows about writers (safety::SampleGate).
+  void set_writer_evidence(const safety::WriterEvidence* evidence) noexcept { command_gate_.set_evidence(evidence); }
 
  private:
   void refresh_input();

@@ -18,6 +18,12 @@ void require_positive(double value, const char* option) {
   }
 }
 
+double resolved_takeover(double takeover_s, double heartbeat_s, const char* option) {
+  if (takeover_s == 0.0) takeover_s = kTakeoverHeartbeats * heartbeat_s;
+  require_positive(takeover_s, option);
+  return takeover_s;
+}
+
 ControllerSettings validated(ControllerSettings s, const control::TelescopeProfile& p) {
   if (s.epl_deadline_s == 0.0) s.epl_deadline_s = 1.5 * p.sample_interval_s;
   if (!std::isfinite(s.epl_deadline_s) || s.epl_deadline_s <= 0.0) {
@@ -28,6 +34,10 @@ ControllerSettings validated(ControllerSettings s, const control::TelescopeProfi
                                 ": must be > 0");
   }
   require_positive(s.actuator_state_max_age_s, "--actuator-state-max-age");
+  require_positive(s.heartbeat_s, "--heartbeat");
+  s.epl_takeover_s = resolved_takeover(s.epl_takeover_s, s.heartbeat_s, "--epl-takeover");
+  s.state_takeover_s = resolved_takeover(s.state_takeover_s, s.heartbeat_s, "--state-takeover");
+  s.homology_takeover_s = resolved_takeover(s.homology_takeover_s, s.heartbeat_s, "--homology-takeover");
   const auto m = static_cast<int>(p.radiator_count());
   const auto n = static_cast<int>(p.axis_count());
   if (s.min_radiators == 0) s.min_radiators = static_cast<int>(control::default_min_radiators(m, n));
@@ -57,17 +67,17 @@ ControllerNode::ControllerNode(control::TelescopeProfile profile, ControllerSett
       epl_gate_("EPL sample", "epl",
                 {.max_future_s = max_clock_skew_s,
                  .max_age_s = settings_.epl_deadline_s + max_clock_skew_s,
-                 .writer_silence_s = settings_.epl_deadline_s},
+                 .takeover_s = settings_.epl_takeover_s},
                 log),
       homology_gate_("homology correction", "homology",
                      {.max_future_s = max_clock_skew_s,
                       .max_age_s = std::numeric_limits<double>::infinity(),
-                      .writer_silence_s = std::min(settings_.homology_max_age_s, 2.0)},
+                      .takeover_s = settings_.homology_takeover_s},
                      log),
       state_gate_("actuator state", "state",
                   {.max_future_s = max_clock_skew_s,
                    .max_age_s = settings_.actuator_state_max_age_s + max_clock_skew_s,
-                   .writer_silence_s = settings_.actuator_state_max_age_s},
+                   .takeover_s = settings_.state_takeover_s},
                   log),
       actuator_target_(Eigen::VectorXd::Zero(profile_.axis_count())) {
   if (!(metres_per_unit_ > 0.0) || !std::isfinite(metres_per_unit_)) {

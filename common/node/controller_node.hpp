@@ -56,6 +56,15 @@ struct ControllerSettings {
   // The actuator's state (mao_state) the controller starts from bumplessly:
   // no older than this, s.
   double actuator_state_max_age_s = 1.0;
+  // One writer per stream: another writer of EPL, the actuator's state or the
+  // homology correction takes over only once the current one is gone (its
+  // process LOST or shut down: the service shell's WriterEvidence), accepted
+  // by an operator, or silent this long, s; 0: kTakeoverHeartbeats of
+  // heartbeat_s (the service's --heartbeat) (README, "Safety").
+  double epl_takeover_s = 0.0;
+  double state_takeover_s = 0.0;
+  double homology_takeover_s = 0.0;
+  double heartbeat_s = 0.5;
   // The scheduled EPL offsets (--epl-offset-schedule), added to the
   // operator's offset (SET_EPL_OFFSET) at each sample's source time.
   control::OffsetSchedule offset_schedule;
@@ -129,6 +138,11 @@ class ControllerNode {
   void set_enabled(bool enabled, Instant now);
   // Cyclone's requested-deadline-missed on the EPL reader.
   void deadline_missed();
+  // What the service shell knows about writers (safety::SampleGate), for
+  // every input gate.
+  void set_writer_evidence(const safety::WriterEvidence* evidence) noexcept {
+    for (auto* gate : {&epl_gate_, &homology_gate_, &state_gate_}) gate->set_evidence(evidence);
+  }
 
   // The watchdog at `now`: the reason when it fires (ENABLED, not already
   // late, no sample accepted within the EPL deadline; the core then holds),

@@ -41,4 +41,18 @@ struct SampleId {
 // is finite and > 0.
 void require_positive(double value, const char* option);
 
+// A stream's take-over time by default: this many heartbeats of the
+// service, the roster's LOST rule (service/roster.hpp: kLostAfterHeartbeats).
+inline constexpr double kTakeoverHeartbeats = 3.0;
+// `takeover_s` resolved: 0 -> kTakeoverHeartbeats x heartbeat_s; then
+// require_positive(option).
+double resolved_takeover(double takeover_s, double heartbeat_s, const char* option);
+// `settings` with the service's heartbeat (take-over times left 0 default
+// to kTakeoverHeartbeats of it when validated).
+template <class Settings>
+Settings with_heartbeat(Settings settings, double heartbeat_s) {
+  settings.heartbeat_s = heartbeat_s;
+  return settings;
+}
+
 }  // namespace mao::node

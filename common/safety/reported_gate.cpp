@@ -44,7 +44,7 @@ std::string ReportedGate::describe(Verdict v, std::uint64_t incarnation, std::ui
       break;
     case Verdict::kSecondWriter:
       return what_ + " " + std::to_string(sequence) + " refused: a second writer (incarnation " + hex(incarnation) +
-             ") while writer " + hex(gate_.writer()) + " is live";
+             ") while writer " + hex(gate_.writer()) + " is live (maoctl accept-writer to follow it instead)";
     default:
       return {};
   }
@@ -58,8 +58,13 @@ Verdict ReportedGate::admit(std::uint64_t incarnation, std::uint64_t sequence, s
   const auto v = gate_.admit(incarnation, sequence, source_time_ns, now_ns);
   if (v == Verdict::kNewWriter) {
     if (had_writer) {
-      log_.warn(what_ + "s: writer " + hex(incarnation) + " took over from " + hex(previous) +
-                " (silent for more than " + shortest(gate_.limits().writer_silence_s) + " s)");
+      std::string why;
+      switch (gate_.last_takeover()) {
+        case TakeOver::kGone: why = "its process is gone: LOST or shut down"; break;
+        case TakeOver::kAccepted: why = "accepted by an operator"; break;
+        default: why = "silent for more than the take-over time " + shortest(gate_.limits().takeover_s) + " s";
+      }
+      log_.warn(what_ + "s: writer " + hex(incarnation) + " took over from " + hex(previous) + " (" + why + ")");
     } else {
       log_.info(what_ + "s: writer " + hex(incarnation));
     }

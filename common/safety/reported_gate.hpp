@@ -41,6 +41,8 @@ class ReportedGate {
   }
   const SampleGate& gate() const noexcept { return gate_; }
   void forget() noexcept { gate_.forget(); }
+  // What the service shell knows about writers (SampleGate): set once.
+  void set_evidence(const WriterEvidence* evidence) noexcept { gate_.set_evidence(evidence); }
 
  private:
   std::string describe(Verdict v, std::uint64_t incarnation, std::uint64_t sequence) const;

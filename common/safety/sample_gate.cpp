@@ -40,16 +40,17 @@ const char* to_string(Verdict v) noexcept {
   return "?";
 }
 
-SampleGate::SampleGate(GateLimits limits)
+SampleGate::SampleGate(GateLimits limits, const WriterEvidence* evidence)
     : limits_(limits),
+      evidence_(evidence),
       max_future_ns_(bound_ns(limits.max_future_s)),
       max_age_ns_(bound_ns(limits.max_age_s)),
-      silence_ns_(bound_ns(limits.writer_silence_s)) {
+      takeover_ns_(bound_ns(limits.takeover_s)) {
   require(limits_.max_future_s >= 0.0 && !std::isnan(limits_.max_future_s), "max_future_s", limits_.max_future_s,
           "must be >= 0");
   require(limits_.max_age_s > 0.0, "max_age_s", limits_.max_age_s, "must be > 0");
-  require(limits_.writer_silence_s > 0.0 && std::isfinite(limits_.writer_silence_s), "writer_silence_s",
-          limits_.writer_silence_s, "must be > 0 and finite");
+  require(limits_.takeover_s > 0.0 && std::isfinite(limits_.takeover_s), "takeover_s", limits_.takeover_s,
+          "must be > 0 and finite");
 }
 
 Verdict SampleGate::admit(std::uint64_t incarnation, std::uint64_t sequence, std::int64_t source_time_ns,
@@ -67,8 +68,15 @@ Verdict SampleGate::admit(std::uint64_t incarnation, std::uint64_t sequence, std
     last_offset_s_ = static_cast<double>(ahead_ns) * 1e-9;
     return verdict(Verdict::kTooOld);
   }
+  TakeOver why = TakeOver::kFirst;
   if (have_writer_ && incarnation != incarnation_) {
-    if (ns_between(now_ns, last_accept_now_ns_) <= silence_ns_) {
+    if (ns_between(now_ns, last_accept_now_ns_) > takeover_ns_) {
+      why = TakeOver::kSilent;
+    } else if (evidence_ != nullptr && evidence_->gone(incarnation_, now_ns)) {
+      why = TakeOver::kGone;
+    } else if (evidence_ != nullptr && evidence_->accepted(incarnation, now_ns)) {
+      why = TakeOver::kAccepted;
+    } else {
       second_seen_ = true;
       second_writer_ = incarnation;
       second_writer_now_ns_ = now_ns;
@@ -78,6 +86,7 @@ Verdict SampleGate::admit(std::uint64_t incarnation, std::uint64_t sequence, std
   Verdict v = Verdict::kAccepted;
   if (!have_writer_ || incarnation != incarnation_) {
     v = Verdict::kNewWriter;
+    takeover_ = why;
   } else if (sequence <= sequence_ || source_time_ns <= source_time_ns_) {
     return verdict(Verdict::kNotNewer);
   }

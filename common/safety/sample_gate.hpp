@@ -9,11 +9,13 @@
 //
 //   1. freshness: source_time - now > max_future   -> kFromFuture (refused)
 //                 now - source_time > max_age      -> kTooOld     (refused)
-//   2. writer:    no writer yet, or another incarnation while the current
-//                 writer has been silent (no sample accepted) for longer
-//                 than writer_silence               -> kNewWriter  (accepted)
-//                 another incarnation while the current writer is live
-//                                                  -> kSecondWriter (refused)
+//   2. writer:    no writer yet                     -> kNewWriter  (accepted)
+//                 another incarnation, when the current writer is GONE:
+//                 silent (no sample accepted) for longer than takeover_s,
+//                 or the evidence says so (its process LOST or shut down,
+//                 WriterEvidence::gone), or an operator accepted this one
+//                 (WriterEvidence::accepted)      -> kNewWriter  (accepted)
+//                 another incarnation otherwise   -> kSecondWriter (refused)
 //   3. order, within one incarnation only: sequence and source time both
 //      strictly after the last accepted ones, else  -> kNotNewer   (refused)
 //   otherwise                                       -> kAccepted
@@ -23,8 +25,13 @@
 // writer). So one sample from the future, or from a second writer, costs
 // exactly that sample and never locks the stream out; a writer whose clock is
 // off by more than the skew bound is refused sample by sample (and reported),
-// until its clock is right. A restarted writer (new incarnation, sequence from
-// 1 again) takes over once the old one has been silent for writer_silence.
+// until its clock is right. A pause of the writer shorter than takeover_s
+// (a stall, a scheduling hiccup: take-over time is well above jitter, default
+// three heartbeats) changes nothing: a second writer that was refused while
+// the first was live stays refused until the first is gone or an operator
+// accepts it. A restarted writer (new incarnation, sequence from 1 again)
+// takes over once the old one is gone: its process LOST or shut down by the
+// roster's rule, or silent for takeover_s.
 //
 // Every verdict is counted. The gate never allocates, throws or logs.
 
@@ -37,8 +44,24 @@ namespace mao::safety {
 struct GateLimits {
   double max_future_s = 0.05;  // clock skew allowed ahead of the receiver, s (> 0 or 0)
   double max_age_s = std::numeric_limits<double>::infinity();  // oldest usable source time, s
-  double writer_silence_s = 1.0;  // a new incarnation takes over after this silence, s
+  double takeover_s = 1.5;  // a new incarnation takes over after the current one's silence of this, s
 };
+
+// What the gate's caller (a service shell) knows about writers, judged at
+// now_ns: the gate stays pure. gone: the writer's process is not alive (its
+// status LOST by the roster's rule, or it shut down); accepted: an operator
+// accepted this writer in place of the current one.
+class WriterEvidence {
+ public:
+  virtual bool gone(std::uint64_t incarnation, std::int64_t now_ns) const noexcept = 0;
+  virtual bool accepted(std::uint64_t incarnation, std::int64_t now_ns) const noexcept = 0;
+
+ protected:
+  ~WriterEvidence() = default;
+};
+
+// Why the last new writer took over.
+enum class TakeOver : std::uint8_t { kFirst, kSilent, kGone, kAccepted };
 
 enum class Verdict : std::uint8_t {
   kAccepted,
@@ -58,8 +81,10 @@ inline bool accepted(Verdict v) noexcept { return v == Verdict::kAccepted || v =
 class SampleGate {
  public:
   // Throws std::invalid_argument naming the limit when a limit is negative,
-  // NaN, or writer_silence / max_age is not > 0.
-  explicit SampleGate(GateLimits limits);
+  // NaN, or takeover_s / max_age is not > 0. evidence (may be null: silence
+  // only) outlives the gate.
+  explicit SampleGate(GateLimits limits, const WriterEvidence* evidence = nullptr);
+  void set_evidence(const WriterEvidence* evidence) noexcept { evidence_ = evidence; }
 
   Verdict admit(std::uint64_t incarnation, std::uint64_t sequence, std::int64_t source_time_ns,
                 std::int64_t now_ns) noexcept;
@@ -78,6 +103,8 @@ class SampleGate {
   double last_time_offset_s() const noexcept { return last_offset_s_; }
   // The incarnation of the last sample refused as kSecondWriter.
   std::uint64_t last_second_writer() const noexcept { return second_writer_; }
+  // Why the current writer took over.
+  TakeOver last_takeover() const noexcept { return takeover_; }
   // Whether a second writer was refused within `window_s` before now_ns.
   bool second_writer_seen_within(double window_s, std::int64_t now_ns) const noexcept;
 
@@ -86,7 +113,9 @@ class SampleGate {
 
  private:
   GateLimits limits_;
-  std::int64_t max_future_ns_, max_age_ns_, silence_ns_;
+  const WriterEvidence* evidence_;
+  std::int64_t max_future_ns_, max_age_ns_, takeover_ns_;
+  TakeOver takeover_ = TakeOver::kFirst;
   bool have_writer_ = false;
   std::uint64_t incarnation_ = 0;
   std::uint64_t sequence_ = 0;

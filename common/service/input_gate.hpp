@@ -10,15 +10,18 @@
 #include <string>
 
 #include "safety/reported_gate.hpp"
+#include "service/roster.hpp"
 
 namespace mao::service {
 
 // Limits for a stream a service follows without a deadline of its own
 // (elevation, disturbance, the drive's state): refused beyond the clock skew
 // bound ahead or max_age_s behind this host's clock; another writer takes
-// over after silence_s without an accepted sample.
-inline safety::GateLimits follow_limits(double max_clock_skew_s, double max_age_s = 10.0, double silence_s = 2.0) {
-  return {.max_future_s = max_clock_skew_s, .max_age_s = max_age_s, .writer_silence_s = silence_s};
+// over only once the current one is gone (the shell's WriterEvidence: set it
+// with set_evidence), accepted by an operator, or silent for
+// kLostAfterHeartbeats of the service's heartbeat_s.
+inline safety::GateLimits follow_limits(double max_clock_skew_s, double max_age_s, double heartbeat_s) {
+  return {.max_future_s = max_clock_skew_s, .max_age_s = max_age_s, .takeover_s = kLostAfterHeartbeats * heartbeat_s};
 }
 
 // A LogSink on an spdlog logger (for the pure gates and nodes).

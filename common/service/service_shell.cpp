@@ -10,6 +10,7 @@
 #include <cmath>
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <mutex>
@@ -297,12 +298,36 @@ void ServiceShell::handle_command(const mao_msg_OperatorCommand& cmd) {
     return;
   }
   std::optional<CommandOutcome> outcome;
-  if (handler_) outcome = handler_(cmd);
+  if (cmd.kind == mao_msg_CMD_ACCEPT_WRITER) {
+    outcome = accept_writer(cmd);
+  } else if (handler_) {
+    outcome = handler_(cmd);
+  }
   if (!outcome) {
     const std::string refused = lifecycle_command(cmd.kind);
     outcome = CommandOutcome{refused.empty(), refused.empty() ? std::string("done") : refused};
   }
   finish_command(cmd, *outcome);
+}
+
+CommandOutcome ServiceShell::accept_writer(const mao_msg_OperatorCommand& cmd) {
+  const auto half = [&](int k, std::uint64_t& out) {
+    const double v = cmd.values[k];
+    if (!(v >= 0.0 && v <= 4294967295.0) || v != std::floor(v)) return false;
+    out = static_cast<std::uint64_t>(v);
+    return true;
+  };
+  std::uint64_t high = 0, low = 0;
+  if (cmd.value_count != 2 || !half(0, high) || !half(1, low)) {
+    return {false, "ACCEPT_WRITER needs 2 values, the incarnation's high and low 32 bits as whole numbers 0..4294967295"};
+  }
+  accepted_ = (high << 32U) | low;
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(*accepted_));
+  log_->warn("operator accepted writer {}: every stream of {} it writes follows it from its next sample", hex,
+             options_.service);
+  return {true, std::string("writer ") + hex + " accepted: every stream of " + options_.service +
+                    " it writes follows it from its next sample"};
 }
 
 std::string ServiceShell::lifecycle_command(mao_msg_OperatorCommandKind kind) {
@@ -429,8 +454,24 @@ void ServiceShell::on_status(const mao_msg_ComponentStatus& s) {
   i.heartbeat_s = keys.heartbeat_s;
   i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
   i.heard_ns = now_ns();
+  if (i.shutdown && std::find(ended_.begin(), ended_.end(), i.incarnation) == ended_.end()) {
+    if (ended_.size() >= kMaxRosterInstances) ended_.pop_front();
+    ended_.push_back(i.incarnation);
+  }
   roster_.heard(i);
   heard_status_ = true;
+}
+
+bool ServiceShell::gone(std::uint64_t incarnation, std::int64_t now) const noexcept {
+  if (std::find(ended_.begin(), ended_.end(), incarnation) != ended_.end()) return true;
+  for (const auto& i : roster_.instances()) {
+    if (i.incarnation == incarnation && roster_.lost(i, now)) return true;
+  }
+  return false;
+}
+
+bool ServiceShell::accepted(std::uint64_t incarnation, std::int64_t) const noexcept {
+  return accepted_ && *accepted_ == incarnation;
 }
 
 void ServiceShell::check_roster() {

@@ -40,6 +40,12 @@
 //    acknowledged). The command reader and ack writer carry the endpoint tag
 //    (service/endpoint_tag.hpp) in USER_DATA, so maoctl waits for exactly
 //    the target's endpoints.
+//  - One writer per stream: the shell is the services' input gates'
+//    safety::WriterEvidence. A writer is gone when its process is LOST by
+//    the roster's rule or said SHUTDOWN; an operator accepts another with
+//    ACCEPT_WRITER (maoctl accept-writer SERVICE INCARNATION), answered
+//    COMPLETED naming it: each stream of this service it writes follows it
+//    from its next sample.
 //  - run() returns kExitFault when the lifecycle was in FAULT when the
 //    service stopped.
 
@@ -67,6 +73,7 @@
 #include "mao.h"
 #include "service/lifecycle.hpp"
 #include "service/process_setup.hpp"
+#include "safety/sample_gate.hpp"
 #include "service/roster.hpp"
 
 namespace mao::service {
@@ -102,7 +109,7 @@ using dds_layer::copy_name;
 // this call stops as soon as it runs.
 void stop_all_services();
 
-class ServiceShell {
+class ServiceShell final : public safety::WriterEvidence {
  public:
   // Listening for other instances before enabling: this many heartbeat
   // periods, and at least kMinListen.
@@ -137,6 +144,10 @@ class ServiceShell {
   // Another live instance of this component, if any (the senior one first).
   std::optional<Instance> other_instance() const;
   const Roster& roster() const noexcept { return roster_; }
+  // safety::WriterEvidence: the writer process of `incarnation` is LOST or
+  // shut down; an operator accepted `incarnation` (ACCEPT_WRITER).
+  bool gone(std::uint64_t incarnation, std::int64_t now_ns) const noexcept override;
+  bool accepted(std::uint64_t incarnation, std::int64_t now_ns) const noexcept override;
   // When this shell started (ns since the epoch), as carried in started_ns=.
   std::int64_t started_ns() const noexcept { return started_ns_; }
 
@@ -170,6 +181,7 @@ class ServiceShell {
   void handle_command(const mao_msg_OperatorCommand& cmd);
   // Runs a lifecycle command now; "" when done, else why refused.
   std::string lifecycle_command(mao_msg_OperatorCommandKind kind);
+  CommandOutcome accept_writer(const mao_msg_OperatorCommand& cmd);
   void finish_command(const mao_msg_OperatorCommand& cmd, const CommandOutcome& outcome);
   void acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckResult result, const std::string& reason);
   void heartbeat();
@@ -203,6 +215,8 @@ class ServiceShell {
   std::string lost_text_;   // lost= as published
   std::string other_text_;  // other_instance= as published
   std::deque<Remembered> remembered_;
+  std::deque<std::uint64_t> ended_;          // incarnations heard SHUTDOWN (the latest kMaxRosterInstances)
+  std::optional<std::uint64_t> accepted_;   // ACCEPT_WRITER's incarnation
 
   bool heard_status_ = false;  // another's status in this take: check the roster after it
 

@@ -73,7 +73,7 @@ BatchSimulator::BatchSimulator(const control::TelescopeProfile& profile,
   if (min_radiators_ < n || min_radiators_ > m) throw std::invalid_argument("min_radiators must be n..m");
   gate_ = safety::SampleGate({.max_future_s = fault_settings.max_clock_skew_s,
                               .max_age_s = epl_deadline_s_ + fault_settings.max_clock_skew_s,
-                              .writer_silence_s = epl_deadline_s_});
+                              .takeover_s = 1.5});
   for (const auto& f : scenario.faults()) {
     if (f.target.target_class == scenario::TargetClass::kAxis && f.target.index >= n) {
       throw std::invalid_argument("fault \"" + f.id + "\": axis " + std::to_string(f.target.index) + " of " +

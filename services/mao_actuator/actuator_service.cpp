@@ -18,7 +18,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
                                  ActuatorSettings settings, std::unique_ptr<DriveBackend> drive)
     : shell_(shell),
       profile_(profile),
-      settings_(validated(settings, profile)),
+      settings_(validated(node::with_heartbeat(settings, shell.options().heartbeat_s), profile)),
       drive_(std::move(drive)),
       log_sink_(shell.log()),
       node_(profile_, settings_, shell.options().max_clock_skew_s, config::metres_per_unit(profile.length_unit), *drive_,
@@ -42,6 +42,7 @@ ActuatorService::ActuatorService(service::ServiceShell& shell, const control::Te
       fault_feed_(shell, profile, drive_->applies_faults() ? service::FaultFeed::Use::kApply : service::FaultFeed::Use::kObserve,
                   drive_->applies_faults() ? "simulated drive" : std::string(drive_->kind()) + " (a real drive)",
                   scenario::FaultApplier::kDrive) {
+  node_.set_writer_evidence(&shell_);
   if (drive_->applies_faults()) {
     fault_feed_.set_on_change([this] {
       drive_->set_faults(fault_feed_.faults(), [this] { return fault_feed_.scenario_time(service::now_ns()); });

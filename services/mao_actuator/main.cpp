@@ -48,6 +48,9 @@ int mao::services::run_actuator(int argc, char** argv) {
   app.add_option("--state-rate", settings.state_rate_hz, "state publication rate, Hz")->capture_default_str();
   app.add_option("--command-deadline", settings.command_deadline_s,
                  "hold position when no command arrives within this, s (default 2 x the profile's interval)");
+  app.add_option("--command-takeover", settings.command_takeover_s,
+                 "another controller's commands are followed only once the current one is gone (LOST, shut "
+                 "down), accepted (maoctl accept-writer) or silent this long, s (default 3 heartbeats)");
   app.add_option("--sim-state-file", b.sim_state_file,
                  "simulated drive: keep its position and target in this file and resume from it after a restart "
                  "(as a real drive holds its position); default: start at 0");
@@ -86,6 +89,7 @@ int mao::services::run_actuator(int argc, char** argv) {
     const bool cosmos = b.backend == "cosmos";
     settings.publish_elevation = cosmos && !b.no_publish_elevation;
     // Everything is checked, and the drive built, before the service joins the DDS domain.
+    settings.heartbeat_s = program.shell_options.heartbeat_s;
     settings = mao::services::validated(settings, profile);
     std::unique_ptr<mao::services::DriveBackend> drive;
     if (cosmos) {

@@ -17,7 +17,7 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
                                      ControllerSettings settings)
     : shell_(shell),
       profile_(std::move(profile)),
-      settings_(validated(settings, profile_)),
+      settings_(validated(node::with_heartbeat(std::move(settings), shell.options().heartbeat_s), profile_)),
       log_sink_(shell.log()),
       node_(profile_, settings_, shell.options().max_clock_skew_s, config::metres_per_unit(profile_.length_unit),
             shell.lifecycle().state() == service::State::kEnabled, service::node_now(), log_sink_),
@@ -55,14 +55,17 @@ ControllerService::ControllerService(service::ServiceShell& shell, control::Tele
       telemetry_writer_(shell.participant()),
       watchdog_timer_(shell.io()),
       fault_feed_(shell, profile_, service::FaultFeed::Use::kObserve, "controller") {
+  node_.set_writer_evidence(&shell_);
   shell_.set_state_hook(
       [this](service::State, service::State to) { node_.set_enabled(to == service::State::kEnabled, service::node_now()); });
   shell_.set_command_handler([this](const mao_msg_OperatorCommand& c) { return on_command(c); });
   shell_.set_detail([this] { return detail(); });
   shell_.log().info("controller: profile {} ({}), m = {}, n = {}, EPL deadline {} s, homology max age {} s, "
+                    "take-over after {} s (EPL), {} s (state), {} s (homology), "
                     "at least {} valid radiators, clock skew bound {} s, {} scheduled EPL offsets{}",
                     profile_.name, profile_.source, profile_.radiator_count(), profile_.axis_count(),
-                    settings_.epl_deadline_s, settings_.homology_max_age_s, settings_.min_radiators,
+                    settings_.epl_deadline_s, settings_.homology_max_age_s, settings_.epl_takeover_s,
+                    settings_.state_takeover_s, settings_.homology_takeover_s, settings_.min_radiators,
                     shell.options().max_clock_skew_s, settings_.offset_schedule.size(),
                     settings_.dry_run ? ", DRY RUN" : "");
   watchdog();

@@ -20,11 +20,19 @@ int mao::services::run_controller(int argc, char** argv) {
   app.add_option("--actuator-state-max-age", settings.actuator_state_max_age_s,
                  "the actuator state the first command starts from may be this old, s; older while running: hold, then start again from the target")
       ->capture_default_str();
+  app.add_option("--epl-takeover", settings.epl_takeover_s,
+                 "another EPL writer is followed only once the current one is gone (LOST, shut down), accepted "
+                 "(maoctl accept-writer) or silent this long, s (default 3 heartbeats)");
+  app.add_option("--state-takeover", settings.state_takeover_s,
+                 "the same for the actuator's state, s (default 3 heartbeats)");
+  app.add_option("--homology-takeover", settings.homology_takeover_s,
+                 "the same for the homology correction, s (default 3 heartbeats)");
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");
   return program.run(argc, argv, [&](const mao::control::TelescopeProfile& profile, boost::asio::io_context&) {
     if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);
+    settings.heartbeat_s = program.shell_options.heartbeat_s;
     settings = mao::services::validated(settings, profile);
     return [&](mao::service::ServiceShell& shell) { return mao::services::ControllerService(shell, profile, settings); };
   });

@@ -14,7 +14,9 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
       profile_(profile),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
       g_(Eigen::VectorXd::Zero(profile.radiator_count())),
-      elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
+      elevation_gate_("elevation", "elevation",
+                      service::follow_limits(shell.options().max_clock_skew_s, 10.0, shell.options().heartbeat_s),
+                      shell.log()),
       elevation_reader_(shell.dds(),
                         {.sample = [this](const mao_msg_Elevation& e) { on_elevation(e); },
                          .incompatible_qos =
@@ -23,6 +25,7 @@ HomologyService::HomologyService(service::ServiceShell& shell, const control::Te
                              }}),
       homology_writer_(shell.participant()),
       fault_feed_(shell, profile, service::FaultFeed::Use::kObserve, "homology model") {
+  elevation_gate_.set_evidence(&shell_);
   shell_.set_detail([this] {
     std::string d = "model=" + profile_.homology_id + " kind=" + profile_.homology->kind();
     if (const auto g = elevation_gate_.detail(); !g.empty()) d += " " + g;

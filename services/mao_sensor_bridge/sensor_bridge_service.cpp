@@ -36,10 +36,14 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
       profile_(profile),
       settings_(validated(settings, profile)),
       metres_per_unit_(config::metres_per_unit(profile.length_unit)),
-      state_gate_("actuator state", "state", service::follow_limits(shell.options().max_clock_skew_s, 1.0, 1.0),
+      state_gate_("actuator state", "state",
+                  service::follow_limits(shell.options().max_clock_skew_s, 1.0, shell.options().heartbeat_s),
                   shell.log()),
-      elevation_gate_("elevation", "elevation", service::follow_limits(shell.options().max_clock_skew_s), shell.log()),
-      disturbance_gate_("disturbance", "disturbance", service::follow_limits(shell.options().max_clock_skew_s),
+      elevation_gate_("elevation", "elevation",
+                      service::follow_limits(shell.options().max_clock_skew_s, 10.0, shell.options().heartbeat_s),
+                      shell.log()),
+      disturbance_gate_("disturbance", "disturbance",
+                        service::follow_limits(shell.options().max_clock_skew_s, 10.0, shell.options().heartbeat_s),
                         shell.log()),
       epl_writer_(shell.dds(),
                   {.incompatible_qos =
@@ -56,6 +60,7 @@ SensorBridgeService::SensorBridgeService(service::ServiceShell& shell, const con
                                                                                 : service::FaultFeed::Use::kObserve,
                   settings_.source == EplSourceKind::kSimulated ? "simulated EPL source" : "correlator-fed sensor bridge",
                   scenario::FaultApplier::kEplSource) {
+  for (auto* gate : {&state_gate_, &elevation_gate_, &disturbance_gate_}) gate->set_evidence(&shell_);
   if (settings_.source == EplSourceKind::kSimulated) {
     fault_feed_.set_on_change([this] {
       fault_injector_ = scenario::EplFaultInjector(fault_feed_.faults(), profile_.radiator_count());

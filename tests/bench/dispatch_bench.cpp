@@ -79,7 +79,8 @@ class Side {
       dds_write(writer_.get(), &s);
     }
   }
-  std::mutex& mutex() { return mutex_; }
+  std::mutex& mutex() { return outbox_.mutex; }
+  mao::dds_layer::detail::Outbox& outbox() { return outbox_; }
 
  private:
   static void on_data(dds_entity_t, void* self) {
@@ -87,10 +88,10 @@ class Side {
     if (s->post_) {
       boost::asio::post(s->io_, [s] { s->take(); });
     } else if (s->defer_) {
-      mao::dds_layer::detail::HeldLock lock(s->mutex_);
+      mao::dds_layer::detail::HeldLock lock(s->outbox_);
       s->take();
     } else {
-      std::scoped_lock lock(s->mutex_);
+      std::scoped_lock lock(s->outbox_.mutex);
       s->take();
     }
   }
@@ -112,7 +113,7 @@ class Side {
   dds_listener_t* listener_;
   mao::dds_layer::Entity writer_;
   mao::dds_layer::Entity reader_;
-  std::mutex mutex_;
+  mao::dds_layer::detail::Outbox outbox_;  // its mutex is the service lock
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -187,7 +188,7 @@ int main(int argc, char** argv) {
       std::unique_lock<std::mutex> lock(side.mutex(), std::defer_lock);
       std::optional<mao::dds_layer::detail::HeldLock> held;
       if (defer) {
-        held.emplace(side.mutex());  // the write below is made when this block ends
+        held.emplace(side.outbox());  // the write below is made when this block ends
       } else if (!post) {
         lock.lock();  // a service's timer takes the service lock in the deliver model
       }

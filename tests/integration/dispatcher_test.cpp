@@ -17,6 +17,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -159,6 +160,61 @@ TEST(Dispatcher, HandlersWritingToEachOthersReadersInOneProcessNeitherDeadlockNo
   std::vector<std::uint64_t> burst(kBurst);
   for (std::uint64_t k = 0; k < kBurst; ++k) burst[k] = k + 1;
   EXPECT_EQ(b.hops_of[0], burst) << "one writer's burst, written under one lock, complete and in order";
+  EXPECT_EQ(deferred_write_failures(), 0U);
+}
+
+// One order per service (events.hpp): a service's timer (the io thread) and
+// a sample handler (Cyclone's thread) that stamp and write one topic - the
+// actuator's mao_state on each tick and on each command - put it on the
+// wire in the order they stamped it. With an outbox per thread, the thread
+// that released the lock second could write first: a reader saw sequence
+// 13487 before 13486 (issue 24, item 8) and refused it as not newer.
+// Judged: every sample of both threads arrives once, sequence strictly
+// increasing.
+TEST(Dispatcher, TwoThreadsStampingOneWriterUnderOneLockWriteInTheOrderStamped) {
+  configure_domain(kDomain, "");
+  constexpr std::uint64_t kPerThread = 20000;
+  Participant participant{kDomain, "dispatcher-test"};
+  boost::asio::io_context io;
+  Context context{participant, Dispatcher::of(io)};
+  Writer<mao_msg_Elevation> writer(context, WriterOn{}, every_sample());
+  Reader<mao_msg_Elevation, 256> reader(participant, every_sample());
+  Dispatcher& dispatcher = Dispatcher::of(io);
+  dispatcher.open();
+  std::uint64_t stamped = 0;  // under the lock only, as a service's sequence counter
+  const std::function<void()> stamp_and_write = [&] {
+    mao_msg_Elevation s{};
+    s.sequence_number = ++stamped;
+    (void)writer.write(s);
+  };
+  std::thread timer([&] {  // the io thread: a timer handler, guarded
+    for (std::uint64_t k = 0; k < kPerThread; ++k) dispatcher.run(stamp_and_write);
+  });
+  std::thread delivery([&] {  // Cyclone's thread: a data-available handler
+    for (std::uint64_t k = 0; k < kPerThread; ++k) dispatcher.run_data(stamp_and_write);
+  });
+  std::vector<std::uint64_t> seen;
+  seen.reserve(2 * kPerThread);
+  const auto take = [&] { reader.take_each([&](const mao_msg_Elevation& s) { seen.push_back(s.sequence_number); }); };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (seen.size() < 2 * kPerThread && std::chrono::steady_clock::now() < deadline) {
+    take();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  timer.join();
+  delivery.join();
+  take();
+  dispatcher.close();
+  ASSERT_EQ(seen.size(), 2 * kPerThread) << "every sample written once";
+  std::size_t out_of_order = 0;
+  std::uint64_t first_bad = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    if (seen[i] <= seen[i - 1]) {
+      if (out_of_order++ == 0) first_bad = i;
+    }
+  }
+  EXPECT_EQ(out_of_order, 0U) << "first: sequence " << (first_bad ? seen[first_bad] : 0) << " after "
+                              << (first_bad ? seen[first_bad - 1] : 0);
   EXPECT_EQ(deferred_write_failures(), 0U);
 }
 

@@ -115,7 +115,9 @@ TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsS
   // On main a second mao_epl writer on the same key was used interleaved
   // (u1 moved -2.526 -> -3.04), nothing reported. Now the first writer keeps
   // the stream, the second is refused and reported, and it takes over only
-  // once the first has been silent for the EPL deadline (hot standby).
+  // once the first is gone: here (the first has no status to be LOST by)
+  // silent for the take-over time, 3 heartbeats = 0.6 s. (Issue 24: it was
+  // the EPL deadline, 15 ms, and any pause handed the stream over.)
   use_loopback_dds();
   const auto logs = log_dir("safety-second-epl-writer");
   ControllerAndActuator rig(72, logs);
@@ -144,9 +146,15 @@ TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsS
   const std::string d = detail_of(bus, "controller");
   EXPECT_NE(d.find("second_writer="), std::string::npos) << d;
 
-  // The first falls silent: the second takes over after the deadline (15 ms).
+  // The first falls silent: for 0.3 s (half the take-over time) the second
+  // is still refused; then it takes over.
   bus.telemetry.clear();
   second.publish(y2, all, 30);
+  for (const auto& t : bus.telemetry) {
+    EXPECT_NE(t.xi_hat_m[0], 5e-3) << "the second writer took over before the take-over time";
+  }
+  bus.telemetry.clear();
+  second.publish(y2, all, 60);
   ASSERT_FALSE(bus.telemetry.empty());
   const auto& t = bus.telemetry.back();
   EXPECT_EQ(t.mode, mao_msg_MODE_CLOSED_LOOP);
@@ -156,7 +164,8 @@ TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsS
       [&] {
         std::ifstream in(logs / "controller.log");
         const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        return log.find("writer 000000000000bbbb took over from 000000000000aaaa") != std::string::npos;
+        return log.find("writer 000000000000bbbb took over from 000000000000aaaa (silent for more than the "
+                        "take-over time 0.6") != std::string::npos;
       },
       2.0));
 }
@@ -164,8 +173,9 @@ TEST(Safety, ASecondEplWriterIsRefusedAndReportedThenTakesOverWhenTheFirstFallsS
 TEST(Safety, ASecondControllerIsRefusedByTheActuatorAndACommandFromTheFutureChangesNothing) {
   // Two command writers interleaved at 100 Hz asking +1 and -1 mm: the
   // actuator follows the first only and says a second controller is live;
-  // one command stamped +1 h is refused; when the first falls silent (2 T)
-  // the second takes over.
+  // one command stamped +1 h is refused; when the first falls silent for the
+  // take-over time (3 heartbeats = 0.6 s; issue 24: it was 2 T) the second
+  // takes over, not before.
   use_loopback_dds();
   const int domain = 73;
   const auto logs = log_dir("safety-second-controller");
@@ -203,7 +213,13 @@ TEST(Safety, ASecondControllerIsRefusedByTheActuatorAndACommandFromTheFutureChan
   EXPECT_NE(detail_of(bus, "actuator").find("future=1,"), std::string::npos) << detail_of(bus, "actuator");
 
   bus.states.clear();
-  for (int k = 0; k < 30; ++k) {
+  for (int k = 0; k < 30; ++k) {  // 0.3 s: still refused
+    b.write({-1e-3, 0.0});
+    bus.poll_for(0.01);
+  }
+  for (const auto& s : bus.states) EXPECT_GE(s.target_m[0], 0.0) << "taken over before the take-over time";
+  bus.states.clear();
+  for (int k = 0; k < 60; ++k) {
     b.write({-1e-3, 0.0});
     bus.poll_for(0.01);
   }

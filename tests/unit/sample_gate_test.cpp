@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <stdexcept>
 
 namespace mao::safety {
@@ -15,7 +16,7 @@ constexpr std::int64_t kS = 1'000'000'000;
 constexpr std::int64_t kT0 = 1'765'000'000 * kS;  // some time in 2025
 constexpr std::uint64_t kWriter = 0xabc, kOther = 0xdef;
 
-GateLimits limits() { return {.max_future_s = 0.05, .max_age_s = 0.015, .writer_silence_s = 0.02}; }
+GateLimits limits() { return {.max_future_s = 0.05, .max_age_s = 0.015, .takeover_s = 0.02}; }
 
 TEST(SampleGate, OneSampleFromTheFutureIsRefusedAndNeverBecomesTheReference) {
   // The failing case of issue 9: one sample stamped +1 day, then the real
@@ -63,7 +64,7 @@ TEST(SampleGate, ARestartedWriterTakesOverAfterTheOldOneFellSilent) {
   // main the actuator refused it until its sequence passed the old one.
   SampleGate sut(limits());
   ASSERT_EQ(sut.admit(kWriter, 1453, kT0, kT0), Verdict::kNewWriter);
-  // 20 ms of silence is not yet more than writer_silence: still the old writer's stream.
+  // 20 ms of silence is not yet more than takeover_s: still the old writer's stream.
   EXPECT_EQ(sut.admit(kOther, 1, kT0 + 20 * kMs, kT0 + 20 * kMs), Verdict::kSecondWriter);
   EXPECT_EQ(sut.admit(kOther, 2, kT0 + 21 * kMs, kT0 + 21 * kMs), Verdict::kNewWriter);
   EXPECT_EQ(sut.writer(), kOther);
@@ -107,15 +108,77 @@ TEST(SampleGate, ForgetMakesTheNextSampleAFirstOne) {
   EXPECT_EQ(sut.admit(kOther, 1, kT0 + kMs, kT0 + kMs), Verdict::kNewWriter);
 }
 
+// The shell's evidence, by hand: the incarnations gone and accepted.
+struct Evidence final : WriterEvidence {
+  std::set<std::uint64_t> gone_, accepted_;
+  bool gone(std::uint64_t i, std::int64_t) const noexcept override { return gone_.count(i) > 0; }
+  bool accepted(std::uint64_t i, std::int64_t) const noexcept override { return accepted_.count(i) > 0; }
+};
+
+TEST(SampleGate, APauseShorterThanTheTakeOverTimeHandsNothingToASecondWriter) {
+  // Issue 24, item 2: EPL at 100 Hz (T = 10 ms), a second writer refused
+  // all along; the first pauses 50 ms (a stall). On main the second took
+  // the stream after 1.5 T and the first was then refused as "second".
+  Evidence none;
+  SampleGate sut({.max_future_s = 0.05, .max_age_s = 0.03, .takeover_s = 1.5}, &none);
+  std::uint64_t k = 1;
+  std::int64_t t = kT0;
+  for (; k <= 20; ++k, t += 10 * kMs) {
+    EXPECT_TRUE(accepted(sut.admit(kWriter, k, t, t)));
+    EXPECT_EQ(sut.admit(kOther, k, t + 5 * kMs, t + 5 * kMs), Verdict::kSecondWriter);
+  }
+  for (std::int64_t p = 0; p < 50 * kMs; p += 5 * kMs) {  // the pause: only the second writes
+    EXPECT_EQ(sut.admit(kOther, k + static_cast<std::uint64_t>(p / kMs), t + p, t + p), Verdict::kSecondWriter);
+  }
+  t += 50 * kMs;
+  for (std::uint64_t j = 0; j < 20; ++j, ++k, t += 10 * kMs) {
+    EXPECT_EQ(sut.admit(kWriter, k, t, t), Verdict::kAccepted) << "the first writer, after its pause";
+    EXPECT_EQ(sut.admit(kOther, 100 + k, t + 5 * kMs, t + 5 * kMs), Verdict::kSecondWriter);
+  }
+  EXPECT_EQ(sut.writer(), kWriter);
+  EXPECT_EQ(sut.count(Verdict::kNewWriter), 1u);
+}
+
+TEST(SampleGate, AWriterGoneByTheShellsEvidenceIsReplacedAtOnce) {
+  Evidence evidence;
+  SampleGate sut({.max_future_s = 0.05, .max_age_s = 1.0, .takeover_s = 1.5}, &evidence);
+  ASSERT_EQ(sut.admit(kWriter, 7, kT0, kT0), Verdict::kNewWriter);
+  EXPECT_EQ(sut.admit(kOther, 1, kT0 + 10 * kMs, kT0 + 10 * kMs), Verdict::kSecondWriter);
+  evidence.gone_.insert(kWriter);  // its process LOST or shut down
+  EXPECT_EQ(sut.admit(kOther, 2, kT0 + 20 * kMs, kT0 + 20 * kMs), Verdict::kNewWriter);
+  EXPECT_EQ(sut.last_takeover(), TakeOver::kGone);
+  EXPECT_EQ(sut.writer(), kOther);
+}
+
+TEST(SampleGate, AWriterAnOperatorAcceptedTakesOverFromALiveOne) {
+  Evidence evidence;
+  SampleGate sut({.max_future_s = 0.05, .max_age_s = 1.0, .takeover_s = 1.5}, &evidence);
+  ASSERT_EQ(sut.admit(kWriter, 7, kT0, kT0), Verdict::kNewWriter);
+  EXPECT_EQ(sut.admit(kOther, 1, kT0 + 5 * kMs, kT0 + 5 * kMs), Verdict::kSecondWriter);
+  EXPECT_EQ(sut.admit(kWriter, 8, kT0 + 10 * kMs, kT0 + 10 * kMs), Verdict::kAccepted);
+  evidence.accepted_.insert(kOther);
+  EXPECT_EQ(sut.admit(kOther, 2, kT0 + 15 * kMs, kT0 + 15 * kMs), Verdict::kNewWriter);
+  EXPECT_EQ(sut.last_takeover(), TakeOver::kAccepted);
+  EXPECT_EQ(sut.admit(kWriter, 9, kT0 + 20 * kMs, kT0 + 20 * kMs), Verdict::kSecondWriter) << "the old one now";
+}
+
+TEST(SampleGate, SilenceBeyondTheTakeOverTimeIsEvidenceTooAndSaysSo) {
+  SampleGate sut({.max_future_s = 0.05, .max_age_s = 10.0, .takeover_s = 1.5});
+  ASSERT_EQ(sut.admit(kWriter, 7, kT0, kT0), Verdict::kNewWriter);
+  EXPECT_EQ(sut.admit(kOther, 1, kT0 + 1500 * kMs, kT0 + 1500 * kMs), Verdict::kSecondWriter) << "1.5 s: not more";
+  EXPECT_EQ(sut.admit(kOther, 2, kT0 + 1501 * kMs, kT0 + 1501 * kMs), Verdict::kNewWriter);
+  EXPECT_EQ(sut.last_takeover(), TakeOver::kSilent);
+}
+
 TEST(SampleGate, BadLimitsAreRefusedByName) {
-  EXPECT_THROW(SampleGate({.max_future_s = -1.0, .max_age_s = 1.0, .writer_silence_s = 1.0}), std::invalid_argument);
+  EXPECT_THROW(SampleGate({.max_future_s = -1.0, .max_age_s = 1.0, .takeover_s = 1.0}), std::invalid_argument);
   try {
-    SampleGate({.max_future_s = 0.0, .max_age_s = 1.0, .writer_silence_s = 0.0});
+    SampleGate({.max_future_s = 0.0, .max_age_s = 1.0, .takeover_s = 0.0});
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("writer_silence_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("takeover_s"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(SampleGate({.max_future_s = 0.0, .max_age_s = 0.0, .writer_silence_s = 1.0}), std::invalid_argument);
+  EXPECT_THROW(SampleGate({.max_future_s = 0.0, .max_age_s = 0.0, .takeover_s = 1.0}), std::invalid_argument);
 }
 
 }  // namespace

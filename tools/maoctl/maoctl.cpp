@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -50,6 +51,7 @@ const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
     case mao_msg_CMD_SET_DRY_RUN: return "dry-run";
     case mao_msg_CMD_STATUS: return "status";
     case mao_msg_CMD_CONFIRM_OFFSETS: return "confirm-offsets";
+    case mao_msg_CMD_ACCEPT_WRITER: return "accept-writer";
   }
   return "?";
 }
@@ -259,8 +261,25 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
                           mao_msg_CMD_CONFIRM_OFFSETS);
   confirm->add_option("--offsets", axis_offsets, "x,z,... in metres, one per axis")->required()->delimiter(',');
 
+  std::string writer_text;
+  auto* accept = command("accept-writer",
+                         "any service: follow the writer of this incarnation (hex, as its refusal names it) in place "
+                         "of the live one, on every stream of the service it writes (one writer per stream)",
+                         mao_msg_CMD_ACCEPT_WRITER);
+  accept->add_option("incarnation", writer_text, "the writer's incarnation, 16 hex digits")->required();
+
   CommandRequest request;
   const auto parsed = cli::parse_or_exit(app, argc, argv, "maoctl", out, err, [&] {
+    if (*accept) {
+      std::uint64_t incarnation = 0;
+      const auto* first = writer_text.data();
+      const auto* last = first + writer_text.size();
+      const auto r = std::from_chars(first, last, incarnation, 16);
+      if (writer_text.empty() || writer_text.size() > 16 || r.ec != std::errc() || r.ptr != last) {
+        throw CLI::ValidationError("incarnation", "\"" + writer_text + "\": must be 1-16 hex digits");
+      }
+      request.values = {static_cast<double>(incarnation >> 32U), static_cast<double>(incarnation & 0xffffffffULL)};
+    }
     if (*gains) {
       if (ki.size() != kp.size()) {
         throw CLI::ValidationError("--ki/--kp", "--ki has " + std::to_string(ki.size()) +

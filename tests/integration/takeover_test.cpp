@@ -1,0 +1,163 @@
+// One writer per stream: take-over needs evidence, not a pause (issue 24,
+// item 2), through the real services as processes on the loopback DDS
+// configuration. A second writer is refused all along while the real one
+// runs; the real one is then stopped (SIGSTOP) for 20 ms (2 T: more than the
+// EPL deadline of 1.5 T) and for 50 ms, and continued. On main the second
+// writer took the stream after 1.5 T (EPL) or 2 T (commands) of silence and
+// the real one was then refused as the "second writer" for as long as the
+// other wrote. Now the pause changes nothing: no take-over is logged, every
+// refusal names the second writer only, and no sample of the second writer
+// is ever used (its values are far from the loop's, so one used shows).
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "../unit/test_profiles.hpp"
+#include "loop_helpers.hpp"
+#include "loop_writers.hpp"
+#include "service_process.hpp"
+#include "test_bus.hpp"
+
+namespace mao::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> args(int domain) {
+  return {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper", "--sample-interval", "0.01",
+          "--enable", "--heartbeat", "0.2"};
+}
+
+std::string read_log(const fs::path& path) {
+  std::ifstream in(path);
+  return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
+}
+
+// Every "second writer (incarnation X)" refusal in `log` names `expected`.
+// Returns the first other incarnation refused, or "".
+std::string other_refused(const std::string& log, const std::string& expected) {
+  const std::string key = "a second writer (incarnation ";
+  for (auto at = log.find(key); at != std::string::npos; at = log.find(key, at + 1)) {
+    const std::string inc = log.substr(at + key.size(), 16);
+    if (inc != expected) return inc;
+  }
+  return {};
+}
+
+void wait_for(TestBus& bus, std::initializer_list<const char*> components) {
+  ASSERT_TRUE(bus.poll_until(
+      [&] {
+        for (const char* c : components) {
+          if (bus.latest_status(c) == nullptr) return false;
+        }
+        return true;
+      },
+      20.0));
+}
+
+// Stops `pid` for `pause_ms` while `tick` runs every 10 ms (the second
+// writer's samples), from `before` ticks before to `after` ticks after.
+template <class Tick>
+void stall(TestBus& bus, pid_t pid, int pause_ms, int before, int after, Tick&& tick) {
+  for (int k = 0; k < before; ++k) {
+    tick();
+    bus.poll_for(0.01);
+  }
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(pause_ms);
+  while (std::chrono::steady_clock::now() < until) {
+    tick();
+    bus.poll_for(0.005);
+  }
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
+  for (int k = 0; k < after; ++k) {
+    tick();
+    bus.poll_for(0.01);
+  }
+}
+
+TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
+  use_loopback_dds();
+  const int domain = 76;
+  const auto logs = log_dir("takeover-epl");
+  TestBus bus(domain);
+  ServiceProcess homology("mao-homology", args(domain), logs / "homology.log");
+  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
+  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
+  ServiceProcess bridge("mao-sensor-bridge", args(domain), logs / "sensor-bridge.log");
+  wait_for(bus, {"homology", "actuator", "controller", "sensor-bridge"});
+  ASSERT_TRUE(bus.poll_until(
+      [&] { return !bus.telemetry.empty() && bus.telemetry.back().mode == mao_msg_MODE_CLOSED_LOOP; }, 20.0))
+      << "the loop did not close; logs in " << logs;
+  // The second writer: xi = [5, -5] mm exactly, far from the loop's.
+  EplFeeder second(bus, 0xbbbb);
+  second.without_homology();
+  const Eigen::VectorXd y2 = paper_measurement_matrix() * Eigen::Vector2d(5e-3, -5e-3);
+  const std::vector<bool> all(5, true);
+  const auto forge = [&] { second.write_one(y2, all, 0); };
+  bus.telemetry.clear();
+  const pid_t pid = bridge.service_pid();
+  ASSERT_GT(pid, 0);
+  stall(bus, pid, 20, 50, 50, forge);   // 2 T: beyond the EPL deadline (1.5 T)
+  stall(bus, pid, 50, 20, 100, forge);  // the reproduction: 50 ms
+  const std::string log = read_log(logs / "controller.log");
+  EXPECT_EQ(log.find("took over"), std::string::npos) << "a take-over after a pause; log in " << logs;
+  EXPECT_NE(log.find("a second writer (incarnation 000000000000bbbb)"), std::string::npos)
+      << "the second writer was not refused; log in " << logs;
+  EXPECT_EQ(other_refused(log, "000000000000bbbb"), "") << "the real bridge was refused; log in " << logs;
+  std::size_t closed = 0;
+  for (const auto& t : bus.telemetry) {
+    EXPECT_FALSE(std::abs(t.xi_hat_m[0] - 5e-3) < 1e-9 && std::abs(t.xi_hat_m[1] + 5e-3) < 1e-9)
+        << "a sample of the second writer was used (EPL " << t.epl_sequence << ")";
+    closed += t.mode == mao_msg_MODE_CLOSED_LOOP;
+  }
+  EXPECT_GE(closed, 100U) << "the loop did not go on after the stalls; logs in " << logs;
+  ASSERT_FALSE(bus.telemetry.empty());
+  EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP);
+}
+
+TEST(TakeOver, AStalledControllerKeepsTheCommandStreamAgainstASecondWriter) {
+  use_loopback_dds();
+  const int domain = 77;
+  const auto logs = log_dir("takeover-command");
+  TestBus bus(domain);
+  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
+  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
+  wait_for(bus, {"actuator", "controller"});
+  EplFeeder feed(bus);
+  const Eigen::VectorXd y = paper_measurement_matrix() * Eigen::Vector2d(1e-3, 2e-3);
+  const std::vector<bool> all(5, true);
+  feed.publish(y, all, 50);
+  // The second writer asks -40 mm on X: beyond anything the loop asks here.
+  CommandWriter second(bus, 0xb2, std::chrono::milliseconds(15));
+  bus.poll_for(0.5);  // discovery
+  const auto tick = [&] {
+    feed.write_one(y, all, 0);  // the controller keeps running (until stopped)
+    second.write({-40e-3, 0.0});
+  };
+  bus.states.clear();
+  const pid_t pid = controller.service_pid();
+  ASSERT_GT(pid, 0);
+  stall(bus, pid, 20, 50, 50, tick);   // 2 T: the actuator's command deadline
+  stall(bus, pid, 50, 20, 100, tick);  // the reproduction: 50 ms
+  const std::string log = read_log(logs / "actuator.log");
+  EXPECT_EQ(log.find("took over"), std::string::npos) << "a take-over after a pause; log in " << logs;
+  EXPECT_NE(log.find("a second writer (incarnation 00000000000000b2)"), std::string::npos)
+      << "the second writer was not refused; log in " << logs;
+  EXPECT_EQ(other_refused(log, "00000000000000b2"), "") << "the real controller was refused; log in " << logs;
+  ASSERT_FALSE(bus.states.empty());
+  std::size_t following = 0;
+  for (const auto& s : bus.states) {
+    EXPECT_GT(s.target_m[0], -5e-3) << "the second writer's command was applied (state " << s.sequence_number << ")";
+    following += !s.holding;
+  }
+  EXPECT_GE(following, 50U) << "the actuator did not follow the controller after the stalls; logs in " << logs;
+  EXPECT_FALSE(bus.states.back().holding) << "the actuator holds: the real controller is refused; logs in " << logs;
+}
+
+}  // namespace
+}  // namespace mao::testing
