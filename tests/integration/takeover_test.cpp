@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -27,8 +29,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> args(int domain) {
-  return {"--domain", std::to_string(domain), "--profile", "nobeyama45m-paper", "--sample-interval", "0.01",
+std::vector<std::string> args(int domain, const std::string& profile = "nobeyama45m-paper") {
+  return {"--domain", std::to_string(domain), "--profile", profile, "--sample-interval", "0.01",
           "--enable", "--heartbeat", "0.2"};
 }
 
@@ -85,14 +87,20 @@ TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
   const int domain = 76;
   const auto logs = log_dir("takeover-epl");
   TestBus bus(domain);
-  ServiceProcess homology("mao-homology", args(domain), logs / "homology.log");
-  ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
-  ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
-  ServiceProcess bridge("mao-sensor-bridge", args(domain), logs / "sensor-bridge.log");
+  const auto a = args(domain, "nobeyama45m-paper-fast");
+  ServiceProcess homology("mao-homology", a, logs / "homology.log");
+  ServiceProcess actuator("mao-actuator", a, logs / "actuator.log");
+  ServiceProcess controller("mao-controller", a, logs / "controller.log");
+  ServiceProcess bridge("mao-sensor-bridge", a, logs / "sensor-bridge.log");
   wait_for(bus, {"homology", "actuator", "controller", "sensor-bridge"});
+  ServiceProcess player("mao-scenario-player", plus(a, {"--scenario", constant_w1_scenario(logs, 60.0).string()}),
+                        logs / "player.log");
+  // Converged: u = -M^+ 10 w1 = [-2.526, -0.613] (README, the paper's table).
   ASSERT_TRUE(bus.poll_until(
-      [&] { return !bus.telemetry.empty() && bus.telemetry.back().mode == mao_msg_MODE_CLOSED_LOOP; }, 20.0))
-      << "the loop did not close; logs in " << logs;
+      [&] { return !bus.states.empty() && std::abs(bus.states.back().target_m[0] + 2.526) < 0.01; }, 30.0))
+      << "did not converge; logs in " << logs;
+  bus.poll_for(0.5);
+  const double u_z = bus.states.back().target_m[0], u_x = bus.states.back().target_m[1];
   // The second writer: xi = [5, -5] mm exactly, far from the loop's.
   EplFeeder second(bus, 0xbbbb);
   second.without_homology();
@@ -100,6 +108,7 @@ TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
   const std::vector<bool> all(5, true);
   const auto forge = [&] { second.write_one(y2, all, 0); };
   bus.telemetry.clear();
+  bus.states.clear();
   const pid_t pid = bridge.service_pid();
   ASSERT_GT(pid, 0);
   stall(bus, pid, 20, 50, 50, forge);   // 2 T: beyond the EPL deadline (1.5 T)
@@ -116,6 +125,15 @@ TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
     closed += t.mode == mao_msg_MODE_CLOSED_LOOP;
   }
   EXPECT_GE(closed, 100U) << "the loop did not go on after the stalls; logs in " << logs;
+  // u does not move: converged on a constant disturbance, the drive's target
+  // stays within 0.01 (paper units: 0.4 % of u_bar) of where it was; on main
+  // the second writer's samples drove it towards saturation.
+  ASSERT_FALSE(bus.states.empty());
+  double worst = 0.0;
+  for (const auto& s : bus.states) {
+    worst = std::max({worst, std::abs(s.target_m[0] - u_z), std::abs(s.target_m[1] - u_x)});
+  }
+  EXPECT_LT(worst, 0.01) << "the target moved during and after the stalls; logs in " << logs;
   ASSERT_FALSE(bus.telemetry.empty());
   EXPECT_EQ(bus.telemetry.back().mode, mao_msg_MODE_CLOSED_LOOP);
 }
