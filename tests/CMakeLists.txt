@@ -145,7 +145,7 @@ if(MAO_BUILD_TESTS)
   # One writer per stream: a stalled real writer keeps its stream against a second one (domains 76-77).
   mao_add_test(takeover_test LABEL integration SERIAL
     SOURCES integration/takeover_test.cpp
-    LIBS mao_dds mao_service)
+    LIBS mao_dds mao_service maoctl_tool)
   add_dependencies(takeover_test mao_controller mao_actuator mao_sensor_bridge mao_homology)
   # Faults from a scenario file through the services and emulators, against the batch simulator (domains 101-103).
   mao_add_test(fault_services_test LABEL integration SERIAL

@@ -16,11 +16,13 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "../unit/test_profiles.hpp"
 #include "loop_helpers.hpp"
 #include "loop_writers.hpp"
+#include "maoctl.hpp"
 #include "service_process.hpp"
 #include "test_bus.hpp"
 
@@ -50,15 +52,19 @@ std::string other_refused(const std::string& log, const std::string& expected) {
   return {};
 }
 
-void wait_for(TestBus& bus, std::initializer_list<const char*> components) {
-  ASSERT_TRUE(bus.poll_until(
-      [&] {
-        for (const char* c : components) {
-          if (bus.latest_status(c) == nullptr) return false;
-        }
-        return true;
-      },
-      20.0));
+bool all_heard(TestBus& bus, std::initializer_list<const char*> components) {
+  return std::all_of(components.begin(), components.end(),
+                     [&](const char* c) { return bus.latest_status(c) != nullptr; });
+}
+
+// The receiving service's log after the stalls: no take-over, the second
+// writer (`second`, 16 hex digits) refused, and nobody else.
+void expect_no_takeover(const fs::path& log_path, const std::string& second) {
+  const std::string log = read_log(log_path);
+  EXPECT_EQ(log.find("took over"), std::string::npos) << "a take-over after a pause; log " << log_path;
+  EXPECT_NE(log.find("a second writer (incarnation " + second + ")"), std::string::npos)
+      << "the second writer was not refused; log " << log_path;
+  EXPECT_EQ(other_refused(log, second), "") << "the real writer was refused; log " << log_path;
 }
 
 // Stops `pid` for `pause_ms` while `tick` runs every 10 ms (the second
@@ -92,7 +98,7 @@ TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
   ServiceProcess actuator("mao-actuator", a, logs / "actuator.log");
   ServiceProcess controller("mao-controller", a, logs / "controller.log");
   ServiceProcess bridge("mao-sensor-bridge", a, logs / "sensor-bridge.log");
-  wait_for(bus, {"homology", "actuator", "controller", "sensor-bridge"});
+  ASSERT_TRUE(bus.poll_until([&] { return all_heard(bus, {"homology", "actuator", "controller", "sensor-bridge"}); }, 20.0));
   ServiceProcess player("mao-scenario-player", plus(a, {"--scenario", constant_w1_scenario(logs, 60.0).string()}),
                         logs / "player.log");
   // Converged: u = -M^+ 10 w1 = [-2.526, -0.613] (README, the paper's table).
@@ -113,11 +119,7 @@ TEST(TakeOver, AStalledSensorBridgeKeepsTheEplStreamAgainstASecondWriter) {
   ASSERT_GT(pid, 0);
   stall(bus, pid, 20, 50, 50, forge);   // 2 T: beyond the EPL deadline (1.5 T)
   stall(bus, pid, 50, 20, 100, forge);  // the reproduction: 50 ms
-  const std::string log = read_log(logs / "controller.log");
-  EXPECT_EQ(log.find("took over"), std::string::npos) << "a take-over after a pause; log in " << logs;
-  EXPECT_NE(log.find("a second writer (incarnation 000000000000bbbb)"), std::string::npos)
-      << "the second writer was not refused; log in " << logs;
-  EXPECT_EQ(other_refused(log, "000000000000bbbb"), "") << "the real bridge was refused; log in " << logs;
+  expect_no_takeover(logs / "controller.log", "000000000000bbbb");
   std::size_t closed = 0;
   for (const auto& t : bus.telemetry) {
     EXPECT_FALSE(std::abs(t.xi_hat_m[0] - 5e-3) < 1e-9 && std::abs(t.xi_hat_m[1] + 5e-3) < 1e-9)
@@ -145,7 +147,7 @@ TEST(TakeOver, AStalledControllerKeepsTheCommandStreamAgainstASecondWriter) {
   TestBus bus(domain);
   ServiceProcess actuator("mao-actuator", args(domain), logs / "actuator.log");
   ServiceProcess controller("mao-controller", args(domain), logs / "controller.log");
-  wait_for(bus, {"actuator", "controller"});
+  ASSERT_TRUE(bus.poll_until([&] { return all_heard(bus, {"actuator", "controller"}); }, 20.0));
   EplFeeder feed(bus);
   const Eigen::VectorXd y = paper_measurement_matrix() * Eigen::Vector2d(1e-3, 2e-3);
   const std::vector<bool> all(5, true);
@@ -162,11 +164,7 @@ TEST(TakeOver, AStalledControllerKeepsTheCommandStreamAgainstASecondWriter) {
   ASSERT_GT(pid, 0);
   stall(bus, pid, 20, 50, 50, tick);   // 2 T: the actuator's command deadline
   stall(bus, pid, 50, 20, 100, tick);  // the reproduction: 50 ms
-  const std::string log = read_log(logs / "actuator.log");
-  EXPECT_EQ(log.find("took over"), std::string::npos) << "a take-over after a pause; log in " << logs;
-  EXPECT_NE(log.find("a second writer (incarnation 00000000000000b2)"), std::string::npos)
-      << "the second writer was not refused; log in " << logs;
-  EXPECT_EQ(other_refused(log, "00000000000000b2"), "") << "the real controller was refused; log in " << logs;
+  expect_no_takeover(logs / "actuator.log", "00000000000000b2");
   ASSERT_FALSE(bus.states.empty());
   std::size_t following = 0;
   for (const auto& s : bus.states) {
@@ -175,6 +173,26 @@ TEST(TakeOver, AStalledControllerKeepsTheCommandStreamAgainstASecondWriter) {
   }
   EXPECT_GE(following, 50U) << "the actuator did not follow the controller after the stalls; logs in " << logs;
   EXPECT_FALSE(bus.states.back().holding) << "the actuator holds: the real controller is refused; logs in " << logs;
+
+  // The operator's path: maoctl accept-writer names the refused incarnation
+  // (as the refusal does); from its next command the actuator follows it.
+  const std::string dom = std::to_string(domain);
+  {
+    std::ostringstream out, err;
+    const char* bad[] = {"maoctl", "--domain", dom.c_str(), "accept-writer", "actuator", "b2x"};
+    EXPECT_NE(maoctl::run_maoctl(6, bad, out, err), 0);
+    EXPECT_NE(err.str().find("incarnation"), std::string::npos) << err.str();
+  }
+  std::ostringstream out, err;
+  const char* accept[] = {"maoctl", "--domain", dom.c_str(), "accept-writer", "actuator", "b2"};
+  EXPECT_EQ(maoctl::run_maoctl(6, accept, out, err), 0) << out.str() << err.str();
+  EXPECT_NE(out.str().find("writer 00000000000000b2 accepted"), std::string::npos) << out.str();
+  for (int k = 0; k < 30; ++k) {
+    tick();
+    bus.poll_for(0.01);
+  }
+  EXPECT_NE(read_log(logs / "actuator.log").find("took over from"), std::string::npos) << "log in " << logs;
+  EXPECT_NE(read_log(logs / "actuator.log").find("(accepted by an operator)"), std::string::npos) << "log in " << logs;
 }
 
 }  // namespace
