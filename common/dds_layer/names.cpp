@@ -32,6 +32,7 @@ const char* name(mao_msg_OperatorCommandKind v) noexcept {
     case mao_msg_CMD_SET_DRY_RUN: return "SET_DRY_RUN";
     case mao_msg_CMD_STATUS: return "STATUS";
     case mao_msg_CMD_CONFIRM_OFFSETS: return "CONFIRM_OFFSETS";
+    case mao_msg_CMD_ACCEPT_WRITER: return "ACCEPT_WRITER";
   }
   return "?";
 }

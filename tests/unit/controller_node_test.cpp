@@ -32,6 +32,14 @@ control::TelescopeProfile profile() {
 }
 
 // One EPL sample as mao_msg_EplMeasurement carries it (fixed arrays).
+// The service shell's evidence, by hand: `gone` is a writer whose process
+// the roster has LOST (safety::WriterEvidence).
+struct Gone final : safety::WriterEvidence {
+  std::uint64_t gone_writer = 0;
+  bool gone(std::uint64_t i, std::int64_t) const noexcept override { return i == gone_writer; }
+  bool accepted(std::uint64_t, std::int64_t) const noexcept override { return false; }
+};
+
 struct Epl {
   std::uint64_t incarnation = kBridge, sequence = 0;
   std::int64_t source_ns = 0;
@@ -104,7 +112,8 @@ TEST_F(ControllerNodeTest, LateEplHoldsSaysWhyAndResumesWithoutIntegratingTheGap
   w = sut->watchdog(at(0.07), true, true);
   EXPECT_FALSE(w.late);
   EXPECT_EQ(w.next_steady_ns, at(0.07).steady_ns + 5'000'000);
-  // A restarted bridge (new incarnation, sequence from 1) 0.25 s later, with
+  // A restarted bridge (new incarnation, sequence from 1; the old one LOST by
+  // the roster, so taken over before the take-over time) 0.25 s later, with
   // y moved by M dp (the drive moved dp = [0.1, -0.05] mm during the gap):
   // v resumes exactly (hold froze it, the gap and the new writer's first
   // sample are not integrated), and u moves only by the proportional
@@ -116,12 +125,19 @@ TEST_F(ControllerNodeTest, LateEplHoldsSaysWhyAndResumesWithoutIntegratingTheGap
   restarted.source_ns = host_ns(0.3);
   const Eigen::VectorXd y2 = y + paper_measurement_matrix() * dp;
   for (int i = 0; i < 5; ++i) restarted.y[static_cast<std::size_t>(i)] = y2(i);
+  Gone evidence;
+  sut->set_writer_evidence(&evidence);
+  EXPECT_FALSE(sut->on_epl(restarted.input(), {.now = at(0.3), .may_act = true, .fault = false}).accepted)
+      << "a second writer while the first is not gone (take-over time 1.5 s)";
+  evidence.gone_writer = kBridge;
+  restarted.sequence = 2;
+  restarted.source_ns = host_ns(0.3) + 1;
   const auto& r = sut->on_epl(restarted.input(), {.now = at(0.3), .may_act = true, .fault = false});
   EXPECT_TRUE(r.accepted);
   ASSERT_EQ(r.mode, ControllerMode::kClosedLoop) << sut->hold_reason();
   EXPECT_LT((r.v_m_times_s - v_before).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT((r.u_m - (u_before - 0.316 * dp)).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_TRUE(log.has("EPL samples: writer 000000000000002b took over from 000000000000002a (silent for more than 0.015 s)"));
+  EXPECT_TRUE(log.has("EPL samples: writer 000000000000002b took over from 000000000000002a (its process is gone: LOST or shut down)"));
   // Cyclone's deadline-missed holds with its reason until the next sample.
   sut->deadline_missed();
   EXPECT_TRUE(sut->core().holding());
@@ -314,8 +330,11 @@ TEST_F(ControllerNodeTest, StartEnableDryRunOffAndANewActuatorStartFromTheDrives
   sut->set_dry_run(std::array<double, 1>{0.0});
   r = epl(0.07, zero);
   EXPECT_NEAR(r.u_m(0), -1e-3, 1e-15);
-  // A restarted actuator (new incarnation, once the old one has been silent
-  // for its max age 1 s) at 5 mm: start from there, saturated at 4 mm.
+  // A restarted actuator (new incarnation, once the old one is LOST) at
+  // 5 mm: start from there, saturated at 4 mm.
+  Gone evidence;
+  evidence.gone_writer = kActuator;
+  sut->set_writer_evidence(&evidence);
   actuator(1.2, v2(5e-3, 0.0), kActuator + 1);
   r = epl(1.2, zero);
   EXPECT_NEAR(r.u_m(0), 4e-3, 1e-15);
