@@ -142,7 +142,7 @@ if(MAO_BUILD_TESTS)
     SOURCES integration/safety_test.cpp
     LIBS mao_dds mao_service)
   add_dependencies(safety_test mao_controller mao_actuator mao_sensor_bridge mao_homology mao_scenario_player)
-  # One writer per stream: a stalled real writer keeps its stream against a second one (domains 76-77).
+  # One writer per stream: a stalled real writer keeps its stream against a second one (domains 76-78).
   mao_add_test(takeover_test LABEL integration SERIAL
     SOURCES integration/takeover_test.cpp
     LIBS mao_dds mao_service maoctl_tool)

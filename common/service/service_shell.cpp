@@ -454,20 +454,22 @@ void ServiceShell::on_status(const mao_msg_ComponentStatus& s) {
   i.heartbeat_s = keys.heartbeat_s;
   i.shutdown = s.state == mao_msg_STATE_SHUTDOWN;
   i.heard_ns = now_ns();
-  if (i.shutdown && std::find(ended_.begin(), ended_.end(), i.incarnation) == ended_.end()) {
-    if (ended_.size() >= kMaxRosterInstances) ended_.pop_front();
-    ended_.push_back(i.incarnation);
+  if (std::find(heard_.begin(), heard_.end(), i.incarnation) == heard_.end()) {
+    if (heard_.size() >= kMaxRosterInstances) heard_.pop_front();
+    heard_.push_back(i.incarnation);
   }
   roster_.heard(i);
   heard_status_ = true;
 }
 
+// Heard, and now LOST, or no longer in the roster: it shut down, or a live
+// instance of its component replaced it once it was LOST (roster.hpp).
 bool ServiceShell::gone(std::uint64_t incarnation, std::int64_t now) const noexcept {
-  if (std::find(ended_.begin(), ended_.end(), incarnation) != ended_.end()) return true;
+  if (std::find(heard_.begin(), heard_.end(), incarnation) == heard_.end()) return false;
   for (const auto& i : roster_.instances()) {
-    if (i.incarnation == incarnation && roster_.lost(i, now)) return true;
+    if (i.incarnation == incarnation) return roster_.lost(i, now);
   }
-  return false;
+  return true;
 }
 
 bool ServiceShell::accepted(std::uint64_t incarnation, std::int64_t) const noexcept {

@@ -215,7 +215,7 @@ class ServiceShell final : public safety::WriterEvidence {
   std::string lost_text_;   // lost= as published
   std::string other_text_;  // other_instance= as published
   std::deque<Remembered> remembered_;
-  std::deque<std::uint64_t> ended_;          // incarnations heard SHUTDOWN (the latest kMaxRosterInstances)
+  std::deque<std::uint64_t> heard_;          // incarnations whose status was heard (the latest kMaxRosterInstances)
   std::optional<std::uint64_t> accepted_;   // ACCEPT_WRITER's incarnation
 
   bool heard_status_ = false;  // another's status in this take: check the roster after it

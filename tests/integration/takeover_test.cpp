@@ -16,6 +16,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -193,6 +194,41 @@ TEST(TakeOver, AStalledControllerKeepsTheCommandStreamAgainstASecondWriter) {
   }
   EXPECT_NE(read_log(logs / "actuator.log").find("took over from"), std::string::npos) << "log in " << logs;
   EXPECT_NE(read_log(logs / "actuator.log").find("(accepted by an operator)"), std::string::npos) << "log in " << logs;
+}
+
+TEST(TakeOver, AKilledControllersSuccessorIsFollowedOnTheRostersEvidenceNotItsSilence) {
+  // The take-over time is 30 s here: the new controller is followed within
+  // seconds only because the old one's process is LOST by the roster's rule
+  // (3 heartbeats, 0.6 s): the shell's evidence reaches the command gate.
+  use_loopback_dds();
+  const int domain = 78;
+  const auto logs = log_dir("takeover-killed");
+  TestBus bus(domain);
+  ServiceProcess actuator("mao-actuator", plus(args(domain), {"--command-takeover", "30"}), logs / "actuator.log");
+  auto controller = std::make_unique<ServiceProcess>("mao-controller", args(domain), logs / "controller-1.log");
+  ASSERT_TRUE(bus.poll_until([&] { return all_heard(bus, {"actuator", "controller"}); }, 20.0));
+  EplFeeder feed(bus);
+  const Eigen::VectorXd y = paper_measurement_matrix() * Eigen::Vector2d(1e-3, 2e-3);
+  const std::vector<bool> all(5, true);
+  feed.publish(y, all, 50);
+  ASSERT_FALSE(bus.states.empty());
+  ASSERT_FALSE(bus.states.back().holding) << "the actuator does not follow the controller; logs in " << logs;
+  const std::uint64_t old_sequence = bus.states.back().command_sequence;
+  const pid_t pid = controller->service_pid();
+  ASSERT_GT(pid, 0);
+  ::kill(pid, SIGKILL);
+  controller->stop();
+  controller = std::make_unique<ServiceProcess>("mao-controller", args(domain), logs / "controller-2.log");
+  bus.states.clear();
+  bool followed = false;
+  for (int k = 0; k < 1000 && !followed; ++k) {  // 10 s at most, far below 30 s
+    feed.write_one(y, all, 0);
+    bus.poll_for(0.01);
+    followed = !bus.states.empty() && !bus.states.back().holding && bus.states.back().command_sequence < old_sequence;
+  }
+  EXPECT_TRUE(followed) << "the new controller was not followed; logs in " << logs;
+  EXPECT_NE(read_log(logs / "actuator.log").find("(its process is gone: LOST or shut down)"), std::string::npos)
+      << "log in " << logs;
 }
 
 }  // namespace
