@@ -48,6 +48,6 @@ std::uint32_t received_kind(const mao_msg_OperatorCommand& command) noexcept {
   return value;
 }
 
-bool is_command_kind(std::uint32_t value) noexcept { return value <= mao_msg_CMD_CONFIRM_OFFSETS; }
+bool is_command_kind(std::uint32_t value) noexcept { return value <= kLastCommandKind; }
 
 }  // namespace mao::dds_layer

@@ -33,6 +33,8 @@ struct ReceivedCommandTraits {
 // The value of `kind` as received, whether or not it names a kind.
 std::uint32_t received_kind(const mao_msg_OperatorCommand& command) noexcept;
 // Whether `value` is one of OperatorCommandKind's literals.
+// The last kind of idl/mao.idl's OperatorCommandKind (the kinds are 0 to it).
+inline constexpr std::uint32_t kLastCommandKind = mao_msg_CMD_ACCEPT_WRITER;
 bool is_command_kind(std::uint32_t value) noexcept;
 
 }  // namespace mao::dds_layer

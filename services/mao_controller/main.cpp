@@ -26,11 +26,21 @@ int mao::services::run_controller(int argc, char** argv) {
                           "the actuator's state may be this old (2 to 100 loop periods); older: hold, tracking the "
                           "drive's target, then start again from it",
                           {.min = 1e-4, .max = mao::cli::kMaxPeriodSeconds, .unit = "s", .zero = "5 x the interval"});
+  mao::cli::number_option(app, "--epl-takeover", settings.epl_takeover_s,
+                          "another EPL writer is followed only once the current one is gone (LOST, shut down), "
+                          "accepted (maoctl accept-writer) or silent this long",
+                          {.min = 1e-3, .max = mao::cli::kMaxPeriodSeconds, .unit = "s", .zero = "3 heartbeats"});
+  mao::cli::number_option(app, "--state-takeover", settings.state_takeover_s, "the same for the actuator's state",
+                          {.min = 1e-3, .max = mao::cli::kMaxPeriodSeconds, .unit = "s", .zero = "3 heartbeats"});
+  mao::cli::number_option(app, "--homology-takeover", settings.homology_takeover_s,
+                          "the same for the homology correction",
+                          {.min = 1e-3, .max = mao::cli::kMaxPeriodSeconds, .unit = "s", .zero = "3 heartbeats"});
   std::string offset_schedule;
   app.add_option("--epl-offset-schedule", offset_schedule,
                  "TOML file of timed per-radiator EPL offsets (the manual focus offset schedule)");
   return program.run(argc, argv, [&](const mao::control::TelescopeProfile& profile, boost::asio::io_context&) {
     if (!offset_schedule.empty()) settings.offset_schedule = mao::config::load_offset_schedule(offset_schedule, profile);
+    settings.heartbeat_s = program.shell_options.heartbeat_s;
     settings = mao::services::validated(settings, profile);
     return [&](mao::service::ServiceShell& shell) { return mao::services::ControllerService(shell, profile, settings); };
   });

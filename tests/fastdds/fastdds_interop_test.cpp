@@ -217,7 +217,7 @@ TEST(FastDds, ReadsEveryTopicOfTheRunningLoopAsMaoRecordDoesAndDrivesAServiceCom
   EXPECT_EQ(foreign_exit, 3) << foreign_out;
   EXPECT_NE(foreign_out.find("service=controller\tcommand_id=4243\tissuer=fastdds-peer\tresult=" +
                              std::to_string(static_cast<int>(mao_msg_ACK_REJECTED)) +
-                             "\treason=unknown command kind 42 (the kinds are 0 to 8)"),
+                             "\treason=unknown command kind 42 (the kinds are 0 to 9)"),
             std::string::npos)
       << foreign_out;
 

@@ -509,7 +509,7 @@ TEST(OperatorCommands, AKindThatIsNoCommandIsRejectedNamingIt) {
   const auto answer = finals(bus, 7001, 1);
   ASSERT_EQ(answer.size(), 1u) << "no answer to kind 42; log " << logs / "homology.log";
   EXPECT_EQ(answer[0].result, mao_msg_ACK_REJECTED);
-  EXPECT_EQ(text(answer[0].reason, sizeof answer[0].reason), "unknown command kind 42 (the kinds are 0 to 8)");
+  EXPECT_EQ(text(answer[0].reason, sizeof answer[0].reason), "unknown command kind 42 (the kinds are 0 to 9)");
   EXPECT_EQ(text(answer[0].issuer, sizeof answer[0].issuer), "foreign");
   // The service goes on: a valid command after it is done.
   const auto status = finals(bus, bus.send("homology", mao_msg_CMD_STATUS), 1);

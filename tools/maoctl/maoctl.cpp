@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -54,6 +55,7 @@ const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
     case mao_msg_CMD_SET_DRY_RUN: return "dry-run";
     case mao_msg_CMD_STATUS: return "status";
     case mao_msg_CMD_CONFIRM_OFFSETS: return "confirm-offsets";
+    case mao_msg_CMD_ACCEPT_WRITER: return "accept-writer";
   }
   return "?";
 }
@@ -419,6 +421,13 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
                     "confirm even where an axis differs from the offsets the actuator holds by more than its step_max "
                     "(the difference is shown first)");
 
+  std::string writer_text;
+  auto* accept = command("accept-writer",
+                         "any service: follow the writer of this incarnation (hex, as its refusal names it) in place "
+                         "of the live one, on every stream of the service it writes (one writer per stream)",
+                         mao_msg_CMD_ACCEPT_WRITER);
+  accept->add_option("incarnation", writer_text, "the writer's incarnation, 16 hex digits")->required();
+
   CommandRequest request;
   // Per-axis and per-radiator values, by name (checked here; mapped to the
   // target's order once its status names them).
@@ -438,6 +447,16 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
       for (const auto& x : v) numbers.push_back(x.value);
       return numbers;
     };
+    if (*accept) {
+      std::uint64_t incarnation = 0;
+      const auto* first = writer_text.data();
+      const auto* last = first + writer_text.size();
+      const auto r = std::from_chars(first, last, incarnation, 16);
+      if (writer_text.empty() || writer_text.size() > 16 || r.ec != std::errc() || r.ptr != last) {
+        throw CLI::ValidationError("incarnation", "\"" + writer_text + "\": must be 1-16 hex digits");
+      }
+      request.values = {static_cast<double>(incarnation >> 32U), static_cast<double>(incarnation & 0xffffffffULL)};
+    }
     if (*gains) {
       check_gains(values(parse("--ki", ki, "Z=1.57,X=1.57")), "--ki", /*zero_allowed=*/false);
       check_gains(values(parse("--kp", kp, "Z=0.316,X=0.316")), "--kp", /*zero_allowed=*/true);
