@@ -33,6 +33,7 @@ const char* name(mao_msg_OperatorCommandKind v) noexcept {
     case mao_msg_CMD_STATUS: return "STATUS";
     case mao_msg_CMD_CONFIRM_OFFSETS: return "CONFIRM_OFFSETS";
     case mao_msg_CMD_ACCEPT_WRITER: return "ACCEPT_WRITER";
+    case mao_msg_CMD_UNKNOWN: return "UNKNOWN";
   }
   return "?";
 }

@@ -260,8 +260,11 @@ void ServiceShell::acknowledge(const mao_msg_OperatorCommand& cmd, mao_msg_AckRe
   std::memcpy(ack.issuer, cmd.issuer, sizeof ack.issuer);
   ack.result = result;
   copy_name(ack.reason, reason);
-  // The command itself, as received (idl/mao.idl: the acks are the audit trail).
-  ack.kind = cmd.kind;
+  // The command itself, as received (idl/mao.idl: the acks are the audit
+  // trail). A foreign writer's number that names no kind cannot be written
+  // as the enum (the write would fail and the ack be lost): CMD_UNKNOWN, the
+  // reason giving the number.
+  ack.kind = dds_layer::is_command_kind(dds_layer::received_kind(cmd)) ? cmd.kind : mao_msg_CMD_UNKNOWN;
   ack.value_count = cmd.value_count;
   std::memcpy(ack.values, cmd.values, sizeof ack.values);
   if (ack_writer_.write(ack) < 0) log_->warn("ack write failed for command {}", cmd.command_id);

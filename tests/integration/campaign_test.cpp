@@ -162,8 +162,10 @@ TEST(Campaign, NetworkFaultsRunOnTheSitesHostsAsNetworkNamespaces) {
     EXPECT_EQ(row[column("status")], "run") << line;
     if (row[0] == "network-partition") {
       EXPECT_EQ(row[column("hold")], "pass") << line;
-      // The controller's last command after the cut: its 1 s state age, to within 2 T.
-      EXPECT_NEAR(std::stod(row[column("hold_measured")]), 1.0, 0.03) << line;
+      // The controller's last command after the cut: it holds once the
+      // actuator's state is older than --actuator-state-max-age, 5 T = 0.05 s
+      // (issue 24 item 9; it was 1 s whatever T), to within 2 T.
+      EXPECT_NEAR(std::stod(row[column("hold_measured")]), 0.05, 0.02) << line;
     }
   }
   EXPECT_EQ(rows, 2) << csv;

@@ -146,16 +146,26 @@ TEST(CorrelatorSafety, AStreamThatStopsIsSilentWithinTwoPeriodsAndItsUnfinishedP
       << " s after the newest published period's end";
   // Then the period the stream stopped in is counted as cut, once it can no
   // longer be completed in time (its end more than the stale bound, the
-  // default skew of max(2 periods, 0.2 s) = 1 s, ago).
+  // default skew of max(2 periods, 0.2 s) = 1 s, ago). The emulator starts on
+  // a 10 ms boundary of the clock: if its 225 spectra happen to end on a
+  // period's end, there is no unfinished period, and cut stays 0.
+  const std::string vdif_log = slurp(logs / "vdif.log");
+  const auto from = vdif_log.find("emulating 225 spectra from ");
+  ASSERT_NE(from, std::string::npos) << vdif_log;
+  const std::int64_t start_ns = std::stoll(vdif_log.substr(from + 27));
+  const bool unfinished = (start_ns + 225 * 10'000'000LL) % 500'000'000LL != 0;
+  const std::string expected_cut = unfinished ? " cut=1 " : " cut=0 ";
   std::string detail;
   bus.poll_until(
       [&] {
         const auto* st = bus.latest_status("sensor-bridge");
         if (st != nullptr) detail = text(st->detail, sizeof st->detail);
-        return detail.find(" cut=1 ") != std::string::npos;
+        return detail.find(expected_cut) != std::string::npos;
       },
       5.0);
-  EXPECT_NE(detail.find(" cut=1 "), std::string::npos) << detail;
+  EXPECT_NE(detail.find(expected_cut), std::string::npos) << detail << " (the stream ended "
+                                                           << (unfinished ? "part way through" : "at the end of")
+                                                           << " a period)";
   EXPECT_NE(detail.find("vdif=silent"), std::string::npos) << detail;
   EXPECT_EQ(bridge.stop(), 0);
   const std::string log = slurp(logs / "sensor-bridge.log");

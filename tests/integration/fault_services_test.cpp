@@ -76,7 +76,11 @@ struct LoopProcesses {
   LoopProcesses(const std::vector<std::string>& args, const fs::path& logs)
       : homology("mao-homology", args, logs / "homology.log"),
         actuator("mao-actuator", plus(args, {"--drive-rate", "1000", "--state-rate", "1000"}), logs / "actuator.log"),
-        controller("mao-controller", args, logs / "controller.log"),
+        // --epl-takeover 0.1 (10 periods): a sequence-reset fault is a new
+        // EPL incarnation in the same process, followed once the old one has
+        // been silent that long (issue 24: take-over needs evidence; the
+        // default, 3 heartbeats = 0.6 s, outlasts these scenarios).
+        controller("mao-controller", plus(args, {"--epl-takeover", "0.1"}), logs / "controller.log"),
         bridge("mao-sensor-bridge", args, logs / "sensor-bridge.log") {}
   ServiceProcess homology, actuator, controller, bridge;
 };
@@ -541,13 +545,14 @@ TEST(FaultsThroughTheServices, TenMoreKindsActOnTheirTargetsOnly) {
   EXPECT_GE(lost, 13) << a->detail;
   EXPECT_LE(lost, 17) << a->detail;
   // sequence-reset at 4.8: a new writer incarnation, sequence from 1, and
-  // the controller follows it.
+  // the controller follows it once the old one has been silent for its
+  // --epl-takeover (0.1 s), holding meanwhile.
   {
     const auto *before = last_before(4.8), *after = first_from(4.8);
     ASSERT_TRUE(before && after);
     EXPECT_NE(after->incarnation, before->incarnation);
     EXPECT_EQ(after->sequence, 1U);
-    EXPECT_GE(commands_in(4.85, 5.1), 20) << "the controller should accept the new writer";
+    EXPECT_GE(commands_in(4.95, 5.15), 20) << "the controller should accept the new writer after its take-over time";
   }
   std::cout << "ten kinds: " << nan_samples << " NaN samples with " << commands_nan << " commands, future refused "
             << future << ", commands lost " << lost << ", Z within " << z_worst << " (before " << z_before << ")\n";

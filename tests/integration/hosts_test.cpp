@@ -290,7 +290,7 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
   const auto& last = bus.states.back();
   EXPECT_LT((Eigen::Vector2d(last.target_m[0], last.target_m[1]) - u_settled).cwiseAbs().maxCoeff(), 2e-3);
   const std::string controller_log = slurp(run.loop.controller->log());
-  EXPECT_NE(controller_log.find("actuator state older than"), std::string::npos) << controller_log;
+  EXPECT_NE(controller_log.find("actuator state stale ("), std::string::npos) << controller_log;
   EXPECT_GE(count_of(controller_log, "starting from the actuator's target"), 2U) << "at start and at the rejoin";
   std::cout << "partition: " << states_during << " states arrived while the link was down, " << states_sent_in_window << " of them sent while it was; closed loop again " << resumed_after_s
             << " s after the rejoin (500 states seen), largest step of the target " << largest_step << "\n";

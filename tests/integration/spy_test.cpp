@@ -305,10 +305,19 @@ TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
   const auto compatible = reader_with([](dds_qos_t* q) { dds_qset_deadline(q, DDS_MSECS(200)); });
   const auto wants_reliable = reader_with([](dds_qos_t* q) { dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0); });
   const auto shorter_deadline = reader_with([](dds_qos_t* q) { dds_qset_deadline(q, DDS_MSECS(50)); });
-  const auto other_partition = reader_with([](dds_qos_t* q) {
+  // The reader in another partition has a participant of its own: a
+  // partition difference where a sibling reader of the same participant
+  // matches is by design (the per-service status partitions) and listed as
+  // other_partition, not incompatible; a stranger's misspelt partition is a
+  // real mismatch.
+  const Entity stranger = participant_on(domain);
+  const Entity stranger_topic = topic_of(stranger, spytest_Evolving_desc, "spy_qos");
+  const auto other_partition = [&] {
+    auto q = qos();
     const char* other[] = {"other"};
-    dds_qset_partition(q, 1, other);
-  });
+    dds_qset_partition(q.get(), 1, other);
+    return mao::dds_layer::Entity(dds_create_reader(stranger.get(), stranger_topic.get(), q.get(), nullptr));
+  }();
 
   const SpyRun r = spy({"--domain", std::to_string(domain), "--wait", "2", "list", "--json"});
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -328,7 +337,7 @@ TEST_F(SpyTest, ListingShowsProcessQosUserDataAndWhichPolicyIsIncompatible) {
 
   const json* me = nullptr;
   for (const auto& pp : l["participants"]) {
-    if (pp["pid"] == std::to_string(::getpid())) me = &pp;
+    if (pp["pid"] == std::to_string(::getpid()) && pp["guid"] == guid_of(participant.get())) me = &pp;
   }
   ASSERT_NE(me, nullptr) << r.out;
   EXPECT_EQ(std::filesystem::path((*me)["process"].get<std::string>()).filename(), "spy_test");

@@ -56,6 +56,7 @@ const char* to_string(mao_msg_OperatorCommandKind kind) noexcept {
     case mao_msg_CMD_STATUS: return "status";
     case mao_msg_CMD_CONFIRM_OFFSETS: return "confirm-offsets";
     case mao_msg_CMD_ACCEPT_WRITER: return "accept-writer";
+    case mao_msg_CMD_UNKNOWN: return "unknown";
   }
   return "?";
 }
