@@ -28,6 +28,17 @@ namespace mao::testing {
 namespace {
 
 
+// mao-sensor-bridge's arguments on `domain`: the 2024 profile (T = 0.5 s, 10
+// ms integrations, 10 spectra per feed per period), correlator source on
+// loopback `port`, then `extra`.
+std::vector<std::string> bridge_args(int domain, int port, std::vector<std::string> extra) {
+  std::vector<std::string> args{"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
+                                "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
+                                "127.0.0.1:" + std::to_string(port)};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues) {
   use_loopback_dds();
   const int domain = 93;
@@ -39,9 +50,7 @@ TEST(CorrelatorSafety, ASpectrumStampedAheadIsRefusedShownAndPublishingContinues
   // the default 1 s behind the stream (its periods would then be stale, not
   // what this test is about); +1000 s is far beyond either bound.
   ServiceProcess bridge("mao-sensor-bridge",
-                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
-                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
-                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1", "--vdif-max-skew", "10"},
+                        bridge_args(domain, port, {"--counters-log-interval", "1", "--vdif-max-skew", "10"}),
                         logs / "sensor-bridge.log", 60);
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
       << "no status from the bridge; log in " << logs;
@@ -105,10 +114,7 @@ TEST(CorrelatorSafety, AStreamThatStopsIsSilentWithinTwoPeriodsAndItsUnfinishedP
   const auto logs = log_dir("correlator_safety_test-stop");
   TestBus bus(domain);
   const int port = free_udp_port();
-  ServiceProcess bridge("mao-sensor-bridge",
-                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
-                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
-                         "127.0.0.1:" + std::to_string(port), "--counters-log-interval", "1"},
+  ServiceProcess bridge("mao-sensor-bridge", bridge_args(domain, port, {"--counters-log-interval", "1"}),
                         logs / "sensor-bridge.log", 60);
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
       << "no status from the bridge; log in " << logs;
@@ -185,10 +191,7 @@ TEST(CorrelatorSafety, ADatagramStreamNoneOfWhichIsUsableIsSaidWithWhatArrived) 
   const auto logs = log_dir("correlator_safety_test-foreign");
   TestBus bus(domain);
   const int port = free_udp_port();
-  ServiceProcess bridge("mao-sensor-bridge",
-                        {"--domain", std::to_string(domain), "--profile", "nobeyama45m-2024", "--enable",
-                         "--heartbeat", "0.2", "--source", "correlator", "--vdif-listen",
-                         "127.0.0.1:" + std::to_string(port), "--thread-id", "3"},
+  ServiceProcess bridge("mao-sensor-bridge", bridge_args(domain, port, {"--thread-id", "3"}),
                         logs / "sensor-bridge.log", 60);
   ASSERT_TRUE(bus.poll_until([&] { return bus.latest_status("sensor-bridge") != nullptr; }, 20.0))
       << "no status from the bridge; log in " << logs;

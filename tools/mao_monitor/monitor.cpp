@@ -16,7 +16,7 @@
 #include "dds_layer/domain.hpp"
 #include "dds_layer/endpoints.hpp"
 #include "dds_layer/observer.hpp"
-#include "config/site.hpp"
+#include "config/expected_option.hpp"
 #include "monitor_core.hpp"
 #include "service/expected.hpp"
 
@@ -142,21 +142,14 @@ int run_mao_monitor(int argc, const char* const* argv, std::ostream& out, std::o
                                       "stop after this long (default: until SIGINT / SIGTERM)",
                                       {.min = 1e-3, .max = cli::kMaxSeconds, .unit = "s"});
   app.add_flag("--once", options.once, "print one report, then exit");
-  std::string expect_list, site_file;
-  auto* expect_option = app.add_option(
-      "--expect", expect_list,
-      "the components that should be there, a,b,c (\"none\": only those heard); a silent one is MISSING "
-      "(default: the loop's five services, " + service::join_names(service::default_expected_components()) + ")");
-  app.add_option("--site", site_file, "expect the service instances of this site file (deploy/sites/*.toml)")
-      ->excludes(expect_option);
+  config::ExpectedOption expected_option;
+  expected_option.add_to(app);
   if (const auto code = cli::parse_or_exit(app, argc, argv, "mao-monitor", out, err,
                                            [&] { cli::check_telescope_id(options.telescope_id); })) {
     return *code;
   }
-  options.expected = service::default_expected_components();
   try {
-    if (!expect_list.empty()) options.expected = service::parse_expected_components(expect_list);
-    if (!site_file.empty()) options.expected = config::load_site(site_file).status_components();
+    options.expected = expected_option.resolve();
   } catch (const std::exception& e) {
     err << "mao-monitor: " << e.what() << "\n";
     return 2;

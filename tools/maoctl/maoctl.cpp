@@ -26,7 +26,7 @@
 #include "dds_layer/endpoints.hpp"
 #include "node/axis_names.hpp"
 #include "service/idl_text.hpp"
-#include "config/site.hpp"
+#include "config/expected_option.hpp"
 #include "service/expected.hpp"
 #include "service/roster.hpp"
 
@@ -345,13 +345,8 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
   app.add_option("--telescope", telescope, "telescope id")->capture_default_str();
-  std::string expect_list, site_file;
-  auto* expect_option = app.add_option(
-      "--expect", expect_list,
-      "status: the components that should be there, a,b,c (\"none\": only those heard); a silent one is MISSING "
-      "(default: the loop's five services, " + service::join_names(service::default_expected_components()) + ")");
-  app.add_option("--site", site_file, "status: expect the service instances of this site file (deploy/sites/*.toml)")
-      ->excludes(expect_option);
+  config::ExpectedOption expected_option;
+  expected_option.add_to(app, "status: ");
 
   double wait_s = 2.0;
   auto* status = app.add_subcommand("status", "print the latest status of every component");
@@ -489,8 +484,7 @@ int run_maoctl(int argc, const char* const* argv, std::ostream& out, std::ostrea
   if (parsed) return *parsed;
   std::vector<std::string> expected = service::default_expected_components();
   try {
-    if (!expect_list.empty()) expected = service::parse_expected_components(expect_list);
-    if (!site_file.empty()) expected = config::load_site(site_file).status_components();
+    expected = expected_option.resolve();
   } catch (const std::exception& e) {
     err << "maoctl: " << e.what() << "\n";
     return 2;
