@@ -165,14 +165,14 @@ void SensorBridgeService::watch_vdif() {
     o.quiet_since_utc = correlator::format_utc_ms(service::now_ns() - static_cast<std::int64_t>(*o.quiet_s * 1e9));
   }
   o.endpoint = vdif_endpoint_;
-  const VdifCondition c = classify_vdif(o);
-  if (c.state != vdif_state_) {
+  const VdifCondition condition = classify_vdif(o);
+  if (condition.state != vdif_state_) {
     const VdifState from = vdif_state_;
-    vdif_state_ = c.state;
-    if (late(c.state)) {
-      shell_.log().warn("VDIF {}: not publishing EPL while it lasts; {}", to_string(c.state),
+    vdif_state_ = condition.state;
+    if (late(condition.state)) {
+      shell_.log().warn("VDIF {}: not publishing EPL while it lasts; {}", to_string(condition.state),
                         correlator_->counters_text());
-      shell_.set_input_late(true, c.reason);
+      shell_.set_input_late(true, condition.reason);
     } else if (late(from)) {
       shell_.log().info("VDIF spectra accepted again on {} (was {}): {}", vdif_endpoint_, to_string(from),
                         correlator_->counters_text());

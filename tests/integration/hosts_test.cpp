@@ -286,7 +286,7 @@ TEST(SeveralHosts, DriveHostPartitionHoldsTheActuatorTheControllerReportsItAndRe
     states_sent_in_window += t > link_down_ns && t < link_up_ns ? 1 : 0;
   }
   EXPECT_EQ(states_sent_in_window, 0U) << "states with a source time inside the partition ("
-                                       << (link_up_ns - link_down_ns) * 1e-9 << " s) received from the drive host";
+                                       << static_cast<double>(link_up_ns - link_down_ns) * 1e-9 << " s) received from the drive host";
   const auto& last = bus.states.back();
   EXPECT_LT((Eigen::Vector2d(last.target_m[0], last.target_m[1]) - u_settled).cwiseAbs().maxCoeff(), 2e-3);
   const std::string controller_log = slurp(run.loop.controller->log());
